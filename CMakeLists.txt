@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+project(tograsp VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TOGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TOGRASP_BUILD_BENCH "Build the benchmarks in bench/" ON)
+set(TOGRASP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data"
+    CACHE PATH "Third-party test data (tests skip when absent)")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Torch REQUIRED)
+
+include(cmake/TograspModule.cmake)
+
+add_subdirectory(src)
+add_subdirectory(apps/tograsp)
+
+if(TOGRASP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(TOGRASP_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,37 @@
+#pragma once
+// State shared by the subcommands: global options and the action chosen by the parser.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tograsp/objects/category.hpp"
+
+namespace tograsp::cli {
+
+struct Context {
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string log_level = "info";
+  std::string categories_file;  // empty: the built-in configs/categories.yaml
+  std::function<void()> action;
+
+  objects::CategoryRegistry categories() const;
+  // Logs the settings of `command` at debug level and writes them (atomically) to `file`:
+  // global options, every option of the subcommand (given or default), plus `extra`.
+  void save_settings(const CLI::App& command, const std::filesystem::path& file,
+                     const nlohmann::json& extra = nlohmann::json::object()) const;
+};
+
+// The object stages, shared by their subcommands and the demo.
+void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::string>& categories,
+              int count, const std::filesystem::path& out, bool resume);
+void sheet(const std::filesystem::path& lib, const std::string& category, int max_per_category,
+           int columns, bool voxels, const std::filesystem::path& png);
+
+void add_objects_commands(CLI::App& app, Context& ctx);
+void add_demo_command(CLI::App& app, Context& ctx);
+
+}  // namespace tograsp::cli

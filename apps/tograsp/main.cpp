@@ -1,0 +1,87 @@
+// tograsp: task-oriented grasping from human activity images. One subcommand per stage.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/log.hpp"
+#include "tograsp/core/parallel.hpp"
+#include "tograsp/nets/runtime.hpp"
+
+namespace tograsp::cli {
+
+objects::CategoryRegistry Context::categories() const {
+  return categories_file.empty() ? objects::CategoryRegistry::builtin()
+                                 : objects::CategoryRegistry::load(categories_file);
+}
+
+void Context::save_settings(const CLI::App& command, const std::filesystem::path& file,
+                            const nlohmann::json& extra) const {
+  nlohmann::json options = nlohmann::json::object();
+  for (const CLI::Option* opt : command.get_options()) {
+    if (opt->get_lnames().empty() || opt->get_lnames()[0] == "help") continue;
+    const auto& results = opt->results();
+    options[opt->get_lnames()[0]] =
+        results.empty() ? nlohmann::json(opt->get_default_str()) : nlohmann::json(results);
+  }
+  nlohmann::json s = {{"command", command.get_name()},
+                      {"seed", seed},
+                      {"threads", core::default_threads()},
+                      {"categories", categories_file.empty() ? "<builtin>" : categories_file},
+                      {"options", options}};
+  s.update(extra);
+  const std::string text = s.dump(2);
+  spdlog::debug("settings of '{}': {}", command.get_name(), text);
+  core::write_file_atomic(file, text + "\n");
+}
+
+}  // namespace tograsp::cli
+
+int main(int argc, char** argv) {
+  using namespace tograsp;
+  cli::Context ctx;
+  CLI::App app{"tograsp: task-oriented grasping learned from human activity images"};
+  app.set_version_flag("--version", "tograsp 0.1.0");
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.option_defaults()->always_capture_default();
+  app.add_option("--seed", ctx.seed, "Seed of every random choice (same seed, same output)");
+  app.add_option("--threads", ctx.threads, "Worker threads, LibTorch's included (0: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", ctx.log_level, "trace, debug, info, warn, error or off");
+  app.add_option("--categories", ctx.categories_file,
+                 "Categories YAML (default: the built-in configs/categories.yaml)");
+  cli::add_objects_commands(app, ctx);
+  cli::add_demo_command(app, ctx);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "tograsp: error: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  try {
+    core::init_logging(ctx.log_level);
+    core::set_default_threads(ctx.threads);
+    nets::set_threads(ctx.threads);
+    if (ctx.action) ctx.action();
+  } catch (const core::InputError& e) {
+    std::cerr << "tograsp: error: " << e.what() << "\n";
+    return 2;
+  } catch (const core::IoError& e) {
+    std::cerr << "tograsp: error: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "tograsp: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

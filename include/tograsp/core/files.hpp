@@ -1,0 +1,32 @@
+#pragma once
+// Every output appears whole or not at all: it is written to a temporary sibling and renamed
+// into place, so a killed job never leaves a truncated file under the final name.
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <string_view>
+
+namespace tograsp::core {
+
+namespace fs = std::filesystem;
+
+// Writes `data` to `path` atomically, creating parent directories. Throws IoError.
+void write_file_atomic(const fs::path& path, std::string_view data);
+
+// Calls `write(tmp)` with a temporary path in the same directory that keeps `path`'s
+// extension (writers such as cv::imwrite choose the format from it), then renames tmp onto
+// `path`. The temporary is removed if `write` throws. Throws IoError.
+void write_atomic_with(const fs::path& path, const std::function<void(const fs::path&)>& write);
+
+// Fills a fresh temporary directory next to `dir` with `fill(tmp)`, then renames it to `dir`,
+// replacing an existing one. The temporary is removed if `fill` throws. Throws IoError.
+void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::path&)>& fill);
+
+// Reads a whole file. Throws InputError naming the file if it is missing or unreadable.
+std::string read_file(const fs::path& path);
+
+// True for names made by the functions above while they run (".<name>.tmp-..."), which
+// readers of a directory must skip.
+bool is_temporary_name(const fs::path& path);
+
+}  // namespace tograsp::core

@@ -1,0 +1,19 @@
+#pragma once
+// A minimal parallel loop over indices for the embarrassingly parallel stages.
+#include <cstddef>
+#include <functional>
+
+namespace tograsp::core {
+
+// Number of worker threads to use: `requested` if > 0, else all hardware threads.
+int resolve_threads(int requested);
+
+// Process-wide default used by parallel_for when threads == 0; set from the CLI's --threads.
+void set_default_threads(int threads);
+int default_threads();
+
+// Runs body(i) for i in [0, n) on up to `threads` threads (0: the default). Indices are
+// handed out dynamically; the first exception thrown by a body is rethrown after all stop.
+void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, int threads = 0);
+
+}  // namespace tograsp::core

@@ -1,0 +1,24 @@
+#pragma once
+// Mesh files through Assimp. Import: OBJ, OFF, PLY, STL, glTF/GLB (and whatever else Assimp
+// reads). Export: .obj, .ply (binary), .stl (binary), .gltf, .glb. Assimp has no OFF writer.
+#include <filesystem>
+
+#include "tograsp/geometry/mesh.hpp"
+
+namespace tograsp::geometry {
+
+struct MeshLoadOptions {
+  double scale = 1.0;   // multiplies every coordinate (file units -> metres)
+  bool repair = false;  // drop zero-area faces instead of refusing the mesh
+};
+
+// All triangles of the file's meshes, node transforms applied, vertices welded by position.
+// No part labels. Throws InputError naming the file: missing, unreadable, no triangles,
+// non-finite coordinates, bad scale, degenerate faces (unless repair).
+Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
+
+// Writes atomically; the format follows the extension. Throws InputError for an unsupported
+// extension, IoError when writing fails.
+void save_mesh(const Mesh& mesh, const std::filesystem::path& file);
+
+}  // namespace tograsp::geometry

@@ -1,0 +1,42 @@
+#pragma once
+// The paper's symmetry-aware object orientation (Sec. III-A2, Fig. 3). With u_k the columns
+// of the object rotation W_O:
+//   axial about axis a (bottle, a = z):          R_O = u_a
+//   reflection across the plane normal to axis m  R_O = ([u_i; u_j], u_m u_m^T), {i, j, m} = {0,1,2}
+//     (knife: m = z, spoon: m = y)
+// Rotations that give the same R_O look the same, and are not penalised by the loss or the
+// orientation error.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace tograsp::geometry {
+
+struct Symmetry {
+  enum class Kind { kAxial, kReflection };
+  Kind kind = Kind::kAxial;
+  int axis = 2;  // the symmetry axis (axial) or the mirror-plane normal (reflection)
+};
+
+// Parses "axial" / "reflection" with an axis name x, y or z. Throws InputError naming `where`.
+Symmetry parse_symmetry(const std::string& kind, const std::string& axis, const std::string& where);
+
+// R_O stacked into a vector: 3 entries (axial) or 6 + 9 (reflection: the two kept columns,
+// then u_m u_m^T row-major). The orientation loss is the MSE between two of these.
+Eigen::VectorXd orientation_representation(const Eigen::Matrix3d& w, const Symmetry& s);
+
+// Matrices with the same R_O as `w`: w * Rot_a(phi) for `samples` angles (axial), or
+// {w, w * F_m} with F_m the reflection of axis m (reflection; the second has det -1).
+std::vector<Eigen::Matrix3d> equivalent_orientations(const Eigen::Matrix3d& w, const Symmetry& s,
+                                                     int samples = 360);
+
+// Paper Sec. V-A1: the minimum, over all matrices with the same R_O as `predicted`, of the
+// mean absolute Euler-angle difference (wrapped) to `truth`. Degrees. The axial minimum is
+// found by sampling every 1 deg, then refined by golden-section search to ~1e-6 deg.
+double orientation_error_deg(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
+                             const Symmetry& s);
+
+// Mean absolute difference of the Euler angles of two matrices, degrees, each wrapped.
+double euler_mae_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+
+}  // namespace tograsp::geometry

@@ -1,0 +1,42 @@
+#pragma once
+// The object categories of configs/categories.yaml (bottle, knife, spoon by default).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tograsp/core/config.hpp"
+#include "tograsp/geometry/symmetry.hpp"
+
+namespace tograsp::objects {
+
+struct Category {
+  std::string name;
+  std::string frame;  // prose description of the canonical frame
+  geometry::Symmetry symmetry;
+  double min_length = 0, max_length = 0;  // metres, longest extent
+  std::vector<std::string> parts;
+  std::vector<std::string> tasks;
+
+  // Index of `part` in parts, or throws InputError naming `where`.
+  int part_index(const std::string& part, const std::string& where) const;
+};
+
+class CategoryRegistry {
+ public:
+  // The categories built into the binary (configs/categories.yaml at build time).
+  static CategoryRegistry builtin();
+  // Reads a categories file; unknown keys, wrong types, empty part or task lists, duplicate
+  // names and bad length ranges throw InputError naming the file and key.
+  static CategoryRegistry from_config(const core::Config& config);
+  static CategoryRegistry load(const std::filesystem::path& file);
+
+  // Throws InputError "<where>: category '<name>': expected one of bottle, knife, spoon".
+  const Category& get(const std::string& name, const std::string& where = "--category") const;
+  const std::vector<Category>& all() const { return categories_; }
+  std::vector<std::string> names() const;
+
+ private:
+  std::vector<Category> categories_;
+};
+
+}  // namespace tograsp::objects

@@ -1,0 +1,34 @@
+tograsp_module(core
+  SOURCES core/error.cpp core/log.cpp core/rng.cpp core/files.cpp core/progress.cpp
+          core/parallel.cpp core/config.cpp
+  PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE_DEPS yaml-cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(tograsp_core PUBLIC Threads::Threads)
+
+tograsp_module(geometry
+  SOURCES geometry/transform.cpp geometry/symmetry.cpp geometry/mesh.cpp geometry/mesh_io.cpp
+          geometry/sampling.cpp geometry/voxel.cpp
+  PUBLIC_DEPS tograsp::core Eigen3::Eigen
+  PRIVATE_DEPS assimp::assimp)
+
+# Configs compiled into the binary, so that the CLI works from any directory.
+set(TOGRASP_GENERATED ${PROJECT_BINARY_DIR}/generated)
+file(READ ${PROJECT_SOURCE_DIR}/configs/categories.yaml TOGRASP_CATEGORIES_YAML)
+file(READ ${PROJECT_SOURCE_DIR}/configs/demo.yaml TOGRASP_DEMO_YAML)
+configure_file(${PROJECT_SOURCE_DIR}/cmake/builtin_configs.hpp.in
+               ${TOGRASP_GENERATED}/tograsp_builtin_configs.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${PROJECT_SOURCE_DIR}/configs/categories.yaml ${PROJECT_SOURCE_DIR}/configs/demo.yaml)
+
+tograsp_module(objects
+  SOURCES objects/category.cpp objects/generators.cpp objects/library.cpp objects/import.cpp
+          objects/sheet.cpp
+  PUBLIC_DEPS tograsp::geometry
+  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(tograsp_objects PRIVATE ${TOGRASP_GENERATED})
+
+tograsp_module(nets
+  SOURCES nets/runtime.cpp
+  PUBLIC_DEPS tograsp::core
+  PRIVATE_DEPS ${TORCH_LIBRARIES})

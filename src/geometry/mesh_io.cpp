@@ -1,0 +1,125 @@
+#include "tograsp/geometry/mesh_io.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <cmath>
+#include <map>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+
+namespace tograsp::geometry {
+
+using core::InputError;
+
+Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options) {
+  const std::string where = file.string();
+  if (!(options.scale > 0) || !std::isfinite(options.scale)) {
+    throw InputError(where, "--scale", "a positive finite factor");
+  }
+  if (core::read_file(file).empty()) throw InputError(where, "", "a non-empty mesh file");
+  Assimp::Importer importer;
+  // Drop everything but positions so that JoinIdenticalVertices welds UV and normal seams.
+  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
+                              aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
+                                  aiComponent_COLORS | aiComponent_TEXCOORDS |
+                                  aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
+                                  aiComponent_TEXTURES | aiComponent_LIGHTS |
+                                  aiComponent_CAMERAS | aiComponent_MATERIALS);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(
+      file.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
+                         aiProcess_PreTransformVertices | aiProcess_SortByPType |
+                         aiProcess_JoinIdenticalVertices);
+  if (!scene || !scene->mRootNode) {
+    throw InputError(where, "", std::string("a mesh file Assimp can read (") +
+                                    importer.GetErrorString() + ")");
+  }
+  Mesh mesh;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    if (!(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+    const int offset = static_cast<int>(mesh.vertices.size());
+    for (unsigned v = 0; v < am->mNumVertices; ++v) {
+      const aiVector3D& p = am->mVertices[v];
+      mesh.vertices.emplace_back(Eigen::Vector3d(p.x, p.y, p.z) * options.scale);
+    }
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      mesh.faces.emplace_back(offset + static_cast<int>(face.mIndices[0]),
+                              offset + static_cast<int>(face.mIndices[1]),
+                              offset + static_cast<int>(face.mIndices[2]));
+    }
+  }
+  if (mesh.faces.empty()) throw InputError(where, "faces", "at least one triangle");
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    if (!mesh.vertices[i].allFinite()) {
+      throw InputError(where, "vertex " + std::to_string(i), "finite coordinates");
+    }
+  }
+  if (options.repair) {
+    const std::size_t removed = remove_degenerate_faces(mesh);
+    if (removed) spdlog::info("{}: dropped {} zero-area faces", where, removed);
+  }
+  validate(mesh, where);
+  return mesh;
+}
+
+namespace {
+const char* export_format(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  static const std::map<std::string, const char*> kFormats = {
+      {".obj", "objnomtl"}, {".ply", "plyb"}, {".stl", "stlb"}, {".gltf", "gltf2"},
+      {".glb", "glb2"}};
+  const auto it = kFormats.find(ext);
+  if (it == kFormats.end()) {
+    throw InputError(file.string(), "extension", ".obj, .ply, .stl, .gltf or .glb");
+  }
+  return it->second;
+}
+}  // namespace
+
+void save_mesh(const Mesh& mesh, const std::filesystem::path& file) {
+  const char* format = export_format(file);
+  validate(mesh, file.string());
+  aiScene scene;
+  scene.mRootNode = new aiNode();
+  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mNumMaterials = 1;
+  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mNumMeshes = 1;
+  scene.mRootNode->mMeshes = new unsigned[1]{0};
+  scene.mRootNode->mNumMeshes = 1;
+  aiMesh* am = scene.mMeshes[0];
+  am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
+  am->mNumVertices = static_cast<unsigned>(mesh.vertices.size());
+  am->mVertices = new aiVector3D[am->mNumVertices];
+  for (unsigned v = 0; v < am->mNumVertices; ++v) {
+    const auto& p = mesh.vertices[v];
+    am->mVertices[v] = aiVector3D(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                  static_cast<float>(p.z()));
+  }
+  am->mNumFaces = static_cast<unsigned>(mesh.faces.size());
+  am->mFaces = new aiFace[am->mNumFaces];
+  for (unsigned f = 0; f < am->mNumFaces; ++f) {
+    am->mFaces[f].mNumIndices = 3;
+    am->mFaces[f].mIndices = new unsigned[3];
+    for (int k = 0; k < 3; ++k) am->mFaces[f].mIndices[k] = static_cast<unsigned>(mesh.faces[f][k]);
+  }
+  core::write_atomic_with(file, [&](const std::filesystem::path& tmp) {
+    Assimp::Exporter exporter;
+    if (exporter.Export(&scene, format, tmp.string()) != AI_SUCCESS) {
+      throw core::IoError(file.string() + ": cannot write mesh (" + exporter.GetErrorString() +
+                          ")");
+    }
+  });
+}
+
+}  // namespace tograsp::geometry

@@ -1,0 +1,138 @@
+#include "tograsp/objects/import.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/geometry/sampling.hpp"
+
+namespace tograsp::objects {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+namespace {
+
+// Spread (5th to 95th percentile) of coordinate `axis` over the points for which `select`.
+template <class Pred>
+double spread(const std::vector<Vector3d>& pts, int axis, Pred select) {
+  std::vector<double> v;
+  for (const auto& p : pts) {
+    if (select(p)) v.push_back(p[axis]);
+  }
+  if (v.size() < 10) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() * 95 / 100] - v[v.size() * 5 / 100];
+}
+
+double end_fraction_value(const std::vector<Vector3d>& pts, double fraction, bool high) {
+  std::vector<double> x;
+  for (const auto& p : pts) x.push_back(p.x());
+  std::sort(x.begin(), x.end());
+  const double lo = x.front(), hi = x.back();
+  return high ? hi - fraction * (hi - lo) : lo + fraction * (hi - lo);
+}
+
+}  // namespace
+
+Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category) {
+  core::Rng rng(7);
+  const auto samples = geometry::sample_surface(mesh, 20000, rng);
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& p : samples.points) mean += p;
+  mean /= static_cast<double>(samples.points.size());
+  Matrix3d cov = Matrix3d::Zero();
+  for (const auto& p : samples.points) cov += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov);
+  // Rows: principal axes, largest variance first.
+  Matrix3d r;
+  r.row(0) = eig.eigenvectors().col(2).transpose();
+  r.row(1) = eig.eigenvectors().col(1).transpose();
+  r.row(2) = eig.eigenvectors().col(0).transpose();
+  auto in_frame = [&](const Matrix3d& rot) {
+    std::vector<Vector3d> q;
+    for (const auto& p : samples.points) q.push_back(rot * (p - mean));
+    return q;
+  };
+  auto flip = [](Matrix3d& rot, int a, int b) { rot.row(a) *= -1, rot.row(b) *= -1; };
+  std::vector<Vector3d> q = in_frame(r);
+  const double lo15 = end_fraction_value(q, 0.15, false), hi15 = end_fraction_value(q, 0.15, true);
+  auto low_end = [&](const Vector3d& p) { return p.x() <= lo15; };
+  auto high_end = [&](const Vector3d& p) { return p.x() >= hi15; };
+
+  Matrix3d out;
+  if (category.name == "bottle") {
+    // Longest axis first; the narrower end (neck, cap) becomes +z.
+    const double w_hi = spread(q, 1, high_end) + spread(q, 2, high_end);
+    const double w_lo = spread(q, 1, low_end) + spread(q, 2, low_end);
+    if (w_hi > w_lo) flip(r, 0, 1);
+    out.row(2) = r.row(0);
+    out.row(0) = r.row(1);
+    out.row(1) = out.row(2).cross(out.row(0));
+    return out;
+  }
+  if (category.name == "knife") {
+    // The blade end is the thinner one (z spread); the spine side of the blade is thicker.
+    if (spread(q, 2, high_end) > spread(q, 2, low_end)) flip(r, 0, 1);
+    q = in_frame(r);
+    const double mid = 0.5 * (end_fraction_value(q, 0.0, false) + end_fraction_value(q, 0.0, true));
+    auto blade = [&](const Vector3d& p) { return p.x() > mid; };
+    std::vector<double> ys;
+    for (const auto& p : q) {
+      if (blade(p)) ys.push_back(p.y());
+    }
+    std::sort(ys.begin(), ys.end());
+    const double ymid = ys.empty() ? 0 : ys[ys.size() / 2];
+    const double upper = spread(q, 2, [&](const Vector3d& p) { return blade(p) && p.y() > ymid; });
+    const double lower = spread(q, 2, [&](const Vector3d& p) { return blade(p) && p.y() <= ymid; });
+    if (lower > upper) flip(r, 1, 2);
+    out = r;
+    out.row(2) = out.row(0).cross(out.row(1));
+    return out;
+  }
+  if (category.name == "spoon") {
+    // The bowl end is the wider one (y spread); the bowl's rim lies above its centre (+z).
+    if (spread(q, 1, low_end) > spread(q, 1, high_end)) flip(r, 0, 1);
+    q = in_frame(r);
+    const double bowl_start = end_fraction_value(q, 0.25, true);
+    const double half_width = 0.5 * spread(q, 1, [&](const Vector3d& p) { return p.x() >= bowl_start; });
+    double rim = 0, centre = 0;
+    int n_rim = 0, n_centre = 0;
+    for (const auto& p : q) {
+      if (p.x() < bowl_start) continue;
+      if (std::abs(p.y()) > 0.6 * half_width) rim += p.z(), ++n_rim;
+      if (std::abs(p.y()) < 0.3 * half_width) centre += p.z(), ++n_centre;
+    }
+    if (n_rim && n_centre && rim / n_rim < centre / n_centre) flip(r, 2, 1);
+    out = r;
+    out.row(1) = out.row(2).cross(out.row(0));
+    return out;
+  }
+  out = r;
+  out.row(2) = out.row(0).cross(out.row(1));
+  return out;
+}
+
+Imported import_mesh(const std::filesystem::path& file, const Category& category,
+                     const geometry::MeshLoadOptions& options) {
+  geometry::Mesh mesh = geometry::load_mesh(file, options);
+  const Matrix3d rot = canonical_rotation(mesh, category);
+  Eigen::Affine3d t = Eigen::Affine3d::Identity();
+  t.linear() = rot * options.scale;
+  for (auto& v : mesh.vertices) v = rot * v;
+  const Vector3d centre = geometry::bounds(mesh).center();
+  for (auto& v : mesh.vertices) v -= centre;
+  t.translation() = -centre;
+  const double length = geometry::bounds(mesh).sizes().maxCoeff();
+  if (length < 0.5 * category.min_length || length > 2.0 * category.max_length) {
+    throw core::InputError(file.string(), "--scale",
+                           "a scale that makes the " + category.name + " " +
+                               std::to_string(category.min_length) + "-" +
+                               std::to_string(category.max_length) + " m long (it is " +
+                               std::to_string(length) + " m)");
+  }
+  return {std::move(mesh), t};
+}
+
+}  // namespace tograsp::objects

@@ -1,0 +1,156 @@
+#include "tograsp/objects/sheet.hpp"
+
+#include <algorithm>
+#include <map>
+#include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+
+namespace tograsp::objects {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+namespace {
+
+// Rows: image right, image up, towards the viewer.
+Matrix3d view_for(const std::string& category) {
+  auto make = [](const Vector3d& right, const Vector3d& up, double elevation_deg) {
+    const double e = elevation_deg * M_PI / 180;
+    const Vector3d w = right.cross(up);
+    Matrix3d v;
+    v.row(0) = right;
+    v.row(1) = std::cos(e) * up - std::sin(e) * w;
+    v.row(2) = std::cos(e) * w + std::sin(e) * up;
+    return v;
+  };
+  const Vector3d x = Vector3d::UnitX(), y = Vector3d::UnitY(), z = Vector3d::UnitZ();
+  if (category == "bottle") return make((x + 0.3 * y).normalized(), z, 20);
+  if (category == "knife") return make(x, y, 15);
+  if (category == "spoon") return make(x, z, 40);
+  return make(x, z, 25);
+}
+
+cv::Scalar part_colour(int part) {
+  static const cv::Scalar kColours[] = {
+      {180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},
+      {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {34, 189, 188}};
+  if (part < 0) return {170, 170, 170};
+  return kColours[part % 8];
+}
+
+void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh, const Matrix3d& view) {
+  std::vector<Vector3d> v;
+  for (const auto& p : mesh.vertices) v.push_back(view * p);
+  Eigen::AlignedBox3d b;
+  for (const auto& p : v) b.extend(p);
+  const double span = std::max(b.sizes().x(), b.sizes().y());
+  const double s = 0.86 * std::min(box.width, box.height) / std::max(span, 1e-9);
+  const Vector3d c = b.center();
+  std::vector<int> order(mesh.faces.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::vector<double> depth(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& t = mesh.faces[f];
+    depth[f] = v[t[0]].z() + v[t[1]].z() + v[t[2]].z();
+  }
+  std::sort(order.begin(), order.end(), [&](int a, int b2) { return depth[a] < depth[b2]; });
+  const Vector3d light = Vector3d(0.3, 0.5, 1.0).normalized();
+  for (int f : order) {
+    const auto& t = mesh.faces[f];
+    const Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
+    const double shade = 0.35 + 0.65 * std::abs(n.dot(light));
+    const cv::Scalar colour =
+        part_colour(mesh.has_parts() ? mesh.face_parts[f] : -1) * shade;
+    cv::Point pts[3];
+    for (int k = 0; k < 3; ++k) {
+      const Vector3d& p = v[t[k]];
+      pts[k] = cv::Point(static_cast<int>(std::lround(box.x + box.width / 2 + s * (p.x() - c.x()))),
+                         static_cast<int>(std::lround(box.y + box.height / 2 - s * (p.y() - c.y()))));
+    }
+    cv::fillConvexPoly(img, pts, 3, colour, cv::LINE_AA);
+  }
+}
+
+}  // namespace
+
+void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesystem::path& png,
+                         int columns, int tile) {
+  if (items.empty()) throw core::InputError(png.string(), "objects", "at least one to draw");
+  // One legend line per category: its parts and their colours.
+  std::map<std::string, std::vector<std::string>> legend;
+  for (const auto& item : items) {
+    if (item.mesh->has_parts()) legend.emplace(item.category, item.mesh->part_names);
+  }
+  const int caption_h = 18, line_h = 18, legend_h = 6 + line_h * static_cast<int>(legend.size());
+  const int cols = std::min<int>(columns, static_cast<int>(items.size()));
+  const int rows = (static_cast<int>(items.size()) + cols - 1) / cols;
+  cv::Mat img(legend_h + rows * (tile + caption_h), std::max(cols * tile, 420), CV_8UC3,
+              cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
+    const cv::Rect box(c * tile, legend_h + r * (tile + caption_h), tile, tile);
+    cv::rectangle(img, box, cv::Scalar(225, 225, 225));
+    draw_mesh(img, box, *items[i].mesh, view_for(items[i].category));
+    cv::putText(img, items[i].caption, {box.x + 4, box.y + tile + 13}, cv::FONT_HERSHEY_SIMPLEX,
+                0.38, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  }
+  int y = 4;
+  for (const auto& [category, names] : legend) {
+    const auto text = [&](const std::string& t, int x) {
+      cv::putText(img, t, {x, y + 12}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(30, 30, 30), 1,
+                  cv::LINE_AA);
+      return x + 8 * static_cast<int>(t.size());
+    };
+    int x = text((category.empty() ? "parts" : category) + ":", 6) + 6;
+    for (std::size_t p = 0; p < names.size(); ++p) {
+      cv::rectangle(img, cv::Rect(x, y + 2, 12, 12), part_colour(static_cast<int>(p)), cv::FILLED);
+      x = text(names[p], x + 16) + 10;
+    }
+    y += line_h;
+  }
+  core::write_atomic_with(png, [&](const std::filesystem::path& tmp) {
+    if (!cv::imwrite(tmp.string(), img)) throw core::IoError(png.string() + ": cannot write PNG");
+  });
+}
+
+geometry::Mesh voxel_surface_mesh(const geometry::VoxelGrid& grid) {
+  geometry::Mesh m;
+  const int n = grid.n();
+  auto occupied = [&](int x, int y, int z) {
+    return x >= 0 && y >= 0 && z >= 0 && x < n && y < n && z < n && grid.at(x, y, z);
+  };
+  const double s = grid.frame.voxel_size;
+  for (int x = 0; x < n; ++x)
+    for (int y = 0; y < n; ++y)
+      for (int z = 0; z < n; ++z) {
+        if (!grid.at(x, y, z)) continue;
+        const Vector3d lo = grid.frame.origin + Vector3d(x, y, z) * s;
+        for (int axis = 0; axis < 3; ++axis) {
+          for (int dir = -1; dir <= 1; dir += 2) {
+            Eigen::Vector3i nb(x, y, z);
+            nb[axis] += dir;
+            if (occupied(nb.x(), nb.y(), nb.z())) continue;
+            const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+            Vector3d corner = lo;
+            if (dir > 0) corner[axis] += s;
+            const int base = static_cast<int>(m.vertices.size());
+            Vector3d du = Vector3d::Zero(), dw = Vector3d::Zero();
+            du[u] = s, dw[w] = s;
+            m.vertices.insert(m.vertices.end(),
+                              {corner, corner + du, corner + du + dw, corner + dw});
+            if (dir > 0) {
+              m.faces.emplace_back(base, base + 1, base + 2), m.faces.emplace_back(base, base + 2, base + 3);
+            } else {
+              m.faces.emplace_back(base, base + 2, base + 1), m.faces.emplace_back(base, base + 3, base + 2);
+            }
+          }
+        }
+      }
+  return m;
+}
+
+}  // namespace tograsp::objects

@@ -1,0 +1,1 @@
+add_test(NAME cli_placeholder COMMAND true)

@@ -1,0 +1,150 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "test_helpers.hpp"
+#include "tograsp/core/config.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/parallel.hpp"
+#include "tograsp/core/rng.hpp"
+
+namespace tograsp::core {
+namespace {
+
+using tograsp::testing::TempDir;
+
+TEST(Error, InputErrorNamesWhereFieldAndExpectation) {
+  const InputError e("a.yaml", "objects.count", "an integer");
+  EXPECT_STREQ(e.what(), "a.yaml: objects.count: expected an integer");
+  EXPECT_STREQ(InputError("x.obj", "", "a mesh").what(), "x.obj: expected a mesh");
+}
+
+TEST(Rng, SameSeedSameStreamAndDerivedStreamsDiffer) {
+  Rng a(42), b(42), c(43);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(a.next_u64(), b.next_u64());
+  EXPECT_NE(Rng(42).next_u64(), c.next_u64());
+  Rng root(5);
+  EXPECT_EQ(root.derive("knife/3").next_u64(), Rng(5).derive("knife/3").next_u64());
+  EXPECT_NE(root.derive("knife/3").next_u64(), root.derive("knife/4").next_u64());
+}
+
+TEST(Rng, UniformAndNormalHaveTheRightMoments) {
+  Rng rng(1);
+  const int n = 200000;
+  double sum = 0, sum2 = 0, nsum = 0, nsum2 = 0;
+  int lo = 0, hi = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = rng.uniform();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u, sum2 += u * u;
+    const double g = rng.normal(2.0, 0.5);
+    nsum += g, nsum2 += g * g;
+    const int k = rng.uniform_int(-1, 1);
+    ASSERT_GE(k, -1);
+    ASSERT_LE(k, 1);
+    lo += k == -1, hi += k == 1;
+  }
+  EXPECT_NEAR(sum / n, 0.5, 0.005);
+  EXPECT_NEAR(sum2 / n - 0.25, 1.0 / 12, 0.002);
+  EXPECT_NEAR(nsum / n, 2.0, 0.01);
+  EXPECT_NEAR(std::sqrt(nsum2 / n - 4.0), 0.5, 0.01);
+  EXPECT_NEAR(lo / double(n), 1.0 / 3, 0.01);
+  EXPECT_NEAR(hi / double(n), 1.0 / 3, 0.01);
+}
+
+TEST(Files, AtomicWriteReplacesWholeAndLeavesNoTemporary) {
+  TempDir tmp;
+  const auto file = tmp / "sub" / "a.txt";
+  write_file_atomic(file, "first");
+  write_file_atomic(file, "second");
+  EXPECT_EQ(read_file(file), "second");
+  EXPECT_EQ(std::distance(fs::directory_iterator(tmp / "sub"), fs::directory_iterator()), 1);
+}
+
+TEST(Files, FailedWriterLeavesNothing) {
+  TempDir tmp;
+  const auto file = tmp / "b.png";
+  EXPECT_THROW(write_atomic_with(file,
+                                 [](const fs::path& t) {
+                                   EXPECT_EQ(t.extension(), ".png");
+                                   std::ofstream(t) << "partial";
+                                   throw IoError("disk full");
+                                 }),
+               IoError);
+  EXPECT_TRUE(fs::is_empty(tmp.path()));
+  EXPECT_THROW(write_dir_atomic(tmp / "obj",
+                                [](const fs::path& d) {
+                                  write_file_atomic(d / "x", "1");
+                                  throw InputError("bad");
+                                }),
+               InputError);
+  EXPECT_TRUE(fs::is_empty(tmp.path()));
+  write_dir_atomic(tmp / "obj", [](const fs::path& d) { write_file_atomic(d / "x", "1"); });
+  EXPECT_EQ(read_file(tmp / "obj" / "x"), "1");
+}
+
+TEST(Files, ReadFileNamesMissingFile) {
+  try {
+    read_file("/nonexistent/file.yaml");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/file.yaml"), std::string::npos);
+  }
+}
+
+TEST(Config, TypedReadsDefaultsAndRecordedSettings) {
+  const Config cfg = Config::parse(
+      "name: knife\ncount: 3\nratio: 0.5\nflag: true\nlist: [1.5, 2]\nsub: {path: data/x.obj}\n",
+      "/cfg/demo.yaml");
+  EXPECT_EQ(cfg.get<std::string>("name"), "knife");
+  EXPECT_EQ(cfg.get<int>("count"), 3);
+  EXPECT_DOUBLE_EQ(cfg.get<double>("ratio"), 0.5);
+  EXPECT_TRUE(cfg.get<bool>("flag"));
+  EXPECT_EQ(cfg.get<std::vector<double>>("list"), (std::vector<double>{1.5, 2.0}));
+  EXPECT_EQ(cfg.get_or<int>("missing", 7), 7);
+  EXPECT_EQ(cfg.section("sub").path("path"), fs::path("/cfg/data/x.obj"));
+  const auto used = cfg.used();
+  EXPECT_EQ(used["count"], 3);
+  EXPECT_EQ(used["missing"], 7);
+  EXPECT_EQ(used["sub"]["path"], "data/x.obj");
+}
+
+TEST(Config, RejectsWrongTypesUnknownKeysAndBadYaml) {
+  const Config cfg = Config::parse("count: many\nsub: {a: 1, typo: 2}\nl: 3\n", "c.yaml");
+  try {
+    cfg.get<int>("count");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "c.yaml: count: expected an integer");
+  }
+  EXPECT_THROW(cfg.get<std::vector<int>>("l"), InputError);
+  EXPECT_THROW(cfg.get<int>("absent"), InputError);
+  try {
+    cfg.section("sub").check_keys({"a", "b"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "c.yaml: sub.typo: unknown key: expected one of: a, b");
+  }
+  EXPECT_THROW(Config::parse("a: [1, 2\n", "bad.yaml"), InputError);
+  EXPECT_THROW(Config::parse("- 1\n- 2\n", "list.yaml"), InputError);
+  EXPECT_THROW(cfg.section("count"), InputError);
+}
+
+TEST(Parallel, VisitsEveryIndexOnceAndRethrows) {
+  std::vector<std::atomic<int>> hits(1000);
+  parallel_for(hits.size(), [&](std::size_t i) { hits[i]++; }, 4);
+  for (const auto& h : hits) ASSERT_EQ(h.load(), 1);
+  EXPECT_THROW(parallel_for(
+                   100, [](std::size_t i) { if (i == 37) throw InputError("x"); }, 3),
+               InputError);
+  EXPECT_EQ(resolve_threads(3), 3);
+  EXPECT_GE(resolve_threads(0), 1);
+}
+
+}  // namespace
+}  // namespace tograsp::core

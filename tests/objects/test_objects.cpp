@@ -1,0 +1,250 @@
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/geometry/voxel.hpp"
+#include "tograsp/objects/generators.hpp"
+#include "tograsp/objects/import.hpp"
+#include "tograsp/objects/library.hpp"
+
+namespace tograsp::objects {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+using tograsp::testing::TempDir;
+
+const CategoryRegistry& reg() {
+  static const CategoryRegistry r = CategoryRegistry::builtin();
+  return r;
+}
+
+TEST(Categories, BuiltinHasThePapersCategoriesAndTasks) {
+  EXPECT_EQ(reg().names(), (std::vector<std::string>{"bottle", "knife", "spoon"}));
+  const auto& knife = reg().get("knife");
+  EXPECT_EQ(knife.tasks, (std::vector<std::string>{"cut", "handover"}));
+  EXPECT_EQ(knife.symmetry.kind, geometry::Symmetry::Kind::kReflection);
+  EXPECT_EQ(knife.symmetry.axis, 2);
+  EXPECT_EQ(reg().get("spoon").symmetry.axis, 1);
+  EXPECT_EQ(reg().get("bottle").symmetry.kind, geometry::Symmetry::Kind::kAxial);
+  EXPECT_EQ(reg().get("bottle").tasks[0], "pour");
+  EXPECT_EQ(reg().get("spoon").tasks[0], "stir");
+  EXPECT_THROW(reg().get("cup"), core::InputError);
+  EXPECT_EQ(knife.part_index("blade_edge", "t"), 2);
+  EXPECT_THROW(knife.part_index("bowl", "t"), core::InputError);
+}
+
+TEST(Categories, BadFilesAreRefusedWithTheKey) {
+  auto parse = [](const std::string& text) {
+    return CategoryRegistry::from_config(core::Config::parse(text, "cats.yaml"));
+  };
+  const std::string ok =
+      "categories:\n  cup:\n    frame: f\n    symmetry: {type: axial, axis: z}\n"
+      "    length: [0.1, 0.2]\n    parts: [body]\n    tasks: [drink]\n";
+  EXPECT_EQ(parse(ok).get("cup").parts.size(), 1u);
+  try {
+    parse(ok + "    colour: red\n");
+    FAIL();
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cats.yaml: categories.cup.colour"), std::string::npos);
+  }
+  std::string bad_len = ok;
+  bad_len.replace(bad_len.find("[0.1, 0.2]"), 10, "[0.3, 0.2]");
+  EXPECT_THROW(parse(bad_len), core::InputError);
+  std::string no_tasks = ok;
+  no_tasks.replace(no_tasks.find("[drink]"), 7, "[]");
+  EXPECT_THROW(parse(no_tasks), core::InputError);
+  EXPECT_THROW(parse("categories: {}\n"), core::InputError);
+}
+
+class Generators : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Generators, WatertightFullyLabelledAndInRange) {
+  const Category& cat = reg().get(GetParam());
+  std::set<int> parts_seen;
+  for (int i = 0; i < 25; ++i) {
+    core::Rng rng = core::Rng(11).derive(cat.name + std::to_string(i));
+    const Generated g = generate_object(cat, rng);
+    const auto& m = g.mesh;
+    ASSERT_NO_THROW(geometry::validate(m, cat.name));
+    ASSERT_TRUE(geometry::is_watertight(m)) << cat.name << " " << i;
+    ASSERT_GT(geometry::volume(m), 0.0);
+    ASSERT_EQ(m.face_parts.size(), m.faces.size());
+    EXPECT_EQ(m.part_names, cat.parts);
+    for (int p : m.face_parts) parts_seen.insert(p);
+    const Eigen::AlignedBox3d box = geometry::bounds(m);
+    const double length = box.sizes().maxCoeff();
+    EXPECT_GE(length, cat.min_length - 1e-9);
+    EXPECT_LE(length, cat.max_length + 1e-9);
+    EXPECT_LT(box.center().norm(), 1e-9);  // origin at the bounding-box centre
+    // The canonical long axis: z for bottles, x for knives and spoons.
+    const int long_axis = cat.name == "bottle" ? 2 : 0;
+    EXPECT_DOUBLE_EQ(box.sizes()[long_axis], length);
+  }
+  EXPECT_EQ(parts_seen.size(), cat.parts.size()) << "every part appears";
+}
+
+TEST_P(Generators, SameSeedSameMeshAndInstancesDiffer) {
+  const Category& cat = reg().get(GetParam());
+  core::Rng a(5), b(5);
+  const auto ga = generate_object(cat, a), gb = generate_object(cat, b);
+  ASSERT_EQ(ga.mesh.vertices.size(), gb.mesh.vertices.size());
+  for (std::size_t i = 0; i < ga.mesh.vertices.size(); ++i) {
+    ASSERT_EQ(ga.mesh.vertices[i], gb.mesh.vertices[i]);
+  }
+  // Clearly different instances: no two near-identical grids (each fitted to its own box, so
+  // only shape counts, not size), and a typical pair overlaps far less.
+  std::vector<geometry::VoxelGrid> grids;
+  for (int i = 0; i < 12; ++i) {
+    core::Rng rng = core::Rng(9).derive(std::to_string(i));
+    const auto m = generate_object(cat, rng).mesh;
+    grids.push_back(geometry::voxelize_solid(m, geometry::fit_frame(geometry::bounds(m))));
+  }
+  double sum = 0;
+  int pairs = 0;
+  for (std::size_t i = 0; i < grids.size(); ++i) {
+    for (std::size_t j = i + 1; j < grids.size(); ++j) {
+      const double f1 = geometry::f1_score(grids[i], grids[j]);
+      EXPECT_LT(f1, 0.985) << i << " vs " << j;
+      sum += f1, ++pairs;
+    }
+  }
+  EXPECT_LT(sum / pairs, 0.9);
+}
+
+TEST_P(Generators, PartsSitWhereTheCategorySaysTheyAre) {
+  const Category& cat = reg().get(GetParam());
+  core::Rng rng(21);
+  const auto m = generate_object(cat, rng).mesh;
+  std::vector<Eigen::AlignedBox3d> part_box(cat.parts.size());
+  for (std::size_t f = 0; f < m.faces.size(); ++f) {
+    for (int k = 0; k < 3; ++k) part_box[m.face_parts[f]].extend(m.vertices[m.faces[f][k]]);
+  }
+  auto centre = [&](const std::string& part) { return part_box[cat.part_index(part, "t")].center(); };
+  if (cat.name == "bottle") {
+    EXPECT_LT(centre("body").z(), centre("shoulder").z());
+    EXPECT_LT(centre("shoulder").z(), centre("neck").z());
+    EXPECT_LT(centre("neck").z(), centre("cap").z());
+  } else if (cat.name == "knife") {
+    EXPECT_LT(centre("handle").x(), centre("bolster").x());
+    EXPECT_LT(centre("bolster").x(), centre("blade_edge").x());
+    EXPECT_LT(centre("blade_edge").y(), centre("blade_spine").y());
+  } else {
+    EXPECT_LT(centre("handle").x(), centre("neck").x());
+    EXPECT_LT(centre("neck").x(), centre("bowl").x());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Categories, Generators, ::testing::Values("bottle", "knife", "spoon"));
+
+TEST(Library, AddListLoadAndSplits) {
+  TempDir tmp;
+  const Library lib = Library::create(tmp / "lib");
+  const Category& knife = reg().get("knife");
+  core::Rng rng(1);
+  const auto g = generate_object(knife, rng);
+  lib.add(knife, "knife_0000", "train", g.mesh, {{"source", "procedural"}});
+  lib.add(knife, "knife_0001", "test", g.mesh, {{"source", "procedural"}});
+  const Library back = Library::open(tmp / "lib");
+  ASSERT_EQ(back.entries().size(), 2u);
+  EXPECT_EQ(back.entries("knife", "test").size(), 1u);
+  EXPECT_TRUE(back.contains("knife", "knife_0001"));
+  const auto obj = back.load(back.entries()[0]);
+  EXPECT_EQ(obj.mesh.faces.size(), g.mesh.faces.size());
+  EXPECT_EQ(obj.mesh.face_parts, g.mesh.face_parts);
+  EXPECT_EQ(obj.meta["category"], "knife");
+  EXPECT_TRUE(obj.meta["watertight"].get<bool>());
+  const auto grid = back.load_voxels(back.entries()[0]);
+  EXPECT_EQ(grid.n(), 50);
+  EXPECT_EQ(grid.count(), obj.meta["voxels"]["occupied"].get<std::size_t>());
+  EXPECT_THROW(Library::open(tmp / "nope"), core::InputError);
+  EXPECT_THROW(lib.add(knife, "../x", "train", g.mesh, {}), core::InputError);
+  int test = 0, val = 0;
+  for (int i = 0; i < 100; ++i) test += split_for_index(i) == "test", val += split_for_index(i) == "val";
+  EXPECT_EQ(test, 10);
+  EXPECT_EQ(val, 10);
+  EXPECT_EQ(split_for_index(1), "test");
+}
+
+// Rotating a generated object arbitrarily and importing it must bring back its frame.
+TEST(Import, RecoversTheCanonicalFrameOfRotatedObjects) {
+  TempDir tmp;
+  for (const auto& cat : reg().all()) {
+    for (int i = 0; i < 6; ++i) {
+      core::Rng rng = core::Rng(3).derive(cat.name + std::to_string(i));
+      geometry::Mesh m = generate_object(cat, rng).mesh;
+      const double length = geometry::bounds(m).sizes().maxCoeff();
+      const Matrix3d r = geometry::rotation_from_euler(
+          Vector3d(rng.uniform(-M_PI, M_PI), rng.uniform(-1.5, 1.5), rng.uniform(-M_PI, M_PI)));
+      Eigen::Affine3d t = Eigen::Affine3d::Identity();
+      t.linear() = r * 1000.0;  // and in millimetres
+      t.translation() = Vector3d(100, -40, 7);
+      geometry::transform(m, t);
+      const auto file = tmp / (cat.name + std::to_string(i) + ".ply");
+      geometry::save_mesh(m, file);
+      const Imported imp = import_mesh(file, cat, {0.001, false});
+      const Matrix3d recovered = imp.T_canonical_file.linear() / 0.001;
+      // recovered * r should be the identity up to the category's symmetry.
+      EXPECT_LT(geometry::orientation_error_deg(recovered * r, Matrix3d::Identity(), cat.symmetry),
+                4.0)
+          << cat.name << " " << i << "\n" << recovered * r;
+      EXPECT_NEAR(geometry::bounds(imp.mesh).sizes().maxCoeff(), length, 0.02 * length);
+    }
+  }
+}
+
+TEST(Import, RefusesWrongUnits) {
+  TempDir tmp;
+  core::Rng rng(2);
+  geometry::Mesh m = generate_object(reg().get("spoon"), rng).mesh;
+  geometry::save_mesh(m, tmp / "spoon.obj");
+  EXPECT_THROW(import_mesh(tmp / "spoon.obj", reg().get("spoon"), {1000.0, false}), core::InputError);
+}
+
+struct YcbCase {
+  const char* category;
+  const char* file;
+};
+
+// The real YCB scans: the canonical axes must come out as the category defines them. Facts
+// checked: bottle (bleach cleanser) is tallest along z with the cap end up; knife and spoon
+// are longest along x, blade / bowl at +x.
+class YcbImport : public ::testing::TestWithParam<YcbCase> {};
+
+TEST_P(YcbImport, LandsInTheCanonicalFrame) {
+  TOGRASP_REQUIRE_DATA(file, GetParam().file);
+  const Category& cat = reg().get(GetParam().category);
+  const Imported imp = import_mesh(file, cat, {1.0, true});
+  const auto& m = imp.mesh;
+  const Vector3d ext = geometry::bounds(m).sizes();
+  const int long_axis = cat.name == "bottle" ? 2 : 0;
+  EXPECT_DOUBLE_EQ(ext[long_axis], ext.maxCoeff());
+  // Compare the two ends of the long axis (last 20 % of vertices along it).
+  const double lo = geometry::bounds(m).min()[long_axis], hi = geometry::bounds(m).max()[long_axis];
+  Eigen::AlignedBox3d low_end, high_end;
+  for (const auto& v : m.vertices) {
+    if (v[long_axis] < lo + 0.2 * (hi - lo)) low_end.extend(v);
+    if (v[long_axis] > hi - 0.2 * (hi - lo)) high_end.extend(v);
+  }
+  if (cat.name == "bottle") {
+    EXPECT_LT(high_end.sizes().x() * high_end.sizes().y(), low_end.sizes().x() * low_end.sizes().y());
+  } else if (cat.name == "knife") {
+    EXPECT_LT(high_end.sizes().z(), low_end.sizes().z()) << "blade at +x is thinner";
+    EXPECT_LT(ext.z(), ext.y());
+  } else {
+    EXPECT_GT(high_end.sizes().y(), low_end.sizes().y()) << "bowl at +x is wider";
+    EXPECT_LT(ext.z(), ext.y());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Real, YcbImport,
+                         ::testing::Values(YcbCase{"knife", "ycb/knife/textured.obj"},
+                                           YcbCase{"spoon", "ycb/spoon/textured.obj"},
+                                           YcbCase{"bottle", "ycb/bleach_cleanser/textured.obj"}));
+
+}  // namespace
+}  // namespace tograsp::objects
