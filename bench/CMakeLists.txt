@@ -1,1 +1,8 @@
+add_executable(bench_objects bench_objects.cpp)
+target_compile_options(bench_objects PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_objects PRIVATE TOGRASP_SHARED_DATA="${TOGRASP_SHARED_DATA}")
+target_link_libraries(bench_objects PRIVATE tograsp::objects benchmark::benchmark)
 
+add_executable(bench_blas bench_blas.cpp)
+target_compile_options(bench_blas PRIVATE -Wall -Wextra)
+target_link_libraries(bench_blas PRIVATE tograsp::nets ${TORCH_LIBRARIES} benchmark::benchmark)

@@ -20,8 +20,8 @@ inline fs::path shared_data(const std::string& relative) {
   return fs::exists(p) ? p : fs::path{};
 }
 
-#define TOGRASP_REQUIRE_DATA(var, relative)                                  \
-  const auto var = ::tograsp::testing::shared_data(relative);                \
+#define TOGRASP_REQUIRE_DATA(var, relative)                   \
+  const auto var = ::tograsp::testing::shared_data(relative); \
   if (var.empty()) GTEST_SKIP() << "../shared/data/" << relative << " absent"
 
 // A fresh directory removed at the end of the test.
@@ -52,7 +52,8 @@ inline ::testing::AssertionResult near_matrix(const Eigen::MatrixXd& a, const Ei
   const double err = (a - b).cwiseAbs().maxCoeff();
   if (err <= tol) return ::testing::AssertionSuccess();
   return ::testing::AssertionFailure() << "max abs difference " << err << " > " << tol << "\n"
-                                       << a << "\nvs\n" << b;
+                                       << a << "\nvs\n"
+                                       << b;
 }
 
 }  // namespace tograsp::testing

@@ -49,17 +49,21 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const auto entries = objects::Library::open(lib).entries();
-  std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
-                       ". Settings: `settings.json`.\n\n## Stages\n\n| stage | status |\n|---|---|\n";
-  report += fmt::format("| objects (generate, voxelise) | done: {} objects in `library/`, {:.1f} s |\n",
-                        entries.size(), secs);
-  for (const char* stage : {"human grasps (hand model, EigenGrasp planner)",
-                            "synthetic hand-object images", "HOPS network", "mining activity images",
-                            "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
+  std::string report =
+      "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
+      ". Settings: `settings.json`.\n\n## Stages\n\n| stage | status |\n|---|---|\n";
+  report +=
+      fmt::format("| objects (generate, voxelise) | done: {} objects in `library/`, {:.1f} s |\n",
+                  entries.size(), secs);
+  for (const char* stage :
+       {"human grasps (hand model, EigenGrasp planner)", "synthetic hand-object images",
+        "HOPS network", "mining activity images", "TOG-T / TOG-S networks",
+        "robot-side grasp selection"}) {
     report += fmt::format("| {} | not built yet |\n", stage);
   }
-  report += "\n## Objects\n\nProcedural objects coloured by part:\n\n![objects](objects.png)\n\n"
-            "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n";
+  report +=
+      "\n## Objects\n\nProcedural objects coloured by part:\n\n![objects](objects.png)\n\n"
+      "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished in {:.1f} s; report: {}", secs, (out / "report.md").string());
   spdlog::warn("only the object stage is built so far; the report lists the others");
@@ -72,7 +76,8 @@ void add_demo_command(CLI::App& app, Context& ctx) {
   static std::string out = "demo-out", config;
   demo->add_option("--out", out, "Output directory (resumable)");
   demo->add_option("--config", config, "Demo YAML (default: the built-in configs/demo.yaml)");
-  demo->callback([&ctx, demo] { ctx.action = [&ctx, demo] { run_demo(*demo, ctx, out, config); }; });
+  demo->callback(
+      [&ctx, demo] { ctx.action = [&ctx, demo] { run_demo(*demo, ctx, out, config); }; });
 }
 
 }  // namespace tograsp::cli

@@ -81,8 +81,9 @@ void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::st
     const Job& job = jobs[j];
     core::Rng rng = root.derive(job.category->name + "/" + std::to_string(job.index));
     objects::Generated g = objects::generate_object(*job.category, rng);
-    lib.add(*job.category, job.id, objects::split_for_index(job.index), g.mesh,
-            {{"source", "procedural"}, {"seed", ctx.seed}, {"index", job.index}, {"params", g.params}});
+    lib.add(
+        *job.category, job.id, objects::split_for_index(job.index), g.mesh,
+        {{"source", "procedural"}, {"seed", ctx.seed}, {"index", job.index}, {"params", g.params}});
     progress.tick();
   });
 }
@@ -92,8 +93,9 @@ namespace {
 // ShapeNet, YCB and similar sets name every file alike (model_normalized.obj, textured.obj):
 // the id then comes from the nearest directory with a telling name.
 std::string default_id(const fs::path& file) {
-  static const std::set<std::string> kGeneric = {"model", "models", "textured", "model_normalized",
-                                                 "mesh", "google_16k", "google_64k", "poisson", "tsdf"};
+  static const std::set<std::string> kGeneric = {
+      "model",      "models",  "textured", "model_normalized", "mesh", "google_16k",
+      "google_64k", "poisson", "tsdf"};
   fs::path p = file;
   std::string name = p.stem().string();
   while (kGeneric.count(name) && p.has_parent_path() && p.parent_path() != p) {
@@ -168,17 +170,17 @@ void voxelize(const CLI::App& cmd, const Context& ctx, const fs::path& in, const
   if (out.extension() != ".binvox") throw InputError("--out", out.string(), "a .binvox file");
   const geometry::Mesh mesh = geometry::load_mesh(in, options);
   const auto frame = geometry::fit_frame(geometry::bounds(mesh), res, pad);
-  const auto grid = surface ? geometry::voxelize_surface(mesh, frame)
-                            : geometry::voxelize_solid(mesh, frame);
+  const auto grid =
+      surface ? geometry::voxelize_surface(mesh, frame) : geometry::voxelize_solid(mesh, frame);
   geometry::save_binvox(grid, out);
   fs::path settings = out;
   ctx.save_settings(cmd, settings.replace_extension(".settings.json"),
                     {{"occupied", grid.count()}, {"voxel_size_m", frame.voxel_size}});
   if (!png.empty()) {
     const geometry::Mesh cubes = objects::voxel_surface_mesh(grid);
-    objects::write_contact_sheet({{&mesh, "", in.filename().string()},
-                                  {&cubes, "", fmt::format("{}^3 voxels", res)}},
-                                 png, 2, 320);
+    objects::write_contact_sheet(
+        {{&mesh, "", in.filename().string()}, {&cubes, "", fmt::format("{}^3 voxels", res)}}, png,
+        2, 320);
   }
   std::cout << fmt::format("{} occupied voxels of {}^3, voxel {:.2f} mm\n", grid.count(), res,
                            frame.voxel_size * 1000);
@@ -186,8 +188,8 @@ void voxelize(const CLI::App& cmd, const Context& ctx, const fs::path& in, const
 
 }  // namespace
 
-void sheet(const fs::path& lib_dir, const std::string& category, int max_per_category,
-           int columns, bool voxels, const fs::path& png) {
+void sheet(const fs::path& lib_dir, const std::string& category, int max_per_category, int columns,
+           bool voxels, const fs::path& png) {
   if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
   const auto lib = objects::Library::open(lib_dir);
   std::vector<objects::LibraryObject> objs;
@@ -241,7 +243,9 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   imp->add_flag("--repair", i_options.repair, "Drop zero-area faces instead of refusing the mesh");
   imp->add_option("--split", i_split, "train, val or test (default: by a hash of the id)");
   imp->callback([&ctx, imp] {
-    ctx.action = [&ctx, imp] { import(*imp, ctx, i_category, i_inputs, i_out, i_id, i_options, i_split); };
+    ctx.action = [&ctx, imp] {
+      import(*imp, ctx, i_category, i_inputs, i_out, i_id, i_options, i_split);
+    };
   });
 
   auto* inf = objects->add_subcommand("info", "Counts per category and split (Markdown)");
@@ -280,9 +284,8 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   sh->add_option("--max", s_max, "At most this many objects per category (0: all)");
   sh->add_option("--columns", s_columns, "Tiles per row")->check(CLI::Range(1, 64));
   sh->add_flag("--voxels", s_voxels, "Draw each object's voxel grid beside it");
-  sh->callback([&ctx] {
-    ctx.action = [] { sheet(s_lib, s_category, s_max, s_columns, s_voxels, s_out); };
-  });
+  sh->callback(
+      [&ctx] { ctx.action = [] { sheet(s_lib, s_category, s_max, s_columns, s_voxels, s_out); }; });
 }
 
 }  // namespace tograsp::cli

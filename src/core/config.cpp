@@ -24,19 +24,33 @@ namespace {
 template <class T>
 const char* type_name();
 template <>
-const char* type_name<bool>() { return "a boolean"; }
+const char* type_name<bool>() {
+  return "a boolean";
+}
 template <>
-const char* type_name<int>() { return "an integer"; }
+const char* type_name<int>() {
+  return "an integer";
+}
 template <>
-const char* type_name<double>() { return "a number"; }
+const char* type_name<double>() {
+  return "a number";
+}
 template <>
-const char* type_name<std::string>() { return "a string"; }
+const char* type_name<std::string>() {
+  return "a string";
+}
 template <>
-const char* type_name<std::vector<double>>() { return "a list of numbers"; }
+const char* type_name<std::vector<double>>() {
+  return "a list of numbers";
+}
 template <>
-const char* type_name<std::vector<int>>() { return "a list of integers"; }
+const char* type_name<std::vector<int>>() {
+  return "a list of integers";
+}
 template <>
-const char* type_name<std::vector<std::string>>() { return "a list of strings"; }
+const char* type_name<std::vector<std::string>>() {
+  return "a list of strings";
+}
 
 template <class T>
 struct IsVector : std::false_type {};
@@ -92,16 +106,22 @@ Config Config::parse(std::string_view text, const std::filesystem::path& origin)
   return Config(state, std::move(node), "");
 }
 
-Config Config::load(const std::filesystem::path& file) { return parse(read_file(file), file); }
+Config Config::load(const std::filesystem::path& file) {
+  return parse(read_file(file), file);
+}
 
 std::string Config::where(const std::string& key) const {
   const std::string k = join_key(key_path_, key);
   return k.empty() ? state_->file.string() : state_->file.string() + ": " + k;
 }
 
-const std::filesystem::path& Config::file() const { return state_->file; }
+const std::filesystem::path& Config::file() const {
+  return state_->file;
+}
 
-bool Config::has(const std::string& key) const { return bool(node_->yaml[key]); }
+bool Config::has(const std::string& key) const {
+  return bool(node_->yaml[key]);
+}
 
 template <class T>
 T Config::get(const std::string& key) const {
@@ -126,7 +146,7 @@ T Config::get_or(const std::string& key, const T& fallback) const {
   return fallback;
 }
 
-#define TOGRASP_CONFIG_TYPE(T)                             \
+#define TOGRASP_CONFIG_TYPE(T)                         \
   template T Config::get<T>(const std::string&) const; \
   template T Config::get_or<T>(const std::string&, const T&) const;
 TOGRASP_CONFIG_TYPE(bool)
@@ -170,6 +190,8 @@ void Config::check_keys(std::initializer_list<std::string_view> allowed) const {
   }
 }
 
-nlohmann::json Config::used() const { return state_->used; }
+nlohmann::json Config::used() const {
+  return state_->used;
+}
 
 }  // namespace tograsp::core

@@ -17,13 +17,17 @@ int resolve_threads(int requested) {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-void set_default_threads(int threads) { g_default_threads = resolve_threads(threads); }
+void set_default_threads(int threads) {
+  g_default_threads = resolve_threads(threads);
+}
 
-int default_threads() { return resolve_threads(g_default_threads.load()); }
+int default_threads() {
+  return resolve_threads(g_default_threads.load());
+}
 
 void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, int threads) {
-  const int t = static_cast<int>(
-      std::min<std::size_t>(n, threads > 0 ? threads : default_threads()));
+  const int t =
+      static_cast<int>(std::min<std::size_t>(n, threads > 0 ? threads : default_threads()));
   if (t <= 1) {
     for (std::size_t i = 0; i < n; ++i) body(i);
     return;

@@ -77,9 +77,9 @@ void validate(const Mesh& mesh, const std::string& where) {
     for (std::size_t f = 0; f < mesh.face_parts.size(); ++f) {
       const int p = mesh.face_parts[f];
       if (p < 0 || p >= static_cast<int>(mesh.part_names.size())) {
-        throw InputError(where, "part label of face " + std::to_string(f),
-                         "an index into the " + std::to_string(mesh.part_names.size()) +
-                             " part names");
+        throw InputError(
+            where, "part label of face " + std::to_string(f),
+            "an index into the " + std::to_string(mesh.part_names.size()) + " part names");
       }
     }
   }

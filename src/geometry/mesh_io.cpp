@@ -2,11 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
 #include <algorithm>
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
 #include <cmath>
 #include <map>
 
@@ -22,23 +22,30 @@ Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options
   if (!(options.scale > 0) || !std::isfinite(options.scale)) {
     throw InputError(where, "--scale", "a positive finite factor");
   }
-  if (core::read_file(file).empty()) throw InputError(where, "", "a non-empty mesh file");
+  const std::string bytes = core::read_file(file);
+  if (bytes.empty()) throw InputError(where, "", "a non-empty mesh file");
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  // Assimp 5.2's PLY reader loops forever on a header that never ends.
+  if (ext == ".ply" && bytes.substr(0, 1 << 16).find("end_header") == std::string::npos) {
+    throw InputError(where, "header", "a PLY header closed by end_header");
+  }
   Assimp::Importer importer;
   // Drop everything but positions so that JoinIdenticalVertices welds UV and normal seams.
-  importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS,
-                              aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS |
-                                  aiComponent_COLORS | aiComponent_TEXCOORDS |
-                                  aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
-                                  aiComponent_TEXTURES | aiComponent_LIGHTS |
-                                  aiComponent_CAMERAS | aiComponent_MATERIALS);
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = importer.ReadFile(
-      file.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
-                         aiProcess_PreTransformVertices | aiProcess_SortByPType |
-                         aiProcess_JoinIdenticalVertices);
+  importer.SetPropertyInteger(
+      AI_CONFIG_PP_RVC_FLAGS,
+      aiComponent_NORMALS | aiComponent_TANGENTS_AND_BITANGENTS | aiComponent_COLORS |
+          aiComponent_TEXCOORDS | aiComponent_BONEWEIGHTS | aiComponent_ANIMATIONS |
+          aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS | aiComponent_MATERIALS);
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene =
+      importer.ReadFile(file.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
+                                           aiProcess_PreTransformVertices | aiProcess_SortByPType |
+                                           aiProcess_JoinIdenticalVertices);
   if (!scene || !scene->mRootNode) {
-    throw InputError(where, "", std::string("a mesh file Assimp can read (") +
-                                    importer.GetErrorString() + ")");
+    throw InputError(
+        where, "", std::string("a mesh file Assimp can read (") + importer.GetErrorString() + ")");
   }
   Mesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -75,9 +82,11 @@ namespace {
 const char* export_format(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  static const std::map<std::string, const char*> kFormats = {
-      {".obj", "objnomtl"}, {".ply", "plyb"}, {".stl", "stlb"}, {".gltf", "gltf2"},
-      {".glb", "glb2"}};
+  static const std::map<std::string, const char*> kFormats = {{".obj", "objnomtl"},
+                                                              {".ply", "plyb"},
+                                                              {".stl", "stlb"},
+                                                              {".gltf", "gltf2"},
+                                                              {".glb", "glb2"}};
   const auto it = kFormats.find(ext);
   if (it == kFormats.end()) {
     throw InputError(file.string(), "extension", ".obj, .ply, .stl, .gltf or .glb");
@@ -91,9 +100,9 @@ void save_mesh(const Mesh& mesh, const std::filesystem::path& file) {
   validate(mesh, file.string());
   aiScene scene;
   scene.mRootNode = new aiNode();
-  scene.mMaterials = new aiMaterial*[1]{new aiMaterial()};
+  scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
   scene.mNumMaterials = 1;
-  scene.mMeshes = new aiMesh*[1]{new aiMesh()};
+  scene.mMeshes = new aiMesh* [1] { new aiMesh() };
   scene.mNumMeshes = 1;
   scene.mRootNode->mMeshes = new unsigned[1]{0};
   scene.mRootNode->mNumMeshes = 1;
@@ -103,8 +112,8 @@ void save_mesh(const Mesh& mesh, const std::filesystem::path& file) {
   am->mVertices = new aiVector3D[am->mNumVertices];
   for (unsigned v = 0; v < am->mNumVertices; ++v) {
     const auto& p = mesh.vertices[v];
-    am->mVertices[v] = aiVector3D(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                  static_cast<float>(p.z()));
+    am->mVertices[v] =
+        aiVector3D(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   }
   am->mNumFaces = static_cast<unsigned>(mesh.faces.size());
   am->mFaces = new aiFace[am->mNumFaces];

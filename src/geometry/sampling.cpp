@@ -18,10 +18,9 @@ SurfaceSamples sample_surface(const Mesh& mesh, std::size_t count, core::Rng& rn
   out.faces.reserve(count);
   for (std::size_t i = 0; i < count; ++i) {
     const double r = rng.uniform() * total;
-    const auto f = static_cast<std::size_t>(
-        std::min<std::ptrdiff_t>(std::upper_bound(cumulative.begin(), cumulative.end(), r) -
-                                     cumulative.begin(),
-                                 static_cast<std::ptrdiff_t>(mesh.faces.size()) - 1));
+    const auto f = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+        std::upper_bound(cumulative.begin(), cumulative.end(), r) - cumulative.begin(),
+        static_cast<std::ptrdiff_t>(mesh.faces.size()) - 1));
     const double su = std::sqrt(rng.uniform()), v = rng.uniform();
     const auto& t = mesh.faces[f];
     out.points.push_back((1 - su) * mesh.vertices[t[0]] + su * (1 - v) * mesh.vertices[t[1]] +

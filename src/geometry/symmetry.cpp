@@ -33,8 +33,8 @@ Eigen::VectorXd orientation_representation(const Eigen::Matrix3d& w, const Symme
   const Eigen::Vector3d um = w.col(s.axis);
   const Eigen::Matrix3d outer = um * um.transpose();
   Eigen::VectorXd r(15);
-  r << w.col(first), w.col(second), Eigen::Map<const Eigen::Matrix<double, 9, 1>>(
-                                        Eigen::Matrix3d(outer.transpose()).data());
+  r << w.col(first), w.col(second),
+      Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d(outer.transpose()).data());
   return r;
 }
 

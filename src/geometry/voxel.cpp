@@ -45,9 +45,9 @@ namespace {
 // Triangle / cube overlap by the separating-axis theorem (Akenine-Moeller 2001): the three box
 // normals (implied by the voxel range), the triangle normal and the nine edge cross products.
 struct TriangleSat {
-  std::array<Eigen::Vector3d, 10> axes;       // 9 edge axes, then the face normal
+  std::array<Eigen::Vector3d, 10> axes;        // 9 edge axes, then the face normal
   std::array<std::array<double, 3>, 10> proj;  // vertex projections on each axis
-  std::array<double, 10> radius_factor;       // |ax| + |ay| + |az|
+  std::array<double, 10> radius_factor;        // |ax| + |ay| + |az|
 
   TriangleSat(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
     const Eigen::Vector3d e[3] = {b - a, c - b, a - c};
@@ -255,7 +255,8 @@ VoxelGrid load_binvox(const std::filesystem::path& file) {
   }
   for (int x = 0; x < n; ++x)
     for (int y = 0; y < n; ++y)
-      for (int z = 0; z < n; ++z) grid.occupancy[grid.index(x, y, z)] = linear[binvox_index(x, y, z, n)];
+      for (int z = 0; z < n; ++z)
+        grid.occupancy[grid.index(x, y, z)] = linear[binvox_index(x, y, z, n)];
   return grid;
 }
 

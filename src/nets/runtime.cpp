@@ -19,7 +19,9 @@ int set_threads(int threads) {
   return torch::get_num_threads();
 }
 
-int threads() { return torch::get_num_threads(); }
+int threads() {
+  return torch::get_num_threads();
+}
 
 std::string blas_library() {
   // Force the BLAS to be loaded and used, then look at what the process has mapped.

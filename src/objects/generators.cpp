@@ -66,7 +66,9 @@ double late_curve(double t, double t0, double p) {
   return t <= t0 ? 0.0 : std::pow((t - t0) / (1.0 - t0), p);
 }
 
-double lerp(double a, double b, double t) { return a + (b - a) * t; }
+double lerp(double a, double b, double t) {
+  return a + (b - a) * t;
+}
 
 // ---------------------------------------------------------------------------------- bottle
 Generated make_bottle(double length, core::Rng& rng) {
@@ -80,7 +82,7 @@ Generated make_bottle(double length, core::Rng& rng) {
   const double body_h = h - cap_h - neck_h - shoulder_h;
   static const char* const kShoulders[] = {"straight", "dome", "concave", "s-curve"};
   const int shoulder = rng.uniform_int(0, 3);
-  const double taper = rng.uniform(-0.12, 0.12);       // body top radius relative change
+  const double taper = rng.uniform(-0.12, 0.12);  // body top radius relative change
   const bool waist = rng.bernoulli(0.35);
   const double waist_depth = waist ? rng.uniform(0.06, 0.16) : 0.0;
   const double waist_at = rng.uniform(0.35, 0.65), waist_width = rng.uniform(0.08, 0.18);
@@ -93,10 +95,14 @@ Generated make_bottle(double length, core::Rng& rng) {
   };
   auto shoulder_shape = [&](double t) {  // 1 at the body, 0 at the neck
     switch (shoulder) {
-      case 0: return 1 - t;
-      case 1: return std::sqrt(std::max(0.0, 1 - t * t));
-      case 2: return (1 - t) * (1 - t);
-      default: return 0.5 * (1 + std::cos(M_PI * t));
+      case 0:
+        return 1 - t;
+      case 1:
+        return std::sqrt(std::max(0.0, 1 - t * t));
+      case 2:
+        return (1 - t) * (1 - t);
+      default:
+        return 0.5 * (1 + std::cos(M_PI * t));
     }
   };
   std::vector<std::pair<double, double>> profile;  // (z, r) from the bottom up
@@ -138,10 +144,16 @@ Generated make_bottle(double length, core::Rng& rng) {
     if (c.z() >= z_shoulder) return "shoulder";
     return "body";
   });
-  g.params = {{"height", h},           {"radius", radius},       {"neck_radius", neck_r},
-              {"cap_radius", cap_r},   {"cap_height", cap_h},    {"neck_height", neck_h},
-              {"shoulder_height", shoulder_h}, {"shoulder", kShoulders[shoulder]},
-              {"taper", taper},        {"waist_depth", waist_depth}};
+  g.params = {{"height", h},
+              {"radius", radius},
+              {"neck_radius", neck_r},
+              {"cap_radius", cap_r},
+              {"cap_height", cap_h},
+              {"neck_height", neck_h},
+              {"shoulder_height", shoulder_h},
+              {"shoulder", kShoulders[shoulder]},
+              {"taper", taper},
+              {"waist_depth", waist_depth}};
   return g;
 }
 
@@ -150,9 +162,9 @@ Generated make_knife(double length, core::Rng& rng) {
   const double handle_l = std::clamp(rng.uniform(0.36, 0.5) * length, 0.085, 0.14);
   const double bolster_l = rng.uniform(0.004, 0.014);
   const double blade_l = length - handle_l - bolster_l;
-  const double ha = rng.uniform(0.008, 0.0135);  // handle half height (y)
-  const double hb = rng.uniform(0.0055, 0.0095); // handle half width (z)
-  const double hp = rng.uniform(2.2, 4.5);       // superellipse exponent: round to boxy
+  const double ha = rng.uniform(0.008, 0.0135);   // handle half height (y)
+  const double hb = rng.uniform(0.0055, 0.0095);  // handle half width (z)
+  const double hp = rng.uniform(2.2, 4.5);        // superellipse exponent: round to boxy
   const double bulge = rng.uniform(-0.08, 0.15);
   const double blade_h = std::clamp(rng.uniform(0.12, 0.3) * blade_l, 0.014, 0.055);
   const double spine_t = rng.uniform(0.0015, 0.003), edge_t = 0.0004;
@@ -162,11 +174,21 @@ Generated make_knife(double length, core::Rng& rng) {
   const int tip = rng.uniform_int(0, 4);
   double tip_y = 0, spine_t0 = 0.6, spine_p = 2, edge_t0 = 0.5, edge_p = 2;
   switch (tip) {
-    case 0: tip_y = spine0 - 0.2 * blade_h, spine_t0 = 0.55, spine_p = 2.5, edge_t0 = 0.35; break;
-    case 1: tip_y = spine0 - 0.45 * blade_h, spine_t0 = 0.7, spine_p = 1.6, edge_t0 = 0.55; break;
-    case 2: tip_y = edge0 + 0.05 * blade_h, spine_t0 = 0.65, spine_p = 1.4, edge_t0 = 0.98; break;
-    case 3: tip_y = edge0 + 0.5 * blade_h, spine_t0 = 0.8, spine_p = 2, edge_t0 = 0.8; break;
-    default: tip_y = edge0 + 0.25 * blade_h, spine_t0 = 0.85, spine_p = 1.2, edge_t0 = 0.85; break;
+    case 0:
+      tip_y = spine0 - 0.2 * blade_h, spine_t0 = 0.55, spine_p = 2.5, edge_t0 = 0.35;
+      break;
+    case 1:
+      tip_y = spine0 - 0.45 * blade_h, spine_t0 = 0.7, spine_p = 1.6, edge_t0 = 0.55;
+      break;
+    case 2:
+      tip_y = edge0 + 0.05 * blade_h, spine_t0 = 0.65, spine_p = 1.4, edge_t0 = 0.98;
+      break;
+    case 3:
+      tip_y = edge0 + 0.5 * blade_h, spine_t0 = 0.8, spine_p = 2, edge_t0 = 0.8;
+      break;
+    default:
+      tip_y = edge0 + 0.25 * blade_h, spine_t0 = 0.85, spine_p = 1.2, edge_t0 = 0.85;
+      break;
   }
   edge_p = rng.uniform(1.8, 3.0);
 
@@ -241,7 +263,7 @@ Generated make_spoon(double length, core::Rng& rng) {
   const double neck_w = rng.uniform(0.0025, 0.0045);
   const double end_w = rng.uniform(0.005, 0.011);
   const double handle_t = rng.uniform(0.002, 0.0038);
-  const double rise = rng.uniform(0.0, 0.025);     // handle end raised towards +z
+  const double rise = rng.uniform(0.0, 0.025);  // handle end raised towards +z
   static const char* const kHandles[] = {"taper", "paddle", "straight"};
   const int handle_style = rng.uniform_int(0, 2);
 
@@ -271,9 +293,15 @@ Generated make_spoon(double length, core::Rng& rng) {
     const double t = static_cast<double>(i) / nh;  // 0 at the handle end
     double w = 0;
     switch (handle_style) {
-      case 0: w = lerp(end_w, neck_w, t); break;
-      case 1: w = lerp(end_w, neck_w, std::pow(t, 0.45)); break;
-      default: w = lerp(end_w, neck_w, t * t * t); break;
+      case 0:
+        w = lerp(end_w, neck_w, t);
+        break;
+      case 1:
+        w = lerp(end_w, neck_w, std::pow(t, 0.45));
+        break;
+      default:
+        w = lerp(end_w, neck_w, t * t * t);
+        break;
     }
     if (i == 0) w *= 0.6;
     if (i == 1) w *= 0.9;
@@ -300,10 +328,16 @@ Generated make_spoon(double length, core::Rng& rng) {
     if (c.x() < x0) return "neck";
     return "bowl";
   });
-  g.params = {{"length", length},         {"bowl_length", bowl_l},    {"bowl_width", 2 * bowl_w},
-              {"bowl_depth", depth},      {"shell", shell},           {"neck_length", neck_l},
-              {"handle_length", handle_l}, {"handle_end_width", 2 * end_w},
-              {"handle_style", kHandles[handle_style]}, {"handle_rise", rise}};
+  g.params = {{"length", length},
+              {"bowl_length", bowl_l},
+              {"bowl_width", 2 * bowl_w},
+              {"bowl_depth", depth},
+              {"shell", shell},
+              {"neck_length", neck_l},
+              {"handle_length", handle_l},
+              {"handle_end_width", 2 * end_w},
+              {"handle_style", kHandles[handle_style]},
+              {"handle_rise", rise}};
   return g;
 }
 

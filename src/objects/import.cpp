@@ -1,5 +1,7 @@
 #include "tograsp/objects/import.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -96,7 +98,8 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
     if (spread(q, 1, low_end) > spread(q, 1, high_end)) flip(r, 0, 1);
     q = in_frame(r);
     const double bowl_start = end_fraction_value(q, 0.25, true);
-    const double half_width = 0.5 * spread(q, 1, [&](const Vector3d& p) { return p.x() >= bowl_start; });
+    const double half_width =
+        0.5 * spread(q, 1, [&](const Vector3d& p) { return p.x() >= bowl_start; });
     double rim = 0, centre = 0;
     int n_rim = 0, n_centre = 0;
     for (const auto& p : q) {
@@ -126,11 +129,11 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
   t.translation() = -centre;
   const double length = geometry::bounds(mesh).sizes().maxCoeff();
   if (length < 0.5 * category.min_length || length > 2.0 * category.max_length) {
-    throw core::InputError(file.string(), "--scale",
-                           "a scale that makes the " + category.name + " " +
-                               std::to_string(category.min_length) + "-" +
-                               std::to_string(category.max_length) + " m long (it is " +
-                               std::to_string(length) + " m)");
+    throw core::InputError(
+        file.string(), "--scale",
+        fmt::format("a scale that makes the {} {:.2f}-{:.2f} m long (it is "
+                    "{:.4g} m)",
+                    category.name, category.min_length, category.max_length, length));
   }
   return {std::move(mesh), t};
 }

@@ -25,7 +25,9 @@ nlohmann::json read_json(const fs::path& file) {
   }
 }
 
-std::string dump(const nlohmann::json& j) { return j.dump(1) + "\n"; }
+std::string dump(const nlohmann::json& j) {
+  return j.dump(1) + "\n";
+}
 }  // namespace
 
 Library::Library(fs::path dir) : dir_(std::move(dir)) {
@@ -40,8 +42,8 @@ Library::Library(fs::path dir) : dir_(std::move(dir)) {
       if (!meta.contains("split") || !meta["split"].is_string()) {
         throw InputError((obj.path() / "meta.json").string(), "split", "a string");
       }
-      entries_.push_back({obj.path().filename().string(), cname, meta["split"].get<std::string>(),
-                          obj.path()});
+      entries_.push_back(
+          {obj.path().filename().string(), cname, meta["split"].get<std::string>(), obj.path()});
     }
   }
   if (ec) throw InputError(dir_.string(), "", "a readable library directory");
@@ -76,14 +78,12 @@ std::vector<ObjectEntry> Library::entries(const std::string& category,
 }
 
 bool Library::contains(const std::string& category, const std::string& id) const {
-  return std::any_of(entries_.begin(), entries_.end(), [&](const ObjectEntry& e) {
-    return e.category == category && e.id == id;
-  });
+  return std::any_of(entries_.begin(), entries_.end(),
+                     [&](const ObjectEntry& e) { return e.category == category && e.id == id; });
 }
 
-ObjectEntry Library::add(const Category& category, const std::string& id,
-                         const std::string& split, const geometry::Mesh& mesh,
-                         nlohmann::json meta) const {
+ObjectEntry Library::add(const Category& category, const std::string& id, const std::string& split,
+                         const geometry::Mesh& mesh, nlohmann::json meta) const {
   if (id.empty() || id.find('/') != std::string::npos || id[0] == '.') {
     throw InputError("--id", "'" + id + "'", "a non-empty name without '/' or a leading '.'");
   }
@@ -100,9 +100,9 @@ ObjectEntry Library::add(const Category& category, const std::string& id,
   meta["extent_m"] = {box.sizes().x(), box.sizes().y(), box.sizes().z()};
   meta["watertight"] = geometry::is_watertight(mesh);
   meta["voxels"] = {{"resolution", kVoxelResolution}, {"pad", 1}, {"occupied", grid.count()}};
-  const nlohmann::json parts = {{"names", mesh.has_parts() ? mesh.part_names
-                                                           : std::vector<std::string>{}},
-                                {"face_parts", mesh.face_parts}};
+  const nlohmann::json parts = {
+      {"names", mesh.has_parts() ? mesh.part_names : std::vector<std::string>{}},
+      {"face_parts", mesh.face_parts}};
   const fs::path dir = dir_ / category.name / id;
   core::write_dir_atomic(dir, [&](const fs::path& tmp) {
     geometry::save_mesh(mesh, tmp / "mesh.ply");

@@ -35,14 +35,15 @@ Matrix3d view_for(const std::string& category) {
 }
 
 cv::Scalar part_colour(int part) {
-  static const cv::Scalar kColours[] = {
-      {180, 119, 31}, {14, 127, 255}, {44, 160, 44},  {40, 39, 214},
-      {189, 103, 148}, {75, 86, 140}, {194, 119, 227}, {34, 189, 188}};
+  static const cv::Scalar kColours[] = {{180, 119, 31},  {14, 127, 255},  {44, 160, 44},
+                                        {40, 39, 214},   {189, 103, 148}, {75, 86, 140},
+                                        {194, 119, 227}, {34, 189, 188}};
   if (part < 0) return {170, 170, 170};
   return kColours[part % 8];
 }
 
-void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh, const Matrix3d& view) {
+void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh,
+               const Matrix3d& view) {
   std::vector<Vector3d> v;
   for (const auto& p : mesh.vertices) v.push_back(view * p);
   Eigen::AlignedBox3d b;
@@ -63,13 +64,13 @@ void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh, co
     const auto& t = mesh.faces[f];
     const Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
     const double shade = 0.35 + 0.65 * std::abs(n.dot(light));
-    const cv::Scalar colour =
-        part_colour(mesh.has_parts() ? mesh.face_parts[f] : -1) * shade;
+    const cv::Scalar colour = part_colour(mesh.has_parts() ? mesh.face_parts[f] : -1) * shade;
     cv::Point pts[3];
     for (int k = 0; k < 3; ++k) {
       const Vector3d& p = v[t[k]];
-      pts[k] = cv::Point(static_cast<int>(std::lround(box.x + box.width / 2 + s * (p.x() - c.x()))),
-                         static_cast<int>(std::lround(box.y + box.height / 2 - s * (p.y() - c.y()))));
+      pts[k] =
+          cv::Point(static_cast<int>(std::lround(box.x + box.width / 2 + s * (p.x() - c.x()))),
+                    static_cast<int>(std::lround(box.y + box.height / 2 - s * (p.y() - c.y()))));
     }
     cv::fillConvexPoly(img, pts, 3, colour, cv::LINE_AA);
   }
@@ -143,9 +144,11 @@ geometry::Mesh voxel_surface_mesh(const geometry::VoxelGrid& grid) {
             m.vertices.insert(m.vertices.end(),
                               {corner, corner + du, corner + du + dw, corner + dw});
             if (dir > 0) {
-              m.faces.emplace_back(base, base + 1, base + 2), m.faces.emplace_back(base, base + 2, base + 3);
+              m.faces.emplace_back(base, base + 1, base + 2),
+                  m.faces.emplace_back(base, base + 2, base + 3);
             } else {
-              m.faces.emplace_back(base, base + 2, base + 1), m.faces.emplace_back(base, base + 3, base + 2);
+              m.faces.emplace_back(base, base + 2, base + 1),
+                  m.faces.emplace_back(base, base + 3, base + 2);
             }
           }
         }

@@ -1,1 +1,12 @@
-add_test(NAME cli_placeholder COMMAND true)
+# One CTest case per line of cases.txt: bad inputs must fail cleanly (see run_case.sh).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt lines REGEX "^[a-z_]+ \\|")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt)
+foreach(line IN LISTS lines)
+  string(REGEX MATCH "^[a-z_]+" name "${line}")
+  add_test(NAME cli.${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_case.sh $<TARGET_FILE:tograsp>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt ${name})
+endforeach()
+
+add_test(NAME cli.reproducible
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible.sh $<TARGET_FILE:tograsp>)

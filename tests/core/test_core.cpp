@@ -137,10 +137,15 @@ TEST(Config, RejectsWrongTypesUnknownKeysAndBadYaml) {
 
 TEST(Parallel, VisitsEveryIndexOnceAndRethrows) {
   std::vector<std::atomic<int>> hits(1000);
-  parallel_for(hits.size(), [&](std::size_t i) { hits[i]++; }, 4);
+  parallel_for(
+      hits.size(), [&](std::size_t i) { hits[i]++; }, 4);
   for (const auto& h : hits) ASSERT_EQ(h.load(), 1);
   EXPECT_THROW(parallel_for(
-                   100, [](std::size_t i) { if (i == 37) throw InputError("x"); }, 3),
+                   100,
+                   [](std::size_t i) {
+                     if (i == 37) throw InputError("x");
+                   },
+                   3),
                InputError);
   EXPECT_EQ(resolve_threads(3), 3);
   EXPECT_GE(resolve_threads(0), 1);

@@ -63,7 +63,9 @@ TEST(Symmetry, BottleRotatedAboutItsAxisHasZeroError) {
   // A 20 degree tilt is an error (at least the tilt spread over three angles).
   const Matrix3d tilted = w * axis_rotation(0, 20 * M_PI / 180);
   EXPECT_GT(orientation_error_deg(tilted, w, bottle), 5.0);
-  EXPECT_GT((orientation_representation(tilted, bottle) - orientation_representation(w, bottle)).norm(), 0.3);
+  EXPECT_GT(
+      (orientation_representation(tilted, bottle) - orientation_representation(w, bottle)).norm(),
+      0.3);
 }
 
 TEST(Symmetry, ReflectionForKnifeAndSpoon) {
@@ -147,7 +149,8 @@ TEST(MeshIo, LoadsOffAndRefusesBadFiles) {
   EXPECT_NEAR(std::abs(volume(tet)), 1.0 / 6, 1e-9);
   std::ofstream(tmp / "empty.obj");
   EXPECT_THROW(load_mesh(tmp / "empty.obj"), core::InputError);
-  std::ofstream(tmp / "garbage.stl", std::ios::binary) << std::string("\x01\x02\xff\xfe garbage", 12);
+  std::ofstream(tmp / "garbage.stl", std::ios::binary)
+      << std::string("\x01\x02\xff\xfe garbage", 12);
   EXPECT_THROW(load_mesh(tmp / "garbage.stl"), core::InputError);
   EXPECT_THROW(load_mesh(tmp / "missing.obj"), core::InputError);
   std::ofstream(tmp / "deg.obj") << "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 4\n";

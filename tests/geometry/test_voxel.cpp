@@ -23,8 +23,8 @@ Mesh sphere(double r, const Vector3d& c, int rings = 24, int segments = 48) {
     const double th = M_PI * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2 * M_PI * j / segments;
-      m.vertices.push_back(c + r * Vector3d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph),
-                                            -std::cos(th)));
+      m.vertices.push_back(c + r * Vector3d(std::sin(th) * std::cos(ph),
+                                            std::sin(th) * std::sin(ph), -std::cos(th)));
     }
   }
   m.vertices.push_back(c + Vector3d(0, 0, r));
@@ -37,7 +37,8 @@ Mesh sphere(double r, const Vector3d& c, int rings = 24, int segments = 48) {
       m.faces.emplace_back(v(i, j), v(i + 1, j + 1), v(i + 1, j));
     }
   }
-  for (int j = 0; j < segments; ++j) m.faces.emplace_back(top, v(rings - 1, j), v(rings - 1, j + 1));
+  for (int j = 0; j < segments; ++j)
+    m.faces.emplace_back(top, v(rings - 1, j), v(rings - 1, j + 1));
   return m;
 }
 
@@ -95,11 +96,13 @@ TEST(Voxel, F1OfSelfIsOneAndOfDisjointShapesIsZero) {
 
 TEST(Voxel, PointCloudFitUsesThePointsBox) {
   std::vector<Vector3d> pts = {{0, 0, 0}, {0.1, 0.05, 0.02}, {0.05, 0.025, 0.01}};
-  const GridFrame f = fit_frame([&] {
-    Eigen::AlignedBox3d b;
-    for (const auto& p : pts) b.extend(p);
-    return b;
-  }(), 50, 1);
+  const GridFrame f = fit_frame(
+      [&] {
+        Eigen::AlignedBox3d b;
+        for (const auto& p : pts) b.extend(p);
+        return b;
+      }(),
+      50, 1);
   const VoxelGrid g = voxelize_points(pts, f);
   EXPECT_EQ(g.count(), 3u);
   // voxel 0.1/48 m; grid centre (25, 25, 25) = box centre (0.05, 0.025, 0.01)
@@ -120,7 +123,9 @@ TEST(Voxel, BinvoxRoundTripAndCorruptFiles) {
   const std::string bytes = core::read_file(tmp / "s.binvox");
   core::write_file_atomic(tmp / "short.binvox", bytes.substr(0, bytes.size() - 10));
   EXPECT_THROW(load_binvox(tmp / "short.binvox"), core::InputError);
-  core::write_file_atomic(tmp / "junk.binvox", "\x7f" "ELF garbage");
+  core::write_file_atomic(tmp / "junk.binvox",
+                          "\x7f"
+                          "ELF garbage");
   EXPECT_THROW(load_binvox(tmp / "junk.binvox"), core::InputError);
   core::write_file_atomic(tmp / "dim.binvox", "#binvox 1\ndim 4 5 4\nscale 1\ndata\n");
   EXPECT_THROW(load_binvox(tmp / "dim.binvox"), core::InputError);

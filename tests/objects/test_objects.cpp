@@ -124,7 +124,9 @@ TEST_P(Generators, PartsSitWhereTheCategorySaysTheyAre) {
   for (std::size_t f = 0; f < m.faces.size(); ++f) {
     for (int k = 0; k < 3; ++k) part_box[m.face_parts[f]].extend(m.vertices[m.faces[f][k]]);
   }
-  auto centre = [&](const std::string& part) { return part_box[cat.part_index(part, "t")].center(); };
+  auto centre = [&](const std::string& part) {
+    return part_box[cat.part_index(part, "t")].center();
+  };
   if (cat.name == "bottle") {
     EXPECT_LT(centre("body").z(), centre("shoulder").z());
     EXPECT_LT(centre("shoulder").z(), centre("neck").z());
@@ -164,7 +166,8 @@ TEST(Library, AddListLoadAndSplits) {
   EXPECT_THROW(Library::open(tmp / "nope"), core::InputError);
   EXPECT_THROW(lib.add(knife, "../x", "train", g.mesh, {}), core::InputError);
   int test = 0, val = 0;
-  for (int i = 0; i < 100; ++i) test += split_for_index(i) == "test", val += split_for_index(i) == "val";
+  for (int i = 0; i < 100; ++i)
+    test += split_for_index(i) == "test", val += split_for_index(i) == "val";
   EXPECT_EQ(test, 10);
   EXPECT_EQ(val, 10);
   EXPECT_EQ(split_for_index(1), "test");
@@ -191,7 +194,8 @@ TEST(Import, RecoversTheCanonicalFrameOfRotatedObjects) {
       // recovered * r should be the identity up to the category's symmetry.
       EXPECT_LT(geometry::orientation_error_deg(recovered * r, Matrix3d::Identity(), cat.symmetry),
                 4.0)
-          << cat.name << " " << i << "\n" << recovered * r;
+          << cat.name << " " << i << "\n"
+          << recovered * r;
       EXPECT_NEAR(geometry::bounds(imp.mesh).sizes().maxCoeff(), length, 0.02 * length);
     }
   }
@@ -202,7 +206,8 @@ TEST(Import, RefusesWrongUnits) {
   core::Rng rng(2);
   geometry::Mesh m = generate_object(reg().get("spoon"), rng).mesh;
   geometry::save_mesh(m, tmp / "spoon.obj");
-  EXPECT_THROW(import_mesh(tmp / "spoon.obj", reg().get("spoon"), {1000.0, false}), core::InputError);
+  EXPECT_THROW(import_mesh(tmp / "spoon.obj", reg().get("spoon"), {1000.0, false}),
+               core::InputError);
 }
 
 struct YcbCase {
@@ -231,7 +236,8 @@ TEST_P(YcbImport, LandsInTheCanonicalFrame) {
     if (v[long_axis] > hi - 0.2 * (hi - lo)) high_end.extend(v);
   }
   if (cat.name == "bottle") {
-    EXPECT_LT(high_end.sizes().x() * high_end.sizes().y(), low_end.sizes().x() * low_end.sizes().y());
+    EXPECT_LT(high_end.sizes().x() * high_end.sizes().y(),
+              low_end.sizes().x() * low_end.sizes().y());
   } else if (cat.name == "knife") {
     EXPECT_LT(high_end.sizes().z(), low_end.sizes().z()) << "blade at +x is thinner";
     EXPECT_LT(ext.z(), ext.y());

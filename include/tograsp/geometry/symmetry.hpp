@@ -2,7 +2,8 @@
 // The paper's symmetry-aware object orientation (Sec. III-A2, Fig. 3). With u_k the columns
 // of the object rotation W_O:
 //   axial about axis a (bottle, a = z):          R_O = u_a
-//   reflection across the plane normal to axis m  R_O = ([u_i; u_j], u_m u_m^T), {i, j, m} = {0,1,2}
+//   reflection across the plane normal to axis m  R_O = ([u_i; u_j], u_m u_m^T), {i, j, m} =
+//   {0,1,2}
 //     (knife: m = z, spoon: m = y)
 // Rotations that give the same R_O look the same, and are not penalised by the loss or the
 // orientation error.

@@ -12,8 +12,8 @@
 namespace tograsp::objects {
 
 struct Generated {
-  geometry::Mesh mesh;     // part_names = the category's parts
-  nlohmann::json params;   // the sampled shape parameters (metres, style names)
+  geometry::Mesh mesh;    // part_names = the category's parts
+  nlohmann::json params;  // the sampled shape parameters (metres, style names)
 };
 
 // True for the categories that have a generator (bottle, knife, spoon).

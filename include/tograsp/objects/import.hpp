@@ -15,8 +15,8 @@
 namespace tograsp::objects {
 
 struct Imported {
-  geometry::Mesh mesh;                // canonical frame, bounding-box centre at the origin
-  Eigen::Affine3d T_canonical_file;   // maps file coordinates (before scale) to canonical
+  geometry::Mesh mesh;               // canonical frame, bounding-box centre at the origin
+  Eigen::Affine3d T_canonical_file;  // maps file coordinates (before scale) to canonical
 };
 
 // The rotation R_canonical_file for a mesh in metres; throws InputError if it has no area.

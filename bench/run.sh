@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Runs every benchmark and prints its figures. Usage: bench/run.sh [build-dir]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+tograsp=$build/apps/tograsp/tograsp
+
+echo "## Objects: voxelisation and generation (1 thread)"
+"$build/bench/bench_objects" --benchmark_counters_tabular=true
+
+echo
+echo "## Objects: 'tograsp objects generate --count 100' per category, written to disk (1 thread)"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+start=$(date +%s.%N)
+"$tograsp" --threads 1 --log-level warn objects generate --count 100 --out "$out/lib"
+end=$(date +%s.%N)
+echo "300 objects (mesh + parts + 50^3 voxels + metadata): $(echo "$end - $start" | bc) s"
+
+echo
+echo "## LibTorch sgemm"
+"$build/bench/bench_blas" --benchmark_counters_tabular=true

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every Debian package tograsp needs (idempotent: only what is missing).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config clang-format
+  libeigen3-dev            # poses, linear algebra
+  libyaml-cpp-dev          # configs
+  nlohmann-json3-dev       # metadata, settings
+  libspdlog-dev libfmt-dev # logging
+  libcli11-dev             # the CLI
+  libassimp-dev            # mesh import / export
+  libopencv-dev            # images, pictures
+  libtorch-dev             # networks (CPU)
+  libopenblas0-openmp      # without it LibTorch uses the reference BLAS, 20-40x slower
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+SUDO=""
+[[ $(id -u) -eq 0 ]] || SUDO=sudo
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

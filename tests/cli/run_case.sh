@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# Runs one bad-input case of cases.txt against the built tograsp and checks the contract:
+# non-zero exit without a crash, exactly one line on stderr matching the case's pattern,
+# no output path created and no temporary file left behind.
+set -euo pipefail
+tograsp=$1 cases=$2 name=$3
+
+line=$(grep -E "^${name} \|" "$cases") || { echo "no case '$name'"; exit 1; }
+args=$(echo "$line" | awk -F' [|] ' '{print $2}')
+pattern=$(echo "$line" | awk -F' [|] ' '{print $3}')
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+IN=$work/in OUT=$work/out
+mkdir -p "$IN" "$IN/emptylib" "$IN/badlib/knife/knife_0000"
+
+# Fixtures.
+: > "$IN/empty.obj"
+printf 'ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\n' > "$IN/truncated.ply"
+printf 'ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\nend_header\n\001\002' > "$IN/truncated_body.ply"
+head -c 300 /dev/urandom > "$IN/garbage.stl"
+printf 'v 0 0 0\nv nan 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 3 4\n' > "$IN/nan.obj"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 4\n' > "$IN/degenerate.obj"
+# A 200 x 20 x 10 box written in millimetres.
+printf 'v 0 0 0\nv 200 0 0\nv 200 20 0\nv 0 20 0\nv 0 0 10\nv 200 0 10\nv 200 20 10\nv 0 20 10\n' > "$IN/box.obj"
+printf 'f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n' >> "$IN/box.obj"
+printf 'OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n' > "$IN/tet.off"
+printf '#binvox 1\ndim 4 4 4\ndata\n\001' > "$IN/x.binvox"
+printf 'categories:\n  knife: [unclosed\n' > "$IN/bad.yaml"
+: > "$IN/empty.yaml"
+printf 'categories:\n  knife:\n    frame: f\n    symmetry: {type: reflection, axis: z}\n    length: [0.2, 0.3]\n    parts: [handle]\n    taks: [cut]\n' > "$IN/typo.yaml"
+printf 'categories:\n  knife:\n    frame: f\n    symmetry: {type: reflection, axis: z}\n    length: long\n    parts: [handle]\n    tasks: [cut]\n' > "$IN/wrongtype.yaml"
+printf 'objects:\n  per_categroy: 3\n' > "$IN/demotypo.yaml"
+printf '{"split": "train", ' > "$IN/badlib/knife/knife_0000/meta.json"
+if [[ "$args" == *IN/lib1* ]]; then
+  "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/lib1"
+fi
+find "$work" -type f -print0 | xargs -0 md5sum | sort > "$work.before"
+
+args=${args//IN/$IN}
+args=${args//OUT/$OUT}
+pattern=${pattern//OUT/$OUT}
+[[ "$args" == *--log-level* ]] || args="--log-level warn $args"
+
+set +e
+# shellcheck disable=SC2086
+"$tograsp" $args > "$work/stdout" 2> "$work/stderr"
+rc=$?
+set -e
+
+fail() { echo "FAIL [$name]: $*"; echo "--- stderr:"; cat "$work/stderr"; exit 1; }
+(( rc != 0 )) || fail "exit code 0"
+(( rc < 128 )) || fail "killed by a signal (exit $rc)"
+lines=$(wc -l < "$work/stderr")
+[[ $lines -eq 1 ]] || fail "expected one line on stderr, got $lines"
+grep -qE "^tograsp: error: " "$work/stderr" || fail "message does not start with 'tograsp: error: '"
+grep -qE -- "$pattern" "$work/stderr" || fail "message does not match /$pattern/"
+[[ ! -e "$OUT" ]] || fail "output $OUT was created"
+tmp=$(find "$work" -name '.*.tmp-*' | head -1)
+[[ -z "$tmp" ]] || fail "temporary file left: $tmp"
+find "$work" -type f ! -name stdout ! -name stderr -print0 | xargs -0 md5sum | sort > "$work.after"
+if ! diff -q "$work.before" "$work.after" > /dev/null; then
+  rm -f "$work.before" "$work.after"
+  fail "input files changed"
+fi
+rm -f "$work.before" "$work.after"
+echo "ok [$name] exit $rc: $(cat "$work/stderr")"
