@@ -23,6 +23,8 @@ find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Torch REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(tinyxml2 REQUIRED)
 
 include(cmake/TograspModule.cmake)
 

@@ -11,6 +11,9 @@ PACKAGES=(
   libcli11-dev             # the CLI
   libassimp-dev            # mesh import / export
   libopencv-dev            # images, pictures
+  libceres-dev             # hand inverse kinematics
+  libtinyxml2-dev          # GraspIt! hand files
+  libqhull-dev             # wrench-space hulls (grasp quality)
   libtorch-dev             # networks (CPU)
   libopenblas0-openmp      # without it LibTorch uses the reference BLAS, 20-40x slower
   libgtest-dev libgmock-dev libbenchmark-dev

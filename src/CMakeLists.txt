@@ -8,7 +8,7 @@ target_link_libraries(tograsp_core PUBLIC Threads::Threads)
 
 tograsp_module(geometry
   SOURCES geometry/transform.cpp geometry/symmetry.cpp geometry/mesh.cpp geometry/mesh_io.cpp
-          geometry/sampling.cpp geometry/voxel.cpp
+          geometry/sampling.cpp geometry/voxel.cpp geometry/shapes.cpp
   PUBLIC_DEPS tograsp::core Eigen3::Eigen
   PRIVATE_DEPS assimp::assimp)
 
@@ -27,6 +27,11 @@ tograsp_module(objects
   PUBLIC_DEPS tograsp::geometry
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(tograsp_objects PRIVATE ${TOGRASP_GENERATED})
+
+tograsp_module(hand
+  SOURCES hand/hand_model.cpp hand/ik.cpp hand/graspit.cpp
+  PUBLIC_DEPS tograsp::geometry
+  PRIVATE_DEPS Ceres::ceres tinyxml2::tinyxml2)
 
 tograsp_module(nets
   SOURCES nets/runtime.cpp

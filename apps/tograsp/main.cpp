@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   app.add_option("--categories", ctx.categories_file,
                  "Categories YAML (default: the built-in configs/categories.yaml)");
   cli::add_objects_commands(app, ctx);
+  cli::add_hand_commands(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <map>
-#include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -31,6 +30,7 @@ Matrix3d view_for(const std::string& category) {
   if (category == "bottle") return make((x + 0.3 * y).normalized(), z, 20);
   if (category == "knife") return make(x, y, 15);
   if (category == "spoon") return make(x, z, 40);
+  if (category == "hand") return make(x, y, 35);  // from the palm side
   return make(x, z, 25);
 }
 
@@ -42,6 +42,7 @@ cv::Scalar part_colour(int part) {
   return kColours[part % 8];
 }
 
+// Flat-shaded triangles with a z-buffer, fitted into `box`.
 void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh,
                const Matrix3d& view) {
   std::vector<Vector3d> v;
@@ -51,28 +52,45 @@ void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh,
   const double span = std::max(b.sizes().x(), b.sizes().y());
   const double s = 0.86 * std::min(box.width, box.height) / std::max(span, 1e-9);
   const Vector3d c = b.center();
-  std::vector<int> order(mesh.faces.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::vector<double> depth(mesh.faces.size());
+  for (auto& p : v) {
+    p = Vector3d(box.width / 2.0 + s * (p.x() - c.x()), box.height / 2.0 - s * (p.y() - c.y()),
+                 p.z());
+  }
+  cv::Mat depth(box.height, box.width, CV_64F, cv::Scalar(-1e30));
+  const Vector3d light = Vector3d(0.3, 0.5, 1.0).normalized();
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const auto& t = mesh.faces[f];
-    depth[f] = v[t[0]].z() + v[t[1]].z() + v[t[2]].z();
-  }
-  std::sort(order.begin(), order.end(), [&](int a, int b2) { return depth[a] < depth[b2]; });
-  const Vector3d light = Vector3d(0.3, 0.5, 1.0).normalized();
-  for (int f : order) {
-    const auto& t = mesh.faces[f];
-    const Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
+    const Vector3d &p0 = v[t[0]], &p1 = v[t[1]], &p2 = v[t[2]];
+    const double area =
+        (p1.x() - p0.x()) * (p2.y() - p0.y()) - (p2.x() - p0.x()) * (p1.y() - p0.y());
+    if (std::abs(area) < 1e-12) continue;
+    const Vector3d n = (view * (mesh.vertices[t[1]] - mesh.vertices[t[0]]))
+                           .cross(view * (mesh.vertices[t[2]] - mesh.vertices[t[0]]))
+                           .normalized();
     const double shade = 0.35 + 0.65 * std::abs(n.dot(light));
     const cv::Scalar colour = part_colour(mesh.has_parts() ? mesh.face_parts[f] : -1) * shade;
-    cv::Point pts[3];
-    for (int k = 0; k < 3; ++k) {
-      const Vector3d& p = v[t[k]];
-      pts[k] =
-          cv::Point(static_cast<int>(std::lround(box.x + box.width / 2 + s * (p.x() - c.x()))),
-                    static_cast<int>(std::lround(box.y + box.height / 2 - s * (p.y() - c.y()))));
+    const cv::Vec3b bgr(static_cast<uchar>(colour[0]), static_cast<uchar>(colour[1]),
+                        static_cast<uchar>(colour[2]));
+    const int x0 = std::max(0, static_cast<int>(std::floor(std::min({p0.x(), p1.x(), p2.x()}))));
+    const int x1 =
+        std::min(box.width - 1, static_cast<int>(std::ceil(std::max({p0.x(), p1.x(), p2.x()}))));
+    const int y0 = std::max(0, static_cast<int>(std::floor(std::min({p0.y(), p1.y(), p2.y()}))));
+    const int y1 =
+        std::min(box.height - 1, static_cast<int>(std::ceil(std::max({p0.y(), p1.y(), p2.y()}))));
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const double px = x + 0.5, py = y + 0.5;
+        const double w0 = ((p1.x() - px) * (p2.y() - py) - (p2.x() - px) * (p1.y() - py)) / area;
+        const double w1 = ((p2.x() - px) * (p0.y() - py) - (p0.x() - px) * (p2.y() - py)) / area;
+        const double w2 = 1 - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        const double z = w0 * p0.z() + w1 * p1.z() + w2 * p2.z();
+        double& d = depth.at<double>(y, x);
+        if (z <= d) continue;
+        d = z;
+        img.at<cv::Vec3b>(box.y + y, box.x + x) = bgr;
+      }
     }
-    cv::fillConvexPoly(img, pts, 3, colour, cv::LINE_AA);
   }
 }
 
@@ -89,7 +107,7 @@ void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesys
   const int caption_h = 18, line_h = 18, legend_h = 6 + line_h * static_cast<int>(legend.size());
   const int cols = std::min<int>(columns, static_cast<int>(items.size()));
   const int rows = (static_cast<int>(items.size()) + cols - 1) / cols;
-  cv::Mat img(legend_h + rows * (tile + caption_h), std::max(cols * tile, 420), CV_8UC3,
+  cv::Mat img(legend_h + rows * (tile + caption_h), std::max(cols * tile, 480), CV_8UC3,
               cv::Scalar(255, 255, 255));
   for (std::size_t i = 0; i < items.size(); ++i) {
     const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;

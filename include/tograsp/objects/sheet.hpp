@@ -1,7 +1,7 @@
 #pragma once
-// Contact sheets: a grid of small orthographic pictures of meshes, flat-shaded, faces coloured
-// by part (grey when unlabelled). Painter's algorithm: enough to check shapes and labels by
-// eye, not a renderer.
+// Contact sheets: a grid of small orthographic pictures of meshes, flat-shaded with a z-buffer,
+// faces coloured by part (grey when unlabelled): enough to check shapes and labels by eye, not
+// a renderer.
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -1,0 +1,59 @@
+#include "tograsp/geometry/shapes.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "tograsp/core/error.hpp"
+
+namespace tograsp::geometry {
+
+using Eigen::Vector3d;
+
+double segment_distance(const Vector3d& p, const Vector3d& a, const Vector3d& b) {
+  const Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * ab)).norm();
+}
+
+Mesh capsule_mesh(const Vector3d& a, const Vector3d& b, double r, int segments, int rings) {
+  if (!(r > 0)) throw core::InputError("capsule", "radius", "a positive value");
+  const Vector3d axis = (b - a).norm() > 1e-12 ? Vector3d((b - a).normalized()) : Vector3d::UnitZ();
+  const Vector3d u = axis.unitOrthogonal(), v = axis.cross(u);
+  Mesh m;
+  // Rings from the pole at a to the pole at b: the first hemisphere, then the second.
+  m.vertices.push_back(a - r * axis);
+  std::vector<int> ring_start;
+  for (int half = 0; half < 2; ++half) {
+    for (int i = half == 0 ? 1 : 0; i < (half == 0 ? rings + 1 : rings); ++i) {
+      const double phi =
+          M_PI / 2 *
+          (half == 0 ? static_cast<double>(i) / rings - 1.0 : static_cast<double>(i) / rings);
+      const Vector3d c = (half == 0 ? a : b) + r * std::sin(phi) * axis;
+      ring_start.push_back(static_cast<int>(m.vertices.size()));
+      for (int j = 0; j < segments; ++j) {
+        const double t = 2 * M_PI * j / segments;
+        m.vertices.push_back(c + r * std::cos(phi) * (std::cos(t) * u + std::sin(t) * v));
+      }
+    }
+  }
+  m.vertices.push_back(b + r * axis);
+  const int top = static_cast<int>(m.vertices.size()) - 1;
+  auto at = [&](int ring, int j) { return ring_start[ring] + (j % segments); };
+  for (int j = 0; j < segments; ++j) m.faces.emplace_back(0, at(0, j + 1), at(0, j));
+  for (std::size_t i = 0; i + 1 < ring_start.size(); ++i) {
+    const int ri = static_cast<int>(i);
+    for (int j = 0; j < segments; ++j) {
+      m.faces.emplace_back(at(ri, j), at(ri, j + 1), at(ri + 1, j + 1));
+      m.faces.emplace_back(at(ri, j), at(ri + 1, j + 1), at(ri + 1, j));
+    }
+  }
+  const int last = static_cast<int>(ring_start.size()) - 1;
+  for (int j = 0; j < segments; ++j) m.faces.emplace_back(top, at(last, j), at(last, j + 1));
+  if (volume(m) < 0) {
+    for (auto& f : m.faces) std::swap(f[1], f[2]);
+  }
+  return m;
+}
+
+}  // namespace tograsp::geometry
