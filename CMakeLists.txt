@@ -25,6 +25,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Torch REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(tinyxml2 REQUIRED)
+find_package(Qhull REQUIRED)
 
 include(cmake/TograspModule.cmake)
 

@@ -9,6 +9,7 @@ target_link_libraries(tograsp_core PUBLIC Threads::Threads)
 tograsp_module(geometry
   SOURCES geometry/transform.cpp geometry/symmetry.cpp geometry/mesh.cpp geometry/mesh_io.cpp
           geometry/sampling.cpp geometry/voxel.cpp geometry/shapes.cpp
+          geometry/distance_field.cpp
   PUBLIC_DEPS tograsp::core Eigen3::Eigen
   PRIVATE_DEPS assimp::assimp)
 
@@ -16,10 +17,13 @@ tograsp_module(geometry
 set(TOGRASP_GENERATED ${PROJECT_BINARY_DIR}/generated)
 file(READ ${PROJECT_SOURCE_DIR}/configs/categories.yaml TOGRASP_CATEGORIES_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/demo.yaml TOGRASP_DEMO_YAML)
+file(READ ${PROJECT_SOURCE_DIR}/configs/rules.yaml TOGRASP_RULES_YAML)
+file(READ ${PROJECT_SOURCE_DIR}/configs/hand.yaml TOGRASP_HAND_YAML)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/builtin_configs.hpp.in
                ${TOGRASP_GENERATED}/tograsp_builtin_configs.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${PROJECT_SOURCE_DIR}/configs/categories.yaml ${PROJECT_SOURCE_DIR}/configs/demo.yaml)
+             ${PROJECT_SOURCE_DIR}/configs/categories.yaml ${PROJECT_SOURCE_DIR}/configs/demo.yaml
+             ${PROJECT_SOURCE_DIR}/configs/rules.yaml ${PROJECT_SOURCE_DIR}/configs/hand.yaml)
 
 tograsp_module(objects
   SOURCES objects/category.cpp objects/generators.cpp objects/library.cpp objects/import.cpp
@@ -37,3 +41,9 @@ tograsp_module(nets
   SOURCES nets/runtime.cpp
   PUBLIC_DEPS tograsp::core
   PRIVATE_DEPS ${TORCH_LIBRARIES})
+
+tograsp_module(grasp
+  SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp
+  PUBLIC_DEPS tograsp::hand tograsp::objects
+  PRIVATE_DEPS Qhull::qhullcpp Qhull::qhull_r)
+target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})

@@ -3,9 +3,11 @@ add_library(tograsp_testing INTERFACE)
 target_include_directories(tograsp_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 tograsp_test(core SOURCES core/test_core.cpp)
-tograsp_test(geometry SOURCES geometry/test_geometry.cpp geometry/test_voxel.cpp)
+tograsp_test(geometry SOURCES geometry/test_geometry.cpp geometry/test_voxel.cpp
+                               geometry/test_distance_field.cpp)
 tograsp_test(objects SOURCES objects/test_objects.cpp)
 tograsp_test(hand SOURCES hand/test_hand.cpp)
+tograsp_test(grasp SOURCES grasp/test_grasp.cpp)
 tograsp_test(nets SOURCES nets/test_runtime.cpp DEPS ${TORCH_LIBRARIES})
 
 add_subdirectory(cli)

@@ -33,6 +33,7 @@ void sheet(const std::filesystem::path& lib, const std::string& category, int ma
 
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
+void add_grasps_commands(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
                  "Categories YAML (default: the built-in configs/categories.yaml)");
   cli::add_objects_commands(app, ctx);
   cli::add_hand_commands(app, ctx);
+  cli::add_grasps_commands(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

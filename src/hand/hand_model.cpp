@@ -122,6 +122,29 @@ std::vector<Capsule> HandModel::capsules(const Beta& beta) const {
   return out;
 }
 
+std::vector<Pad> HandModel::pads(const Beta& beta) const {
+  const double s = length_ / kReferenceLength;
+  std::array<std::array<Vector3d, 4>, 5> chain;
+  std::array<std::array<Matrix3d, 3>, 5> frames;
+  detail::finger_chain<double>(*this, beta.data(), 1.0, chain, &frames);
+  const auto caps = capsules(beta);
+  std::vector<Pad> out;
+  const double palm_z = 0.0125 * s;
+  for (const Vector3d& p :
+       {Vector3d(0.045, -0.008, 0), Vector3d(0.072, 0.002, 0), Vector3d(0.06, 0.024, 0)}) {
+    out.push_back({p * s + Vector3d(0, 0, palm_z), Vector3d::UnitZ(), 0});
+  }
+  for (int f = 0; f < 5; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const Capsule& c = caps[caps.size() - 15 + 3 * f + k];
+      const Vector3d n = frames[f][k].col(2);
+      const double t = k == 2 ? 0.6 : 0.5;
+      out.push_back({c.a + t * (c.b - c.a) + c.radius * n, n, c.link});
+    }
+  }
+  return out;
+}
+
 geometry::Mesh HandModel::skin(const Beta& beta, std::vector<int>* vertex_links) const {
   geometry::Mesh mesh;
   if (vertex_links) vertex_links->clear();

@@ -11,6 +11,10 @@ namespace tograsp::objects {
 namespace fs = std::filesystem;
 using core::InputError;
 
+bool is_reserved_folder(const std::string& name) {
+  return name == "settings" || name == "grasps";
+}
+
 std::string split_for_index(int index) {
   const int r = index % 10;
   return r == 1 ? "test" : r == 2 ? "val" : "train";
@@ -35,7 +39,7 @@ Library::Library(fs::path dir) : dir_(std::move(dir)) {
   for (const auto& cat : fs::directory_iterator(dir_, ec)) {
     if (!cat.is_directory() || core::is_temporary_name(cat.path())) continue;
     const std::string cname = cat.path().filename().string();
-    if (cname.empty() || cname[0] == '.' || cname == "settings") continue;
+    if (cname.empty() || cname[0] == '.' || is_reserved_folder(cname)) continue;
     for (const auto& obj : fs::directory_iterator(cat.path())) {
       if (!obj.is_directory() || core::is_temporary_name(obj.path())) continue;
       const nlohmann::json meta = read_json(obj.path() / "meta.json");

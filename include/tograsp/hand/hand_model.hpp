@@ -43,6 +43,13 @@ struct Capsule {
   int link;
 };
 
+// A virtual contact (GraspIt's term): a point on the palmar skin where the hand is meant to
+// touch, with its outward normal.
+struct Pad {
+  Eigen::Vector3d point, normal;  // hand frame
+  int link;
+};
+
 class HandModel {
  public:
   // Wrist crease to middle fingertip, metres; every length scales with it. Throws InputError
@@ -60,6 +67,9 @@ class HandModel {
   Keypoints keypoints(const Beta& beta, double scale = 1.0) const;
   // Collision geometry in the hand frame: palm capsules, then one per finger segment.
   std::vector<Capsule> capsules(const Beta& beta) const;
+  // Virtual contacts: three on the palm, then one on the palmar side of every finger segment
+  // (at its middle; at 60 % of the distal segments).
+  std::vector<Pad> pads(const Beta& beta) const;
   // A skin for rendering: one closed capsule mesh per collision capsule (so every component
   // is watertight), in the hand frame; vertex_links[i] is the link of vertex i.
   geometry::Mesh skin(const Beta& beta, std::vector<int>* vertex_links = nullptr) const;

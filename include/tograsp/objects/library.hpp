@@ -4,6 +4,7 @@
 //                         parts.json    {"names": [...], "face_parts": [...]} (empty if unlabelled)
 //                         voxels.binvox solid occupancy, 50^3, fitted as geometry::fit_frame
 //                         meta.json     id, category, split, source, parameters, sizes
+//   <lib>/settings/, <lib>/grasps/      outputs of later stages (never categories)
 // Each object directory is written atomically, so a listed object is always complete.
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -29,6 +30,9 @@ struct ObjectEntry {
   std::string id, category, split;
   std::filesystem::path dir;
 };
+
+// Top-level folders of a library that hold stage outputs, not categories: settings, grasps.
+bool is_reserved_folder(const std::string& name);
 
 // Instance-level split of the index-th object of a category: every 10 objects hold one test
 // (index % 10 == 1) and one validation (index % 10 == 2) object, so that even small sets

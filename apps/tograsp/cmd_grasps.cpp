@@ -1,0 +1,314 @@
+// tograsp grasps plan | info | sheet
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/parallel.hpp"
+#include "tograsp/core/progress.hpp"
+#include "tograsp/grasp/planner.hpp"
+#include "tograsp/objects/library.hpp"
+#include "tograsp/objects/sheet.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+struct Shard {
+  int index = 0, count = 1;
+};
+
+Shard parse_shard(const std::string& text) {
+  Shard s;
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    s.index = std::stoi(text.substr(0, slash));
+    s.count = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw InputError("--shard", "'" + text + "'", "i/N with 0 <= i < N");
+  }
+  if (s.count < 1 || s.index < 0 || s.index >= s.count) {
+    throw InputError("--shard", "'" + text + "'", "i/N with 0 <= i < N");
+  }
+  return s;
+}
+
+struct PlanArgs {
+  std::string lib, out, task, category, split, shard;
+  bool resume = false;
+  grasp::PlannerOptions options;
+};
+
+void plan(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
+  const auto reg = ctx.categories();
+  const auto rules = grasp::Rules::builtin(reg);
+  const auto hand_cfg = grasp::builtin_hand_config();
+  const hand::HandModel hand(hand_cfg.hand_length);
+  const Shard shard = parse_shard(args.shard);
+  if (args.options.per_object < 1)
+    throw InputError("--per-object", std::to_string(args.options.per_object), "at least 1");
+  const auto lib = objects::Library::open(args.lib);
+  if (!args.category.empty()) reg.get(args.category);
+  // With a task, only the categories that have it; an unknown task is an error.
+  std::vector<objects::ObjectEntry> todo;
+  bool task_known = args.task.empty();
+  for (const auto& e : lib.entries(args.category, args.split)) {
+    const auto& cat = reg.get(e.category, (fs::path(args.lib) / e.category).string());
+    if (!args.task.empty() &&
+        std::find(cat.tasks.begin(), cat.tasks.end(), args.task) == cat.tasks.end())
+      continue;
+    task_known = true;
+    if (static_cast<int>(core::stable_hash(e.category + "/" + e.id) % shard.count) != shard.index)
+      continue;
+    todo.push_back(e);
+  }
+  if (!task_known) {
+    if (!args.category.empty()) rules.get(reg.get(args.category), args.task);
+    throw InputError("--task", "'" + args.task + "'",
+                     "a task of a category in the library (see categories.yaml)");
+  }
+  if (lib.entries(args.category, args.split).empty()) {
+    throw InputError(args.lib, "", "a library with objects to plan for");
+  }
+  const std::string rule_name = args.task.empty() ? grasp::kRealistic : args.task;
+  const fs::path out =
+      args.out.empty() ? fs::path(args.lib) / "grasps" / rule_name : fs::path(args.out);
+  auto file_of = [&](const objects::ObjectEntry& e) {
+    return out / e.category / (e.id + ".jsonl");
+  };
+  std::vector<objects::ObjectEntry> jobs;
+  for (const auto& e : todo) {
+    if (fs::exists(file_of(e))) {
+      if (!args.resume)
+        throw InputError(file_of(e).string(), "", "no earlier output (use --resume to continue)");
+      continue;
+    }
+    jobs.push_back(e);
+  }
+  // Everything that can be refused is checked before anything is written.
+  for (const auto& e : jobs) rules.get(reg.get(e.category), args.task);
+  ctx.save_settings(cmd, out / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  spdlog::info("planning {} grasps per object for {} objects ({} rule, {} done before)",
+               args.options.per_object, jobs.size(), rule_name, todo.size() - jobs.size());
+  const core::Rng root(ctx.seed);
+  core::Progress progress("grasps plan", jobs.size());
+  core::parallel_for(jobs.size(), [&](std::size_t i) {
+    const auto& e = jobs[i];
+    const auto& cat = reg.get(e.category);
+    const auto obj = lib.load(e);
+    const grasp::GraspPlanner planner(obj.mesh, e.category + "/" + e.id, cat,
+                                      rules.get(cat, args.task), hand, hand_cfg.eigengrasps,
+                                      args.options);
+    core::Rng rng = root.derive("grasps/" + rule_name + "/" + e.category + "/" + e.id);
+    grasp::PlanStats stats;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto grasps = planner.plan(rng, &stats);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::string text;
+    for (const auto& g : grasps) {
+      nlohmann::json j = grasp::grasp_to_json(g, cat);
+      j["object"] = e.id;
+      j["category"] = e.category;
+      j["rule"] = rule_name;
+      j["seed"] = ctx.seed;
+      text += j.dump() + "\n";
+    }
+    core::write_file_atomic(file_of(e), text);
+    nlohmann::json summary = {{"object", e.id},
+                              {"category", e.category},
+                              {"rule", rule_name},
+                              {"accepted", stats.accepted},
+                              {"attempts", stats.attempts},
+                              {"rejected",
+                               {{"few_contacts", stats.few_contacts},
+                                {"penetration", stats.penetrating},
+                                {"rule", stats.rule},
+                                {"no_force_closure", stats.no_closure},
+                                {"similar", stats.similar}}},
+                              {"seconds", secs}};
+    fs::path stats_file = file_of(e);
+    core::write_file_atomic(stats_file.replace_extension(".stats.json"), summary.dump(1) + "\n");
+    if (static_cast<int>(grasps.size()) < args.options.per_object) {
+      spdlog::warn("{}/{}: {} of {} grasps after {} attempts", e.category, e.id, grasps.size(),
+                   args.options.per_object, stats.attempts);
+    }
+    progress.tick();
+  });
+}
+
+struct LoadedGrasps {
+  std::string category, id, rule;
+  std::vector<grasp::HumanGrasp> grasps;
+};
+
+std::vector<LoadedGrasps> read_grasp_dir(const fs::path& dir,
+                                         const objects::CategoryRegistry& reg) {
+  if (!fs::is_directory(dir))
+    throw InputError(dir.string(), "", "a grasp directory (from 'grasps plan')");
+  std::vector<LoadedGrasps> out;
+  std::vector<fs::path> files;
+  for (const auto& f : fs::recursive_directory_iterator(dir)) {
+    if (f.is_regular_file() && f.path().extension() == ".jsonl" &&
+        !core::is_temporary_name(f.path())) {
+      files.push_back(f.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    LoadedGrasps lg;
+    lg.category = f.parent_path().filename().string();
+    lg.id = f.stem().string();
+    const auto& cat = reg.get(lg.category, f.string());
+    std::istringstream in(core::read_file(f));
+    std::string line;
+    int n = 0;
+    while (std::getline(in, line)) {
+      ++n;
+      if (line.empty()) continue;
+      const std::string where = f.string() + ":" + std::to_string(n);
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(line);
+        lg.rule = j.at("rule").get<std::string>();
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError(where, "", std::string("a JSON grasp record (") + e.what() + ")");
+      }
+      lg.grasps.push_back(grasp::grasp_from_json(j, cat, where));
+    }
+    out.push_back(std::move(lg));
+  }
+  if (out.empty())
+    throw InputError(dir.string(), "", "at least one <category>/<id>.jsonl grasp file");
+  return out;
+}
+
+void info(const Context& ctx, const fs::path& dir) {
+  const auto reg = ctx.categories();
+  const auto all = read_grasp_dir(dir, reg);
+  struct Row {
+    int objects = 0, grasps = 0, contacts = 0;
+    std::vector<double> eps;
+    std::map<std::string, int> parts;
+  };
+  std::map<std::pair<std::string, std::string>, Row> rows;
+  for (const auto& lg : all) {
+    Row& r = rows[{lg.category, lg.rule}];
+    ++r.objects;
+    const auto& cat = reg.get(lg.category);
+    for (const auto& g : lg.grasps) {
+      ++r.grasps;
+      r.contacts += static_cast<int>(g.contacts.size());
+      r.eps.push_back(g.epsilon);
+      for (const auto& c : g.contacts) r.parts[c.part >= 0 ? cat.parts[c.part] : "unlabelled"]++;
+    }
+  }
+  std::cout << "| category | rule | objects | grasps | contacts / grasp | epsilon median (min-max) "
+               "| contacts by part |\n"
+               "|---|---|---|---|---|---|---|\n";
+  for (auto& [key, r] : rows) {
+    std::sort(r.eps.begin(), r.eps.end());
+    std::string parts;
+    for (const auto& [p, n] : r.parts)
+      parts += fmt::format("{}{} {}", parts.empty() ? "" : ", ", p, n);
+    std::cout << fmt::format("| {} | {} | {} | {} | {:.1f} | {} | {} |\n", key.first, key.second,
+                             r.objects, r.grasps, r.grasps ? double(r.contacts) / r.grasps : 0.0,
+                             r.eps.empty()
+                                 ? "-"
+                                 : fmt::format("{:.3f} ({:.3f}-{:.3f})", r.eps[r.eps.size() / 2],
+                                               r.eps.front(), r.eps.back()),
+                             parts);
+  }
+}
+
+void sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& dir, int per_object,
+           int max_objects, const fs::path& png) {
+  if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
+  const auto reg = ctx.categories();
+  const auto lib = objects::Library::open(lib_dir);
+  const auto all = read_grasp_dir(dir, reg);
+  const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
+  std::vector<geometry::Mesh> scenes;
+  std::vector<std::string> captions, cats;
+  std::map<std::string, int> shown;
+  for (const auto& lg : all) {
+    if (shown[lg.category] >= max_objects || lg.grasps.empty()) continue;
+    ++shown[lg.category];
+    const auto entries = lib.entries(lg.category);
+    const auto it =
+        std::find_if(entries.begin(), entries.end(), [&](const auto& e) { return e.id == lg.id; });
+    if (it == entries.end())
+      throw InputError(dir.string(), lg.category + "/" + lg.id, "an object of " + lib_dir.string());
+    const auto obj = lib.load(*it);
+    for (int g = 0; g < std::min<int>(per_object, lg.grasps.size()); ++g) {
+      geometry::Mesh scene = obj.mesh;
+      geometry::Mesh skin = hand.skin(lg.grasps[g].beta);
+      geometry::transform(skin, Eigen::Affine3d(lg.grasps[g].T_object_hand.matrix()));
+      const int offset = static_cast<int>(scene.vertices.size());
+      const int hand_part = static_cast<int>(scene.part_names.size());
+      if (!scene.has_parts()) scene.face_parts.assign(scene.faces.size(), hand_part);
+      scene.part_names.push_back("hand");
+      scene.vertices.insert(scene.vertices.end(), skin.vertices.begin(), skin.vertices.end());
+      for (const auto& f : skin.faces)
+        scene.faces.push_back(f.array() + offset), scene.face_parts.push_back(hand_part);
+      scenes.push_back(std::move(scene));
+      captions.push_back(fmt::format("{} {} eps {:.2f}", lg.id, lg.rule, lg.grasps[g].epsilon));
+      cats.push_back(lg.category);
+    }
+  }
+  std::vector<objects::SheetItem> items;
+  for (std::size_t i = 0; i < scenes.size(); ++i)
+    items.push_back({&scenes[i], cats[i], captions[i]});
+  objects::write_contact_sheet(items, png, std::max(1, per_object), 220);
+  spdlog::info("wrote {} ({} grasps)", png.string(), items.size());
+}
+
+}  // namespace
+
+void add_grasps_commands(CLI::App& app, Context& ctx) {
+  CLI::App* grasps = app.add_subcommand("grasps", "Human grasps: plan, inspect, draw");
+  grasps->require_subcommand(1);
+  static PlanArgs a;
+  a.shard = "0/1";
+  auto* pl = grasps->add_subcommand("plan", "EigenGrasp annealing planner over a library");
+  pl->add_option("--lib", a.lib, "Library directory")->required();
+  pl->add_option("--task", a.task, "Plan with this task's rule (default: the realistic rule)");
+  pl->add_option("--category", a.category, "Only this category");
+  pl->add_option("--split", a.split, "Only this split (train, val, test)");
+  pl->add_option("--out", a.out, "Output directory (default: <lib>/grasps/<rule>)");
+  pl->add_option("--per-object", a.options.per_object, "Grasps to keep per object");
+  pl->add_option("--max-attempts", a.options.max_attempts, "Annealing runs per object at most")
+      ->check(CLI::PositiveNumber);
+  pl->add_option("--steps", a.options.steps, "Annealing steps per run")->check(CLI::PositiveNumber);
+  pl->add_option("--shard", a.shard, "Plan only shard i of N (objects by a hash of their id)");
+  pl->add_flag("--resume", a.resume, "Skip objects already planned");
+  pl->callback([&ctx, pl] { ctx.action = [&ctx, pl] { plan(*pl, ctx, a); }; });
+
+  static std::string dir, lib, png;
+  static int per_object = 4, max_objects = 2;
+  auto* inf = grasps->add_subcommand("info", "Counts, quality and touched parts (Markdown)");
+  inf->add_option("--grasps", dir, "Grasp directory")->required();
+  inf->callback([&ctx] { ctx.action = [&ctx] { info(ctx, dir); }; });
+  auto* sh =
+      grasps->add_subcommand("sheet", "Picture of grasps: hand skin on the object, parts coloured");
+  sh->add_option("--lib", lib, "Library directory")->required();
+  sh->add_option("--grasps", dir, "Grasp directory")->required();
+  sh->add_option("--out", png, "Output .png")->required();
+  sh->add_option("--per-object", per_object, "Grasps per object")->check(CLI::Range(1, 16));
+  sh->add_option("--max-objects", max_objects, "Objects per category")->check(CLI::Range(1, 64));
+  sh->callback(
+      [&ctx] { ctx.action = [&ctx] { sheet(ctx, lib, dir, per_object, max_objects, png); }; });
+}
+
+}  // namespace tograsp::cli

@@ -1,0 +1,40 @@
+#pragma once
+// EigenGrasps (Ciocarlie & Allen): a low-dimensional posture subspace beta = mean + E a, here
+// the principal components of canonical human grasp postures (configs/hand.yaml).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tograsp/core/config.hpp"
+#include "tograsp/hand/hand_model.hpp"
+
+namespace tograsp::grasp {
+
+struct EigenGrasps {
+  hand::Beta mean = hand::Beta::Zero();
+  Eigen::Matrix<double, hand::kJoints, Eigen::Dynamic> basis;  // orthonormal columns
+  Eigen::VectorXd lo, hi;         // amplitude ranges spanned by the postures, with a margin
+  double explained_variance = 0;  // fraction of the postures' variance the basis keeps
+
+  int size() const { return static_cast<int>(basis.cols()); }
+  // The posture for amplitudes `a`, clamped to the joint limits.
+  hand::Beta posture(const Eigen::VectorXd& a) const;
+  Eigen::VectorXd project(const hand::Beta& beta) const;
+
+  // PCA over postures (radians); throws InputError unless 1 <= k < number of postures.
+  static EigenGrasps from_postures(const std::vector<hand::Beta>& postures, int k);
+};
+
+struct HandConfig {
+  double hand_length = 0.19;
+  std::vector<std::string> posture_names;
+  std::vector<hand::Beta> postures;  // radians, within the joint limits
+  EigenGrasps eigengrasps;
+};
+
+// configs/hand.yaml: unknown keys, postures of the wrong length or outside the limits throw
+// InputError naming the file and key.
+HandConfig read_hand_config(const core::Config& config);
+HandConfig builtin_hand_config();
+
+}  // namespace tograsp::grasp

@@ -1,0 +1,169 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/grasp/planner.hpp"
+#include "tograsp/objects/generators.hpp"
+
+namespace tograsp::grasp {
+namespace {
+
+using Eigen::Vector3d;
+
+Contact contact(const Vector3d& p, const Vector3d& outward) {
+  return {p, outward.normalized(), 0, 0};
+}
+
+TEST(Quality, AntipodalPairOnABoxIsForceClosureAndOneContactIsNot) {
+  // A 4 cm box squeezed on two opposite faces.
+  const std::vector<Contact> pair = {contact({0.02, 0, 0}, {1, 0, 0}),
+                                     contact({-0.02, 0, 0}, {-1, 0, 0})};
+  const Quality q = grasp_quality(pair, Vector3d::Zero(), 0.035);
+  EXPECT_TRUE(q.force_closure);
+  EXPECT_GT(q.epsilon, 0.0);
+  EXPECT_GT(q.volume, 0.0);
+  // Hard point contacts cannot resist the twist about the line through them.
+  EXPECT_FALSE(grasp_quality(pair, Vector3d::Zero(), 0.035, 0.5, 8, 0.0).force_closure);
+  EXPECT_FALSE(grasp_quality({pair[0]}, Vector3d::Zero(), 0.035).force_closure);
+  // Without friction nothing holds.
+  EXPECT_FALSE(grasp_quality(pair, Vector3d::Zero(), 0.035, 0.0).force_closure);
+  // Two contacts on the same face push the same way: no closure.
+  EXPECT_FALSE(
+      grasp_quality({contact({0.02, 0, 0.01}, {1, 0, 0}), contact({0.02, 0, -0.01}, {1, 0, 0})},
+                    Vector3d::Zero(), 0.035)
+          .force_closure);
+}
+
+TEST(Quality, EpsilonIsInvariantToTranslationAndGrowsWithFriction) {
+  const std::vector<Contact> three = {contact({0.02, 0, 0}, {1, 0, 0}),
+                                      contact({-0.02, 0.01, 0}, {-1, 0, 0}),
+                                      contact({0, -0.02, 0}, {0, -1, 0})};
+  const Quality q = grasp_quality(three, Vector3d::Zero(), 0.035);
+  std::vector<Contact> moved = three;
+  const Vector3d shift(0.3, -1.2, 0.7);
+  for (auto& c : moved) c.point += shift;
+  const Quality qm = grasp_quality(moved, shift, 0.035);
+  EXPECT_NEAR(q.epsilon, qm.epsilon, 1e-9);
+  EXPECT_NEAR(q.volume, qm.volume, 1e-9);
+  EXPECT_GT(grasp_quality(three, Vector3d::Zero(), 0.035, 0.8).epsilon, q.epsilon);
+}
+
+TEST(EigenGrasps, PcaOfThePosturesSpansThem) {
+  const HandConfig h = builtin_hand_config();
+  EXPECT_EQ(h.eigengrasps.size(), 3);
+  EXPECT_GT(h.eigengrasps.explained_variance, 0.8);
+  const auto& b = h.eigengrasps.basis;
+  EXPECT_TRUE(
+      tograsp::testing::near_matrix(b.transpose() * b, Eigen::MatrixXd::Identity(3, 3), 1e-9));
+  // Every posture lies inside the amplitude box.
+  for (const auto& p : h.postures) {
+    const Eigen::VectorXd a = h.eigengrasps.project(p);
+    EXPECT_TRUE((a.array() >= h.eigengrasps.lo.array()).all() &&
+                (a.array() <= h.eigengrasps.hi.array()).all());
+  }
+  EXPECT_THROW(EigenGrasps::from_postures(h.postures, 0), core::InputError);
+}
+
+TEST(Rules, BuiltinRulesCoverEveryTask) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  const Rules rules = Rules::builtin(reg);
+  const auto& knife = reg.get("knife");
+  const PartRule& realistic = rules.get(knife, "");
+  EXPECT_TRUE(realistic.allowed[knife.part_index("handle", "t")]);
+  EXPECT_FALSE(realistic.allowed[knife.part_index("blade_edge", "t")]);
+  const PartRule& cut = rules.get(knife, "cut");
+  EXPECT_TRUE(cut.approach.has_value());
+  EXPECT_TRUE(cut.allows_approach(Vector3d(0, -1, 0)));
+  EXPECT_FALSE(cut.allows_approach(Vector3d(0, 1, 0)));
+  EXPECT_THROW(rules.get(knife, "stir"), core::InputError);
+  const PartRule& stir = rules.get(reg.get("spoon"), "stir");
+  EXPECT_TRUE(stir.allows(0, Vector3d(-0.09, 0, 0), Vector3d(-0.1, -0.02, -0.01),
+                          Vector3d(0.1, 0.02, 0.01)));
+  EXPECT_FALSE(
+      stir.allows(0, Vector3d(0.0, 0, 0), Vector3d(-0.1, -0.02, -0.01), Vector3d(0.1, 0.02, 0.01)));
+  // A rule file naming a part the category lacks is refused.
+  const std::string bad = "realistic: {knife: {avoid: [bowl]}}\ntasks: {}\n";
+  EXPECT_THROW(Rules::from_config(core::Config::parse(bad, "r.yaml"), reg), core::InputError);
+}
+
+class Planner : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};
+
+// Planned grasps obey their rule, the joint limits and the acceptance criteria, and the same
+// seed gives the same grasps.
+TEST_P(Planner, GraspsHonourTheRuleAndAreReproducible) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  const auto rules = Rules::builtin(reg);
+  const auto& cat = reg.get(GetParam().first);
+  const std::string task = GetParam().second;
+  core::Rng gen(31);
+  const auto obj = objects::generate_object(cat, gen).mesh;
+  const HandConfig h = builtin_hand_config();
+  const hand::HandModel hand(h.hand_length);
+  PlannerOptions opt;
+  opt.per_object = 3;
+  opt.max_attempts = 250;
+  const PartRule& rule = rules.get(cat, task);
+  const GraspPlanner planner(obj, "test", cat, rule, hand, h.eigengrasps, opt);
+  core::Rng rng(5);
+  PlanStats stats;
+  const auto grasps = planner.plan(rng, &stats);
+  ASSERT_EQ(grasps.size(), 3u) << cat.name << " " << task << ": " << stats.attempts
+                               << " attempts, few contacts " << stats.few_contacts
+                               << ", penetrating " << stats.penetrating << ", rule " << stats.rule
+                               << ", no closure " << stats.no_closure << ", similar "
+                               << stats.similar;
+  const Eigen::AlignedBox3d box = geometry::bounds(obj);
+  for (const auto& g : grasps) {
+    EXPECT_NO_THROW(hand::HandModel::check(g.beta, "planned"));
+    EXPECT_GE(g.contacts.size(), 3u);
+    EXPECT_LE(g.penetration, opt.max_penetration);
+    EXPECT_GT(g.epsilon, 0.0);
+    EXPECT_TRUE(rule.allows_approach(g.T_object_hand.linear().col(2)));
+    for (const auto& c : g.contacts) {
+      EXPECT_TRUE(rule.allows(c.part, c.point, box.min(), box.max()))
+          << cat.parts[c.part] << " touched under " << rule.name;
+    }
+    // The recorded contacts are what the planner finds again for that pose.
+    double pen = 0;
+    EXPECT_EQ(planner.contacts(g.T_object_hand, g.beta, &pen).size(), g.contacts.size());
+    const auto back =
+        grasp_from_json(nlohmann::json::parse(grasp_to_json(g, cat).dump()), cat, "t");
+    EXPECT_TRUE(tograsp::testing::near_matrix(back.T_object_hand.matrix(), g.T_object_hand.matrix(),
+                                              1e-12));
+    EXPECT_EQ(back.contacts.size(), g.contacts.size());
+  }
+  // Same seed, same stream: the first grasp comes out again, bit for bit.
+  opt.per_object = 1;
+  const GraspPlanner once(obj, "test", cat, rule, hand, h.eigengrasps, opt);
+  core::Rng again(5);
+  const auto repeat = once.plan(again);
+  ASSERT_EQ(repeat.size(), 1u);
+  EXPECT_EQ(grasp_to_json(repeat[0], cat).dump(), grasp_to_json(grasps[0], cat).dump());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rules, Planner,
+    ::testing::Values(std::make_pair("bottle", ""), std::make_pair("bottle", "pour"),
+                      std::make_pair("bottle", "handover"), std::make_pair("knife", ""),
+                      std::make_pair("knife", "cut"), std::make_pair("knife", "handover"),
+                      std::make_pair("spoon", ""), std::make_pair("spoon", "stir"),
+                      std::make_pair("spoon", "handover")));
+
+TEST(Planner, RefusesUnlabelledObjectsUnderAPartRule) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  const auto& cat = reg.get("knife");
+  core::Rng gen(1);
+  auto mesh = objects::generate_object(cat, gen).mesh;
+  mesh.face_parts.clear();
+  const HandConfig h = builtin_hand_config();
+  const hand::HandModel hand;
+  EXPECT_THROW(
+      GraspPlanner(mesh, "x", cat, Rules::builtin(reg).get(cat, ""), hand, h.eigengrasps, {}),
+      core::InputError);
+}
+
+}  // namespace
+}  // namespace tograsp::grasp
