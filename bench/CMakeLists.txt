@@ -6,3 +6,7 @@ target_link_libraries(bench_objects PRIVATE tograsp::objects benchmark::benchmar
 add_executable(bench_blas bench_blas.cpp)
 target_compile_options(bench_blas PRIVATE -Wall -Wextra)
 target_link_libraries(bench_blas PRIVATE tograsp::nets ${TORCH_LIBRARIES} benchmark::benchmark)
+
+add_executable(bench_grasps bench_grasps.cpp)
+target_compile_options(bench_grasps PRIVATE -Wall -Wextra)
+target_link_libraries(bench_grasps PRIVATE tograsp::grasp benchmark::benchmark)

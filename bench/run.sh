@@ -18,5 +18,9 @@ end=$(date +%s.%N)
 echo "300 objects (mesh + parts + 50^3 voxels + metadata): $(echo "$end - $start" | bc) s"
 
 echo
+echo "## Human grasps and hand IK (1 thread)"
+"$build/bench/bench_grasps" --benchmark_counters_tabular=true
+
+echo
 echo "## LibTorch sgemm"
 "$build/bench/bench_blas" --benchmark_counters_tabular=true

@@ -2,3 +2,6 @@
 objects:
   per_category: 10        # procedural objects per category (bottle, knife, spoon)
   sheet_columns: 10
+grasps:
+  per_object: 4           # realistic human grasps per object (the synthetic set's)
+  task_per_object: 4      # task grasps per test-split object and task (the activity set's)

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <set>
 
 #include "context.hpp"
 #include "tograsp/core/config.hpp"
@@ -20,10 +21,12 @@ namespace {
 struct DemoConfig {
   int per_category = 10;
   int sheet_columns = 10;
+  int grasps_per_object = 4;
+  int task_grasps_per_object = 4;
 };
 
 DemoConfig read_demo_config(const core::Config& cfg) {
-  cfg.check_keys({"objects"});
+  cfg.check_keys({"objects", "grasps"});
   const core::Config o = cfg.section("objects");
   o.check_keys({"per_category", "sheet_columns"});
   DemoConfig d;
@@ -31,6 +34,15 @@ DemoConfig read_demo_config(const core::Config& cfg) {
   d.sheet_columns = o.get_or("sheet_columns", d.sheet_columns);
   if (d.per_category < 1) throw core::InputError(o.where("per_category"), "", "at least 1");
   if (d.sheet_columns < 1) throw core::InputError(o.where("sheet_columns"), "", "at least 1");
+  if (cfg.has("grasps")) {
+    const core::Config g = cfg.section("grasps");
+    g.check_keys({"per_object", "task_per_object"});
+    d.grasps_per_object = g.get_or("per_object", d.grasps_per_object);
+    d.task_grasps_per_object = g.get_or("task_per_object", d.task_grasps_per_object);
+    if (d.grasps_per_object < 1) throw core::InputError(g.where("per_object"), "", "at least 1");
+    if (d.task_grasps_per_object < 1)
+      throw core::InputError(g.where("task_per_object"), "", "at least 1");
+  }
   return d;
 }
 
@@ -41,32 +53,69 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
                                : core::Config::load(config_file);
   const DemoConfig demo = read_demo_config(cfg);
   ctx.save_settings(cmd, out / "settings.json", {{"config", cfg.used()}});
-  const auto t0 = std::chrono::steady_clock::now();
+  using clock = std::chrono::steady_clock;
+  auto seconds_since = [](clock::time_point t) {
+    return std::chrono::duration<double>(clock::now() - t).count();
+  };
+  std::string rows;
+
+  auto t = clock::now();
   const fs::path lib = out / "library";
   generate(cmd, ctx, {"all"}, demo.per_category, lib, /*resume=*/true);
   sheet(lib, "", 0, demo.sheet_columns, false, out / "objects.png");
   sheet(lib, "", 2, 4, true, out / "voxels.png");
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
   const auto entries = objects::Library::open(lib).entries();
-  std::string report =
-      "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
-      ". Settings: `settings.json`.\n\n## Stages\n\n| stage | status |\n|---|---|\n";
-  report +=
-      fmt::format("| objects (generate, voxelise) | done: {} objects in `library/`, {:.1f} s |\n",
-                  entries.size(), secs);
+  rows += fmt::format("| objects (generate, voxelise) | {} objects in `library/` | {:.1f} s |\n",
+                      entries.size(), seconds_since(t));
+
+  t = clock::now();
+  PlanArgs plan;
+  plan.lib = lib.string();
+  plan.resume = true;
+  plan.options.per_object = demo.grasps_per_object;
+  plan_grasps(cmd, ctx, plan);
+  grasps_sheet(ctx, lib, lib / "grasps" / "realistic", 4, 2, out / "grasps.png");
+  rows += fmt::format(
+      "| human grasps, realistic rule (synthetic set) | {} per object in "
+      "`library/grasps/realistic/` | {:.1f} s |\n",
+      demo.grasps_per_object, seconds_since(t));
+
+  t = clock::now();
+  const auto reg = ctx.categories();
+  std::set<std::string> tasks;
+  for (const auto& c : reg.all()) tasks.insert(c.tasks.begin(), c.tasks.end());
+  plan.split = "test";
+  plan.options.per_object = demo.task_grasps_per_object;
+  for (const auto& task : tasks) {
+    plan.task = task;
+    plan_grasps(cmd, ctx, plan);
+    grasps_sheet(ctx, lib, lib / "grasps" / task, 4, 1, out / ("grasps-" + task + ".png"));
+  }
+  rows += fmt::format(
+      "| human grasps per task (activity set), test-split objects | {} per object "
+      "and task in `library/grasps/<task>/` | {:.1f} s |\n",
+      demo.task_grasps_per_object, seconds_since(t));
+
+  std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
+                       ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
+                       "|---|---|---|\n" +
+                       rows;
   for (const char* stage :
-       {"human grasps (hand model, EigenGrasp planner)", "synthetic hand-object images",
-        "HOPS network", "mining activity images", "TOG-T / TOG-S networks",
-        "robot-side grasp selection"}) {
-    report += fmt::format("| {} | not built yet |\n", stage);
+       {"synthetic hand-object images", "HOPS network", "mining activity images",
+        "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
+    report += fmt::format("| {} | not built yet | |\n", stage);
   }
   report +=
       "\n## Objects\n\nProcedural objects coloured by part:\n\n![objects](objects.png)\n\n"
-      "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n";
+      "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n\n"
+      "## Human grasps\n\nRealistic rule (no grasp on a cap, a blade or a bowl):\n\n"
+      "![grasps](grasps.png)\n";
+  for (const auto& task : tasks) {
+    report += fmt::format("\nTask `{}`:\n\n![{}](grasps-{}.png)\n", task, task, task);
+  }
   core::write_file_atomic(out / "report.md", report);
-  spdlog::info("demo finished in {:.1f} s; report: {}", secs, (out / "report.md").string());
-  spdlog::warn("only the object stage is built so far; the report lists the others");
+  spdlog::info("demo finished; report: {}", (out / "report.md").string());
+  spdlog::warn("stages after the human grasps are not built yet; the report lists them");
 }
 
 }  // namespace

@@ -44,13 +44,9 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
-struct PlanArgs {
-  std::string lib, out, task, category, split, shard;
-  bool resume = false;
-  grasp::PlannerOptions options;
-};
+}  // namespace
 
-void plan(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
+void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
   const auto reg = ctx.categories();
   const auto rules = grasp::Rules::builtin(reg);
   const auto hand_cfg = grasp::builtin_hand_config();
@@ -97,7 +93,15 @@ void plan(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
     jobs.push_back(e);
   }
   // Everything that can be refused is checked before anything is written.
-  for (const auto& e : jobs) rules.get(reg.get(e.category), args.task);
+  for (const auto& e : jobs) {
+    const auto& rule = rules.get(reg.get(e.category), args.task);
+    const bool restricts =
+        std::find(rule.allowed.begin(), rule.allowed.end(), false) != rule.allowed.end();
+    if (restricts && !lib.load(e).mesh.has_parts()) {
+      throw InputError(e.category + "/" + e.id, "part labels",
+                       "a labelled object (the " + rule.name + " rule restricts parts)");
+    }
+  }
   ctx.save_settings(cmd, out / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
   spdlog::info("planning {} grasps per object for {} objects ({} rule, {} done before)",
                args.options.per_object, jobs.size(), rule_name, todo.size() - jobs.size());
@@ -147,6 +151,8 @@ void plan(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
     progress.tick();
   });
 }
+
+namespace {
 
 struct LoadedGrasps {
   std::string category, id, rule;
@@ -232,8 +238,10 @@ void info(const Context& ctx, const fs::path& dir) {
   }
 }
 
-void sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& dir, int per_object,
-           int max_objects, const fs::path& png) {
+}  // namespace
+
+void grasps_sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& dir, int per_object,
+                  int max_objects, const fs::path& png) {
   if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
   const auto reg = ctx.categories();
   const auto lib = objects::Library::open(lib_dir);
@@ -274,13 +282,10 @@ void sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& dir, int
   spdlog::info("wrote {} ({} grasps)", png.string(), items.size());
 }
 
-}  // namespace
-
 void add_grasps_commands(CLI::App& app, Context& ctx) {
   CLI::App* grasps = app.add_subcommand("grasps", "Human grasps: plan, inspect, draw");
   grasps->require_subcommand(1);
   static PlanArgs a;
-  a.shard = "0/1";
   auto* pl = grasps->add_subcommand("plan", "EigenGrasp annealing planner over a library");
   pl->add_option("--lib", a.lib, "Library directory")->required();
   pl->add_option("--task", a.task, "Plan with this task's rule (default: the realistic rule)");
@@ -293,7 +298,7 @@ void add_grasps_commands(CLI::App& app, Context& ctx) {
   pl->add_option("--steps", a.options.steps, "Annealing steps per run")->check(CLI::PositiveNumber);
   pl->add_option("--shard", a.shard, "Plan only shard i of N (objects by a hash of their id)");
   pl->add_flag("--resume", a.resume, "Skip objects already planned");
-  pl->callback([&ctx, pl] { ctx.action = [&ctx, pl] { plan(*pl, ctx, a); }; });
+  pl->callback([&ctx, pl] { ctx.action = [&ctx, pl] { plan_grasps(*pl, ctx, a); }; });
 
   static std::string dir, lib, png;
   static int per_object = 4, max_objects = 2;
@@ -307,8 +312,9 @@ void add_grasps_commands(CLI::App& app, Context& ctx) {
   sh->add_option("--out", png, "Output .png")->required();
   sh->add_option("--per-object", per_object, "Grasps per object")->check(CLI::Range(1, 16));
   sh->add_option("--max-objects", max_objects, "Objects per category")->check(CLI::Range(1, 64));
-  sh->callback(
-      [&ctx] { ctx.action = [&ctx] { sheet(ctx, lib, dir, per_object, max_objects, png); }; });
+  sh->callback([&ctx] {
+    ctx.action = [&ctx] { grasps_sheet(ctx, lib, dir, per_object, max_objects, png); };
+  });
 }
 
 }  // namespace tograsp::cli

@@ -63,11 +63,8 @@ void info(double length, const std::string& graspit_file) {
   }
 }
 
+// CLI11 has checked that there are 21 values.
 hand::Beta parse_beta(const std::vector<double>& degrees) {
-  if (degrees.size() != static_cast<std::size_t>(hand::kJoints)) {
-    throw InputError("--beta", std::to_string(degrees.size()) + " values",
-                     "21 joint angles in degrees (see 'tograsp hand info')");
-  }
   hand::Beta b;
   for (int i = 0; i < hand::kJoints; ++i) b[i] = degrees[i] * kDeg;
   hand::HandModel::check(b, "--beta");

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tograsp/grasp/planner.hpp"
 #include "tograsp/objects/category.hpp"
 
 namespace tograsp::cli {
@@ -30,6 +31,17 @@ void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::st
               int count, const std::filesystem::path& out, bool resume);
 void sheet(const std::filesystem::path& lib, const std::string& category, int max_per_category,
            int columns, bool voxels, const std::filesystem::path& png);
+
+struct PlanArgs {
+  std::string lib, out, task, category, split, shard = "0/1";
+  bool resume = false;
+  grasp::PlannerOptions options;
+};
+// The grasp stages, shared by their subcommands and the demo.
+void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args);
+void grasps_sheet(const Context& ctx, const std::filesystem::path& lib,
+                  const std::filesystem::path& grasps, int per_object, int max_objects,
+                  const std::filesystem::path& png);
 
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);

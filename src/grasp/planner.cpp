@@ -5,6 +5,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include <spdlog/spdlog.h>
+
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/sampling.hpp"
 
@@ -43,6 +45,8 @@ Matrix3d exp_so3(const Vector3d& w) {
 }
 
 }  // namespace
+
+constexpr double kOpposition = 1.0;
 
 struct GraspPlanner::Impl {
   const geometry::Mesh& mesh;
@@ -116,6 +120,11 @@ struct GraspPlanner::Impl {
       if (std::abs(d) < 0.015 && !part_allowed(sdf.nearest_face(q), q)) e += 3.0;
     }
     e /= static_cast<double>(pads.size());
+    // Opposition (ours, not GraspIt's): the thumb's distal pad should face the fingers' distal
+    // pads, without which a hand cupped on one side of an object never holds it.
+    Vector3d fingers = Vector3d::Zero();
+    for (int f = 1; f < 5; ++f) fingers += pads[3 + 3 * f + 2].normal;
+    e += kOpposition * (1 + pads[3 + 2].normal.dot(fingers.normalized()));
     for (const auto& s : axis_samples(hand.capsules(beta))) {
       const double pen = s.radius - sdf.distance(t * s.point);
       if (pen > 0) e += 10.0 * pen / 0.001;
@@ -143,6 +152,24 @@ struct GraspPlanner::Impl {
     r.col(1) = r.col(2).cross(r.col(0));
     const double offset = rng.uniform(0.005, 0.03);
     return geometry::make_pose(r, x + nrm * offset - r * palm_centre);
+  }
+
+  // Move the hand along its approach direction (palm normal) until some link touches, at most
+  // 3 cm (GraspIt's approach-to-contact before the auto-grasp).
+  Pose approach(Pose t, const hand::Beta& beta) const {
+    const auto samples = axis_samples(hand.capsules(beta));
+    auto gap = [&](const Pose& p) {
+      double g = std::numeric_limits<double>::infinity();
+      for (const auto& s : samples) g = std::min(g, sdf.distance(p * s.point) - s.radius);
+      return g;
+    };
+    for (int i = 0; i < 30 && gap(t) > 0.0005; ++i) {
+      Pose next = t;
+      next.translation() += t.linear().col(2) * 0.001;
+      if (gap(next) < -0.0005) break;
+      t = next;
+    }
+    return t;
   }
 
   // Flex each finger until its links touch (GraspIt's auto-grasp): a touching link stops the
@@ -286,7 +313,8 @@ std::vector<HumanGrasp> GraspPlanner::plan(core::Rng& rng, PlanStats* stats) con
        ++attempt) {
     ++st.attempts;
     double e = 0;
-    const auto [pose, a] = m.anneal(rng, &e);
+    const auto [annealed, a] = m.anneal(rng, &e);
+    const Pose pose = m.approach(annealed, m.eg.posture(a));
     const hand::Beta beta = m.close_fingers(pose, m.eg.posture(a));
     double pen = 0;
     const auto cs = m.contacts(pose, beta, &pen);
@@ -305,6 +333,12 @@ std::vector<HumanGrasp> GraspPlanner::plan(core::Rng& rng, PlanStats* stats) con
     const Quality q = m.quality(cs);
     if (!q.force_closure) {
       ++st.no_closure;
+      if (spdlog::should_log(spdlog::level::trace)) {
+        std::string links;
+        for (const auto& c : cs) links += " " + hand::link_names()[c.link];
+        spdlog::trace("{} attempt {}: no force closure, energy {:.2f}, contacts:{}", m.id, attempt,
+                      e, links);
+      }
       continue;
     }
     const bool similar = std::any_of(kept.begin(), kept.end(), [&](const HumanGrasp& g) {

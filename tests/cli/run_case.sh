@@ -32,6 +32,11 @@ printf 'categories:\n  knife:\n    frame: f\n    symmetry: {type: reflection, ax
 printf 'categories:\n  knife:\n    frame: f\n    symmetry: {type: reflection, axis: z}\n    length: long\n    parts: [handle]\n    tasks: [cut]\n' > "$IN/wrongtype.yaml"
 printf 'objects:\n  per_categroy: 3\n' > "$IN/demotypo.yaml"
 printf '{"split": "train", ' > "$IN/badlib/knife/knife_0000/meta.json"
+mkdir -p "$IN/badgrasps/knife"
+printf '{"rule": "realistic", "T_object_hand": [[1,0]]}\n' > "$IN/badgrasps/knife/knife_0000.jsonl"
+if [[ "$args" == *IN/implib* ]]; then
+  "$tograsp" --log-level off objects import --category knife --in "$IN/box.obj" --scale 0.001 --out "$IN/implib"
+fi
 if [[ "$args" == *IN/lib1* ]]; then
   "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/lib1"
 fi

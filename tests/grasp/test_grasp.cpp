@@ -37,6 +37,25 @@ TEST(Quality, AntipodalPairOnABoxIsForceClosureAndOneContactIsNot) {
           .force_closure);
 }
 
+TEST(Quality, WrapAroundACylinderIsForceClosure) {
+  std::vector<Contact> wrap;
+  for (int k = 0; k < 5; ++k) {
+    const double a = 2 * M_PI * k / 5;
+    const Vector3d n(std::cos(a), std::sin(a), 0);
+    wrap.push_back(contact(0.04 * n + Vector3d(0, 0, 0.01 * k), n));
+  }
+  const Quality q = grasp_quality(wrap, Vector3d(0, 0, 0.02), 0.15);
+  EXPECT_TRUE(q.force_closure);
+  // Half a wrap (all contacts on one side) cannot hold.
+  std::vector<Contact> half;
+  for (int k = 0; k < 5; ++k) {
+    const double a = M_PI / 2 * k / 4 - M_PI / 4;
+    const Vector3d n(std::cos(a), std::sin(a), 0);
+    half.push_back(contact(0.04 * n, n));
+  }
+  EXPECT_FALSE(grasp_quality(half, Vector3d::Zero(), 0.15).force_closure);
+}
+
 TEST(Quality, EpsilonIsInvariantToTranslationAndGrowsWithFriction) {
   const std::vector<Contact> three = {contact({0.02, 0, 0}, {1, 0, 0}),
                                       contact({-0.02, 0.01, 0}, {-1, 0, 0}),
