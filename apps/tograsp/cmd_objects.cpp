@@ -40,6 +40,11 @@ std::vector<const objects::Category*> pick_categories(const objects::CategoryReg
   return out;
 }
 
+void add_mesh_load_options(CLI::App* cmd, geometry::MeshLoadOptions& options) {
+  cmd->add_option("--scale", options.scale, "Factor from file units to metres");
+  cmd->add_flag("--repair", options.repair, "Drop zero-area faces instead of refusing the mesh");
+}
+
 }  // namespace
 
 void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::string>& names,
@@ -239,8 +244,7 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   imp->add_option("--in", i_inputs, "Mesh files (OBJ, OFF, PLY, STL, glTF, ...)")->required();
   imp->add_option("--out", i_out, "Library directory")->required();
   imp->add_option("--id", i_id, "Object id (default: from the file or folder name)");
-  imp->add_option("--scale", i_options.scale, "Factor from file units to metres");
-  imp->add_flag("--repair", i_options.repair, "Drop zero-area faces instead of refusing the mesh");
+  add_mesh_load_options(imp, i_options);
   imp->add_option("--split", i_split, "train, val or test (default: by a hash of the id)");
   imp->callback([&ctx, imp] {
     ctx.action = [&ctx, imp] {
@@ -265,8 +269,7 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   vox->add_option("--res", v_res, "Grid resolution (cube)")->check(CLI::Range(2, 512));
   vox->add_option("--pad", v_pad, "Empty voxel layers around the shape")->check(CLI::Range(0, 64));
   vox->add_flag("--surface", v_surface, "Surface voxels only (default: solid fill)");
-  vox->add_option("--scale", v_options.scale, "Factor from file units to metres");
-  vox->add_flag("--repair", v_options.repair, "Drop zero-area faces instead of refusing the mesh");
+  add_mesh_load_options(vox, v_options);
   vox->add_option("--png", v_png, "Also write a picture of the mesh and its voxels");
   vox->callback([&ctx, vox] {
     ctx.action = [&ctx, vox] {
