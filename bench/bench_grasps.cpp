@@ -28,7 +28,7 @@ void BM_PlanGrasps(benchmark::State& state) {
   double seconds = 0;
   std::vector<double> eps;
   for (auto _ : state) {
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < 6; ++i) {
       core::Rng gen = core::Rng(100).derive(cat.name + std::to_string(i));
       const auto mesh = objects::generate_object(cat, gen).mesh;
       const auto t0 = std::chrono::steady_clock::now();
@@ -48,7 +48,7 @@ void BM_PlanGrasps(benchmark::State& state) {
   state.counters["eps_p10"] = eps.empty() ? 0 : eps[eps.size() / 10];
   state.counters["eps_median"] = eps.empty() ? 0 : eps[eps.size() / 2];
   state.counters["eps_p90"] = eps.empty() ? 0 : eps[eps.size() * 9 / 10];
-  state.SetLabel(cat.name + ", realistic rule, 4 objects x 10 grasps, SDF build included");
+  state.SetLabel(cat.name + ", realistic rule, 6 objects x 10 grasps, SDF build included");
 }
 BENCHMARK(BM_PlanGrasps)->DenseRange(0, 2)->Iterations(1)->Unit(benchmark::kSecond);
 

@@ -78,30 +78,28 @@ DistanceField::DistanceField(const Mesh& mesh, double cell, double margin, std::
   }
   // 2. Propagate nearest surface points to the rest of the grid: forward and backward raster
   // sweeps, each node trying the nearest points of its already-swept neighbours.
-  for (int round = 0; round < 2; ++round) {
-    for (int dir = 1; dir >= -1; dir -= 2) {
-      const int x0 = dir > 0 ? 0 : dims_.x() - 1, y0 = dir > 0 ? 0 : dims_.y() - 1,
-                z0 = dir > 0 ? 0 : dims_.z() - 1;
-      for (int x = x0; x >= 0 && x < dims_.x(); x += dir)
-        for (int y = y0; y >= 0 && y < dims_.y(); y += dir)
-          for (int z = z0; z >= 0 && z < dims_.z(); z += dir) {
-            const std::size_t i = node(x, y, z);
-            const Vector3f p = position(x, y, z).cast<float>();
-            for (int dx = -1; dx <= 0; ++dx)
-              for (int dy = -1; dy <= 1; ++dy)
-                for (int dz = -1; dz <= 1; ++dz) {
-                  if (dx == 0 && (dy > 0 || (dy == 0 && dz >= 0))) continue;  // not yet swept
-                  const int nx = x + dir * dx, ny = y + dir * dy, nz = z + dir * dz;
-                  if (nx < 0 || ny < 0 || nz < 0 || nx >= dims_.x() || ny >= dims_.y() ||
-                      nz >= dims_.z())
-                    continue;
-                  const std::size_t j = node(nx, ny, nz);
-                  if (face_[j] < 0) continue;
-                  const float dd = (p - closest[j]).squaredNorm();
-                  if (dd < d2[i]) d2[i] = dd, closest[i] = closest[j], face_[i] = face_[j];
-                }
-          }
-    }
+  for (int dir = 1; dir >= -1; dir -= 2) {
+    const int x0 = dir > 0 ? 0 : dims_.x() - 1, y0 = dir > 0 ? 0 : dims_.y() - 1,
+              z0 = dir > 0 ? 0 : dims_.z() - 1;
+    for (int x = x0; x >= 0 && x < dims_.x(); x += dir)
+      for (int y = y0; y >= 0 && y < dims_.y(); y += dir)
+        for (int z = z0; z >= 0 && z < dims_.z(); z += dir) {
+          const std::size_t i = node(x, y, z);
+          const Vector3f p = position(x, y, z).cast<float>();
+          for (int dx = -1; dx <= 0; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+              for (int dz = -1; dz <= 1; ++dz) {
+                if (dx == 0 && (dy > 0 || (dy == 0 && dz >= 0))) continue;  // not yet swept
+                const int nx = x + dir * dx, ny = y + dir * dy, nz = z + dir * dz;
+                if (nx < 0 || ny < 0 || nz < 0 || nx >= dims_.x() || ny >= dims_.y() ||
+                    nz >= dims_.z())
+                  continue;
+                const std::size_t j = node(nx, ny, nz);
+                if (face_[j] < 0) continue;
+                const float dd = (p - closest[j]).squaredNorm();
+                if (dd < d2[i]) d2[i] = dd, closest[i] = closest[j], face_[i] = face_[j];
+              }
+        }
   }
   // 3. Sign: nodes reachable from the border without passing near the surface are outside;
   // near the surface, the side of the nearest face decides.

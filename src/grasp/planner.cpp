@@ -93,7 +93,7 @@ struct GraspPlanner::Impl {
     if (starts.points.empty()) {
       throw core::InputError(id, rule.name + " rule", "some surface on the parts the rule allows");
     }
-    palm_centre = hand.pads(hand::Beta::Zero())[1].point;
+    palm_centre = hand.pose(hand::Beta::Zero()).pads[1].point;
   }
 
   int part_of(int face) const { return mesh.has_parts() && face >= 0 ? mesh.face_parts[face] : -1; }
@@ -109,7 +109,8 @@ struct GraspPlanner::Impl {
   // surface (distance in cm) facing it (1 - cos of the angle to the inward normal); plus
   // penetration (per mm, per axis sample), part-rule and approach penalties.
   double energy(const Pose& t, const hand::Beta& beta) const {
-    const auto pads = hand.pads(beta);
+    const hand::HandGeometry posed = hand.pose(beta);
+    const auto& pads = posed.pads;
     double e = 0;
     for (const auto& pad : pads) {
       const Vector3d q = t * pad.point;
@@ -125,7 +126,7 @@ struct GraspPlanner::Impl {
     Vector3d fingers = Vector3d::Zero();
     for (int f = 1; f < 5; ++f) fingers += pads[3 + 3 * f + 2].normal;
     e += kOpposition * (1 + pads[3 + 2].normal.dot(fingers.normalized()));
-    for (const auto& s : axis_samples(hand.capsules(beta))) {
+    for (const auto& s : axis_samples(posed.capsules)) {
       const double pen = s.radius - sdf.distance(t * s.point);
       if (pen > 0) e += 10.0 * pen / 0.001;
     }
@@ -157,7 +158,7 @@ struct GraspPlanner::Impl {
   // Move the hand along its approach direction (palm normal) until some link touches, at most
   // 3 cm (GraspIt's approach-to-contact before the auto-grasp).
   Pose approach(Pose t, const hand::Beta& beta) const {
-    const auto samples = axis_samples(hand.capsules(beta));
+    const auto samples = axis_samples(hand.pose(beta).capsules);
     auto gap = [&](const Pose& p) {
       double g = std::numeric_limits<double>::infinity();
       for (const auto& s : samples) g = std::min(g, sdf.distance(p * s.point) - s.radius);
@@ -190,7 +191,7 @@ struct GraspPlanner::Impl {
           moved = moved || next[j] > beta[j];
         }
         if (!moved) break;
-        const auto caps = hand.capsules(next);
+        const auto caps = hand.pose(next).capsules;
         bool deep = false;
         for (int k = 0; k < 3; ++k) {
           const hand::Capsule& c = caps[caps.size() - 15 + 3 * f + k];
@@ -210,7 +211,7 @@ struct GraspPlanner::Impl {
   }
 
   std::vector<Contact> contacts(const Pose& t, const hand::Beta& beta, double* penetration) const {
-    const auto caps = hand.capsules(beta);
+    const auto caps = hand.pose(beta).capsules;
     std::vector<double> best(caps.size(), std::numeric_limits<double>::infinity());
     std::vector<Vector3d> at(caps.size());
     double pen = 0;

@@ -95,20 +95,25 @@ Keypoints HandModel::keypoints(const Beta& beta, double scale) const {
   return kp;
 }
 
-std::vector<Capsule> HandModel::capsules(const Beta& beta) const {
+HandGeometry HandModel::pose(const Beta& beta) const {
   const double s = length_ / kReferenceLength;
   std::array<std::array<Vector3d, 4>, 5> chain;
-  detail::finger_chain<double>(*this, beta.data(), 1.0, chain);
-  std::vector<Capsule> out;
+  std::array<std::array<Matrix3d, 3>, 5> frames;
+  detail::finger_chain<double>(*this, beta.data(), 1.0, chain, &frames);
+  HandGeometry out;
   // Palm: a capsule from near the wrist to each finger's MCP, one across the MCP row and one
   // across the wrist. Its palmar surface lies at about z = +12 mm.
   for (int f = 1; f < 5; ++f) {
-    out.push_back({Vector3d(0.022 * s, 0.5 * bases_[f].y(), 0),
-                   bases_[f] - 0.006 * s * Vector3d::UnitX(), 0.0125 * s, 0});
+    out.capsules.push_back({Vector3d(0.022 * s, 0.5 * bases_[f].y(), 0),
+                            bases_[f] - 0.006 * s * Vector3d::UnitX(), 0.0125 * s, 0});
   }
-  out.push_back({bases_[kIndex], bases_[kPinky], 0.011 * s, 0});
-  out.push_back(
+  out.capsules.push_back({bases_[kIndex], bases_[kPinky], 0.011 * s, 0});
+  out.capsules.push_back(
       {Vector3d(0.014 * s, -0.018 * s, 0), Vector3d(0.014 * s, 0.026 * s, 0), 0.014 * s, 0});
+  for (const Vector3d& p :
+       {Vector3d(0.045, -0.008, 0), Vector3d(0.072, 0.002, 0), Vector3d(0.06, 0.024, 0)}) {
+    out.pads.push_back({p * s + Vector3d(0, 0, 0.0125 * s), Vector3d::UnitZ(), 0});
+  }
   const double radius[5][3] = {{0.0115, 0.0095, 0.0085},
                                {0.0095, 0.0085, 0.0075},
                                {0.0098, 0.0088, 0.0078},
@@ -116,30 +121,11 @@ std::vector<Capsule> HandModel::capsules(const Beta& beta) const {
                                {0.0082, 0.0073, 0.0065}};
   for (int f = 0; f < 5; ++f) {
     for (int k = 0; k < 3; ++k) {
-      out.push_back({chain[f][k], chain[f][k + 1], radius[f][k] * s, 1 + 3 * f + k});
-    }
-  }
-  return out;
-}
-
-std::vector<Pad> HandModel::pads(const Beta& beta) const {
-  const double s = length_ / kReferenceLength;
-  std::array<std::array<Vector3d, 4>, 5> chain;
-  std::array<std::array<Matrix3d, 3>, 5> frames;
-  detail::finger_chain<double>(*this, beta.data(), 1.0, chain, &frames);
-  const auto caps = capsules(beta);
-  std::vector<Pad> out;
-  const double palm_z = 0.0125 * s;
-  for (const Vector3d& p :
-       {Vector3d(0.045, -0.008, 0), Vector3d(0.072, 0.002, 0), Vector3d(0.06, 0.024, 0)}) {
-    out.push_back({p * s + Vector3d(0, 0, palm_z), Vector3d::UnitZ(), 0});
-  }
-  for (int f = 0; f < 5; ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const Capsule& c = caps[caps.size() - 15 + 3 * f + k];
+      const Capsule c{chain[f][k], chain[f][k + 1], radius[f][k] * s, 1 + 3 * f + k};
       const Vector3d n = frames[f][k].col(2);
       const double t = k == 2 ? 0.6 : 0.5;
-      out.push_back({c.a + t * (c.b - c.a) + c.radius * n, n, c.link});
+      out.capsules.push_back(c);
+      out.pads.push_back({c.a + t * (c.b - c.a) + c.radius * n, n, c.link});
     }
   }
   return out;
@@ -148,7 +134,7 @@ std::vector<Pad> HandModel::pads(const Beta& beta) const {
 geometry::Mesh HandModel::skin(const Beta& beta, std::vector<int>* vertex_links) const {
   geometry::Mesh mesh;
   if (vertex_links) vertex_links->clear();
-  for (const Capsule& c : capsules(beta)) {
+  for (const Capsule& c : pose(beta).capsules) {
     const geometry::Mesh part = geometry::capsule_mesh(c.a, c.b, c.radius, 18, 6);
     const int offset = static_cast<int>(mesh.vertices.size());
     mesh.vertices.insert(mesh.vertices.end(), part.vertices.begin(), part.vertices.end());

@@ -4,6 +4,7 @@
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/rng.hpp"
+#include "tograsp/geometry/shapes.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/hand/graspit.hpp"
 #include "tograsp/hand/hand_model.hpp"
@@ -66,13 +67,23 @@ TEST(HandModel, CapsulesAndSkinFollowTheKeypoints) {
   const HandModel model;
   core::Rng rng(4);
   const Beta b = random_beta(rng);
-  const auto caps = model.capsules(b);
+  const auto posed = model.pose(b);
+  const auto& caps = posed.capsules;
   const Keypoints kp = model.keypoints(b);
   // The last capsule of each finger ends at its tip keypoint.
   for (int f = 0; f < 5; ++f) {
     const auto& c = caps[caps.size() - 15 + 3 * f + 2];
     EXPECT_EQ(c.link, 1 + 3 * f + 2);
     EXPECT_LT((c.b - kp[6 + 3 * f + 2]).norm(), 1e-12);
+  }
+  // Every pad lies on its capsule's surface, its normal pointing away from the axis.
+  ASSERT_EQ(posed.pads.size(), 18u);
+  for (std::size_t p = 3; p < posed.pads.size(); ++p) {
+    const auto& pad = posed.pads[p];
+    const auto& c = caps[caps.size() - 15 + (p - 3)];
+    EXPECT_EQ(pad.link, c.link);
+    EXPECT_NEAR(geometry::segment_distance(pad.point, c.a, c.b), c.radius, 1e-9);
+    EXPECT_NEAR(pad.normal.dot(c.b - c.a), 0.0, 1e-9);
   }
   std::vector<int> links;
   const geometry::Mesh skin = model.skin(b, &links);

@@ -50,6 +50,12 @@ struct Pad {
   int link;
 };
 
+// The posed hand's collision capsules and virtual contacts, from one forward-kinematics pass.
+struct HandGeometry {
+  std::vector<Capsule> capsules;  // palm capsules, then one per finger segment (thumb first)
+  std::vector<Pad> pads;          // three on the palm, then one per finger segment
+};
+
 class HandModel {
  public:
   // Wrist crease to middle fingertip, metres; every length scales with it. Throws InputError
@@ -65,11 +71,10 @@ class HandModel {
 
   // The 21 keypoints in the hand frame (scaled by `scale` about the wrist).
   Keypoints keypoints(const Beta& beta, double scale = 1.0) const;
-  // Collision geometry in the hand frame: palm capsules, then one per finger segment.
-  std::vector<Capsule> capsules(const Beta& beta) const;
-  // Virtual contacts: three on the palm, then one on the palmar side of every finger segment
-  // (at its middle; at 60 % of the distal segments).
-  std::vector<Pad> pads(const Beta& beta) const;
+  // Collision geometry (palm capsules, then one per finger segment) and virtual contacts (three
+  // on the palm, then one on the palmar side of every finger segment, at its middle; at 60 % of
+  // the distal segments), in the hand frame.
+  HandGeometry pose(const Beta& beta) const;
   // A skin for rendering: one closed capsule mesh per collision capsule (so every component
   // is watertight), in the hand frame; vertex_links[i] is the link of vertex i.
   geometry::Mesh skin(const Beta& beta, std::vector<int>* vertex_links = nullptr) const;
