@@ -22,7 +22,7 @@ namespace tograsp::grasp {
 
 struct PlannerOptions {
   int per_object = 20;                     // grasps to keep
-  int max_attempts = 300;                  // annealing runs at most
+  int max_attempts = 400;                  // annealing runs at most
   int steps = 2500;                        // annealing steps per run
   double t0 = 1e6, cooling = 7, dims = 8;  // GraspIt: T = t0 * exp(-cooling * k^(1/dims))
   double max_penetration = 0.002;          // m
