@@ -169,7 +169,11 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_pair("bottle", "handover"), std::make_pair("knife", ""),
                       std::make_pair("knife", "cut"), std::make_pair("knife", "handover"),
                       std::make_pair("spoon", ""), std::make_pair("spoon", "stir"),
-                      std::make_pair("spoon", "handover")));
+                      std::make_pair("spoon", "handover")),
+    [](const auto& info) {
+      return std::string(info.param.first) + "_" +
+             (*info.param.second ? info.param.second : "realistic");
+    });
 
 TEST(Planner, RefusesUnlabelledObjectsUnderAPartRule) {
   const auto reg = objects::CategoryRegistry::builtin();

@@ -141,7 +141,8 @@ TEST_P(Generators, PartsSitWhereTheCategorySaysTheyAre) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Categories, Generators, ::testing::Values("bottle", "knife", "spoon"));
+INSTANTIATE_TEST_SUITE_P(Categories, Generators, ::testing::Values("bottle", "knife", "spoon"),
+                         [](const auto& info) { return std::string(info.param); });
 
 TEST(Library, AddListLoadAndSplits) {
   TempDir tmp;
@@ -250,7 +251,8 @@ TEST_P(YcbImport, LandsInTheCanonicalFrame) {
 INSTANTIATE_TEST_SUITE_P(Real, YcbImport,
                          ::testing::Values(YcbCase{"knife", "ycb/knife/textured.obj"},
                                            YcbCase{"spoon", "ycb/spoon/textured.obj"},
-                                           YcbCase{"bottle", "ycb/bleach_cleanser/textured.obj"}));
+                                           YcbCase{"bottle", "ycb/bleach_cleanser/textured.obj"}),
+                         [](const auto& info) { return std::string(info.param.category); });
 
 }  // namespace
 }  // namespace tograsp::objects
