@@ -1,6 +1,5 @@
 #include "tograsp/geometry/shapes.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "tograsp/core/error.hpp"
@@ -8,13 +7,6 @@
 namespace tograsp::geometry {
 
 using Eigen::Vector3d;
-
-double segment_distance(const Vector3d& p, const Vector3d& a, const Vector3d& b) {
-  const Vector3d ab = b - a;
-  const double len2 = ab.squaredNorm();
-  const double t = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-  return (p - (a + t * ab)).norm();
-}
 
 Mesh capsule_mesh(const Vector3d& a, const Vector3d& b, double r, int segments, int rings) {
   if (!(r > 0)) throw core::InputError("capsule", "radius", "a positive value");

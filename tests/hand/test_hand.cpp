@@ -4,7 +4,6 @@
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/rng.hpp"
-#include "tograsp/geometry/shapes.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/hand/graspit.hpp"
 #include "tograsp/hand/hand_model.hpp"
@@ -82,7 +81,9 @@ TEST(HandModel, CapsulesAndSkinFollowTheKeypoints) {
     const auto& pad = posed.pads[p];
     const auto& c = caps[caps.size() - 15 + (p - 3)];
     EXPECT_EQ(pad.link, c.link);
-    EXPECT_NEAR(geometry::segment_distance(pad.point, c.a, c.b), c.radius, 1e-9);
+    const Vector3d axis = (c.b - c.a).normalized();
+    const Vector3d off = pad.point - c.a;
+    EXPECT_NEAR((off - off.dot(axis) * axis).norm(), c.radius, 1e-9);
     EXPECT_NEAR(pad.normal.dot(c.b - c.a), 0.0, 1e-9);
   }
   std::vector<int> links;

@@ -22,8 +22,6 @@ class Rng {
   double normal(double mean = 0.0, double stddev = 1.0);
   bool bernoulli(double p);
 
-  std::uint64_t seed() const { return seed_; }
-
  private:
   std::uint64_t seed_;
   std::uint64_t state_[4];

@@ -27,9 +27,6 @@ class DistanceField {
   // The face nearest to the grid node nearest to p.
   int nearest_face(const Eigen::Vector3d& p) const;
 
-  double cell() const { return cell_; }
-  const Eigen::Vector3i& dims() const { return dims_; }
-
  private:
   std::size_t node(int x, int y, int z) const {
     return (static_cast<std::size_t>(x) * dims_.y() + y) * dims_.z() + z;

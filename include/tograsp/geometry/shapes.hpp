@@ -11,8 +11,4 @@ namespace tograsp::geometry {
 Mesh capsule_mesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, int segments = 16,
                   int rings = 6);
 
-// Distance from p to segment a-b.
-double segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                        const Eigen::Vector3d& b);
-
 }  // namespace tograsp::geometry
