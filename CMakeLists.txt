@@ -26,6 +26,7 @@ find_package(Torch REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(tinyxml2 REQUIRED)
 find_package(Qhull REQUIRED)
+find_package(embree 3 REQUIRED)
 
 include(cmake/TograspModule.cmake)
 

@@ -11,6 +11,7 @@ PACKAGES=(
   libcli11-dev             # the CLI
   libassimp-dev            # mesh import / export
   libopencv-dev            # images, pictures
+  libembree-dev            # ray casting (rendering)
   libceres-dev             # hand inverse kinematics
   libtinyxml2-dev          # GraspIt! hand files
   libqhull-dev             # wrench-space hulls (grasp quality)

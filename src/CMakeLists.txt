@@ -47,3 +47,8 @@ tograsp_module(grasp
   PUBLIC_DEPS tograsp::hand tograsp::objects
   PRIVATE_DEPS Qhull::qhullcpp Qhull::qhull_r)
 target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})
+
+tograsp_module(render
+  SOURCES render/renderer.cpp
+  PUBLIC_DEPS tograsp::geometry opencv_core
+  PRIVATE_DEPS embree)

@@ -17,7 +17,9 @@ Mesh capsule_mesh(const Vector3d& a, const Vector3d& b, double r, int segments, 
   m.vertices.push_back(a - r * axis);
   std::vector<int> ring_start;
   for (int half = 0; half < 2; ++half) {
-    for (int i = half == 0 ? 1 : 0; i < (half == 0 ? rings + 1 : rings); ++i) {
+    // A sphere (a == b) shares the equator between its halves: the second starts above it.
+    const int first = half == 0 || (b - a).norm() <= 1e-12 ? 1 : 0;
+    for (int i = first; i < (half == 0 ? rings + 1 : rings); ++i) {
       const double phi =
           M_PI / 2 *
           (half == 0 ? static_cast<double>(i) / rings - 1.0 : static_cast<double>(i) / rings);
