@@ -10,3 +10,7 @@ target_link_libraries(bench_blas PRIVATE tograsp::nets ${TORCH_LIBRARIES} benchm
 add_executable(bench_grasps bench_grasps.cpp)
 target_compile_options(bench_grasps PRIVATE -Wall -Wextra)
 target_link_libraries(bench_grasps PRIVATE tograsp::grasp benchmark::benchmark)
+
+add_executable(bench_render bench_render.cpp)
+target_compile_options(bench_render PRIVATE -Wall -Wextra)
+target_link_libraries(bench_render PRIVATE tograsp::render tograsp::objects benchmark::benchmark)

@@ -22,5 +22,9 @@ echo "## Human grasps and hand IK (1 thread)"
 "$build/bench/bench_grasps" --benchmark_counters_tabular=true
 
 echo
+echo "## Rendering (Embree)"
+"$build/bench/bench_render" --benchmark_counters_tabular=true
+
+echo
 echo "## LibTorch sgemm"
 "$build/bench/bench_blas" --benchmark_counters_tabular=true

@@ -49,6 +49,6 @@ tograsp_module(grasp
 target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})
 
 tograsp_module(render
-  SOURCES render/renderer.cpp
-  PUBLIC_DEPS tograsp::geometry opencv_core
+  SOURCES render/renderer.cpp render/hand_instances.cpp
+  PUBLIC_DEPS tograsp::hand opencv_core
   PRIVATE_DEPS embree)

@@ -16,6 +16,9 @@
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/objects/sheet.hpp"
+#include "tograsp/render/hand_instances.hpp"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace tograsp::cli {
 
@@ -282,6 +285,75 @@ void grasps_sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& d
   spdlog::info("wrote {} ({} grasps)", png.string(), items.size());
 }
 
+// Grasps rendered with the ray caster from random viewpoints around the object: the look of
+// the synthetic images to come.
+void grasps_render(const Context& ctx, const fs::path& lib_dir, const fs::path& dir, int per_object,
+                   int max_objects, int size, const fs::path& png) {
+  if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
+  const auto reg = ctx.categories();
+  const auto lib = objects::Library::open(lib_dir);
+  const auto all = read_grasp_dir(dir, reg);
+  const hand::HandModel model(grasp::builtin_hand_config().hand_length);
+  static const Eigen::Vector3f kPartColours[] = {
+      {0.15f, 0.35f, 0.75f}, {0.9f, 0.55f, 0.1f}, {0.2f, 0.65f, 0.25f}, {0.8f, 0.15f, 0.15f}};
+  core::Rng root(ctx.seed);
+  std::vector<cv::Mat> tiles;
+  std::map<std::string, int> shown;
+  for (const auto& lg : all) {
+    if (shown[lg.category] >= max_objects || lg.grasps.empty()) continue;
+    ++shown[lg.category];
+    const auto entries = lib.entries(lg.category);
+    const auto it =
+        std::find_if(entries.begin(), entries.end(), [&](const auto& e) { return e.id == lg.id; });
+    if (it == entries.end()) {
+      throw InputError(dir.string(), lg.category + "/" + lg.id, "an object of " + lib_dir.string());
+    }
+    const auto obj = lib.load(*it);
+    render::Scene scene;
+    render::Appearance look{{}, 0.15f, core::stable_hash(lg.id)};
+    for (std::size_t p = 0; p < std::max<std::size_t>(1, obj.mesh.part_names.size()); ++p) {
+      look.part_colours.push_back(kPartColours[p % 4]);
+    }
+    const int object =
+        scene.add_instance(scene.add_mesh(obj.mesh, look), geometry::Pose::Identity(), 1);
+    (void)object;
+    const auto hand = render::add_hand(scene, model, {{{0.93f, 0.76f, 0.64f}}, 0.0f, 0}, 2);
+    core::Rng rng = root.derive("render/" + lg.category + "/" + lg.id);
+    for (int g = 0; g < std::min<int>(per_object, static_cast<int>(lg.grasps.size())); ++g) {
+      const auto& grasp = lg.grasps[g];
+      render::pose_hand(scene, hand, model, grasp.T_object_hand, grasp.beta);
+      scene.commit();
+      // A viewpoint 0.5 m away on the hand's side of the object, looking at the object centre.
+      const Eigen::Vector3d centre = geometry::bounds(obj.mesh).center();
+      Eigen::Vector3d eye_dir =
+          -grasp.T_object_hand.linear().col(2) +
+          Eigen::Vector3d(rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6));
+      eye_dir.normalize();
+      Eigen::Matrix3d r;
+      r.col(2) = -eye_dir;
+      r.col(0) = r.col(2).unitOrthogonal();
+      r.col(1) = r.col(2).cross(r.col(0));
+      render::Camera cam = render::Camera::with_fov(size, size, 45 * M_PI / 180);
+      cam.T_world_camera = geometry::make_pose(r, centre + 0.5 * eye_dir);
+      render::RenderOptions opt;
+      opt.lights = {{(eye_dir + Eigen::Vector3d(0.3, 0.4, 0.2)).normalized(), 0.7f}};
+      tiles.push_back(scene.render(cam, opt).rgb);
+    }
+  }
+  if (tiles.empty()) throw InputError(dir.string(), "", "grasps to render");
+  const int cols = std::max(1, per_object);
+  const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
+  cv::Mat sheet(rows * size, cols * size, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    tiles[i].copyTo(sheet(cv::Rect(static_cast<int>(i % cols) * size,
+                                   static_cast<int>(i / cols) * size, size, size)));
+  }
+  core::write_atomic_with(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), sheet)) throw core::IoError(png.string() + ": cannot write PNG");
+  });
+  spdlog::info("wrote {} ({} renders)", png.string(), tiles.size());
+}
+
 void add_grasps_commands(CLI::App& app, Context& ctx) {
   CLI::App* grasps = app.add_subcommand("grasps", "Human grasps: plan, inspect, draw");
   grasps->require_subcommand(1);
@@ -312,6 +384,18 @@ void add_grasps_commands(CLI::App& app, Context& ctx) {
   sh->add_option("--out", png, "Output .png")->required();
   sh->add_option("--per-object", per_object, "Grasps per object")->check(CLI::Range(1, 16));
   sh->add_option("--max-objects", max_objects, "Objects per category")->check(CLI::Range(1, 64));
+  static int size = 192;
+  auto* rd = grasps->add_subcommand(
+      "render", "Grasps ray-cast from random viewpoints (a preview of the synthetic images)");
+  rd->add_option("--lib", lib, "Library directory")->required();
+  rd->add_option("--grasps", dir, "Grasp directory")->required();
+  rd->add_option("--out", png, "Output .png")->required();
+  rd->add_option("--per-object", per_object, "Grasps per object")->check(CLI::Range(1, 16));
+  rd->add_option("--max-objects", max_objects, "Objects per category")->check(CLI::Range(1, 64));
+  rd->add_option("--size", size, "Tile size in pixels")->check(CLI::Range(16, 2048));
+  rd->callback([&ctx] {
+    ctx.action = [&ctx] { grasps_render(ctx, lib, dir, per_object, max_objects, size, png); };
+  });
   sh->callback([&ctx] {
     ctx.action = [&ctx] { grasps_sheet(ctx, lib, dir, per_object, max_objects, png); };
   });

@@ -16,7 +16,8 @@ using Eigen::Vector3f;
 
 Camera Camera::with_fov(int width, int height, double fov) {
   if (width < 1 || height < 1 || !(fov > 0 && fov < M_PI)) {
-    throw InputError("camera", "size / field of view", "positive sizes and a field of view in (0, 180) deg");
+    throw InputError("camera", "size / field of view",
+                     "positive sizes and a field of view in (0, 180) deg");
   }
   Camera c;
   c.width = width;
@@ -53,7 +54,8 @@ struct InstanceRecord {
 float texture_value(const Vector3d& p, std::uint64_t seed) {
   const Eigen::Vector3i c = (p / 0.01).array().floor().cast<int>();
   std::uint64_t h = seed ^ 0x9e3779b97f4a7c15ULL;
-  for (int k = 0; k < 3; ++k) h = (h ^ static_cast<std::uint64_t>(c[k] + 0x10000)) * 0x100000001b3ULL;
+  for (int k = 0; k < 3; ++k)
+    h = (h ^ static_cast<std::uint64_t>(c[k] + 0x10000)) * 0x100000001b3ULL;
   h ^= h >> 29;
   return static_cast<float>(h % 2001) / 1000.0f - 1.0f;
 }
@@ -85,17 +87,18 @@ Scene::~Scene() = default;
 
 int Scene::add_mesh(const geometry::Mesh& mesh, const Appearance& appearance) {
   geometry::validate(mesh, "render mesh");
-  if (appearance.part_colours.empty()) throw InputError("render mesh", "appearance", "at least one colour");
+  if (appearance.part_colours.empty())
+    throw InputError("render mesh", "appearance", "at least one colour");
   MeshRecord rec;
   rec.scene = rtcNewScene(impl_->device);
   RTCGeometry g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                        3 * sizeof(float), mesh.vertices.size()));
+  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.vertices.size()));
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(mesh.vertices[i][k]);
   }
-  auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                           3 * sizeof(unsigned), mesh.faces.size()));
+  auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.faces.size()));
   for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
     for (int k = 0; k < 3; ++k) f[3 * i + k] = static_cast<unsigned>(mesh.faces[i][k]);
   }
@@ -111,7 +114,8 @@ int Scene::add_mesh(const geometry::Mesh& mesh, const Appearance& appearance) {
 
 int Scene::add_instance(int mesh_id, const geometry::Pose& pose, int label) {
   if (mesh_id < 0 || mesh_id >= static_cast<int>(impl_->meshes.size())) {
-    throw InputError("render instance", "mesh id " + std::to_string(mesh_id), "a mesh added to the scene");
+    throw InputError("render instance", "mesh id " + std::to_string(mesh_id),
+                     "a mesh added to the scene");
   }
   if (label < 1 || label > 65535) throw InputError("render instance", "label", "1 to 65535");
   InstanceRecord rec;
@@ -203,7 +207,8 @@ Frame Scene::render(const Camera& cam, const RenderOptions& opt) const {
             cv::Vec3b& px = out.rgb.at<cv::Vec3b>(y, x);
             if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
               if (opt.background_image.empty()) {
-                for (int c = 0; c < 3; ++c) px[2 - c] = cv::saturate_cast<uchar>(255.0f * opt.background[c]);
+                for (int c = 0; c < 3; ++c)
+                  px[2 - c] = cv::saturate_cast<uchar>(255.0f * opt.background[c]);
               } else {
                 px = opt.background_image.at<cv::Vec3b>(y, x);
               }
@@ -218,18 +223,23 @@ Frame Scene::render(const Camera& cam, const RenderOptions& opt) const {
             const int part = mesh.face_parts.empty() ? -1 : mesh.face_parts[rh.hit.primID];
             if (part >= 0 && part < 255) out.part.at<uchar>(y, x) = static_cast<uchar>(part);
             // Embree reports instanced hits' normals in the mesh frame.
-            Vector3d n = inst.pose.linear() * Vector3d(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
+            Vector3d n =
+                inst.pose.linear() * Vector3d(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z).normalized();
             if (n.dot(dir) > 0) n = -n;
             const auto& colours = mesh.appearance.part_colours;
-            Vector3f colour = colours[part >= 0 && part < static_cast<int>(colours.size()) ? part : 0];
+            Vector3f colour =
+                colours[part >= 0 && part < static_cast<int>(colours.size()) ? part : 0];
             if (mesh.appearance.texture > 0) {
               const Vector3d hit_world = origin + dir * rh.ray.tfar;
-              const float t = texture_value(inst.pose.inverse() * hit_world, mesh.appearance.texture_seed);
+              const float t =
+                  texture_value(inst.pose.inverse() * hit_world, mesh.appearance.texture_seed);
               colour *= 1.0f + mesh.appearance.texture * t;
             }
             float shade = opt.ambient;
-            for (const Light& l : opt.lights) shade += l.intensity * static_cast<float>(std::max(0.0, n.dot(l.towards)));
-            for (int c = 0; c < 3; ++c) px[2 - c] = cv::saturate_cast<uchar>(255.0f * colour[c] * shade);
+            for (const Light& l : opt.lights)
+              shade += l.intensity * static_cast<float>(std::max(0.0, n.dot(l.towards)));
+            for (int c = 0; c < 3; ++c)
+              px[2 - c] = cv::saturate_cast<uchar>(255.0f * colour[c] * shade);
           }
         }
       },

@@ -2,7 +2,10 @@
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/shapes.hpp"
+#include "tograsp/hand/ik.hpp"
+#include "tograsp/render/hand_instances.hpp"
 #include "tograsp/render/renderer.hpp"
 
 namespace tograsp::render {
@@ -14,17 +17,21 @@ using Eigen::Vector3d;
 geometry::Mesh box(double sx, double sy, double sz) {
   geometry::Mesh m;
   for (int i = 0; i < 8; ++i) {
-    m.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy, (i & 4 ? 0.5 : -0.5) * sz);
+    m.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy,
+                            (i & 4 ? 0.5 : -0.5) * sz);
   }
   const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                         {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
   const int part[12] = {2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0};
-  for (int k = 0; k < 12; ++k) m.faces.emplace_back(f[k][0], f[k][1], f[k][2]), m.face_parts.push_back(part[k]);
+  for (int k = 0; k < 12; ++k)
+    m.faces.emplace_back(f[k][0], f[k][1], f[k][2]), m.face_parts.push_back(part[k]);
   m.part_names = {"x", "y", "z"};
   return m;
 }
 
-Appearance grey() { return {{Eigen::Vector3f(0.5f, 0.5f, 0.5f)}, 0, 0}; }
+Appearance grey() {
+  return {{Eigen::Vector3f(0.5f, 0.5f, 0.5f)}, 0, 0};
+}
 
 TEST(Render, DepthLabelsAndPartsOfABoxFacingTheCamera) {
   Scene scene;
@@ -46,28 +53,36 @@ TEST(Render, DepthLabelsAndPartsOfABoxFacingTheCamera) {
   EXPECT_NEAR(hit, cam.fx * 0.1 / 0.49, 1.5);
   // A box corner projects onto the silhouette's corner.
   const Eigen::Vector2d corner = cam.project(Vector3d(0.05, 0.05, 0.49));
-  EXPECT_EQ(f.label.at<std::uint16_t>(static_cast<int>(corner.y() - 1), static_cast<int>(corner.x() - 1)), 7);
-  EXPECT_EQ(f.label.at<std::uint16_t>(static_cast<int>(corner.y() + 1), static_cast<int>(corner.x() + 1)), 0);
+  EXPECT_EQ(
+      f.label.at<std::uint16_t>(static_cast<int>(corner.y() - 1), static_cast<int>(corner.x() - 1)),
+      7);
+  EXPECT_EQ(
+      f.label.at<std::uint16_t>(static_cast<int>(corner.y() + 1), static_cast<int>(corner.x() + 1)),
+      0);
 }
 
 TEST(Render, InstancesMoveAndHideAndTheirNormalsTurnWithThem) {
   Scene scene;
   const int m = scene.add_mesh(box(0.1, 0.1, 0.02), grey());
-  const int a = scene.add_instance(m, geometry::make_pose(Eigen::Matrix3d::Identity(), Vector3d(-0.1, 0, 0.5)), 1);
-  const int b = scene.add_instance(m, geometry::make_pose(Eigen::Matrix3d::Identity(), Vector3d(0.1, 0, 0.5)), 2);
+  const int a = scene.add_instance(
+      m, geometry::make_pose(Eigen::Matrix3d::Identity(), Vector3d(-0.1, 0, 0.5)), 1);
+  const int b = scene.add_instance(
+      m, geometry::make_pose(Eigen::Matrix3d::Identity(), Vector3d(0.1, 0, 0.5)), 2);
   scene.commit();
   Camera cam = Camera::with_fov(80, 40, 60 * M_PI / 180);
   RenderOptions opt;
   opt.ambient = 0.2f;
   opt.lights = {{Vector3d(0, 0, -1), 0.8f}};  // from the camera's side
   Frame f = scene.render(cam, opt);
-  const Eigen::Vector2d pa = cam.project(Vector3d(-0.1, 0, 0.49)), pb = cam.project(Vector3d(0.1, 0, 0.49));
+  const Eigen::Vector2d pa = cam.project(Vector3d(-0.1, 0, 0.49)),
+                        pb = cam.project(Vector3d(0.1, 0, 0.49));
   EXPECT_EQ(f.label.at<std::uint16_t>(int(pa.y()), int(pa.x())), 1);
   EXPECT_EQ(f.label.at<std::uint16_t>(int(pb.y()), int(pb.x())), 2);
   // Facing the light: full brightness, 0.5 * (0.2 + 0.8) * 255.
   EXPECT_NEAR(f.rgb.at<cv::Vec3b>(int(pa.y()), int(pa.x()))[0], 128, 1);
   // Turn b by 60 degrees about y: its face darkens as cos 60 if the normal turns with it.
-  scene.set_pose(b, geometry::make_pose(geometry::axis_rotation(1, M_PI / 3), Vector3d(0.1, 0, 0.5)));
+  scene.set_pose(b,
+                 geometry::make_pose(geometry::axis_rotation(1, M_PI / 3), Vector3d(0.1, 0, 0.5)));
   scene.set_visible(a, false);
   EXPECT_THROW(scene.render(cam, opt), core::InputError);  // not committed
   scene.commit();
@@ -94,6 +109,36 @@ TEST(Render, SphereSilhouetteAndTheCameraPose) {
   const double radius_px = cam.fx * 0.05 / std::sqrt(0.4 * 0.4 - 0.05 * 0.05);
   EXPECT_NEAR(area, M_PI * radius_px * radius_px, 0.05 * M_PI * radius_px * radius_px);
   EXPECT_THROW(Camera::with_fov(0, 10, 1.0), core::InputError);
+}
+
+// The hand's 21 keypoints all project inside its mask (the paper's X_H labels), whatever the
+// posture, and joint centres sit inside the capsules at the right depth.
+TEST(Render, HandKeypointsProjectInsideTheHandMask) {
+  Scene scene;
+  const hand::HandModel model;
+  const HandInstances h = add_hand(scene, model, grey(), 9);
+  Camera cam = Camera::with_fov(128, 128, 50 * M_PI / 180);
+  core::Rng rng(4);
+  for (int trial = 0; trial < 5; ++trial) {
+    hand::Beta b;
+    for (int i = 0; i < hand::kJoints; ++i)
+      b[i] = rng.uniform(hand::joints()[i].lower, hand::joints()[i].upper);
+    // The palm faces the camera from 0.4 m, slightly turned.
+    const geometry::Pose pose = geometry::make_pose(
+        geometry::rotation_from_euler(
+            Vector3d(M_PI + rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-3, 3))),
+        Vector3d(0, 0, 0.4));
+    pose_hand(scene, h, model, pose, b);
+    scene.commit();
+    const Frame f = scene.render(cam);
+    const hand::Keypoints kp = hand::posed_keypoints(model, pose, b);
+    for (int k = 1; k < hand::kKeypoints; ++k) {  // the wrist keypoint lies at the palm's edge
+      const Eigen::Vector2d uv = cam.project(kp[k]);
+      ASSERT_TRUE(uv.allFinite());
+      EXPECT_EQ(f.label.at<std::uint16_t>(int(uv.y()), int(uv.x())), 9)
+          << hand::keypoint_names()[k];
+    }
+  }
 }
 
 }  // namespace

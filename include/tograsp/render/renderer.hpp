@@ -41,8 +41,8 @@ struct RenderOptions {
   float ambient = 0.35f;
   std::vector<Light> lights = {{Eigen::Vector3d(0.3, -0.5, -1.0).normalized(), 0.7f}};
   Eigen::Vector3f background = Eigen::Vector3f::Ones();  // RGB, when no image is given
-  cv::Mat background_image;  // optional CV_8UC3 (BGR) of the frame size
-  int threads = 0;           // 0: core::default_threads()
+  cv::Mat background_image;                              // optional CV_8UC3 (BGR) of the frame size
+  int threads = 0;                                       // 0: core::default_threads()
 };
 
 struct Frame {
