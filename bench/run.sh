@@ -26,5 +26,9 @@ echo "## Rendering (Embree)"
 "$build/bench/bench_render" --benchmark_counters_tabular=true
 
 echo
+echo "## Synthetic samples (all cores)"
+bench/bench_synth.sh "$build"
+
+echo
 echo "## LibTorch sgemm"
 "$build/bench/bench_blas" --benchmark_counters_tabular=true

@@ -52,3 +52,8 @@ tograsp_module(render
   SOURCES render/renderer.cpp render/hand_instances.cpp
   PUBLIC_DEPS tograsp::hand opencv_core
   PRIVATE_DEPS embree)
+
+tograsp_module(dataset
+  SOURCES dataset/synth.cpp dataset/writer.cpp
+  PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
+  PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

@@ -25,12 +25,6 @@ namespace tograsp::cli {
 namespace fs = std::filesystem;
 using core::InputError;
 
-namespace {
-
-struct Shard {
-  int index = 0, count = 1;
-};
-
 Shard parse_shard(const std::string& text) {
   Shard s;
   const auto slash = text.find('/');
@@ -46,8 +40,6 @@ Shard parse_shard(const std::string& text) {
   }
   return s;
 }
-
-}  // namespace
 
 void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
   const auto reg = ctx.categories();
@@ -180,22 +172,7 @@ std::vector<LoadedGrasps> read_grasp_dir(const fs::path& dir,
     lg.category = f.parent_path().filename().string();
     lg.id = f.stem().string();
     const auto& cat = reg.get(lg.category, f.string());
-    std::istringstream in(core::read_file(f));
-    std::string line;
-    int n = 0;
-    while (std::getline(in, line)) {
-      ++n;
-      if (line.empty()) continue;
-      const std::string where = f.string() + ":" + std::to_string(n);
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(line);
-        lg.rule = j.at("rule").get<std::string>();
-      } catch (const nlohmann::json::exception& e) {
-        throw InputError(where, "", std::string("a JSON grasp record (") + e.what() + ")");
-      }
-      lg.grasps.push_back(grasp::grasp_from_json(j, cat, where));
-    }
+    lg.grasps = grasp::read_grasps(f, cat, &lg.rule);
     out.push_back(std::move(lg));
   }
   if (out.empty())

@@ -32,6 +32,12 @@ void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::st
 void sheet(const std::filesystem::path& lib, const std::string& category, int max_per_category,
            int columns, bool voxels, const std::filesystem::path& png);
 
+// --shard i/N; throws InputError unless 0 <= i < N.
+struct Shard {
+  int index = 0, count = 1;
+};
+Shard parse_shard(const std::string& text);
+
 struct PlanArgs {
   std::string lib, out, task, category, split, shard = "0/1";
   bool resume = false;
@@ -46,6 +52,7 @@ void grasps_sheet(const Context& ctx, const std::filesystem::path& lib,
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
 void add_grasps_commands(CLI::App& app, Context& ctx);
+void add_synth_commands(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

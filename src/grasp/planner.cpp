@@ -4,10 +4,12 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include <spdlog/spdlog.h>
 
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 #include "tograsp/geometry/sampling.hpp"
 
 namespace tograsp::grasp {
@@ -432,6 +434,30 @@ HumanGrasp grasp_from_json(const nlohmann::json& j, const objects::Category& cat
                            std::string("the documented fields (") + e.what() + ")");
   }
   return g;
+}
+
+}  // namespace tograsp::grasp
+
+namespace tograsp::grasp {
+
+std::vector<HumanGrasp> read_grasps(const std::filesystem::path& file,
+                                    const objects::Category& category, std::string* rule) {
+  std::vector<HumanGrasp> out;
+  std::istringstream in(core::read_file(file));
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    const std::string where = file.string() + ":" + std::to_string(n);
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+      if (rule) *rule = j.at("rule").get<std::string>();
+    } catch (const nlohmann::json::exception& e) {
+      throw core::InputError(where, "", std::string("a JSON grasp record (") + e.what() + ")");
+    }
+    out.push_back(grasp_from_json(j, category, where));
+  }
+  return out;
 }
 
 }  // namespace tograsp::grasp

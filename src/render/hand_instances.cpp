@@ -26,6 +26,7 @@ HandInstances add_hand(Scene& scene, const hand::HandModel& model, const Appeara
     const int mesh = scene.add_mesh(
         geometry::capsule_mesh(Vector3d::Zero(), Vector3d(length, 0, 0), c.radius, 16, 5),
         appearance);
+    out.meshes.push_back(mesh);
     out.instances.push_back(scene.add_instance(mesh, geometry::Pose::Identity(), label));
   }
   return out;

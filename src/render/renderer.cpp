@@ -112,6 +112,12 @@ int Scene::add_mesh(const geometry::Mesh& mesh, const Appearance& appearance) {
   return static_cast<int>(impl_->meshes.size()) - 1;
 }
 
+void Scene::set_appearance(int mesh_id, const Appearance& appearance) {
+  if (appearance.part_colours.empty())
+    throw InputError("render mesh", "appearance", "at least one colour");
+  impl_->meshes.at(static_cast<std::size_t>(mesh_id)).appearance = appearance;
+}
+
 int Scene::add_instance(int mesh_id, const geometry::Pose& pose, int label) {
   if (mesh_id < 0 || mesh_id >= static_cast<int>(impl_->meshes.size())) {
     throw InputError("render instance", "mesh id " + std::to_string(mesh_id),

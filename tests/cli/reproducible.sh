@@ -17,4 +17,18 @@ done
 if cmp -s "$work/a/knife/knife_0000/mesh.ply" "$work/d/knife/knife_0000/mesh.ply"; then
   echo "FAIL: another seed gave the same knife"; exit 1
 fi
-echo "ok: identical libraries for 1 and 2 threads and after --resume; another seed differs"
+# Synthetic images: a run killed mid-way and resumed equals an uninterrupted one.
+"$tograsp" $q objects generate --count 1 --out "$work/g"
+"$tograsp" $q grasps plan --lib "$work/g" --per-object 2
+s="synth generate --lib $work/g --grasps $work/g/grasps/realistic --count 96 --shard-size 4"
+"$tograsp" $q $s --out "$work/s1"
+"$tograsp" $q $s --out "$work/s2" &
+pid=$!
+sleep 0.4
+kill -9 $pid 2>/dev/null || true
+wait $pid 2>/dev/null || true
+"$tograsp" $q $s --out "$work/s2" --resume
+diff -r -x 'settings*' "$work/s1" "$work/s2" > /dev/null || { echo "FAIL: resumed dataset differs"; exit 1; }
+
+echo "ok: identical libraries for 1 and 2 threads and after --resume; another seed differs;"
+echo "ok: a killed and resumed synth run equals an uninterrupted one"

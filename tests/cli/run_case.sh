@@ -37,8 +37,13 @@ printf '{"rule": "realistic", "T_object_hand": [[1,0]]}\n' > "$IN/badgrasps/knif
 if [[ "$args" == *IN/implib* ]]; then
   "$tograsp" --log-level off objects import --category knife --in "$IN/box.obj" --scale 0.001 --out "$IN/implib"
 fi
+mkdir -p "$IN/orphan/knife"
+printf '{}\n' > "$IN/orphan/knife/knife_0099.jsonl"
 if [[ "$args" == *IN/lib1* ]]; then
   "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/lib1"
+fi
+if [[ "$args" == *IN/lib1/grasps* ]]; then
+  "$tograsp" --log-level off grasps plan --lib "$IN/lib1" --per-object 1
 fi
 find "$work" -type f -print0 | xargs -0 md5sum | sort > "$work.before"
 

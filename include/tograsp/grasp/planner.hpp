@@ -4,6 +4,7 @@
 // virtual contacts plus penetration and part-rule penalties; then the fingers close until they
 // touch, and a grasp is kept if it penetrates at most 2 mm, has at least 3 contacts, is in
 // force closure, obeys the part rule and differs from the grasps kept before (docs/grasps.md).
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
@@ -77,5 +78,10 @@ nlohmann::json grasp_to_json(const HumanGrasp& g, const objects::Category& categ
 // Throws InputError naming `where` for a malformed record.
 HumanGrasp grasp_from_json(const nlohmann::json& j, const objects::Category& category,
                            const std::string& where);
+
+// All grasps of a `grasps plan` file (<category>/<id>.jsonl); `rule` receives their rule.
+// Throws InputError naming the file and line of a malformed record.
+std::vector<HumanGrasp> read_grasps(const std::filesystem::path& file,
+                                    const objects::Category& category, std::string* rule = nullptr);
 
 }  // namespace tograsp::grasp

@@ -9,7 +9,8 @@
 namespace tograsp::render {
 
 struct HandInstances {
-  std::vector<int> instances;  // one per capsule of HandModel::pose
+  std::vector<int> meshes;     // one capsule mesh per capsule of HandModel::pose
+  std::vector<int> instances;  // and its instance
 };
 
 // Adds the hand's capsules to `scene` with `label`, all with `appearance`; pose it before

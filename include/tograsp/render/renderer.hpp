@@ -62,6 +62,8 @@ class Scene {
   // Builds the mesh's BVH once; returns its id. Throws InputError for an invalid mesh or an
   // appearance without colours.
   int add_mesh(const geometry::Mesh& mesh, const Appearance& appearance);
+  // Changes how a mesh looks (domain randomisation); throws InputError without colours.
+  void set_appearance(int mesh_id, const Appearance& appearance);
   // Places mesh `mesh_id` at T_world_mesh with `label` (1-65535) in the label image.
   int add_instance(int mesh_id, const geometry::Pose& T_world_mesh, int label);
   void set_pose(int instance, const geometry::Pose& T_world_mesh);

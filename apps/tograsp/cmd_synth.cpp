@@ -1,0 +1,247 @@
+// tograsp synth generate | stats | sheet
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/dataset/writer.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+struct SynthArgs {
+  std::string lib, grasps, out, shard = "0/1";
+  int count = 1000;
+  bool resume = false;
+  dataset::SynthConfig config;
+  std::string backgrounds;
+};
+
+void generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
+  if (args.count < 1) throw InputError("--count", std::to_string(args.count), "at least 1");
+  const Shard shard = parse_shard(args.shard);
+  args.config.backgrounds = args.backgrounds;
+  args.config.check();
+  const auto reg = ctx.categories();
+  const auto lib = objects::Library::open(args.lib);
+  const auto sets = dataset::load_grasp_sets(lib, reg, args.grasps);
+  const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
+  dataset::WriteJob job;
+  job.out = args.out;
+  job.count = args.count;
+  job.shard_index = shard.index;
+  job.shard_count = shard.count;
+  job.resume = args.resume;
+  const nlohmann::json sources = {{"library", fs::absolute(args.lib).string()},
+                                  {"grasps", fs::absolute(args.grasps).string()}};
+  const auto stats = dataset::write_dataset(sets, hand, args.config, ctx.seed, job, sources);
+  ctx.save_settings(
+      cmd, fs::path(args.out) / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  spdlog::info("wrote {} shards ({} samples), {} already there", stats.shards_written,
+               stats.samples_written, stats.shards_skipped);
+}
+
+nlohmann::json read_manifest(const fs::path& dir) {
+  const fs::path file = dir / "manifest.json";
+  try {
+    const nlohmann::json m = nlohmann::json::parse(core::read_file(file));
+    if (m.at("format").get<int>() != dataset::kDatasetFormat) {
+      throw InputError(file.string(), "format",
+                       "version " + std::to_string(dataset::kDatasetFormat));
+    }
+    return m;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file.string(), "", std::string("a dataset manifest (") + e.what() + ")");
+  }
+}
+
+std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
+  std::vector<nlohmann::json> out;
+  std::vector<fs::path> shards;
+  std::error_code ec;
+  for (const auto& d : fs::directory_iterator(dir / "shards", ec)) {
+    if (d.is_directory() && !core::is_temporary_name(d.path())) shards.push_back(d.path());
+  }
+  std::sort(shards.begin(), shards.end());
+  for (const auto& s : shards) {
+    std::istringstream in(core::read_file(s / "samples.jsonl"));
+    std::string line;
+    for (int n = 1; std::getline(in, line) && (limit <= 0 || static_cast<int>(out.size()) < limit);
+         ++n) {
+      try {
+        nlohmann::json j = nlohmann::json::parse(line);
+        j["shard_dir"] = s.string();
+        out.push_back(j);
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError((s / "samples.jsonl").string() + ":" + std::to_string(n), "",
+                         std::string("a JSON sample (") + e.what() + ")");
+      }
+    }
+  }
+  return out;
+}
+
+void stats(const fs::path& dir) {
+  const nlohmann::json m = read_manifest(dir);
+  const auto samples = read_samples(dir, 0);
+  std::map<std::string, int> per_split, per_category;
+  double hand_vis = 0, object_vis = 0;
+  for (const auto& s : samples) {
+    per_split[s.at("split").get<std::string>()]++;
+    per_category[s.at("category").get<std::string>()]++;
+    hand_vis += s.at("visible_hand").get<double>();
+    object_vis += s.at("visible_object").get<double>();
+  }
+  const int expected = m.at("count").get<int>();
+  std::cout << fmt::format(
+      "# Dataset {}\n\n{} of {} samples present ({})\n\n", dir.string(), samples.size(), expected,
+      static_cast<int>(samples.size()) == expected ? "complete"
+                                                   : "incomplete: run again with --resume");
+  std::cout << "| split | samples |\n|---|---|\n";
+  for (const auto& [k, v] : per_split) std::cout << fmt::format("| {} | {} |\n", k, v);
+  std::cout << "\n| category | samples |\n|---|---|\n";
+  for (const auto& [k, v] : per_category) std::cout << fmt::format("| {} | {} |\n", k, v);
+  if (!samples.empty()) {
+    std::cout << fmt::format("\nMean visible fraction: hand {:.2f}, object {:.2f}\n",
+                             hand_vis / samples.size(), object_vis / samples.size());
+  }
+}
+
+// X with its labels drawn on: keypoints and skeleton, hand and object boxes, object axes.
+void sheet(const fs::path& dir, int count, const fs::path& png) {
+  if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
+  read_manifest(dir);
+  const auto samples = read_samples(dir, count);
+  if (samples.empty()) throw InputError(dir.string(), "shards", "at least one sample");
+  const int scale = 2;
+  std::vector<cv::Mat> tiles;
+  for (const auto& s : samples) {
+    const fs::path shard = s.at("shard_dir").get<std::string>();
+    const cv::Mat x = cv::imread((shard / s.at("files").at("x").get<std::string>()).string());
+    const cv::Mat hc =
+        cv::imread((shard / s.at("files").at("hand_crop").get<std::string>()).string());
+    const cv::Mat xo =
+        cv::imread((shard / s.at("files").at("object_only").get<std::string>()).string());
+    const cv::Mat oc =
+        cv::imread((shard / s.at("files").at("object_crop").get<std::string>()).string());
+    if (x.empty() || hc.empty() || xo.empty() || oc.empty())
+      throw InputError(shard.string(), "images", "readable PNGs");
+    cv::Mat big;
+    cv::resize(x, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
+    auto pt = [&](const nlohmann::json& uv) {
+      return cv::Point(int(uv[0].get<double>() * scale), int(uv[1].get<double>() * scale));
+    };
+    const auto& kp = s.at("keypoints_2d");
+    static const int kParent[21] = {0,  0, 0,  0,  0, 0,  1,  6, 7,  2, 9,
+                                    10, 3, 12, 13, 4, 15, 16, 5, 18, 19};
+    for (int k = 1; k < 21; ++k)
+      cv::line(big, pt(kp[kParent[k]]), pt(kp[k]), cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
+    for (int k = 0; k < 21; ++k) cv::circle(big, pt(kp[k]), 2, cv::Scalar(0, 0, 255), cv::FILLED);
+    for (const char* b : {"box_hand", "box_object"}) {
+      const auto& r = s.at(b);
+      cv::rectangle(
+          big,
+          cv::Rect(r[0].get<int>() * scale, r[1].get<int>() * scale, r[2].get<int>() * scale,
+                   r[3].get<int>() * scale),
+          std::string(b) == "box_hand" ? cv::Scalar(0, 200, 255) : cv::Scalar(255, 120, 0), 1);
+    }
+    // Object axes: x red, y green, z blue, 5 cm, from the object's origin.
+    const auto in = s.at("intrinsics");
+    const double fx = in[0], fy = in[1], cx = in[2], cy = in[3];
+    Eigen::Vector3d p;
+    Eigen::Matrix3d w;
+    for (int i = 0; i < 3; ++i) {
+      p[i] = s.at("p_O")[i];
+      for (int j = 0; j < 3; ++j) w(i, j) = s.at("W_O")[i][j];
+    }
+    auto project = [&](const Eigen::Vector3d& q) {
+      return cv::Point(int((fx * q.x() / q.z() + cx) * scale),
+                       int((fy * q.y() / q.z() + cy) * scale));
+    };
+    for (int a = 0; a < 3; ++a) {
+      cv::line(big, project(p), project(p + 0.05 * w.col(a)),
+               a == 0   ? cv::Scalar(0, 0, 255)
+               : a == 1 ? cv::Scalar(0, 200, 0)
+                        : cv::Scalar(255, 0, 0),
+               2, cv::LINE_AA);
+    }
+    const int h = big.rows;
+    cv::Mat row(h, big.cols + h, CV_8UC3, cv::Scalar(255, 255, 255));
+    big.copyTo(row(cv::Rect(0, 0, big.cols, h)));
+    cv::Mat small;
+    cv::resize(hc, small, cv::Size(h / 2, h / 2));
+    small.copyTo(row(cv::Rect(big.cols, 0, h / 2, h / 2)));
+    cv::resize(oc, small, cv::Size(h / 2, h / 2));
+    small.copyTo(row(cv::Rect(big.cols + h / 2, 0, h / 2, h / 2)));
+    cv::resize(xo, small, cv::Size(h / 2, h / 2));
+    small.copyTo(row(cv::Rect(big.cols, h / 2, h / 2, h / 2)));
+    cv::putText(row, s.at("category").get<std::string>() + " " + s.at("mesh_id").get<std::string>(),
+                {big.cols + h / 2 + 4, h / 2 + 14}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+    cv::putText(row,
+                fmt::format("vis h {:.2f} o {:.2f}", s.at("visible_hand").get<double>(),
+                            s.at("visible_object").get<double>()),
+                {big.cols + h / 2 + 4, h / 2 + 30}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+    tiles.push_back(row);
+  }
+  const int cols = 2;
+  const int tw = tiles[0].cols, th = tiles[0].rows;
+  cv::Mat out(((static_cast<int>(tiles.size()) + cols - 1) / cols) * th, cols * tw, CV_8UC3,
+              cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < tiles.size(); ++i) {
+    tiles[i].copyTo(
+        out(cv::Rect(static_cast<int>(i % cols) * tw, static_cast<int>(i / cols) * th, tw, th)));
+  }
+  core::write_atomic_with(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), out)) throw core::IoError(png.string() + ": cannot write PNG");
+  });
+  spdlog::info("wrote {} ({} samples)", png.string(), tiles.size());
+}
+
+}  // namespace
+
+void add_synth_commands(CLI::App& app, Context& ctx) {
+  CLI::App* synth = app.add_subcommand("synth", "Synthetic hand-object images for HOPS");
+  synth->require_subcommand(1);
+  static SynthArgs a;
+  auto* gen = synth->add_subcommand("generate", "Render labelled samples into shards");
+  gen->add_option("--lib", a.lib, "Library directory")->required();
+  gen->add_option("--grasps", a.grasps, "Grasp directory, e.g. <lib>/grasps/realistic")->required();
+  gen->add_option("--out", a.out, "Dataset directory")->required();
+  gen->add_option("--count", a.count, "Samples");
+  gen->add_option("--image-size", a.config.image_size, "X and X_O size (pixels)");
+  gen->add_option("--crop-size", a.config.crop_size, "X_H^c and X_O^c size (pixels)");
+  gen->add_option("--fov", a.config.fov_deg, "Horizontal field of view (degrees)");
+  gen->add_option("--min-distance", a.config.min_distance, "Nearest object distance (m)");
+  gen->add_option("--max-distance", a.config.max_distance, "Farthest object distance (m)");
+  gen->add_option("--shard-size", a.config.shard_size, "Samples per shard");
+  gen->add_option("--backgrounds", a.backgrounds,
+                  "Folder of background images (default: procedural)");
+  gen->add_option("--shard", a.shard, "Write only shards s with s % N == i");
+  gen->add_flag("--resume", a.resume, "Keep the shards already written");
+  gen->callback([&ctx, gen] { ctx.action = [&ctx, gen] { generate(*gen, ctx, a); }; });
+
+  static std::string data, png;
+  static int count = 8;
+  auto* st =
+      synth->add_subcommand("stats", "Counts per split and category, completeness (Markdown)");
+  st->add_option("--data", data, "Dataset directory")->required();
+  st->callback([&ctx] { ctx.action = [] { stats(data); }; });
+  auto* sh = synth->add_subcommand("sheet", "Samples with keypoints, boxes and object axes drawn");
+  sh->add_option("--data", data, "Dataset directory")->required();
+  sh->add_option("--out", png, "Output .png")->required();
+  sh->add_option("--count", count, "Samples to draw")->check(CLI::Range(1, 256));
+  sh->callback([&ctx] { ctx.action = [] { sheet(data, count, png); }; });
+}
+
+}  // namespace tograsp::cli

@@ -1,0 +1,36 @@
+#pragma once
+// Writing synthetic datasets as shards (docs/formats.md):
+//   <out>/manifest.json              format, kind, seed, config, counts, objects per split
+//   <out>/shards/<NNNNN>/samples.jsonl + <index>_{x,hand,object,object_crop,mask}.png
+// Each shard directory appears atomically; --resume skips the shards already there and
+// --shard i/N writes the shards s with s % N == i, so parts merge by copying folders.
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "tograsp/dataset/synth.hpp"
+
+namespace tograsp::dataset {
+
+struct WriteJob {
+  std::filesystem::path out;
+  int count = 0;
+  int shard_index = 0, shard_count = 1;
+  bool resume = false;
+  int threads = 0;
+};
+
+struct WriteStats {
+  int shards_written = 0, shards_skipped = 0, samples_written = 0;
+};
+
+// The manifest a dataset with these inputs has; identical for every shard process.
+nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
+                             std::uint64_t seed, int count, const nlohmann::json& sources);
+
+// Throws InputError if `out` holds a dataset with another manifest, or shards without
+// --resume; IoError if it cannot be written.
+WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandModel& hand,
+                         const SynthConfig& config, std::uint64_t seed, const WriteJob& job,
+                         const nlohmann::json& sources);
+
+}  // namespace tograsp::dataset

@@ -1,0 +1,150 @@
+#include "tograsp/dataset/writer.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/parallel.hpp"
+#include "tograsp/core/progress.hpp"
+
+namespace tograsp::dataset {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
+                             std::uint64_t seed, int count, const nlohmann::json& sources) {
+  nlohmann::json objects = nlohmann::json::object(), counts = nlohmann::json::object();
+  for (const auto& s : sets) objects[s.entry.split].push_back(s.entry.category + "/" + s.entry.id);
+  for (const char* split : {"train", "val", "test"}) counts[split] = 0;
+  for (int i = 0; i < count; ++i) {
+    const auto& s = sets[object_of_sample(seed, i, static_cast<int>(sets.size()))];
+    counts[s.entry.split] = counts[s.entry.split].get<int>() + 1;
+  }
+  const int shards = (count + config.shard_size - 1) / config.shard_size;
+  return {{"format", kDatasetFormat},
+          {"kind", "hops"},
+          {"seed", seed},
+          {"count", count},
+          {"shards", shards},
+          {"config", config.to_json()},
+          {"samples_per_split", counts},
+          {"objects", objects},
+          {"sources", sources}};
+}
+
+namespace {
+void write_png(const fs::path& file, const cv::Mat& image) {
+  if (!cv::imwrite(file.string(), image)) throw core::IoError(file.string() + ": cannot write PNG");
+}
+}  // namespace
+
+WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandModel& hand,
+                         const SynthConfig& config, std::uint64_t seed, const WriteJob& job,
+                         const nlohmann::json& sources) {
+  config.check();
+  if (job.count < 1) throw InputError("--count", std::to_string(job.count), "at least 1");
+  const nlohmann::json manifest = make_manifest(sets, config, seed, job.count, sources);
+  const fs::path manifest_file = job.out / "manifest.json";
+  std::error_code ec;
+  if (fs::exists(manifest_file, ec)) {
+    nlohmann::json existing;
+    try {
+      existing = nlohmann::json::parse(core::read_file(manifest_file));
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(manifest_file.string(), "", "a readable manifest (or a new --out)");
+    }
+    if (existing != manifest) {
+      throw InputError(manifest_file.string(), "",
+                       "the same inputs, seed and settings as this run (or a new --out)");
+    }
+  }
+  const int shards = manifest["shards"].get<int>();
+  std::vector<int> todo;
+  WriteStats stats;
+  for (int s = 0; s < shards; ++s) {
+    if (s % job.shard_count != job.shard_index) continue;
+    if (fs::exists(job.out / "shards" / fmt::format("{:05d}", s), ec)) {
+      if (!job.resume)
+        throw InputError(job.out.string(), fmt::format("shard {:05d}", s),
+                         "no earlier output (use --resume)");
+      ++stats.shards_skipped;
+      continue;
+    }
+    todo.push_back(s);
+  }
+  // Temporary folders of these shards are left-overs of killed runs (other shard processes
+  // write other shards): remove them.
+  if (fs::exists(job.out / "shards", ec)) {
+    for (const auto& d : fs::directory_iterator(job.out / "shards")) {
+      const std::string name = d.path().filename().string();
+      if (!core::is_temporary_name(d.path()) || name.size() < 6) continue;
+      const int s = std::atoi(name.c_str() + 1);
+      if (std::find(todo.begin(), todo.end(), s) != todo.end()) fs::remove_all(d.path(), ec);
+    }
+  }
+  core::write_file_atomic(manifest_file, manifest.dump(1) + "\n");
+  // One generator (scene and all) per worker.
+  const int workers =
+      std::max(1, std::min<int>(core::resolve_threads(job.threads), static_cast<int>(todo.size())));
+  std::vector<std::unique_ptr<SampleGenerator>> generators;
+  for (int w = 0; w < workers; ++w)
+    generators.push_back(std::make_unique<SampleGenerator>(sets, hand, config, seed));
+  std::vector<bool> busy(workers, false);
+  std::mutex mutex;
+  core::Progress progress("synth generate", todo.size());
+  core::parallel_for(
+      todo.size(),
+      [&](std::size_t t) {
+        int w = 0;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          while (busy[w]) ++w;
+          busy[w] = true;
+        }
+        const int s = todo[t];
+        const int first = s * config.shard_size,
+                  last = std::min(job.count, first + config.shard_size);
+        try {
+          core::write_dir_atomic(
+              job.out / "shards" / fmt::format("{:05d}", s), [&](const fs::path& dir) {
+                std::string lines;
+                for (int i = first; i < last; ++i) {
+                  const Sample sample = generators[w]->generate(i);
+                  const std::string stem = fmt::format("{:07d}", i);
+                  nlohmann::json j = sample.labels();
+                  j["files"] = {{"x", stem + "_x.png"},
+                                {"hand_crop", stem + "_hand.png"},
+                                {"object_only", stem + "_object.png"},
+                                {"object_crop", stem + "_object_crop.png"},
+                                {"mask", stem + "_mask.png"}};
+                  write_png(dir / (stem + "_x.png"), sample.x);
+                  write_png(dir / (stem + "_hand.png"), sample.hand_crop);
+                  write_png(dir / (stem + "_object.png"), sample.object_only);
+                  write_png(dir / (stem + "_object_crop.png"), sample.object_crop);
+                  write_png(dir / (stem + "_mask.png"), sample.mask);
+                  lines += j.dump() + "\n";
+                }
+                core::write_file_atomic(dir / "samples.jsonl", lines);
+              });
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mutex);
+          busy[w] = false;
+          throw;
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        busy[w] = false;
+        stats.shards_written++;
+        stats.samples_written += last - first;
+        progress.tick();
+      },
+      workers);
+  return stats;
+}
+
+}  // namespace tograsp::dataset

@@ -1,0 +1,171 @@
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/imgproc.hpp>
+
+#include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/dataset/writer.hpp"
+#include "tograsp/geometry/sampling.hpp"
+#include "tograsp/objects/generators.hpp"
+
+namespace tograsp::dataset {
+namespace {
+
+namespace fs = std::filesystem;
+using tograsp::testing::TempDir;
+
+// A small library (one object per category) with two planned realistic grasps each, made once.
+class Synth : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    const auto reg = objects::CategoryRegistry::builtin();
+    const auto rules = grasp::Rules::builtin(reg);
+    const auto lib = objects::Library::create(dir_->path() / "lib");
+    const auto h = grasp::builtin_hand_config();
+    const hand::HandModel hand(h.hand_length);
+    grasp::PlannerOptions opt;
+    opt.per_object = 2;
+    for (const auto& cat : reg.all()) {
+      core::Rng rng(17);
+      const auto g = objects::generate_object(cat, rng);
+      lib.add(cat, cat.name + "_0000", "train", g.mesh, {});
+      const grasp::GraspPlanner planner(g.mesh, cat.name, cat, rules.get(cat, ""), hand,
+                                        h.eigengrasps, opt);
+      core::Rng prng(1);
+      std::string text;
+      for (const auto& gr : planner.plan(prng)) {
+        auto j = grasp::grasp_to_json(gr, cat);
+        j["rule"] = "realistic";
+        text += j.dump() + "\n";
+      }
+      core::write_file_atomic(dir_->path() / "grasps" / cat.name / (cat.name + "_0000.jsonl"),
+                              text);
+    }
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  static std::vector<GraspSet> sets() {
+    const auto lib = objects::Library::open(dir_->path() / "lib");
+    return load_grasp_sets(lib, objects::CategoryRegistry::builtin(), dir_->path() / "grasps");
+  }
+  static TempDir* dir_;
+};
+TempDir* Synth::dir_ = nullptr;
+
+TEST_F(Synth, LabelsAgreeWithTheImages) {
+  const auto s = sets();
+  ASSERT_EQ(s.size(), 3u);
+  SynthConfig cfg;
+  const SampleGenerator gen(s, hand::HandModel(), cfg, 5);
+  for (int i = 0; i < 9; ++i) {
+    const Sample sample = gen.generate(i);
+    ASSERT_EQ(sample.x.size(), cv::Size(128, 128));
+    ASSERT_EQ(sample.hand_crop.size(), cv::Size(64, 64));
+    ASSERT_EQ(sample.object_crop.size(), cv::Size(64, 64));
+    // Keypoints fall on the hand, or on the object where it hides the hand.
+    int on_hand = 0;
+    for (int k = 1; k < hand::kKeypoints; ++k) {
+      const auto& uv = sample.uv[k];
+      const int m = sample.mask.at<uchar>(static_cast<int>(uv.y()), static_cast<int>(uv.x()));
+      EXPECT_NE(m, 0) << "keypoint " << k << " of sample " << i << " on the background";
+      on_hand += m == 2;
+    }
+    EXPECT_GT(on_hand, 10);
+    // The object pose reprojects onto the object (or onto the hand in front of it).
+    const auto& set = s[static_cast<std::size_t>(object_of_sample(5, i, 3))];
+    core::Rng rng(2);
+    const auto pts = geometry::sample_surface(set.mesh, 300, rng).points;
+    // Thin blades are a pixel wide: a point may land just beside the pixel centres it covers.
+    cv::Mat near;
+    cv::dilate(sample.mask != 0, near, cv::Mat());
+    int hits = 0;
+    for (const auto& p : pts) {
+      const Eigen::Vector3d c = sample.T_camera_object * p;
+      const int u = static_cast<int>(sample.fx * c.x() / c.z() + sample.cx);
+      const int v = static_cast<int>(sample.fy * c.y() / c.z() + sample.cy);
+      if (u >= 0 && v >= 0 && u < 128 && v < 128) hits += near.at<uchar>(v, u) != 0;
+    }
+    EXPECT_GT(hits, 290) << "sample " << i;
+    // No hand (or background) pixel survives in X_O ...
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x) {
+        if (sample.mask.at<uchar>(y, x) != 1) {
+          ASSERT_EQ(sample.object_only.at<cv::Vec3b>(y, x), cv::Vec3b(255, 255, 255));
+        }
+      }
+    // ... nor in X_O^c: an output pixel whose source neighbourhood (as wide as the resampling
+    // reaches) holds no object pixel is pure white.
+    const cv::Rect& box = sample.object_crop_box;
+    const int reach = std::max(1, static_cast<int>(std::ceil(box.width / 64.0)));
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x) {
+        const int sx = box.x + static_cast<int>((x + 0.5) * box.width / 64.0);
+        const int sy = box.y + static_cast<int>((y + 0.5) * box.height / 64.0);
+        bool object_near = false;
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const int u = sx + dx, v = sy + dy;
+            object_near = object_near || (u >= 0 && v >= 0 && u < 128 && v < 128 &&
+                                          sample.mask.at<uchar>(v, u) == 1);
+          }
+        if (!object_near) {
+          ASSERT_EQ(sample.object_crop.at<cv::Vec3b>(y, x), cv::Vec3b(255, 255, 255))
+              << x << "," << y;
+        }
+      }
+    EXPECT_GE(sample.hand_visible, 1.0 / 3);
+    EXPECT_GE(sample.object_visible, 1.0 / 3);
+    EXPECT_LE(sample.hand_visible, 1.0);
+  }
+}
+
+TEST_F(Synth, SameSeedSameBytes) {
+  const SampleGenerator a(sets(), hand::HandModel(), SynthConfig{}, 9),
+      b(sets(), hand::HandModel(), SynthConfig{}, 9);
+  const Sample sa = a.generate(4), sb = b.generate(4);
+  EXPECT_EQ(cv::norm(sa.x, sb.x, cv::NORM_INF), 0.0);
+  EXPECT_EQ(sa.labels().dump(), sb.labels().dump());
+  EXPECT_NE(cv::norm(sa.x, a.generate(5).x, cv::NORM_INF), 0.0);
+}
+
+std::map<std::string, std::string> files_of(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& f : fs::recursive_directory_iterator(dir)) {
+    if (f.is_regular_file()) out[fs::relative(f.path(), dir).string()] = core::read_file(f.path());
+  }
+  return out;
+}
+
+TEST_F(Synth, ShardedAndResumedRunsEqualOneRun) {
+  SynthConfig cfg;
+  cfg.shard_size = 4;
+  const nlohmann::json sources = {{"test", true}};
+  WriteJob job;
+  job.count = 14;
+  job.out = dir_->path() / "whole";
+  write_dataset(sets(), hand::HandModel(), cfg, 3, job, sources);
+  // Two disjoint shard runs into one folder, the second resumed after a "crash" that left a
+  // temporary shard behind (which the resumed run removes).
+  job.out = dir_->path() / "parts";
+  job.shard_index = 0, job.shard_count = 2;
+  write_dataset(sets(), hand::HandModel(), cfg, 3, job, sources);
+  fs::create_directories(job.out / "shards" / ".00001.tmp-123-0");
+  EXPECT_THROW(write_dataset(sets(), hand::HandModel(), cfg, 3, job, sources),
+               core::InputError);  // no --resume
+  job.shard_index = 0, job.shard_count = 1, job.resume = true;
+  const WriteStats st = write_dataset(sets(), hand::HandModel(), cfg, 3, job, sources);
+  EXPECT_EQ(st.shards_skipped, 2);
+  EXPECT_EQ(st.shards_written, 2);
+  EXPECT_EQ(files_of(dir_->path() / "whole"), files_of(job.out));
+  // Another seed on the same folder is refused.
+  EXPECT_THROW(write_dataset(sets(), hand::HandModel(), cfg, 4, job, sources), core::InputError);
+  const auto manifest = nlohmann::json::parse(core::read_file(job.out / "manifest.json"));
+  EXPECT_EQ(manifest["count"], 14);
+  EXPECT_EQ(manifest["shards"], 4);
+}
+
+}  // namespace
+}  // namespace tograsp::dataset
