@@ -5,3 +5,5 @@ objects:
 grasps:
   per_object: 4           # realistic human grasps per object (the synthetic set's)
   task_per_object: 4      # task grasps per test-split object and task (the activity set's)
+synth:
+  count: 512             # synthetic HOPS samples from the realistic grasps

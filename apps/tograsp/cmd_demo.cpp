@@ -23,10 +23,11 @@ struct DemoConfig {
   int sheet_columns = 10;
   int grasps_per_object = 4;
   int task_grasps_per_object = 4;
+  int synth_count = 512;
 };
 
 DemoConfig read_demo_config(const core::Config& cfg) {
-  cfg.check_keys({"objects", "grasps"});
+  cfg.check_keys({"objects", "grasps", "synth"});
   const core::Config o = cfg.section("objects");
   o.check_keys({"per_category", "sheet_columns"});
   DemoConfig d;
@@ -42,6 +43,12 @@ DemoConfig read_demo_config(const core::Config& cfg) {
     if (d.grasps_per_object < 1) throw core::InputError(g.where("per_object"), "", "at least 1");
     if (d.task_grasps_per_object < 1)
       throw core::InputError(g.where("task_per_object"), "", "at least 1");
+  }
+  if (cfg.has("synth")) {
+    const core::Config y = cfg.section("synth");
+    y.check_keys({"count"});
+    d.synth_count = y.get_or("count", d.synth_count);
+    if (d.synth_count < 1) throw core::InputError(y.where("count"), "", "at least 1");
   }
   return d;
 }
@@ -96,12 +103,24 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "and task in `library/grasps/<task>/` | {:.1f} s |\n",
       demo.task_grasps_per_object, seconds_since(t));
 
+  t = clock::now();
+  SynthArgs synth;
+  synth.lib = lib.string();
+  synth.grasps = (lib / "grasps" / "realistic").string();
+  synth.out = (out / "synth").string();
+  synth.count = demo.synth_count;
+  synth.resume = true;
+  synth_generate(cmd, ctx, synth);
+  synth_sheet(out / "synth", 8, out / "synth.png");
+  rows += fmt::format("| synthetic hand-object images (HOPS training set) | {} samples in `synth/` | {:.1f} s |\n",
+                      demo.synth_count, seconds_since(t));
+
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
   for (const char* stage :
-       {"synthetic hand-object images", "HOPS network", "mining activity images",
+       {"activity image set (GUN-71 stand-in)", "HOPS network", "mining activity images",
         "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
     report += fmt::format("| {} | not built yet | |\n", stage);
   }
@@ -113,9 +132,11 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   for (const auto& task : tasks) {
     report += fmt::format("\nTask `{}`:\n\n![{}](grasps-{}.png)\n", task, task, task);
   }
+  report += "\n## Synthetic images\n\nX with keypoints, boxes and object axes; right: X_H^c, X_O^c and X_O:\n\n"
+            "![synth](synth.png)\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
-  spdlog::warn("stages after the human grasps are not built yet; the report lists them");
+  spdlog::warn("stages after the synthetic images are not built yet; the report lists them");
 }
 
 }  // namespace

@@ -16,17 +16,7 @@ namespace tograsp::cli {
 namespace fs = std::filesystem;
 using core::InputError;
 
-namespace {
-
-struct SynthArgs {
-  std::string lib, grasps, out, shard = "0/1";
-  int count = 1000;
-  bool resume = false;
-  dataset::SynthConfig config;
-  std::string backgrounds;
-};
-
-void generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
+void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   if (args.count < 1) throw InputError("--count", std::to_string(args.count), "at least 1");
   const Shard shard = parse_shard(args.shard);
   args.config.backgrounds = args.backgrounds;
@@ -49,6 +39,8 @@ void generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   spdlog::info("wrote {} shards ({} samples), {} already there", stats.shards_written,
                stats.samples_written, stats.shards_skipped);
 }
+
+namespace {
 
 nlohmann::json read_manifest(const fs::path& dir) {
   const fs::path file = dir / "manifest.json";
@@ -116,8 +108,10 @@ void stats(const fs::path& dir) {
   }
 }
 
+}  // namespace
+
 // X with its labels drawn on: keypoints and skeleton, hand and object boxes, object axes.
-void sheet(const fs::path& dir, int count, const fs::path& png) {
+void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
   if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
   read_manifest(dir);
   const auto samples = read_samples(dir, count);
@@ -208,8 +202,6 @@ void sheet(const fs::path& dir, int count, const fs::path& png) {
   spdlog::info("wrote {} ({} samples)", png.string(), tiles.size());
 }
 
-}  // namespace
-
 void add_synth_commands(CLI::App& app, Context& ctx) {
   CLI::App* synth = app.add_subcommand("synth", "Synthetic hand-object images for HOPS");
   synth->require_subcommand(1);
@@ -229,7 +221,7 @@ void add_synth_commands(CLI::App& app, Context& ctx) {
                   "Folder of background images (default: procedural)");
   gen->add_option("--shard", a.shard, "Write only shards s with s % N == i");
   gen->add_flag("--resume", a.resume, "Keep the shards already written");
-  gen->callback([&ctx, gen] { ctx.action = [&ctx, gen] { generate(*gen, ctx, a); }; });
+  gen->callback([&ctx, gen] { ctx.action = [&ctx, gen] { synth_generate(*gen, ctx, a); }; });
 
   static std::string data, png;
   static int count = 8;
@@ -241,7 +233,7 @@ void add_synth_commands(CLI::App& app, Context& ctx) {
   sh->add_option("--data", data, "Dataset directory")->required();
   sh->add_option("--out", png, "Output .png")->required();
   sh->add_option("--count", count, "Samples to draw")->check(CLI::Range(1, 256));
-  sh->callback([&ctx] { ctx.action = [] { sheet(data, count, png); }; });
+  sh->callback([&ctx] { ctx.action = [] { synth_sheet(data, count, png); }; });
 }
 
 }  // namespace tograsp::cli

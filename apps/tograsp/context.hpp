@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "tograsp/dataset/synth.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/objects/category.hpp"
 
@@ -48,6 +49,17 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args);
 void grasps_sheet(const Context& ctx, const std::filesystem::path& lib,
                   const std::filesystem::path& grasps, int per_object, int max_objects,
                   const std::filesystem::path& png);
+
+struct SynthArgs {
+  std::string lib, grasps, out, shard = "0/1";
+  int count = 1000;
+  bool resume = false;
+  dataset::SynthConfig config;
+  std::string backgrounds;
+};
+// The synthetic-image stages, shared by their subcommands and the demo.
+void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args);
+void synth_sheet(const std::filesystem::path& data, int count, const std::filesystem::path& png);
 
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
