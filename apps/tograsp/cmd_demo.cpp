@@ -112,8 +112,9 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   synth.resume = true;
   synth_generate(cmd, ctx, synth);
   synth_sheet(out / "synth", 8, out / "synth.png");
-  rows += fmt::format("| synthetic hand-object images (HOPS training set) | {} samples in `synth/` | {:.1f} s |\n",
-                      demo.synth_count, seconds_since(t));
+  rows += fmt::format(
+      "| synthetic hand-object images (HOPS training set) | {} samples in `synth/` | {:.1f} s |\n",
+      demo.synth_count, seconds_since(t));
 
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
@@ -132,8 +133,10 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   for (const auto& task : tasks) {
     report += fmt::format("\nTask `{}`:\n\n![{}](grasps-{}.png)\n", task, task, task);
   }
-  report += "\n## Synthetic images\n\nX with keypoints, boxes and object axes; right: X_H^c, X_O^c and X_O:\n\n"
-            "![synth](synth.png)\n";
+  report +=
+      "\n## Synthetic images\n\nX with keypoints, boxes and object axes; right: X_H^c, X_O^c and "
+      "X_O:\n\n"
+      "![synth](synth.png)\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
   spdlog::warn("stages after the synthetic images are not built yet; the report lists them");

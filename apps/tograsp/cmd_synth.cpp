@@ -23,7 +23,28 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   args.config.check();
   const auto reg = ctx.categories();
   const auto lib = objects::Library::open(args.lib);
-  const auto sets = dataset::load_grasp_sets(lib, reg, args.grasps);
+  std::vector<dataset::GraspSet> sets;
+  if (!args.activity) {
+    sets = dataset::load_grasp_sets(lib, reg, args.grasps);
+  } else {
+    // Every task folder of the grasp root; held-out (test-split) objects only.
+    std::error_code ec;
+    std::vector<fs::path> tasks;
+    for (const auto& d : fs::directory_iterator(args.grasps, ec)) {
+      if (d.is_directory() && d.path().filename() != grasp::kRealistic) tasks.push_back(d.path());
+    }
+    if (ec)
+      throw InputError(args.grasps, "", "a grasp root with one folder per task (<lib>/grasps)");
+    std::sort(tasks.begin(), tasks.end());
+    for (const auto& t : tasks) {
+      for (auto& set : dataset::load_grasp_sets(lib, reg, t)) {
+        if (set.entry.split == "test") sets.push_back(std::move(set));
+      }
+    }
+    if (sets.empty()) {
+      throw InputError(args.grasps, "", "task grasps ('grasps plan --task') on test-split objects");
+    }
+  }
   const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
   dataset::WriteJob job;
   job.out = args.out;
@@ -31,6 +52,7 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   job.shard_index = shard.index;
   job.shard_count = shard.count;
   job.resume = args.resume;
+  job.activity = args.activity;
   const nlohmann::json sources = {{"library", fs::absolute(args.lib).string()},
                                   {"grasps", fs::absolute(args.grasps).string()}};
   const auto stats = dataset::write_dataset(sets, hand, args.config, ctx.seed, job, sources);
@@ -65,7 +87,9 @@ std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
   }
   std::sort(shards.begin(), shards.end());
   for (const auto& s : shards) {
-    std::istringstream in(core::read_file(s / "samples.jsonl"));
+    const fs::path file =
+        fs::exists(s / "samples.jsonl") ? s / "samples.jsonl" : s / "ground_truth.jsonl";
+    std::istringstream in(core::read_file(file));
     std::string line;
     for (int n = 1; std::getline(in, line) && (limit <= 0 || static_cast<int>(out.size()) < limit);
          ++n) {
@@ -120,13 +144,18 @@ void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
   std::vector<cv::Mat> tiles;
   for (const auto& s : samples) {
     const fs::path shard = s.at("shard_dir").get<std::string>();
-    const cv::Mat x = cv::imread((shard / s.at("files").at("x").get<std::string>()).string());
-    const cv::Mat hc =
-        cv::imread((shard / s.at("files").at("hand_crop").get<std::string>()).string());
-    const cv::Mat xo =
-        cv::imread((shard / s.at("files").at("object_only").get<std::string>()).string());
-    const cv::Mat oc =
-        cv::imread((shard / s.at("files").at("object_crop").get<std::string>()).string());
+    // Activity samples have only X (and their task); HOPS samples all four images.
+    const bool activity = s.contains("image");
+    auto load = [&](const char* key) {
+      if (activity) {
+        return std::string(key) == "x"
+                   ? cv::imread((dir / s.at("image").get<std::string>()).string())
+                   : cv::Mat(64, 64, CV_8UC3, cv::Scalar(255, 255, 255));
+      }
+      return cv::imread((shard / s.at("files").at(key).get<std::string>()).string());
+    };
+    const cv::Mat x = load("x"), hc = load("hand_crop"), xo = load("object_only"),
+                  oc = load("object_crop");
     if (x.empty() || hc.empty() || xo.empty() || oc.empty())
       throw InputError(shard.string(), "images", "readable PNGs");
     cv::Mat big;
@@ -221,6 +250,9 @@ void add_synth_commands(CLI::App& app, Context& ctx) {
                   "Folder of background images (default: procedural)");
   gen->add_option("--shard", a.shard, "Write only shards s with s % N == i");
   gen->add_flag("--resume", a.resume, "Keep the shards already written");
+  gen->add_flag("--activity", a.activity,
+                "The activity set: task grasps from every <grasps>/<task>/ on test objects, images "
+                "labelled with their task only");
   gen->callback([&ctx, gen] { ctx.action = [&ctx, gen] { synth_generate(*gen, ctx, a); }; });
 
   static std::string data, png;

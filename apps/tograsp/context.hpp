@@ -54,6 +54,7 @@ struct SynthArgs {
   std::string lib, grasps, out, shard = "0/1";
   int count = 1000;
   bool resume = false;
+  bool activity = false;  // the task-labelled activity set, from <grasps>/<task>/ on test objects
   dataset::SynthConfig config;
   std::string backgrounds;
 };

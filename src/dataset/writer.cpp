@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
-                             std::uint64_t seed, int count, const nlohmann::json& sources) {
+                             std::uint64_t seed, int count, bool activity,
+                             const nlohmann::json& sources) {
   nlohmann::json objects = nlohmann::json::object(), counts = nlohmann::json::object();
   for (const auto& s : sets) objects[s.entry.split].push_back(s.entry.category + "/" + s.entry.id);
   for (const char* split : {"train", "val", "test"}) counts[split] = 0;
@@ -27,15 +28,17 @@ nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfi
     counts[s.entry.split] = counts[s.entry.split].get<int>() + 1;
   }
   const int shards = (count + config.shard_size - 1) / config.shard_size;
-  return {{"format", kDatasetFormat},
-          {"kind", "hops"},
-          {"seed", seed},
-          {"count", count},
-          {"shards", shards},
-          {"config", config.to_json()},
-          {"samples_per_split", counts},
-          {"objects", objects},
-          {"sources", sources}};
+  nlohmann::json m = {{"format", kDatasetFormat},
+                      {"kind", activity ? "activity" : "hops"},
+                      {"seed", seed},
+                      {"count", count},
+                      {"shards", shards},
+                      {"config", config.to_json()},
+                      {"samples_per_split", counts},
+                      {"objects", objects},
+                      {"sources", sources}};
+  if (activity) m["grasp_types"] = grasp::builtin_hand_config().posture_names;
+  return m;
 }
 
 namespace {
@@ -49,7 +52,8 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
                          const nlohmann::json& sources) {
   config.check();
   if (job.count < 1) throw InputError("--count", std::to_string(job.count), "at least 1");
-  const nlohmann::json manifest = make_manifest(sets, config, seed, job.count, sources);
+  const nlohmann::json manifest =
+      make_manifest(sets, config, seed, job.count, job.activity, sources);
   const fs::path manifest_file = job.out / "manifest.json";
   std::error_code ec;
   if (fs::exists(manifest_file, ec)) {
@@ -113,11 +117,23 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
         try {
           core::write_dir_atomic(
               job.out / "shards" / fmt::format("{:05d}", s), [&](const fs::path& dir) {
-                std::string lines;
+                std::string lines, labels;
                 for (int i = first; i < last; ++i) {
                   const Sample sample = generators[w]->generate(i);
                   const std::string stem = fmt::format("{:07d}", i);
                   nlohmann::json j = sample.labels();
+                  if (job.activity) {
+                    const std::string image = fmt::format("shards/{:05d}/{}.png", s, stem);
+                    const int type =
+                        grasp::nearest_posture(grasp::builtin_hand_config(), sample.beta);
+                    write_png(dir / (stem + ".png"), sample.x);
+                    labels += fmt::format("{} {} {}\n", image, type, sample.rule);
+                    j["image"] = image;
+                    j["task"] = sample.rule;
+                    j["grasp_type"] = type;
+                    lines += j.dump() + "\n";
+                    continue;
+                  }
                   j["files"] = {{"x", stem + "_x.png"},
                                 {"hand_crop", stem + "_hand.png"},
                                 {"object_only", stem + "_object.png"},
@@ -129,6 +145,11 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
                   write_png(dir / (stem + "_object_crop.png"), sample.object_crop);
                   write_png(dir / (stem + "_mask.png"), sample.mask);
                   lines += j.dump() + "\n";
+                }
+                if (job.activity) {
+                  core::write_file_atomic(dir / "labels.txt", labels);
+                  core::write_file_atomic(dir / "ground_truth.jsonl", lines);
+                  return;
                 }
                 core::write_file_atomic(dir / "samples.jsonl", lines);
               });
@@ -144,6 +165,18 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
         progress.tick();
       },
       workers);
+  if (job.activity) {
+    // Once every shard is there, the single label file and ground-truth file of the layout.
+    std::string labels, truth;
+    for (int sh = 0; sh < shards; ++sh) {
+      const fs::path dir = job.out / "shards" / fmt::format("{:05d}", sh);
+      if (!fs::exists(dir / "labels.txt", ec)) return stats;
+      labels += core::read_file(dir / "labels.txt");
+      truth += core::read_file(dir / "ground_truth.jsonl");
+    }
+    core::write_file_atomic(job.out / "labels.txt", labels);
+    core::write_file_atomic(job.out / "ground_truth.jsonl", truth);
+  }
   return stats;
 }
 

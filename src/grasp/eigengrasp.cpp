@@ -71,6 +71,16 @@ HandConfig read_hand_config(const core::Config& config) {
   return h;
 }
 
+int nearest_posture(const HandConfig& config, const hand::Beta& beta) {
+  int best = 0;
+  for (std::size_t i = 1; i < config.postures.size(); ++i) {
+    if ((config.postures[i] - beta).squaredNorm() < (config.postures[best] - beta).squaredNorm()) {
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
 HandConfig builtin_hand_config() {
   static const HandConfig h =
       read_hand_config(core::Config::parse(builtin_configs::kHand, "<builtin>/hand.yaml"));

@@ -2,6 +2,10 @@
 // Writing synthetic datasets as shards (docs/formats.md):
 //   <out>/manifest.json              format, kind, seed, config, counts, objects per split
 //   <out>/shards/<NNNNN>/samples.jsonl + <index>_{x,hand,object,object_crop,mask}.png
+// With `activity` (the GUN-71 stand-in of task grasps on held-out objects) a shard holds only
+// the images X (<index>.png) with labels.txt ("<image> <grasp type> <task>") and
+// ground_truth.jsonl, and once every shard is there the root gets the concatenated
+// labels.txt and ground_truth.jsonl (image paths relative to the root).
 // Each shard directory appears atomically; --resume skips the shards already there and
 // --shard i/N writes the shards s with s % N == i, so parts merge by copying folders.
 #include <filesystem>
@@ -16,6 +20,7 @@ struct WriteJob {
   int count = 0;
   int shard_index = 0, shard_count = 1;
   bool resume = false;
+  bool activity = false;
   int threads = 0;
 };
 
@@ -25,7 +30,8 @@ struct WriteStats {
 
 // The manifest a dataset with these inputs has; identical for every shard process.
 nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
-                             std::uint64_t seed, int count, const nlohmann::json& sources);
+                             std::uint64_t seed, int count, bool activity,
+                             const nlohmann::json& sources);
 
 // Throws InputError if `out` holds a dataset with another manifest, or shards without
 // --resume; IoError if it cannot be written.

@@ -32,6 +32,10 @@ struct HandConfig {
   EigenGrasps eigengrasps;
 };
 
+// Index of the canonical posture nearest to beta (L2 over the joint angles): a grasp-type
+// label in the manner of GUN-71's, over our taxonomy postures.
+int nearest_posture(const HandConfig& config, const hand::Beta& beta);
+
 // configs/hand.yaml: unknown keys, postures of the wrong length or outside the limits throw
 // InputError naming the file and key.
 HandConfig read_hand_config(const core::Config& config);
