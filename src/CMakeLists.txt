@@ -54,6 +54,6 @@ tograsp_module(render
   PRIVATE_DEPS embree)
 
 tograsp_module(dataset
-  SOURCES dataset/synth.cpp dataset/writer.cpp
+  SOURCES dataset/synth.cpp dataset/writer.cpp dataset/reader.cpp
   PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

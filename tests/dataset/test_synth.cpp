@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <numeric>
 #include <opencv2/imgproc.hpp>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/reader.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/sampling.hpp"
 #include "tograsp/objects/generators.hpp"
@@ -165,6 +167,69 @@ TEST_F(Synth, ShardedAndResumedRunsEqualOneRun) {
   const auto manifest = nlohmann::json::parse(core::read_file(job.out / "manifest.json"));
   EXPECT_EQ(manifest["count"], 14);
   EXPECT_EQ(manifest["shards"], 4);
+}
+
+TEST_F(Synth, ReaderBatchesEverySampleOnceDeterministically) {
+  SynthConfig cfg;
+  cfg.shard_size = 5;
+  WriteJob job;
+  job.count = 13;
+  job.out = dir_->path() / "read";
+  write_dataset(sets(), hand::HandModel(), cfg, 8, job, {});
+  ReaderOptions opt;
+  opt.split = "";  // the fixture's objects are all in train; read everything
+  opt.batch_size = 4;
+  opt.seed = 2;
+  Reader reader(job.out, opt);
+  ASSERT_EQ(reader.size(), 13u);
+  EXPECT_EQ(reader.batches_per_epoch(), 4);
+  auto epoch = [&](Reader& r, int e) -> std::pair<std::vector<int>, std::vector<float>> {
+    std::vector<int> order;
+    std::vector<float> first_x;
+    r.start_epoch(e);
+    Batch b;
+    while (r.next(b)) {
+      EXPECT_EQ(b.x.size(), static_cast<std::size_t>(b.size) * 3 * 128 * 128);
+      EXPECT_EQ(b.hand_crop.size(), static_cast<std::size_t>(b.size) * 3 * 64 * 64);
+      EXPECT_EQ(b.beta.size(), static_cast<std::size_t>(b.size) * 21);
+      EXPECT_EQ(b.keypoints.size(), static_cast<std::size_t>(b.size) * 63);
+      EXPECT_EQ(b.w_object.size(), static_cast<std::size_t>(b.size) * 9);
+      EXPECT_TRUE(
+          std::all_of(b.x.begin(), b.x.end(), [](float v) { return v >= -1.0f && v <= 1.0f; }));
+      if (first_x.empty()) first_x = b.x;
+      order.insert(order.end(), b.index.begin(), b.index.end());
+    }
+    return std::make_pair(order, first_x);
+  };
+  const auto e0 = epoch(reader, 0), e1 = epoch(reader, 1);
+  std::vector<int> sorted = e0.first;
+  std::sort(sorted.begin(), sorted.end());
+  std::vector<int> all(13);
+  std::iota(all.begin(), all.end(), 0);
+  EXPECT_EQ(sorted, all);
+  EXPECT_NE(e0.first, e1.first);
+  Reader again(job.out, opt);
+  EXPECT_EQ(epoch(again, 0), e0);
+  // Augmentation changes the pixels, deterministically.
+  opt.augment = true;
+  Reader aug(job.out, opt), aug2(job.out, opt);
+  const auto a = epoch(aug, 0);
+  EXPECT_EQ(a.first, e0.first);
+  EXPECT_NE(a.second, e0.second);
+  EXPECT_EQ(epoch(aug2, 0).second, a.second);
+  // A corrupt image surfaces as an error from next().
+  core::write_file_atomic(job.out / "shards" / "00000" / "0000000_x.png", "not a png");
+  Reader broken(job.out, opt);
+  broken.start_epoch(0);
+  Batch b;
+  EXPECT_THROW(
+      {
+        while (broken.next(b)) {
+        }
+      },
+      core::InputError);
+  opt.split = "test";
+  EXPECT_THROW(Reader(job.out, opt), core::InputError);
 }
 
 }  // namespace

@@ -1,0 +1,73 @@
+#pragma once
+// Reading a synthetic HOPS dataset for training: one split, shuffled per epoch from a seed,
+// decoded, optionally augmented (colour jitter; box jitter re-cropping X_H^c and X_O^c from the
+// full images), normalised to [-1, 1] and batched, by a prefetch thread.
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace tograsp::dataset {
+
+struct ReaderOptions {
+  std::string split = "train";  // "" for every split
+  int batch_size = 32;
+  bool shuffle = true;
+  bool augment = false;
+  double colour_jitter = 0.2;  // brightness, contrast and saturation factors in [1 - j, 1 + j]
+  double box_jitter = 0.1;     // crop centre and size moved by up to this fraction of the side
+  std::uint64_t seed = 0;
+  int prefetch = 2;  // batches decoded ahead
+};
+
+struct Batch {
+  int size = 0;
+  int image_size = 0, crop_size = 0;
+  // Images, N x 3 x S x S, RGB, (v / 255 - 0.5) / 0.5.
+  std::vector<float> x, hand_crop, object_only, object_crop;
+  // Labels, row-major per sample: p_H 3, W_H 9, beta 21, keypoints_3d 63, p_O 3, W_O 9.
+  std::vector<float> p_hand, w_hand, beta, keypoints, p_object, w_object;
+  std::vector<std::string> category, mesh_id;
+  std::vector<int> index;  // sample indices
+};
+
+class Reader {
+ public:
+  // Reads the manifest and the sample records of `split`. Throws InputError for a missing or
+  // foreign manifest, a bad record, or no sample in the split.
+  Reader(const std::filesystem::path& dir, const ReaderOptions& options);
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  std::size_t size() const { return records_.size(); }
+  int batches_per_epoch() const;
+  // Starts producing the batches of `epoch` (its own order when shuffling) in the background.
+  void start_epoch(int epoch);
+  // The next batch of the epoch; false when the epoch is over. Rethrows decoding errors.
+  bool next(Batch& batch);
+
+ private:
+  void produce(int epoch);
+  Batch make_batch(const std::vector<std::size_t>& items, int epoch) const;
+  void stop();
+
+  std::filesystem::path dir_;
+  ReaderOptions options_;
+  int image_size_ = 0, crop_size_ = 0;
+  std::vector<nlohmann::json> records_;
+  std::vector<std::filesystem::path> shard_of_;
+  std::thread worker_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::deque<Batch> queue_;
+  bool done_ = true, stopping_ = false;
+  std::exception_ptr error_;
+};
+
+}  // namespace tograsp::dataset

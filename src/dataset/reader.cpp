@@ -1,0 +1,254 @@
+#include "tograsp/dataset/reader.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/rng.hpp"
+#include "tograsp/dataset/synth.hpp"
+
+namespace tograsp::dataset {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+Reader::Reader(const fs::path& dir, const ReaderOptions& options) : dir_(dir), options_(options) {
+  if (options.batch_size < 1) throw InputError("reader", "batch size", "at least 1");
+  if (options.prefetch < 1) throw InputError("reader", "prefetch", "at least 1 batch");
+  const fs::path mfile = dir / "manifest.json";
+  nlohmann::json manifest;
+  try {
+    manifest = nlohmann::json::parse(core::read_file(mfile));
+    if (manifest.at("format").get<int>() != kDatasetFormat ||
+        manifest.at("kind").get<std::string>() != "hops") {
+      throw InputError(mfile.string(), "format / kind",
+                       "a HOPS dataset of format " + std::to_string(kDatasetFormat));
+    }
+    image_size_ = manifest.at("config").at("image_size").get<int>();
+    crop_size_ = manifest.at("config").at("crop_size").get<int>();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(mfile.string(), "", std::string("a dataset manifest (") + e.what() + ")");
+  }
+  std::vector<fs::path> shards;
+  std::error_code ec;
+  for (const auto& d : fs::directory_iterator(dir / "shards", ec)) {
+    if (d.is_directory() && !core::is_temporary_name(d.path())) shards.push_back(d.path());
+  }
+  std::sort(shards.begin(), shards.end());
+  for (const auto& s : shards) {
+    std::istringstream in(core::read_file(s / "samples.jsonl"));
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(line);
+        if (!options.split.empty() && j.at("split").get<std::string>() != options.split) continue;
+        j.at("files").at("x");
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError((s / "samples.jsonl").string() + ":" + std::to_string(n), "",
+                         std::string("a sample record (") + e.what() + ")");
+      }
+      records_.push_back(std::move(j));
+      shard_of_.push_back(s);
+    }
+  }
+  if (records_.empty()) {
+    throw InputError(dir.string(), "split '" + options.split + "'", "at least one sample");
+  }
+}
+
+Reader::~Reader() {
+  stop();
+}
+
+int Reader::batches_per_epoch() const {
+  return static_cast<int>((records_.size() + options_.batch_size - 1) / options_.batch_size);
+}
+
+void Reader::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopping_ = true;
+  }
+  changed_.notify_all();
+  if (worker_.joinable()) worker_.join();
+  std::lock_guard<std::mutex> lock(mutex_);
+  stopping_ = false;
+  queue_.clear();
+  error_ = nullptr;
+}
+
+void Reader::start_epoch(int epoch) {
+  stop();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ = false;
+  }
+  worker_ = std::thread([this, epoch] { produce(epoch); });
+}
+
+bool Reader::next(Batch& batch) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return !queue_.empty() || done_ || error_; });
+  if (error_) std::rethrow_exception(error_);
+  if (queue_.empty()) return false;
+  batch = std::move(queue_.front());
+  queue_.pop_front();
+  changed_.notify_all();
+  return true;
+}
+
+void Reader::produce(int epoch) {
+  try {
+    std::vector<std::size_t> order(records_.size());
+    std::iota(order.begin(), order.end(), 0);
+    if (options_.shuffle) {
+      core::Rng rng = core::Rng(options_.seed).derive("epoch/" + std::to_string(epoch));
+      for (std::size_t i = order.size(); i > 1; --i)
+        std::swap(order[i - 1], order[rng.next_u64() % i]);
+    }
+    for (std::size_t start = 0; start < order.size(); start += options_.batch_size) {
+      const std::vector<std::size_t> items(
+          order.begin() + start,
+          order.begin() + std::min(order.size(), start + options_.batch_size));
+      Batch b = make_batch(items, epoch);
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(
+          lock, [&] { return stopping_ || static_cast<int>(queue_.size()) < options_.prefetch; });
+      if (stopping_) return;
+      queue_.push_back(std::move(b));
+      changed_.notify_all();
+    }
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    error_ = std::current_exception();
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  done_ = true;
+  changed_.notify_all();
+}
+
+namespace {
+
+cv::Mat read_png(const fs::path& file) {
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
+  if (m.empty()) throw InputError(file.string(), "", "a readable PNG");
+  return m;
+}
+
+// Square crop around `box` (x, y, side, side) of `image`, white beyond its borders.
+cv::Mat crop(const cv::Mat& image, cv::Rect box, int size) {
+  box.width = box.height = std::max(2, box.width);
+  cv::Mat canvas(box.height, box.width, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Rect inside = box & cv::Rect(0, 0, image.cols, image.rows);
+  if (inside.area() > 0) {
+    image(inside).copyTo(
+        canvas(cv::Rect(inside.x - box.x, inside.y - box.y, inside.width, inside.height)));
+  }
+  cv::Mat out;
+  cv::resize(canvas, out, cv::Size(size, size), 0, 0,
+             box.width > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
+
+void jitter_colour(cv::Mat& bgr, double brightness, double contrast, double saturation,
+                   bool keep_white) {
+  cv::Mat f;
+  bgr.convertTo(f, CV_32FC3, 1.0 / 255);
+  const cv::Scalar mean = cv::mean(f);
+  const float grey_mean = static_cast<float>((mean[0] + mean[1] + mean[2]) / 3);
+  for (int y = 0; y < f.rows; ++y)
+    for (int x = 0; x < f.cols; ++x) {
+      cv::Vec3f& p = f.at<cv::Vec3f>(y, x);
+      if (keep_white && p[0] >= 1.0f && p[1] >= 1.0f && p[2] >= 1.0f)
+        continue;  // masked pixels stay white
+      const float g = (p[0] + p[1] + p[2]) / 3;
+      for (int c = 0; c < 3; ++c) {
+        float v = g + static_cast<float>(saturation) * (p[c] - g);
+        v = grey_mean + static_cast<float>(contrast) * (v - grey_mean);
+        p[c] = std::clamp(v * static_cast<float>(brightness), 0.0f, 1.0f);
+      }
+    }
+  f.convertTo(bgr, CV_8UC3, 255);
+}
+
+void append_chw(const cv::Mat& bgr, std::vector<float>& out) {
+  for (int c = 0; c < 3; ++c)
+    for (int y = 0; y < bgr.rows; ++y)
+      for (int x = 0; x < bgr.cols; ++x)
+        out.push_back((bgr.at<cv::Vec3b>(y, x)[2 - c] / 255.0f - 0.5f) / 0.5f);
+}
+
+void append_numbers(const nlohmann::json& j, std::vector<float>& out) {
+  if (j.is_array()) {
+    for (const auto& v : j) append_numbers(v, out);
+  } else {
+    out.push_back(j.get<float>());
+  }
+}
+
+cv::Rect json_box(const nlohmann::json& b) {
+  return {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()};
+}
+
+}  // namespace
+
+Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const {
+  Batch b;
+  b.size = static_cast<int>(items.size());
+  b.image_size = image_size_;
+  b.crop_size = crop_size_;
+  for (std::size_t item : items) {
+    const nlohmann::json& r = records_[item];
+    const fs::path& shard = shard_of_[item];
+    const auto& files = r.at("files");
+    cv::Mat x = read_png(shard / files.at("x").get<std::string>());
+    cv::Mat object_only = read_png(shard / files.at("object_only").get<std::string>());
+    cv::Mat hand_crop, object_crop;
+    if (options_.augment) {
+      core::Rng rng = core::Rng(options_.seed)
+                          .derive("aug/" + std::to_string(epoch) + "/" +
+                                  std::to_string(r.at("index").get<int>()));
+      const double j = options_.colour_jitter;
+      const double br = rng.uniform(1 - j, 1 + j), co = rng.uniform(1 - j, 1 + j),
+                   sa = rng.uniform(1 - j, 1 + j);
+      jitter_colour(x, br, co, sa, false);
+      jitter_colour(object_only, br, co, sa, true);
+      auto jittered = [&](const nlohmann::json& box) {
+        cv::Rect c = json_box(box);
+        const double side = c.width * (1 + rng.uniform(-options_.box_jitter, options_.box_jitter));
+        const double cx =
+            c.x + c.width / 2.0 + rng.uniform(-options_.box_jitter, options_.box_jitter) * c.width;
+        const double cy = c.y + c.height / 2.0 +
+                          rng.uniform(-options_.box_jitter, options_.box_jitter) * c.height;
+        return cv::Rect(static_cast<int>(cx - side / 2), static_cast<int>(cy - side / 2),
+                        static_cast<int>(side), static_cast<int>(side));
+      };
+      hand_crop = crop(x, jittered(r.at("crop_hand")), crop_size_);
+      object_crop = crop(object_only, jittered(r.at("crop_object")), crop_size_);
+    } else {
+      hand_crop = read_png(shard / files.at("hand_crop").get<std::string>());
+      object_crop = read_png(shard / files.at("object_crop").get<std::string>());
+    }
+    append_chw(x, b.x);
+    append_chw(hand_crop, b.hand_crop);
+    append_chw(object_only, b.object_only);
+    append_chw(object_crop, b.object_crop);
+    append_numbers(r.at("p_H"), b.p_hand);
+    append_numbers(r.at("W_H"), b.w_hand);
+    append_numbers(r.at("beta"), b.beta);
+    append_numbers(r.at("keypoints_3d"), b.keypoints);
+    append_numbers(r.at("p_O"), b.p_object);
+    append_numbers(r.at("W_O"), b.w_object);
+    b.category.push_back(r.at("category").get<std::string>());
+    b.mesh_id.push_back(r.at("mesh_id").get<std::string>());
+    b.index.push_back(r.at("index").get<int>());
+  }
+  return b;
+}
+
+}  // namespace tograsp::dataset
