@@ -116,12 +116,23 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "| synthetic hand-object images (HOPS training set) | {} samples in `synth/` | {:.1f} s |\n",
       demo.synth_count, seconds_since(t));
 
+  t = clock::now();
+  synth.grasps = (lib / "grasps").string();
+  synth.out = (out / "activity").string();
+  synth.count = std::max(64, demo.synth_count / 4);
+  synth.activity = true;
+  synth_generate(cmd, ctx, synth);
+  synth_sheet(out / "activity", 6, out / "activity.png");
+  rows += fmt::format("| activity images (GUN-71 stand-in): task grasps on test objects | {} images, "
+                      "`activity/labels.txt` | {:.1f} s |\n",
+                      synth.count, seconds_since(t));
+
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
   for (const char* stage :
-       {"activity image set (GUN-71 stand-in)", "HOPS network", "mining activity images",
+       {"HOPS network", "mining activity images",
         "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
     report += fmt::format("| {} | not built yet | |\n", stage);
   }
