@@ -123,17 +123,17 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   synth.activity = true;
   synth_generate(cmd, ctx, synth);
   synth_sheet(out / "activity", 6, out / "activity.png");
-  rows += fmt::format("| activity images (GUN-71 stand-in): task grasps on test objects | {} images, "
-                      "`activity/labels.txt` | {:.1f} s |\n",
-                      synth.count, seconds_since(t));
+  rows += fmt::format(
+      "| activity images (GUN-71 stand-in): task grasps on test objects | {} images, "
+      "`activity/labels.txt` | {:.1f} s |\n",
+      synth.count, seconds_since(t));
 
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
-  for (const char* stage :
-       {"HOPS network", "mining activity images",
-        "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
+  for (const char* stage : {"HOPS network", "mining activity images", "TOG-T / TOG-S networks",
+                            "robot-side grasp selection"}) {
     report += fmt::format("| {} | not built yet | |\n", stage);
   }
   report +=

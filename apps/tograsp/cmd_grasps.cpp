@@ -218,6 +218,27 @@ void info(const Context& ctx, const fs::path& dir) {
   }
 }
 
+// At most `max_objects` objects per category that have grasps, with their library object.
+std::vector<std::pair<const LoadedGrasps*, objects::LibraryObject>> pick_objects(
+    const objects::Library& lib, const std::vector<LoadedGrasps>& all, int max_objects,
+    const fs::path& dir) {
+  std::vector<std::pair<const LoadedGrasps*, objects::LibraryObject>> out;
+  std::map<std::string, int> shown;
+  for (const auto& lg : all) {
+    if (shown[lg.category] >= max_objects || lg.grasps.empty()) continue;
+    ++shown[lg.category];
+    const auto entries = lib.entries(lg.category);
+    const auto it =
+        std::find_if(entries.begin(), entries.end(), [&](const auto& e) { return e.id == lg.id; });
+    if (it == entries.end()) {
+      throw InputError(dir.string(), lg.category + "/" + lg.id,
+                       "an object of " + lib.dir().string());
+    }
+    out.emplace_back(&lg, lib.load(*it));
+  }
+  return out;
+}
+
 }  // namespace
 
 void grasps_sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& dir, int per_object,
@@ -229,16 +250,8 @@ void grasps_sheet(const Context& ctx, const fs::path& lib_dir, const fs::path& d
   const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
   std::vector<geometry::Mesh> scenes;
   std::vector<std::string> captions, cats;
-  std::map<std::string, int> shown;
-  for (const auto& lg : all) {
-    if (shown[lg.category] >= max_objects || lg.grasps.empty()) continue;
-    ++shown[lg.category];
-    const auto entries = lib.entries(lg.category);
-    const auto it =
-        std::find_if(entries.begin(), entries.end(), [&](const auto& e) { return e.id == lg.id; });
-    if (it == entries.end())
-      throw InputError(dir.string(), lg.category + "/" + lg.id, "an object of " + lib_dir.string());
-    const auto obj = lib.load(*it);
+  for (const auto& [picked, obj] : pick_objects(lib, all, max_objects, dir)) {
+    const LoadedGrasps& lg = *picked;
     for (int g = 0; g < std::min<int>(per_object, lg.grasps.size()); ++g) {
       geometry::Mesh scene = obj.mesh;
       geometry::Mesh skin = hand.skin(lg.grasps[g].beta);
@@ -275,17 +288,8 @@ void grasps_render(const Context& ctx, const fs::path& lib_dir, const fs::path& 
       {0.15f, 0.35f, 0.75f}, {0.9f, 0.55f, 0.1f}, {0.2f, 0.65f, 0.25f}, {0.8f, 0.15f, 0.15f}};
   core::Rng root(ctx.seed);
   std::vector<cv::Mat> tiles;
-  std::map<std::string, int> shown;
-  for (const auto& lg : all) {
-    if (shown[lg.category] >= max_objects || lg.grasps.empty()) continue;
-    ++shown[lg.category];
-    const auto entries = lib.entries(lg.category);
-    const auto it =
-        std::find_if(entries.begin(), entries.end(), [&](const auto& e) { return e.id == lg.id; });
-    if (it == entries.end()) {
-      throw InputError(dir.string(), lg.category + "/" + lg.id, "an object of " + lib_dir.string());
-    }
-    const auto obj = lib.load(*it);
+  for (const auto& [picked, obj] : pick_objects(lib, all, max_objects, dir)) {
+    const LoadedGrasps& lg = *picked;
     render::Scene scene;
     render::Appearance look{{}, 0.15f, core::stable_hash(lg.id)};
     for (std::size_t p = 0; p < std::max<std::size_t>(1, obj.mesh.part_names.size()); ++p) {

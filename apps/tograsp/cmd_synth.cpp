@@ -80,13 +80,7 @@ nlohmann::json read_manifest(const fs::path& dir) {
 
 std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
   std::vector<nlohmann::json> out;
-  std::vector<fs::path> shards;
-  std::error_code ec;
-  for (const auto& d : fs::directory_iterator(dir / "shards", ec)) {
-    if (d.is_directory() && !core::is_temporary_name(d.path())) shards.push_back(d.path());
-  }
-  std::sort(shards.begin(), shards.end());
-  for (const auto& s : shards) {
+  for (const auto& s : dataset::shard_dirs(dir)) {
     const fs::path file =
         fs::exists(s / "samples.jsonl") ? s / "samples.jsonl" : s / "ground_truth.jsonl";
     std::istringstream in(core::read_file(file));

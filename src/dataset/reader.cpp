@@ -10,6 +10,7 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/synth.hpp"
+#include "tograsp/dataset/writer.hpp"
 
 namespace tograsp::dataset {
 
@@ -33,13 +34,7 @@ Reader::Reader(const fs::path& dir, const ReaderOptions& options) : dir_(dir), o
   } catch (const nlohmann::json::exception& e) {
     throw InputError(mfile.string(), "", std::string("a dataset manifest (") + e.what() + ")");
   }
-  std::vector<fs::path> shards;
-  std::error_code ec;
-  for (const auto& d : fs::directory_iterator(dir / "shards", ec)) {
-    if (d.is_directory() && !core::is_temporary_name(d.path())) shards.push_back(d.path());
-  }
-  std::sort(shards.begin(), shards.end());
-  for (const auto& s : shards) {
+  for (const auto& s : shard_dirs(dir)) {
     std::istringstream in(core::read_file(s / "samples.jsonl"));
     std::string line;
     for (int n = 1; std::getline(in, line); ++n) {

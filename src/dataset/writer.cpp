@@ -17,6 +17,16 @@ namespace tograsp::dataset {
 namespace fs = std::filesystem;
 using core::InputError;
 
+std::vector<fs::path> shard_dirs(const fs::path& dataset) {
+  std::vector<fs::path> shards;
+  std::error_code ec;
+  for (const auto& d : fs::directory_iterator(dataset / "shards", ec)) {
+    if (d.is_directory() && !core::is_temporary_name(d.path())) shards.push_back(d.path());
+  }
+  std::sort(shards.begin(), shards.end());
+  return shards;
+}
+
 nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
                              std::uint64_t seed, int count, bool activity,
                              const nlohmann::json& sources) {

@@ -28,6 +28,9 @@ struct WriteStats {
   int shards_written = 0, shards_skipped = 0, samples_written = 0;
 };
 
+// The complete shard folders of a dataset, in order (temporary folders skipped).
+std::vector<std::filesystem::path> shard_dirs(const std::filesystem::path& dataset);
+
 // The manifest a dataset with these inputs has; identical for every shard process.
 nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
                              std::uint64_t seed, int count, bool activity,
