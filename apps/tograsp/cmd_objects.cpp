@@ -17,6 +17,7 @@
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/objects/sheet.hpp"
+#include "tograsp/render/renderer.hpp"
 
 namespace tograsp::cli {
 
@@ -215,7 +216,16 @@ void sheet(const fs::path& lib_dir, const std::string& category, int max_per_cat
     items.push_back({&objs[i].mesh, objs[i].category, fmt::format("{} {:.0f}mm", objs[i].id, ext)});
     if (voxels) items.push_back({&cubes[i], objs[i].category, objs[i].id + " voxels"});
   }
-  objects::write_contact_sheet(items, png, columns);
+  // Ray-cast tiles, coloured like the legend.
+  objects::write_contact_sheet(items, png, columns, 180, [&](std::size_t i, cv::Mat& tile) {
+    const geometry::Mesh& m = *items[i].mesh;
+    std::vector<Eigen::Vector3f> colours;
+    for (std::size_t p = 0; p < std::max<std::size_t>(1, m.part_names.size()); ++p) {
+      colours.push_back(objects::sheet_part_colour(m.has_parts() ? static_cast<int>(p) : -1));
+    }
+    render::render_preview(m, colours, objects::sheet_view(items[i].category), tile.cols)
+        .copyTo(tile);
+  });
   spdlog::info("wrote {} ({} objects)", png.string(), objs.size());
 }
 

@@ -16,7 +16,9 @@ using Eigen::Vector3d;
 namespace {
 
 // Rows: image right, image up, towards the viewer.
-Matrix3d view_for(const std::string& category) {
+}  // namespace
+
+Matrix3d sheet_view(const std::string& category) {
   auto make = [](const Vector3d& right, const Vector3d& up, double elevation_deg) {
     const double e = elevation_deg * M_PI / 180;
     const Vector3d w = right.cross(up);
@@ -33,6 +35,8 @@ Matrix3d view_for(const std::string& category) {
   if (category == "hand") return make(x, y, 35);  // from the palm side
   return make(x, z, 25);
 }
+
+namespace {
 
 cv::Scalar part_colour(int part) {
   static const cv::Scalar kColours[] = {{180, 119, 31},  {14, 127, 255},  {44, 160, 44},
@@ -96,8 +100,14 @@ void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh,
 
 }  // namespace
 
+Eigen::Vector3f sheet_part_colour(int part) {
+  const cv::Scalar c = part_colour(part);
+  return Eigen::Vector3f(static_cast<float>(c[2] / 255), static_cast<float>(c[1] / 255),
+                         static_cast<float>(c[0] / 255));
+}
+
 void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesystem::path& png,
-                         int columns, int tile) {
+                         int columns, int tile, const TileDrawer& draw) {
   if (items.empty()) throw core::InputError(png.string(), "objects", "at least one to draw");
   // One legend line per category: its parts and their colours.
   std::map<std::string, std::vector<std::string>> legend;
@@ -113,7 +123,12 @@ void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesys
     const int r = static_cast<int>(i) / cols, c = static_cast<int>(i) % cols;
     const cv::Rect box(c * tile, legend_h + r * (tile + caption_h), tile, tile);
     cv::rectangle(img, box, cv::Scalar(225, 225, 225));
-    draw_mesh(img, box, *items[i].mesh, view_for(items[i].category));
+    if (draw) {
+      cv::Mat view = img(box);
+      draw(i, view);
+    } else {
+      draw_mesh(img, box, *items[i].mesh, sheet_view(items[i].category));
+    }
     cv::putText(img, items[i].caption, {box.x + 4, box.y + tile + 13}, cv::FONT_HERSHEY_SIMPLEX,
                 0.38, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
   }

@@ -253,4 +253,25 @@ Frame Scene::render(const Camera& cam, const RenderOptions& opt) const {
   return out;
 }
 
+cv::Mat render_preview(const geometry::Mesh& mesh, const std::vector<Eigen::Vector3f>& part_colours,
+                       const Eigen::Matrix3d& view, int size) {
+  Scene scene;
+  scene.add_instance(scene.add_mesh(mesh, {part_colours, 0, 0}), geometry::Pose::Identity(), 1);
+  scene.commit();
+  const Eigen::AlignedBox3d box = geometry::bounds(mesh);
+  const double radius = 0.5 * box.sizes().norm(), distance = 20 * radius;
+  Camera cam = Camera::with_fov(size, size, 2 * std::atan(1.1 * radius / distance));
+  Eigen::Matrix3d r;
+  r.col(0) = view.row(0).transpose();
+  r.col(1) = -view.row(1).transpose();
+  r.col(2) = -view.row(2).transpose();
+  cam.T_world_camera = geometry::make_pose(r, box.center() + distance * view.row(2).transpose());
+  RenderOptions opt;
+  opt.lights = {
+      {(view.row(2).transpose() + 0.5 * view.row(1).transpose() + 0.3 * view.row(0).transpose())
+           .normalized(),
+       0.65f}};
+  return scene.render(cam, opt).rgb;
+}
+
 }  // namespace tograsp::render

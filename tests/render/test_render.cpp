@@ -111,6 +111,21 @@ TEST(Render, SphereSilhouetteAndTheCameraPose) {
   EXPECT_THROW(Camera::with_fov(0, 10, 1.0), core::InputError);
 }
 
+TEST(Render, PreviewFramesTheMeshOnWhite) {
+  const cv::Mat img = render_preview(box(0.2, 0.05, 0.05), {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}},
+                                     Eigen::Matrix3d::Identity(), 100);
+  ASSERT_EQ(img.size(), cv::Size(100, 100));
+  EXPECT_EQ(img.at<cv::Vec3b>(2, 2), cv::Vec3b(255, 255, 255));
+  // Seen from +z: the blue z faces (part 2) fill the centre, and the long side spans most of the
+  // width (the view fits the bounding sphere).
+  const cv::Vec3b centre = img.at<cv::Vec3b>(50, 50);
+  EXPECT_GT(centre[0], 100);
+  EXPECT_LT(centre[2], 30);
+  int wide = 0;
+  for (int x = 0; x < 100; ++x) wide += img.at<cv::Vec3b>(50, x) != cv::Vec3b(255, 255, 255);
+  EXPECT_GT(wide, 70);
+}
+
 // The hand's 21 keypoints all project inside its mask (the paper's X_H labels), whatever the
 // posture, and joint centres sit inside the capsules at the right depth.
 TEST(Render, HandKeypointsProjectInsideTheHandMask) {

@@ -79,4 +79,10 @@ class Scene {
   std::unique_ptr<Impl> impl_;
 };
 
+// A mesh alone on white, seen along -view.row(2) with view.row(1) up (rows: image right, image
+// up, towards the viewer), from far enough to look nearly orthographic and fill most of a
+// size x size BGR image.
+cv::Mat render_preview(const geometry::Mesh& mesh, const std::vector<Eigen::Vector3f>& part_colours,
+                       const Eigen::Matrix3d& view, int size);
+
 }  // namespace tograsp::render
