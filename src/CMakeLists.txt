@@ -38,9 +38,8 @@ tograsp_module(hand
   PRIVATE_DEPS Ceres::ceres tinyxml2::tinyxml2)
 
 tograsp_module(nets
-  SOURCES nets/runtime.cpp
-  PUBLIC_DEPS tograsp::core
-  PRIVATE_DEPS ${TORCH_LIBRARIES})
+  SOURCES nets/runtime.cpp nets/hops.cpp
+  PUBLIC_DEPS tograsp::core ${TORCH_LIBRARIES})
 
 tograsp_module(grasp
   SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp

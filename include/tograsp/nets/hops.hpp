@@ -1,0 +1,69 @@
+#pragma once
+// The HOPS network (paper Sec. III-A, IV-A): hand and object pose and shape from one RGB image.
+//   hand:    h_p: X -> p_H;  h_Wb: X_H^c -> (W_H, beta)
+//   object:  o_p: (X_O, p_H) -> p_O;  o_W: (X_O^c, W_H) -> W_O;  o_M: X_O^c -> delta(X_O^c)
+//   shape:   delta(M_V): 50^3 voxels -> embedding; P(match) = sigmoid(a cos(dx, dm) + b)
+//   refine:  h'_p: (X features, p_O) -> p_H';  h'_Wb: (X_H^c features, W_O) -> (W_H', beta')
+// Rotations are predicted as 6 numbers mapped to SO(3) by Gram-Schmidt (Zhou et al. 2019).
+// This header is for the nets module and its users; it pulls in LibTorch.
+#include <torch/torch.h>
+
+namespace tograsp::nets {
+
+struct HopsOptions {
+  int image_size = 128, crop_size = 64, voxel_size = 50;
+  int embedding = 128;
+  bool object_uses_hand = true;  // ablation of Fig. 5: the object predictor without hand input
+  bool hand_refinement = true;   // ablation of Fig. 7: no object-informed refinement
+  bool hand_as_joints = false;   // ablation of Fig. 8: H-JP (21 joint positions) instead of H-PC
+};
+
+// N x 6 -> N x 3 x 3 rotations: the first two columns by Gram-Schmidt, the third their cross.
+torch::Tensor rotation_from_6d(const torch::Tensor& x);
+
+// The category representation R_O of paper Fig. 3 for a batch of rotations (N x 3 x 3):
+// axial about `axis` -> N x 3; reflection across the plane normal to `axis` -> N x 15
+// (the two kept columns, then u u^T row-major). Matches geometry::orientation_representation.
+torch::Tensor orientation_representation(const torch::Tensor& w, bool axial, int axis);
+
+struct HopsOutput {
+  torch::Tensor p_hand, w_hand, beta;  // initial hand: N x 3, N x 3 x 3, N x 21
+  torch::Tensor p_object, w_object;    // N x 3, N x 3 x 3
+  torch::Tensor shape;                 // delta(X_O^c), N x E, unit length
+  torch::Tensor p_hand_refined, w_hand_refined,
+      beta_refined;  // equal to the initial ones without refinement
+};
+
+struct HopsInput {
+  torch::Tensor x, hand_crop, object_only, object_crop;  // N x 3 x S x S, in [-1, 1]
+  // Hand estimates fed to the object predictor. Empty: the network's own (inference order of
+  // the paper); during training the ground truth, with noise on W_H.
+  torch::Tensor p_hand, w_hand, keypoints;  // N x 3, N x 3 x 3, N x 63 (hand frame, for H-JP)
+};
+
+class HopsNetImpl : public torch::nn::Module {
+ public:
+  explicit HopsNetImpl(const HopsOptions& options = {});
+  // Hand without the object, then the object with the hand, then the refined hand.
+  HopsOutput forward(const HopsInput& in);
+  // delta(M_V) for N x 1 x V x V x V occupancy grids: N x E, unit length.
+  torch::Tensor encode_voxels(const torch::Tensor& voxels);
+  // Match logits between image embeddings (N x E) and voxel embeddings (M x E): N x M.
+  torch::Tensor match_logits(const torch::Tensor& image_embedding,
+                             const torch::Tensor& voxel_embedding);
+  const HopsOptions& options() const { return options_; }
+
+ private:
+  HopsOptions options_;
+  torch::nn::Sequential x_trunk{nullptr}, hand_crop_trunk{nullptr}, object_trunk{nullptr},
+      object_crop_trunk{nullptr};
+  torch::nn::Sequential voxel_trunk{nullptr};
+  torch::nn::Sequential h_p{nullptr}, h_wb{nullptr}, o_p{nullptr}, o_w{nullptr}, o_m{nullptr},
+      voxel_head{nullptr};
+  torch::nn::Sequential h_p_refine{nullptr}, h_wb_refine{nullptr};
+  torch::nn::Sequential x_feature{nullptr}, hand_crop_feature{nullptr};
+  torch::Tensor match_scale, match_bias;
+};
+TORCH_MODULE(HopsNet);
+
+}  // namespace tograsp::nets
