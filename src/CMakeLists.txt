@@ -37,9 +37,6 @@ tograsp_module(hand
   PUBLIC_DEPS tograsp::geometry
   PRIVATE_DEPS Ceres::ceres tinyxml2::tinyxml2)
 
-tograsp_module(nets
-  SOURCES nets/runtime.cpp nets/hops.cpp
-  PUBLIC_DEPS tograsp::core ${TORCH_LIBRARIES})
 
 tograsp_module(grasp
   SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp
@@ -56,3 +53,7 @@ tograsp_module(dataset
   SOURCES dataset/synth.cpp dataset/writer.cpp dataset/reader.cpp
   PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
+
+tograsp_module(nets
+  SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp
+  PUBLIC_DEPS tograsp::dataset ${TORCH_LIBRARIES})

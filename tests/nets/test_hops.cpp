@@ -1,9 +1,13 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/nets/hops.hpp"
+#include "tograsp/nets/hops_train.hpp"
 
 namespace tograsp::nets {
 namespace {
@@ -115,6 +119,85 @@ TEST(Hops, LossesFallOverAFewSteps) {
     adam.step();
   }
   EXPECT_LT(loss_of().item<double>(), 0.5 * first);
+}
+
+dataset::Batch random_batch(int n, int s, int c) {
+  dataset::Batch b;
+  b.size = n, b.image_size = s, b.crop_size = c;
+  auto fill = [](std::vector<float>& v, std::size_t count, float lo, float hi, unsigned seed) {
+    v.resize(count);
+    for (std::size_t i = 0; i < count; ++i)
+      v[i] = lo + (hi - lo) * static_cast<float>((i * 2654435761u + seed) % 1000) / 1000.0f;
+  };
+  fill(b.x, n * 3 * s * s, -1, 1, 1);
+  fill(b.hand_crop, n * 3 * c * c, -1, 1, 2);
+  fill(b.object_only, n * 3 * s * s, -1, 1, 3);
+  fill(b.object_crop, n * 3 * c * c, -1, 1, 4);
+  fill(b.p_hand, n * 3, -0.1f, 0.5f, 5);
+  fill(b.beta, n * 21, 0, 1, 6);
+  fill(b.keypoints, n * 63, -0.1f, 0.5f, 7);
+  fill(b.p_object, n * 3, -0.1f, 0.5f, 8);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Matrix3d r =
+        geometry::rotation_from_euler(Eigen::Vector3d(0.1 * i, 0.2, -0.3 * i));
+    for (int k = 0; k < 9; ++k) b.w_hand.push_back(static_cast<float>(r(k / 3, k % 3)));
+    for (int k = 0; k < 9; ++k) b.w_object.push_back(static_cast<float>(r(k % 3, k / 3)));
+    b.category.push_back(i % 2 ? "bottle" : "knife");
+  }
+  return b;
+}
+
+geometry::Symmetry symmetry_of(const std::string& c) {
+  if (c == "bottle") return {geometry::Symmetry::Kind::kAxial, 2};
+  if (c == "knife") return {geometry::Symmetry::Kind::kReflection, 2};
+  throw core::InputError("test", c, "bottle or knife");
+}
+
+TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
+  torch::manual_seed(3);
+  HopsOptions opt;
+  opt.image_size = 32, opt.crop_size = 16, opt.voxel_size = 16, opt.embedding = 16;
+  HopsNet net(opt);
+  const dataset::Batch batch = random_batch(6, 32, 16);
+  const HopsInput in = to_input(batch);
+  const HopsTargets target = to_targets(batch);
+  EXPECT_EQ(in.x.sizes(), (std::vector<int64_t>{6, 3, 32, 32}));
+  EXPECT_EQ(target.w_object.sizes(), (std::vector<int64_t>{6, 3, 3}));
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-3));
+  const double first = hops_losses(net->forward(in), target, symmetry_of).total.item<double>();
+  for (int step = 0; step < 25; ++step) {
+    adam.zero_grad();
+    hops_losses(net->forward(in), target, symmetry_of).total.backward();
+    adam.step();
+  }
+  EXPECT_LT(hops_losses(net->forward(in), target, symmetry_of).total.item<double>(), 0.5 * first);
+
+  // Save, load into a fresh network: same outputs in evaluation mode.
+  tograsp::testing::TempDir tmp;
+  const auto file = tmp / "hops.pt";
+  save_checkpoint(file, net, {"bottle", "knife"}, 7);
+  HopsNet other(opt);
+  EXPECT_EQ(load_checkpoint(file, other, {"bottle", "knife"}), 7);
+  net->eval();
+  other->eval();
+  EXPECT_TRUE(torch::allclose(net->forward(in).p_object, other->forward(in).p_object));
+  // Another category list or another network shape is refused.
+  EXPECT_THROW(load_checkpoint(file, other, {"bottle", "knife", "spoon"}), core::InputError);
+  HopsOptions wider = opt;
+  wider.embedding = 32;
+  HopsNet mismatched(wider);
+  EXPECT_THROW(load_checkpoint(file, mismatched, {"bottle", "knife"}), core::InputError);
+  core::write_file_atomic(tmp / "junk.pt.json", "{\"format\": 1, \"network\": \"hops\"}");
+  EXPECT_THROW(load_checkpoint(tmp / "junk.pt", other, {"bottle", "knife"}), core::InputError);
+  EXPECT_THROW(hops_losses(
+                   net->forward(in),
+                   [&] {
+                     auto t = target;
+                     t.category[0] = "cup";
+                     return t;
+                   }(),
+                   symmetry_of),
+               core::InputError);
 }
 
 }  // namespace

@@ -1,0 +1,43 @@
+#pragma once
+// Training pieces of HOPS: dataset batches as tensors, the paper's losses, checkpoints.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tograsp/dataset/reader.hpp"
+#include "tograsp/geometry/symmetry.hpp"
+#include "tograsp/nets/hops.hpp"
+
+namespace tograsp::nets {
+
+inline constexpr int kCheckpointFormat = 1;
+
+struct HopsTargets {
+  torch::Tensor p_hand, w_hand, beta, keypoints, p_object, w_object;  // N x 3, N x 3 x 3, ...
+  std::vector<std::string> category;
+};
+
+// Images as the network input (hand estimates left empty) and the labels as targets.
+HopsInput to_input(const dataset::Batch& batch);
+HopsTargets to_targets(const dataset::Batch& batch);
+
+struct HopsLosses {
+  torch::Tensor total, hand, object, refined;
+};
+
+// MSE on positions, rotation matrices and joint angles (paper Sec. IV-A); the object
+// orientation loss is the MSE between the R_O representations of the category (Fig. 3) of each
+// sample. `symmetry_of` maps a category name to its symmetry; throws InputError for an
+// unknown category.
+HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& target,
+                       const std::function<geometry::Symmetry(const std::string&)>& symmetry_of);
+
+// Writes <file> (weights) and <file>.json (format, options, categories, epoch), atomically.
+void save_checkpoint(const std::filesystem::path& file, HopsNet& net,
+                     const std::vector<std::string>& categories, int epoch);
+// Loads weights into `net`; throws InputError naming the file when the format, the options
+// (network shape) or the category list differ, or the weights do not fit. Returns the epoch.
+int load_checkpoint(const std::filesystem::path& file, HopsNet& net,
+                    const std::vector<std::string>& categories);
+
+}  // namespace tograsp::nets
