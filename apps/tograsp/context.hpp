@@ -66,6 +66,7 @@ void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
 void add_grasps_commands(CLI::App& app, Context& ctx);
 void add_synth_commands(CLI::App& app, Context& ctx);
+void add_hops_commands(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   cli::add_hand_commands(app, ctx);
   cli::add_grasps_commands(app, ctx);
   cli::add_synth_commands(app, ctx);
+  cli::add_hops_commands(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

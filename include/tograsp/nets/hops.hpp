@@ -8,15 +8,9 @@
 // This header is for the nets module and its users; it pulls in LibTorch.
 #include <torch/torch.h>
 
-namespace tograsp::nets {
+#include "tograsp/nets/hops_options.hpp"
 
-struct HopsOptions {
-  int image_size = 128, crop_size = 64, voxel_size = 50;
-  int embedding = 128;
-  bool object_uses_hand = true;  // ablation of Fig. 5: the object predictor without hand input
-  bool hand_refinement = true;   // ablation of Fig. 7: no object-informed refinement
-  bool hand_as_joints = false;   // ablation of Fig. 8: H-JP (21 joint positions) instead of H-PC
-};
+namespace tograsp::nets {
 
 // N x 6 -> N x 3 x 3 rotations: the first two columns by Gram-Schmidt, the third their cross.
 torch::Tensor rotation_from_6d(const torch::Tensor& x);

@@ -1,0 +1,35 @@
+#pragma once
+// Training HOPS on a synthetic dataset (tograsp hops train): Adam, the paper's losses, the
+// Siamese shape embedding against the library's voxel grids, validation losses every epoch,
+// atomic checkpoints with --resume, a training-curve PNG and a metrics log.
+#include <filesystem>
+#include <string>
+
+#include <cstdint>
+
+#include "tograsp/nets/hops_options.hpp"
+
+namespace tograsp::nets {
+
+struct TrainOptions {
+  std::filesystem::path data, out;
+  int epochs = 10, batch_size = 32;
+  double learning_rate = 1e-3;
+  double hand_noise_deg = 30;  // noise on each Euler angle of W_H fed to o_W (paper Sec. IV-A)
+  bool augment = true;
+  bool resume = false;
+  std::uint64_t seed = 1;
+  HopsOptions network;
+};
+
+struct TrainSummary {
+  int epochs_run = 0;
+  double last_train_loss = 0, last_val_loss = 0;
+  double samples_per_second = 0;
+};
+
+// Throws InputError for a missing or foreign dataset, a library the dataset names that is
+// gone, or a checkpoint that does not match (with --resume).
+TrainSummary train_hops(const TrainOptions& options);
+
+}  // namespace tograsp::nets

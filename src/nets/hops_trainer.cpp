@@ -1,0 +1,229 @@
+#include "tograsp/nets/hops_trainer.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/rng.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/nets/hops.hpp"
+#include "tograsp/nets/hops_train.hpp"
+#include "tograsp/objects/library.hpp"
+
+namespace tograsp::nets {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+// The library's voxel grids, by "category/id", as N x 1 x V^3 float tensors.
+class VoxelCache {
+ public:
+  explicit VoxelCache(const fs::path& library) : lib_(objects::Library::open(library)) {
+    for (const auto& e : lib_.entries()) entries_[e.category + "/" + e.id] = e;
+  }
+  torch::Tensor batch(const std::vector<std::string>& categories,
+                      const std::vector<std::string>& ids) {
+    std::vector<torch::Tensor> grids;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      const std::string key = categories[i] + "/" + ids[i];
+      auto it = cache_.find(key);
+      if (it == cache_.end()) {
+        const auto e = entries_.find(key);
+        if (e == entries_.end())
+          throw InputError(lib_.dir().string(), "object " + key, "the dataset's objects");
+        const auto g = lib_.load_voxels(e->second);
+        auto t = torch::empty({1, g.n(), g.n(), g.n()}, torch::kFloat32);
+        auto* p = t.data_ptr<float>();
+        for (std::size_t k = 0; k < g.occupancy.size(); ++k) p[k] = g.occupancy[k];
+        it = cache_.emplace(key, t).first;
+      }
+      grids.push_back(it->second);
+    }
+    return torch::stack(grids);
+  }
+
+ private:
+  objects::Library lib_;
+  std::map<std::string, objects::ObjectEntry> entries_;
+  std::map<std::string, torch::Tensor> cache_;
+};
+
+geometry::Symmetry symmetry_for(const objects::CategoryRegistry& reg, const std::string& c) {
+  return reg.get(c, "dataset category").symmetry;
+}
+
+void draw_curve(const fs::path& png, const std::vector<double>& train,
+                const std::vector<double>& val) {
+  const int w = 480, h = 300, pad = 40;
+  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  double hi = 1e-9;
+  for (double v : train) hi = std::max(hi, v);
+  for (double v : val) hi = std::max(hi, v);
+  auto pt = [&](std::size_t i, double v, std::size_t n) {
+    const double x = pad + (w - 2 * pad) * (n > 1 ? static_cast<double>(i) / (n - 1) : 0.5);
+    return cv::Point(static_cast<int>(x), static_cast<int>(h - pad - (h - 2 * pad) * v / hi));
+  };
+  cv::line(img, {pad, h - pad}, {w - pad, h - pad}, cv::Scalar(0, 0, 0));
+  cv::line(img, {pad, pad}, {pad, h - pad}, cv::Scalar(0, 0, 0));
+  for (const auto& [series, colour] :
+       {std::pair{&train, cv::Scalar(200, 100, 0)}, std::pair{&val, cv::Scalar(0, 100, 230)}}) {
+    for (std::size_t i = 1; i < series->size(); ++i) {
+      cv::line(img, pt(i - 1, (*series)[i - 1], series->size()),
+               pt(i, (*series)[i], series->size()), colour, 2, cv::LINE_AA);
+    }
+  }
+  cv::putText(img, "loss per epoch: train (blue), validation (orange)", {pad, 25},
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+  cv::putText(img, cv::format("max %.3g", hi), {4, pad}, cv::FONT_HERSHEY_SIMPLEX, 0.35,
+              cv::Scalar(30, 30, 30), 1);
+  core::write_atomic_with(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), img)) throw core::IoError(png.string() + ": cannot write PNG");
+  });
+}
+
+}  // namespace
+
+TrainSummary train_hops(const TrainOptions& o) {
+  if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
+  if (!(o.learning_rate > 0))
+    throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
+  const nlohmann::json manifest = [&] {
+    try {
+      return nlohmann::json::parse(core::read_file(o.data / "manifest.json"));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError((o.data / "manifest.json").string(), "",
+                       std::string("a dataset manifest (") + e.what() + ")");
+    }
+  }();
+  HopsOptions net_options = o.network;
+  net_options.image_size = manifest.at("config").at("image_size").get<int>();
+  net_options.crop_size = manifest.at("config").at("crop_size").get<int>();
+  const auto reg = objects::CategoryRegistry::builtin();
+  const std::vector<std::string> categories = reg.names();
+  VoxelCache voxels(manifest.at("sources").at("library").get<std::string>());
+
+  torch::manual_seed(o.seed);
+  HopsNet net(net_options);
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  const fs::path ckpt = o.out / "last.pt", opt_file = o.out / "last.optimizer.pt",
+                 log_file = o.out / "metrics.jsonl";
+  int start = 0;
+  std::vector<double> train_curve, val_curve;
+  std::string log;
+  if (o.resume && fs::exists(ckpt)) {
+    start = load_checkpoint(ckpt, net, categories) + 1;
+    torch::load(adam, opt_file.string());
+    log = core::read_file(log_file);
+    std::istringstream in(log);
+    for (std::string line; std::getline(in, line);) {
+      const auto j = nlohmann::json::parse(line);
+      train_curve.push_back(j.at("train_loss").get<double>());
+      val_curve.push_back(j.at("val_loss").get<double>());
+    }
+    spdlog::info("resuming after epoch {}", start - 1);
+  } else if (fs::exists(ckpt)) {
+    throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
+  }
+  dataset::ReaderOptions ro;
+  ro.batch_size = o.batch_size;
+  ro.seed = o.seed;
+  ro.augment = o.augment;
+  dataset::Reader train(o.data, ro);
+  ro.split = "val";
+  ro.augment = false;
+  ro.shuffle = false;
+  std::unique_ptr<dataset::Reader> val;
+  try {
+    val = std::make_unique<dataset::Reader>(o.data, ro);
+  } catch (const InputError&) {
+    spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
+  }
+  auto sym = [&](const std::string& c) { return symmetry_for(reg, c); };
+  // One pass; with `learn`, ground-truth hand inputs (W_H with Euler noise) and Adam steps.
+  auto run = [&](dataset::Reader& reader, int epoch, bool learn, std::size_t* samples) {
+    net->train(learn);
+    std::optional<torch::NoGradGuard> no_grad;
+    if (!learn) no_grad.emplace();
+    double sum = 0;
+    int batches = 0;
+    reader.start_epoch(epoch);
+    dataset::Batch b;
+    core::Rng rng = core::Rng(o.seed).derive("hand-noise/" + std::to_string(epoch));
+    while (reader.next(b)) {
+      HopsInput in = to_input(b);
+      const HopsTargets t = to_targets(b);
+      if (learn) {
+        auto noisy = t.w_hand.clone();
+        for (int i = 0; i < b.size; ++i) {
+          const double k = o.hand_noise_deg * M_PI / 180;
+          const Eigen::Matrix3d r = geometry::rotation_from_euler(
+              Eigen::Vector3d(rng.uniform(-k, k), rng.uniform(-k, k), rng.uniform(-k, k)));
+          auto rt = torch::empty({3, 3}, torch::kFloat32);
+          for (int a = 0; a < 9; ++a) rt[a / 3][a % 3] = static_cast<float>(r(a / 3, a % 3));
+          noisy[i] = torch::mm(rt, t.w_hand[i]);
+        }
+        in.p_hand = t.p_hand;
+        in.w_hand = noisy;
+        in.keypoints = t.keypoints;
+      } else if (net_options.hand_as_joints) {
+        in.keypoints = t.keypoints;  // H-JP needs joints; the paper evaluates with given ones
+      }
+      const HopsOutput out = net->forward(in);
+      HopsLosses l = hops_losses(out, t, sym);
+      // Siamese shape loss: each image matches its own mesh and no other in the batch.
+      const auto dm = net->encode_voxels(voxels.batch(b.category, b.mesh_id));
+      auto same = torch::zeros({b.size, b.size});
+      for (int i = 0; i < b.size; ++i)
+        for (int j = 0; j < b.size; ++j)
+          same[i][j] = b.mesh_id[i] == b.mesh_id[j] && b.category[i] == b.category[j];
+      const auto total =
+          l.total + torch::binary_cross_entropy_with_logits(net->match_logits(out.shape, dm), same);
+      if (learn) {
+        adam.zero_grad();
+        total.backward();
+        adam.step();
+      }
+      sum += total.item<double>();
+      ++batches;
+      if (samples) *samples += static_cast<std::size_t>(b.size);
+    }
+    return batches ? sum / batches : 0.0;
+  };
+  TrainSummary summary;
+  std::size_t samples = 0;
+  double seconds = 0;
+  for (int epoch = start; epoch < o.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double train_loss = run(train, epoch, true, &samples);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double val_loss = val ? run(*val, 0, false, nullptr) : train_loss;
+    train_curve.push_back(train_loss);
+    val_curve.push_back(val_loss);
+    log += nlohmann::json({{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}})
+               .dump() +
+           "\n";
+    save_checkpoint(ckpt, net, categories, epoch);
+    core::write_atomic_with(opt_file,
+                            [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
+    core::write_file_atomic(log_file, log);
+    draw_curve(o.out / "training.png", train_curve, val_curve);
+    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
+                 val_loss);
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    summary.last_val_loss = val_loss;
+  }
+  summary.samples_per_second = seconds > 0 ? samples / seconds : 0;
+  return summary;
+}
+
+}  // namespace tograsp::nets
