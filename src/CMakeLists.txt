@@ -55,6 +55,6 @@ tograsp_module(dataset
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
 tograsp_module(nets
-  SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp
-  PUBLIC_DEPS tograsp::dataset ${TORCH_LIBRARIES}
+  SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp nets/hops_eval.cpp
+  PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

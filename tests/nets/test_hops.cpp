@@ -7,6 +7,7 @@
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/nets/hops.hpp"
+#include "tograsp/nets/hops_eval.hpp"
 #include "tograsp/nets/hops_train.hpp"
 
 namespace tograsp::nets {
@@ -198,6 +199,22 @@ TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
                    }(),
                    symmetry_of),
                core::InputError);
+}
+
+TEST(HopsEval, MetricsOnHandMadeCases) {
+  hand::Keypoints a;
+  for (int k = 0; k < hand::kKeypoints; ++k) a[k] = Eigen::Vector3d(0.01 * k, 0.02, -0.005 * k);
+  hand::Keypoints shifted = a;
+  for (auto& p : shifted) p += Eigen::Vector3d(0.3, -0.1, 0.2);
+  EXPECT_NEAR(hp_error_mm(shifted, a), 0.0, 1e-9);  // root-relative: a global shift costs nothing
+  hand::Keypoints one = a;
+  one[7] += Eigen::Vector3d(0.021, 0, 0);  // one joint 21 mm off: 1 mm over 21 joints
+  EXPECT_NEAR(hp_error_mm(one, a), 1.0, 1e-9);
+  hand::Beta b = hand::Beta::Zero(), c = hand::Beta::Zero();
+  c[3] = 21 * M_PI / 180;
+  EXPECT_NEAR(joint_mae_deg(c, b), 1.0, 1e-9);
+  EXPECT_NEAR(position_mae_mm(Eigen::Vector3d(0.003, -0.006, 0), Eigen::Vector3d::Zero()), 3.0,
+              1e-9);
 }
 
 }  // namespace

@@ -1,0 +1,38 @@
+#pragma once
+// The paper's HOPS metrics (Sec. V-A1) and their evaluation on a dataset's test split.
+#include <Eigen/Core>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tograsp/hand/hand_model.hpp"
+
+namespace tograsp::nets {
+
+// Mean root-relative end-point error in millimetres (HP error): both keypoint sets are moved
+// so that their wrists coincide, then the mean distance over the 21 joints.
+double hp_error_mm(const hand::Keypoints& predicted, const hand::Keypoints& truth);
+// Mean absolute joint-angle error in degrees.
+double joint_mae_deg(const hand::Beta& predicted, const hand::Beta& truth);
+// Mean absolute position error over x, y, z in millimetres.
+double position_mae_mm(const Eigen::Vector3d& predicted, const Eigen::Vector3d& truth);
+
+struct HopsMetrics {
+  int samples = 0;
+  double object_position_mm = 0, object_orientation_deg = 0, shape_f1 = 0;
+  double hand_position_mm = 0, hand_orientation_deg = 0, joint_mae_deg = 0, hp_error_mm = 0;
+};
+
+struct EvalOptions {
+  std::filesystem::path model, data;
+  std::string split = "test";
+};
+
+// Runs the model in the paper's order (hand, object with the hand, refined hand) over the
+// split, retrieves each object's mesh among the library meshes of its category, and averages
+// the metrics per category ("all" for everything). Throws InputError for a missing or
+// mismatched model or dataset.
+std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& options);
+
+}  // namespace tograsp::nets
