@@ -14,3 +14,7 @@ target_link_libraries(bench_grasps PRIVATE tograsp::grasp benchmark::benchmark)
 add_executable(bench_render bench_render.cpp)
 target_compile_options(bench_render PRIVATE -Wall -Wextra)
 target_link_libraries(bench_render PRIVATE tograsp::render tograsp::objects benchmark::benchmark)
+
+add_executable(bench_hops bench_hops.cpp)
+target_compile_options(bench_hops PRIVATE -Wall -Wextra)
+target_link_libraries(bench_hops PRIVATE tograsp::nets benchmark::benchmark)

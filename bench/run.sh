@@ -30,5 +30,9 @@ echo "## Synthetic samples (all cores)"
 bench/bench_synth.sh "$build"
 
 echo
+echo "## HOPS network (2 threads)"
+"$build/bench/bench_hops" --benchmark_counters_tabular=true
+
+echo
 echo "## LibTorch sgemm"
 "$build/bench/bench_blas" --benchmark_counters_tabular=true
