@@ -156,18 +156,8 @@ struct LoadedGrasps {
 
 std::vector<LoadedGrasps> read_grasp_dir(const fs::path& dir,
                                          const objects::CategoryRegistry& reg) {
-  if (!fs::is_directory(dir))
-    throw InputError(dir.string(), "", "a grasp directory (from 'grasps plan')");
   std::vector<LoadedGrasps> out;
-  std::vector<fs::path> files;
-  for (const auto& f : fs::recursive_directory_iterator(dir)) {
-    if (f.is_regular_file() && f.path().extension() == ".jsonl" &&
-        !core::is_temporary_name(f.path())) {
-      files.push_back(f.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
+  for (const auto& f : grasp::grasp_files(dir)) {
     LoadedGrasps lg;
     lg.category = f.parent_path().filename().string();
     lg.id = f.stem().string();

@@ -127,17 +127,8 @@ nlohmann::json Sample::labels() const {
 std::vector<GraspSet> load_grasp_sets(const objects::Library& lib,
                                       const objects::CategoryRegistry& reg,
                                       const fs::path& grasps_dir) {
-  std::error_code ec;
-  if (!fs::is_directory(grasps_dir, ec)) {
-    throw InputError(grasps_dir.string(), "", "a grasp directory (from 'grasps plan')");
-  }
-  std::vector<fs::path> files;
-  for (const auto& f : fs::recursive_directory_iterator(grasps_dir)) {
-    if (f.is_regular_file() && f.path().extension() == ".jsonl") files.push_back(f.path());
-  }
-  std::sort(files.begin(), files.end());
   std::vector<GraspSet> out;
-  for (const auto& f : files) {
+  for (const auto& f : grasp::grasp_files(grasps_dir)) {
     const std::string category = f.parent_path().filename().string(), id = f.stem().string();
     const auto& cat = reg.get(category, f.string());
     const auto entries = lib.entries(category);

@@ -440,6 +440,22 @@ HumanGrasp grasp_from_json(const nlohmann::json& j, const objects::Category& cat
 
 namespace tograsp::grasp {
 
+std::vector<std::filesystem::path> grasp_files(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) {
+    throw core::InputError(dir.string(), "", "a grasp directory (from 'grasps plan')");
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& f : std::filesystem::recursive_directory_iterator(dir)) {
+    if (f.is_regular_file() && f.path().extension() == ".jsonl" &&
+        !core::is_temporary_name(f.path())) {
+      files.push_back(f.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 std::vector<HumanGrasp> read_grasps(const std::filesystem::path& file,
                                     const objects::Category& category, std::string* rule) {
   std::vector<HumanGrasp> out;

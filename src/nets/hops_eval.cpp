@@ -7,6 +7,7 @@
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/geometry/voxel.hpp"
+#include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/nets/hops.hpp"
 #include "tograsp/nets/hops_train.hpp"
@@ -45,28 +46,13 @@ Eigen::Vector3d vector(const torch::Tensor& t, int64_t i) {
 }  // namespace
 
 std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
-  const fs::path meta_file = o.model / "last.pt.json";
-  nlohmann::json meta, manifest;
+  const HopsOptions net_options = checkpoint_options(o.model / "last.pt");
+  nlohmann::json manifest;
   try {
-    meta = nlohmann::json::parse(core::read_file(meta_file));
     manifest = nlohmann::json::parse(core::read_file(o.data / "manifest.json"));
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(o.model.string(), "",
-                     std::string("a model and dataset description (") + e.what() + ")");
-  }
-  HopsOptions net_options;
-  try {
-    const auto& j = meta.at("options");
-    net_options.image_size = j.at("image_size");
-    net_options.crop_size = j.at("crop_size");
-    net_options.voxel_size = j.at("voxel_size");
-    net_options.embedding = j.at("embedding");
-    net_options.object_uses_hand = j.at("object_uses_hand");
-    net_options.hand_refinement = j.at("hand_refinement");
-    net_options.hand_as_joints = j.at("hand_as_joints");
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(meta_file.string(), "options",
-                     std::string("the network options (") + e.what() + ")");
+    throw InputError((o.data / "manifest.json").string(), "",
+                     std::string("a dataset manifest (") + e.what() + ")");
   }
   const auto reg = objects::CategoryRegistry::builtin();
   HopsNet net(net_options);
@@ -89,15 +75,11 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
   }
   for (auto& [cat, c] : candidates) {
     std::vector<torch::Tensor> grids;
-    for (const auto& g : c.grids) {
-      auto t = torch::empty({1, g.n(), g.n(), g.n()}, torch::kFloat32);
-      for (std::size_t k = 0; k < g.occupancy.size(); ++k) t.data_ptr<float>()[k] = g.occupancy[k];
-      grids.push_back(t);
-    }
+    for (const auto& g : c.grids) grids.push_back(voxel_tensor(g));
     c.embedding = net->encode_voxels(torch::stack(grids));
   }
 
-  const hand::HandModel hand;
+  const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
   dataset::ReaderOptions ro;
   ro.split = o.split;
   ro.shuffle = false;

@@ -85,6 +85,32 @@ void save_checkpoint(const fs::path& file, HopsNet& net, const std::vector<std::
   core::write_file_atomic(fs::path(file.string() + ".json"), meta.dump(1) + "\n");
 }
 
+HopsOptions checkpoint_options(const fs::path& file) {
+  const fs::path meta_file = file.string() + ".json";
+  try {
+    const auto j = nlohmann::json::parse(core::read_file(meta_file)).at("options");
+    HopsOptions o;
+    o.image_size = j.at("image_size");
+    o.crop_size = j.at("crop_size");
+    o.voxel_size = j.at("voxel_size");
+    o.embedding = j.at("embedding");
+    o.object_uses_hand = j.at("object_uses_hand");
+    o.hand_refinement = j.at("hand_refinement");
+    o.hand_as_joints = j.at("hand_as_joints");
+    return o;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(meta_file.string(), "options",
+                     std::string("the network options (") + e.what() + ")");
+  }
+}
+
+torch::Tensor voxel_tensor(const geometry::VoxelGrid& g) {
+  auto t = torch::empty({1, g.n(), g.n(), g.n()}, torch::kFloat32);
+  float* p = t.data_ptr<float>();
+  for (std::size_t k = 0; k < g.occupancy.size(); ++k) p[k] = g.occupancy[k];
+  return t;
+}
+
 int load_checkpoint(const fs::path& file, HopsNet& net,
                     const std::vector<std::string>& categories) {
   const fs::path meta_file = file.string() + ".json";

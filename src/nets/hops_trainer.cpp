@@ -40,11 +40,7 @@ class VoxelCache {
         const auto e = entries_.find(key);
         if (e == entries_.end())
           throw InputError(lib_.dir().string(), "object " + key, "the dataset's objects");
-        const auto g = lib_.load_voxels(e->second);
-        auto t = torch::empty({1, g.n(), g.n(), g.n()}, torch::kFloat32);
-        auto* p = t.data_ptr<float>();
-        for (std::size_t k = 0; k < g.occupancy.size(); ++k) p[k] = g.occupancy[k];
-        it = cache_.emplace(key, t).first;
+        it = cache_.emplace(key, voxel_tensor(lib_.load_voxels(e->second))).first;
       }
       grids.push_back(it->second);
     }

@@ -79,6 +79,10 @@ nlohmann::json grasp_to_json(const HumanGrasp& g, const objects::Category& categ
 HumanGrasp grasp_from_json(const nlohmann::json& j, const objects::Category& category,
                            const std::string& where);
 
+// The grasp files under a `grasps plan` folder (<category>/<id>.jsonl), sorted, temporary
+// files skipped. Throws InputError if `dir` is not a directory.
+std::vector<std::filesystem::path> grasp_files(const std::filesystem::path& dir);
+
 // All grasps of a `grasps plan` file (<category>/<id>.jsonl); `rule` receives their rule.
 // Throws InputError naming the file and line of a malformed record.
 std::vector<HumanGrasp> read_grasps(const std::filesystem::path& file,

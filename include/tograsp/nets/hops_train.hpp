@@ -6,6 +6,7 @@
 
 #include "tograsp/dataset/reader.hpp"
 #include "tograsp/geometry/symmetry.hpp"
+#include "tograsp/geometry/voxel.hpp"
 #include "tograsp/nets/hops.hpp"
 
 namespace tograsp::nets {
@@ -35,6 +36,13 @@ HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& target,
 // Writes <file> (weights) and <file>.json (format, options, categories, epoch), atomically.
 void save_checkpoint(const std::filesystem::path& file, HopsNet& net,
                      const std::vector<std::string>& categories, int epoch);
+// The network options a checkpoint was made with (from <file>.json). Throws InputError naming
+// the file when it is missing or malformed.
+HopsOptions checkpoint_options(const std::filesystem::path& file);
+
+// A voxel grid as a 1 x V x V x V float tensor (the input of HopsNet::encode_voxels).
+torch::Tensor voxel_tensor(const geometry::VoxelGrid& grid);
+
 // Loads weights into `net`; throws InputError naming the file when the format, the options
 // (network shape) or the category list differ, or the weights do not fit. Returns the epoch.
 int load_checkpoint(const std::filesystem::path& file, HopsNet& net,
