@@ -45,6 +45,9 @@ class Synth : public ::testing::Test {
       }
       core::write_file_atomic(dir_->path() / "grasps" / cat.name / (cat.name + "_0000.jsonl"),
                               text);
+      // What a killed 'grasps plan' leaves behind must be ignored by the readers.
+      core::write_file_atomic(
+          dir_->path() / "grasps" / cat.name / ("." + cat.name + "_0001.tmp-1-0.jsonl"), "{");
     }
   }
   static void TearDownTestSuite() { delete dir_; }
