@@ -64,20 +64,6 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
 
 namespace {
 
-nlohmann::json read_manifest(const fs::path& dir) {
-  const fs::path file = dir / "manifest.json";
-  try {
-    const nlohmann::json m = nlohmann::json::parse(core::read_file(file));
-    if (m.at("format").get<int>() != dataset::kDatasetFormat) {
-      throw InputError(file.string(), "format",
-                       "version " + std::to_string(dataset::kDatasetFormat));
-    }
-    return m;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(file.string(), "", std::string("a dataset manifest (") + e.what() + ")");
-  }
-}
-
 std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
   std::vector<nlohmann::json> out;
   for (const auto& s : dataset::shard_dirs(dir)) {
@@ -101,7 +87,7 @@ std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
 }
 
 void stats(const fs::path& dir) {
-  const nlohmann::json m = read_manifest(dir);
+  const nlohmann::json m = dataset::read_manifest(dir);
   const auto samples = read_samples(dir, 0);
   std::map<std::string, int> per_split, per_category;
   double hand_vis = 0, object_vis = 0;
@@ -131,7 +117,7 @@ void stats(const fs::path& dir) {
 // X with its labels drawn on: keypoints and skeleton, hand and object boxes, object axes.
 void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
   if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
-  read_manifest(dir);
+  dataset::read_manifest(dir);
   const auto samples = read_samples(dir, count);
   if (samples.empty()) throw InputError(dir.string(), "shards", "at least one sample");
   const int scale = 2;

@@ -20,19 +20,17 @@ using core::InputError;
 Reader::Reader(const fs::path& dir, const ReaderOptions& options) : dir_(dir), options_(options) {
   if (options.batch_size < 1) throw InputError("reader", "batch size", "at least 1");
   if (options.prefetch < 1) throw InputError("reader", "prefetch", "at least 1 batch");
+  const nlohmann::json manifest = read_manifest(dir);
   const fs::path mfile = dir / "manifest.json";
-  nlohmann::json manifest;
   try {
-    manifest = nlohmann::json::parse(core::read_file(mfile));
-    if (manifest.at("format").get<int>() != kDatasetFormat ||
-        manifest.at("kind").get<std::string>() != "hops") {
-      throw InputError(mfile.string(), "format / kind",
-                       "a HOPS dataset of format " + std::to_string(kDatasetFormat));
+    if (manifest.at("kind").get<std::string>() != "hops") {
+      throw InputError(mfile.string(), "kind", "a HOPS dataset (not an activity set)");
     }
     image_size_ = manifest.at("config").at("image_size").get<int>();
     crop_size_ = manifest.at("config").at("crop_size").get<int>();
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(mfile.string(), "", std::string("a dataset manifest (") + e.what() + ")");
+    throw InputError(mfile.string(), "config",
+                     std::string("image and crop sizes (") + e.what() + ")");
   }
   for (const auto& s : shard_dirs(dir)) {
     std::istringstream in(core::read_file(s / "samples.jsonl"));

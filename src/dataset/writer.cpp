@@ -17,6 +17,19 @@ namespace tograsp::dataset {
 namespace fs = std::filesystem;
 using core::InputError;
 
+nlohmann::json read_manifest(const fs::path& dataset) {
+  const fs::path file = dataset / "manifest.json";
+  try {
+    nlohmann::json m = nlohmann::json::parse(core::read_file(file));
+    if (m.at("format").get<int>() != kDatasetFormat) {
+      throw InputError(file.string(), "format", "version " + std::to_string(kDatasetFormat));
+    }
+    return m;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file.string(), "", std::string("a dataset manifest (") + e.what() + ")");
+  }
+}
+
 std::vector<fs::path> shard_dirs(const fs::path& dataset) {
   std::vector<fs::path> shards;
   std::error_code ec;

@@ -4,6 +4,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/geometry/voxel.hpp"
@@ -47,13 +48,7 @@ Eigen::Vector3d vector(const torch::Tensor& t, int64_t i) {
 
 std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
   const HopsOptions net_options = checkpoint_options(o.model / "last.pt");
-  nlohmann::json manifest;
-  try {
-    manifest = nlohmann::json::parse(core::read_file(o.data / "manifest.json"));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError((o.data / "manifest.json").string(), "",
-                     std::string("a dataset manifest (") + e.what() + ")");
-  }
+  const nlohmann::json manifest = dataset::read_manifest(o.data);
   const auto reg = objects::CategoryRegistry::builtin();
   HopsNet net(net_options);
   load_checkpoint(o.model / "last.pt", net, reg.names());

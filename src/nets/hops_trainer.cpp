@@ -12,6 +12,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/rng.hpp"
+#include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/nets/hops.hpp"
 #include "tograsp/nets/hops_train.hpp"
@@ -92,14 +93,7 @@ TrainSummary train_hops(const TrainOptions& o) {
   if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
   if (!(o.learning_rate > 0))
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
-  const nlohmann::json manifest = [&] {
-    try {
-      return nlohmann::json::parse(core::read_file(o.data / "manifest.json"));
-    } catch (const nlohmann::json::exception& e) {
-      throw InputError((o.data / "manifest.json").string(), "",
-                       std::string("a dataset manifest (") + e.what() + ")");
-    }
-  }();
+  const nlohmann::json manifest = dataset::read_manifest(o.data);
   HopsOptions net_options = o.network;
   net_options.image_size = manifest.at("config").at("image_size").get<int>();
   net_options.crop_size = manifest.at("config").at("crop_size").get<int>();

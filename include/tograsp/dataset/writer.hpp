@@ -28,6 +28,10 @@ struct WriteStats {
   int shards_written = 0, shards_skipped = 0, samples_written = 0;
 };
 
+// <dataset>/manifest.json, checked to be of our format. Throws InputError naming the file when
+// it is missing, malformed or of another format version.
+nlohmann::json read_manifest(const std::filesystem::path& dataset);
+
 // The complete shard folders of a dataset, in order (temporary folders skipped).
 std::vector<std::filesystem::path> shard_dirs(const std::filesystem::path& dataset);
 
