@@ -39,13 +39,32 @@ Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options
           aiComponent_TEXTURES | aiComponent_LIGHTS | aiComponent_CAMERAS | aiComponent_MATERIALS);
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
                               aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene =
-      importer.ReadFile(file.string(), aiProcess_RemoveComponent | aiProcess_Triangulate |
-                                           aiProcess_PreTransformVertices | aiProcess_SortByPType |
-                                           aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFile(file.string(), 0);
   if (!scene || !scene->mRootNode) {
     throw InputError(
         where, "", std::string("a mesh file Assimp can read (") + importer.GetErrorString() + ")");
+  }
+  // Assimp 5.2 misreads some binary PLY files (empty faces, indices past the vertices), and its
+  // triangulation then aborts the process; check the faces before any post-processing.
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* am = scene->mMeshes[m];
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& face = am->mFaces[f];
+      const bool bad_index = std::any_of(face.mIndices, face.mIndices + face.mNumIndices,
+                                         [&](unsigned i) { return i >= am->mNumVertices; });
+      if (face.mNumIndices == 0 || bad_index) {
+        throw InputError(where, "face " + std::to_string(f),
+                         "vertex indices within the vertex list (Assimp 5.2 misreads some binary "
+                         "PLY files: save it as ASCII PLY or OBJ)");
+      }
+    }
+  }
+  scene = importer.ApplyPostProcessing(aiProcess_RemoveComponent | aiProcess_Triangulate |
+                                       aiProcess_PreTransformVertices | aiProcess_SortByPType |
+                                       aiProcess_JoinIdenticalVertices);
+  if (!scene) {
+    throw InputError(where, "", std::string("a mesh Assimp can process (") +
+                                    importer.GetErrorString() + ")");
   }
   Mesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -83,7 +102,7 @@ const char* export_format(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   static const std::map<std::string, const char*> kFormats = {{".obj", "objnomtl"},
-                                                              {".ply", "plyb"},
+                                                              {".ply", "ply"},  // ASCII: Assimp 5.2 misreads some binary PLY,
                                                               {".stl", "stlb"},
                                                               {".gltf", "gltf2"},
                                                               {".glb", "glb2"}};

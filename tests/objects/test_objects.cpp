@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <set>
 
 #include "test_helpers.hpp"
@@ -172,6 +173,42 @@ TEST(Library, AddListLoadAndSplits) {
   EXPECT_EQ(test, 10);
   EXPECT_EQ(val, 10);
   EXPECT_EQ(split_for_index(1), "test");
+}
+
+// Library meshes must read back exactly. bottle_0032 of seed 1 is one whose binary PLY Assimp
+// 5.2 misreads (empty faces, a stray index); read as binary it must be refused, not abort.
+TEST(Library, MeshesThatAssimpMisreadsAsBinaryPlyRoundTrip) {
+  TempDir tmp;
+  const Category& bottle = reg().get("bottle");
+  core::Rng rng = core::Rng(1).derive("bottle/32");
+  const auto g = generate_object(bottle, rng);
+  geometry::save_mesh(g.mesh, tmp / "ascii.ply");
+  const auto back = geometry::load_mesh(tmp / "ascii.ply");
+  EXPECT_EQ(back.faces.size(), g.mesh.faces.size());
+  EXPECT_EQ(back.vertices.size(), g.mesh.vertices.size());
+
+  std::ofstream bin(tmp / "binary.ply", std::ios::binary);
+  bin << "ply\nformat binary_little_endian 1.0\nelement vertex " << g.mesh.vertices.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nelement face "
+      << g.mesh.faces.size() << "\nproperty list uchar int vertex_index\nend_header\n";
+  for (const auto& v : g.mesh.vertices) {
+    const float xyz[3] = {static_cast<float>(v.x()), static_cast<float>(v.y()),
+                          static_cast<float>(v.z())};
+    bin.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  }
+  for (const auto& f : g.mesh.faces) {
+    const unsigned char n = 3;
+    const int idx[3] = {f[0], f[1], f[2]};
+    bin.write(reinterpret_cast<const char*>(&n), 1);
+    bin.write(reinterpret_cast<const char*>(idx), sizeof idx);
+  }
+  bin.close();
+  try {
+    const auto m = geometry::load_mesh(tmp / "binary.ply");
+    EXPECT_EQ(m.faces.size(), g.mesh.faces.size());  // a fixed Assimp reads it right
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("binary PLY"), std::string::npos) << e.what();
+  }
 }
 
 // Rotating a generated object arbitrarily and importing it must bring back its frame.

@@ -17,7 +17,7 @@ struct MeshLoadOptions {
 // non-finite coordinates, bad scale, degenerate faces (unless repair).
 Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
 
-// Writes atomically; the format follows the extension. Throws InputError for an unsupported
+// Writes atomically; the format follows the extension (PLY as ASCII, STL as binary). Throws InputError for an unsupported
 // extension, IoError when writing fails.
 void save_mesh(const Mesh& mesh, const std::filesystem::path& file);
 
