@@ -24,6 +24,7 @@ void BM_HopsInference(benchmark::State& state) {
                torch::randn({1, 3, 64, 64}),
                {},
                {},
+               {},
                {}};
   for (auto _ : state) {
     const HopsOutput out = net->forward(in);
@@ -45,6 +46,7 @@ void BM_HopsTrainStep(benchmark::State& state) {
                torch::randn({n, 3, 64, 64}),
                torch::randn({n, 3}),
                rotation_from_6d(torch::randn({n, 6})),
+               {},
                {}};
   const auto voxels = torch::rand({n, 1, 50, 50, 50}).gt(0.7).to(torch::kFloat32);
   for (auto _ : state) {

@@ -45,16 +45,18 @@ tograsp_module(grasp
 target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})
 
 tograsp_module(render
-  SOURCES render/renderer.cpp render/hand_instances.cpp
+  SOURCES render/renderer.cpp render/hand_instances.cpp render/overlay.cpp
   PUBLIC_DEPS tograsp::hand opencv_core
-  PRIVATE_DEPS embree)
+  PRIVATE_DEPS embree opencv_imgproc)
 
 tograsp_module(dataset
-  SOURCES dataset/synth.cpp dataset/writer.cpp dataset/reader.cpp
+  SOURCES dataset/synth.cpp dataset/writer.cpp dataset/reader.cpp dataset/network_input.cpp
+    dataset/fhb.cpp
   PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
 tograsp_module(nets
   SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp nets/hops_eval.cpp
+    nets/hops_predict.cpp
   PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)

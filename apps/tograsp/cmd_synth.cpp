@@ -9,7 +9,10 @@
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/fhb.hpp"
 #include "tograsp/dataset/writer.hpp"
+#include "tograsp/grasp/eigengrasp.hpp"
+#include "tograsp/render/overlay.hpp"
 
 namespace tograsp::cli {
 
@@ -64,31 +67,9 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
 
 namespace {
 
-std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
-  std::vector<nlohmann::json> out;
-  for (const auto& s : dataset::shard_dirs(dir)) {
-    const fs::path file =
-        fs::exists(s / "samples.jsonl") ? s / "samples.jsonl" : s / "ground_truth.jsonl";
-    std::istringstream in(core::read_file(file));
-    std::string line;
-    for (int n = 1; std::getline(in, line) && (limit <= 0 || static_cast<int>(out.size()) < limit);
-         ++n) {
-      try {
-        nlohmann::json j = nlohmann::json::parse(line);
-        j["shard_dir"] = s.string();
-        out.push_back(j);
-      } catch (const nlohmann::json::exception& e) {
-        throw InputError((s / "samples.jsonl").string() + ":" + std::to_string(n), "",
-                         std::string("a JSON sample (") + e.what() + ")");
-      }
-    }
-  }
-  return out;
-}
-
 void stats(const fs::path& dir) {
   const nlohmann::json m = dataset::read_manifest(dir);
-  const auto samples = read_samples(dir, 0);
+  const auto samples = dataset::read_samples(dir, 0);
   std::map<std::string, int> per_split, per_category;
   double hand_vis = 0, object_vis = 0;
   for (const auto& s : samples) {
@@ -118,7 +99,7 @@ void stats(const fs::path& dir) {
 void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
   if (png.extension() != ".png") throw InputError("--out", png.string(), "a .png file");
   dataset::read_manifest(dir);
-  const auto samples = read_samples(dir, count);
+  const auto samples = dataset::read_samples(dir, count);
   if (samples.empty()) throw InputError(dir.string(), "shards", "at least one sample");
   const int scale = 2;
   std::vector<cv::Mat> tiles;
@@ -140,15 +121,11 @@ void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
       throw InputError(shard.string(), "images", "readable PNGs");
     cv::Mat big;
     cv::resize(x, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
-    auto pt = [&](const nlohmann::json& uv) {
-      return cv::Point(int(uv[0].get<double>() * scale), int(uv[1].get<double>() * scale));
-    };
     const auto& kp = s.at("keypoints_2d");
-    static const int kParent[21] = {0,  0, 0,  0,  0, 0,  1,  6, 7,  2, 9,
-                                    10, 3, 12, 13, 4, 15, 16, 5, 18, 19};
-    for (int k = 1; k < 21; ++k)
-      cv::line(big, pt(kp[kParent[k]]), pt(kp[k]), cv::Scalar(0, 255, 255), 1, cv::LINE_AA);
-    for (int k = 0; k < 21; ++k) cv::circle(big, pt(kp[k]), 2, cv::Scalar(0, 0, 255), cv::FILLED);
+    std::array<Eigen::Vector2d, hand::kKeypoints> uv;
+    for (int k = 0; k < hand::kKeypoints; ++k)
+      uv[k] = {kp[k][0].get<double>(), kp[k][1].get<double>()};
+    render::draw_hand(big, uv, cv::Scalar(0, 255, 255), scale);
     for (const char* b : {"box_hand", "box_object"}) {
       const auto& r = s.at(b);
       cv::rectangle(
@@ -157,26 +134,16 @@ void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
                    r[3].get<int>() * scale),
           std::string(b) == "box_hand" ? cv::Scalar(0, 200, 255) : cv::Scalar(255, 120, 0), 1);
     }
-    // Object axes: x red, y green, z blue, 5 cm, from the object's origin.
     const auto in = s.at("intrinsics");
-    const double fx = in[0], fy = in[1], cx = in[2], cy = in[3];
+    render::Camera camera;
+    camera.fx = in[0], camera.fy = in[1], camera.cx = in[2], camera.cy = in[3];
     Eigen::Vector3d p;
     Eigen::Matrix3d w;
     for (int i = 0; i < 3; ++i) {
       p[i] = s.at("p_O")[i];
       for (int j = 0; j < 3; ++j) w(i, j) = s.at("W_O")[i][j];
     }
-    auto project = [&](const Eigen::Vector3d& q) {
-      return cv::Point(int((fx * q.x() / q.z() + cx) * scale),
-                       int((fy * q.y() / q.z() + cy) * scale));
-    };
-    for (int a = 0; a < 3; ++a) {
-      cv::line(big, project(p), project(p + 0.05 * w.col(a)),
-               a == 0   ? cv::Scalar(0, 0, 255)
-               : a == 1 ? cv::Scalar(0, 200, 0)
-                        : cv::Scalar(255, 0, 0),
-               2, cv::LINE_AA);
-    }
+    render::draw_axes(big, camera, geometry::make_pose(w, p), 0.05, scale);
     const int h = big.rows;
     cv::Mat row(h, big.cols + h, CV_8UC3, cv::Scalar(255, 255, 255));
     big.copyTo(row(cv::Rect(0, 0, big.cols, h)));
@@ -214,6 +181,26 @@ void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
 void add_synth_commands(CLI::App& app, Context& ctx) {
   CLI::App* synth = app.add_subcommand("synth", "Synthetic hand-object images for HOPS");
   synth->require_subcommand(1);
+  static std::string fhb_root, fhb_out;
+  static dataset::FhbConvertOptions fhb;
+  auto* fh = synth->add_subcommand(
+      "fhb", "Convert the First-Person Hand Action Benchmark into a hand-only HOPS dataset");
+  fh->add_option("--root", fhb_root, "FHB folder (Hand_pose_annotation_v1/, Video_files/)")
+      ->required();
+  fh->add_option("--out", fhb_out, "New dataset directory")->required();
+  fh->add_option("--max-frames", fhb.max_frames, "At most this many frames (0: all)");
+  fh->add_option("--frame-step", fhb.frame_step, "Every n-th frame of each sequence");
+  fh->add_option("--image-size", fhb.image_size, "X size (pixels)");
+  fh->add_option("--crop-size", fhb.crop_size, "X_H^c size (pixels)");
+  fh->callback([&ctx, fh] {
+    ctx.action = [&ctx, fh] {
+      const auto s = dataset::convert_fhb(
+          fhb_root, fhb_out, hand::HandModel(grasp::builtin_hand_config().hand_length), fhb);
+      ctx.save_settings(*fh, fs::path(fhb_out) / "settings.json");
+      spdlog::info("{} frames: {} written, {} without a colour image; IK error {:.2f} mm", s.frames,
+                   s.written, s.missing_images, s.mean_ik_error_mm);
+    };
+  });
   static SynthArgs a;
   auto* gen = synth->add_subcommand("generate", "Render labelled samples into shards");
   gen->add_option("--lib", a.lib, "Library directory")->required();

@@ -32,22 +32,17 @@ Reader::Reader(const fs::path& dir, const ReaderOptions& options) : dir_(dir), o
     throw InputError(mfile.string(), "config",
                      std::string("image and crop sizes (") + e.what() + ")");
   }
-  for (const auto& s : shard_dirs(dir)) {
-    std::istringstream in(core::read_file(s / "samples.jsonl"));
-    std::string line;
-    for (int n = 1; std::getline(in, line); ++n) {
-      nlohmann::json j;
-      try {
-        j = nlohmann::json::parse(line);
-        if (!options.split.empty() && j.at("split").get<std::string>() != options.split) continue;
-        j.at("files").at("x");
-      } catch (const nlohmann::json::exception& e) {
-        throw InputError((s / "samples.jsonl").string() + ":" + std::to_string(n), "",
-                         std::string("a sample record (") + e.what() + ")");
-      }
-      records_.push_back(std::move(j));
-      shard_of_.push_back(s);
+  for (auto& j : read_samples(dir)) {
+    try {
+      if (!options.split.empty() && j.at("split").get<std::string>() != options.split) continue;
+      j.at("files").at("x");
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(j.value("shard_dir", dir.string()),
+                       "sample " + std::to_string(j.value("index", -1)),
+                       std::string("a sample record (") + e.what() + ")");
     }
+    shard_of_.push_back(j.at("shard_dir").get<std::string>());
+    records_.push_back(std::move(j));
   }
   if (records_.empty()) {
     throw InputError(dir.string(), "split '" + options.split + "'", "at least one sample");
@@ -133,21 +128,6 @@ cv::Mat read_png(const fs::path& file) {
   return m;
 }
 
-// Square crop around `box` (x, y, side, side) of `image`, white beyond its borders.
-cv::Mat crop(const cv::Mat& image, cv::Rect box, int size) {
-  box.width = box.height = std::max(2, box.width);
-  cv::Mat canvas(box.height, box.width, CV_8UC3, cv::Scalar(255, 255, 255));
-  const cv::Rect inside = box & cv::Rect(0, 0, image.cols, image.rows);
-  if (inside.area() > 0) {
-    image(inside).copyTo(
-        canvas(cv::Rect(inside.x - box.x, inside.y - box.y, inside.width, inside.height)));
-  }
-  cv::Mat out;
-  cv::resize(canvas, out, cv::Size(size, size), 0, 0,
-             box.width > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
-}
-
 void jitter_colour(cv::Mat& bgr, double brightness, double contrast, double saturation,
                    bool keep_white) {
   cv::Mat f;
@@ -190,6 +170,21 @@ cv::Rect json_box(const nlohmann::json& b) {
 
 }  // namespace
 
+void append_images(Batch& b, const cv::Mat& x, const cv::Mat& hand_crop, const cv::Mat& object_only,
+                   const cv::Mat& object_crop) {
+  for (const cv::Mat* m : {&x, &object_only})
+    if (m->rows != b.image_size || m->cols != b.image_size || m->type() != CV_8UC3)
+      throw InputError("batch", "X or X_O", std::to_string(b.image_size) + " px square BGR images");
+  for (const cv::Mat* m : {&hand_crop, &object_crop})
+    if (m->rows != b.crop_size || m->cols != b.crop_size || m->type() != CV_8UC3)
+      throw InputError("batch", "X_H^c or X_O^c",
+                       std::to_string(b.crop_size) + " px square BGR crops");
+  append_chw(x, b.x);
+  append_chw(hand_crop, b.hand_crop);
+  append_chw(object_only, b.object_only);
+  append_chw(object_crop, b.object_crop);
+}
+
 Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const {
   Batch b;
   b.size = static_cast<int>(items.size());
@@ -221,16 +216,13 @@ Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const
         return cv::Rect(static_cast<int>(cx - side / 2), static_cast<int>(cy - side / 2),
                         static_cast<int>(side), static_cast<int>(side));
       };
-      hand_crop = crop(x, jittered(r.at("crop_hand")), crop_size_);
-      object_crop = crop(object_only, jittered(r.at("crop_object")), crop_size_);
+      hand_crop = square_crop(x, jittered(r.at("crop_hand")), crop_size_);
+      object_crop = square_crop(object_only, jittered(r.at("crop_object")), crop_size_);
     } else {
       hand_crop = read_png(shard / files.at("hand_crop").get<std::string>());
       object_crop = read_png(shard / files.at("object_crop").get<std::string>());
     }
-    append_chw(x, b.x);
-    append_chw(hand_crop, b.hand_crop);
-    append_chw(object_only, b.object_only);
-    append_chw(object_crop, b.object_crop);
+    append_images(b, x, hand_crop, object_only, object_crop);
     append_numbers(r.at("p_H"), b.p_hand);
     append_numbers(r.at("W_H"), b.w_hand);
     append_numbers(r.at("beta"), b.beta);

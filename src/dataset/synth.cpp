@@ -50,25 +50,28 @@ Vector3f random_colour(core::Rng& rng) {
 
 // A square box of side max(w, h) centred on `b`, cut from `image` with white beyond its
 // borders, resized to `size`.
-cv::Mat square_crop(const cv::Mat& image, const cv::Rect& b, int size, cv::Rect* used) {
-  const int side = std::max(b.width, b.height);
-  const cv::Rect sq(b.x + b.width / 2 - side / 2, b.y + b.height / 2 - side / 2, side, side);
-  *used = sq;
-  cv::Mat canvas(side, side, CV_8UC3, cv::Scalar(255, 255, 255));
-  const cv::Rect inside = sq & cv::Rect(0, 0, image.cols, image.rows);
-  image(inside).copyTo(
-      canvas(cv::Rect(inside.x - sq.x, inside.y - sq.y, inside.width, inside.height)));
-  cv::Mat out;
-  cv::resize(canvas, out, cv::Size(size, size), 0, 0,
-             side > size ? cv::INTER_AREA : cv::INTER_LINEAR);
-  return out;
-}
 
 core::Rng sample_stream(std::uint64_t seed, int index) {
   return core::Rng(seed).derive("synth/" + std::to_string(index));
 }
 
 }  // namespace
+
+cv::Mat square_crop(const cv::Mat& image, const cv::Rect& b, int size, cv::Rect* used) {
+  const int side = std::max({2, b.width, b.height});
+  const cv::Rect sq(b.x + b.width / 2 - side / 2, b.y + b.height / 2 - side / 2, side, side);
+  if (used) *used = sq;
+  cv::Mat canvas(side, side, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Rect inside = sq & cv::Rect(0, 0, image.cols, image.rows);
+  if (inside.area() > 0) {
+    image(inside).copyTo(
+        canvas(cv::Rect(inside.x - sq.x, inside.y - sq.y, inside.width, inside.height)));
+  }
+  cv::Mat out;
+  cv::resize(canvas, out, cv::Size(size, size), 0, 0,
+             side > size ? cv::INTER_AREA : cv::INTER_LINEAR);
+  return out;
+}
 
 int object_of_sample(std::uint64_t seed, int index, int set_count) {
   return sample_stream(seed, index).uniform_int(0, set_count - 1);

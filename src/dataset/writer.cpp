@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
@@ -38,6 +39,28 @@ std::vector<fs::path> shard_dirs(const fs::path& dataset) {
   }
   std::sort(shards.begin(), shards.end());
   return shards;
+}
+
+std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
+  std::vector<nlohmann::json> out;
+  for (const auto& s : shard_dirs(dir)) {
+    const fs::path file =
+        fs::exists(s / "samples.jsonl") ? s / "samples.jsonl" : s / "ground_truth.jsonl";
+    std::istringstream in(core::read_file(file));
+    std::string line;
+    for (int n = 1; std::getline(in, line) && (limit <= 0 || static_cast<int>(out.size()) < limit);
+         ++n) {
+      try {
+        nlohmann::json j = nlohmann::json::parse(line);
+        j["shard_dir"] = s.string();
+        out.push_back(j);
+      } catch (const nlohmann::json::exception& e) {
+        throw InputError(file.string() + ":" + std::to_string(n), "",
+                         std::string("a JSON sample (") + e.what() + ")");
+      }
+    }
+  }
+  return out;
 }
 
 nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,

@@ -105,9 +105,13 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   if (options_.object_uses_hand) {
     torch::Tensor hp, hw;
     if (options_.hand_as_joints) {
-      if (!in.keypoints.defined())
-        throw std::invalid_argument("HOPS H-JP ablation: keypoints required as hand input");
-      hp = hw = in.keypoints;
+      if (in.keypoints.defined()) {
+        hp = hw = in.keypoints;
+      } else if (in.keypoints_of) {
+        hp = hw = in.keypoints_of(out.p_hand.detach(), out.w_hand.detach(), out.beta.detach());
+      } else {
+        throw std::invalid_argument("HOPS H-JP ablation: keypoints or keypoints_of required");
+      }
     } else {
       hp = in.p_hand.defined() ? in.p_hand : out.p_hand.detach();
       hw = flat(in.w_hand.defined() ? in.w_hand : out.w_hand.detach());

@@ -4,6 +4,8 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/hand/ik.hpp"
 
 namespace tograsp::nets {
 
@@ -20,6 +22,7 @@ nlohmann::json options_json(const HopsOptions& o) {
           {"crop_size", o.crop_size},
           {"voxel_size", o.voxel_size},
           {"embedding", o.embedding},
+          {"fov_deg", o.fov_deg},
           {"object_uses_hand", o.object_uses_hand},
           {"hand_refinement", o.hand_refinement},
           {"hand_as_joints", o.hand_as_joints}};
@@ -49,27 +52,63 @@ HopsTargets to_targets(const dataset::Batch& b) {
   return t;
 }
 
+torch::Tensor hand_keypoints(const hand::HandModel& hand, const torch::Tensor& p_hand,
+                             const torch::Tensor& w_hand, const torch::Tensor& beta) {
+  const auto p = p_hand.to(torch::kFloat64).contiguous(),
+             w = w_hand.to(torch::kFloat64).contiguous(), b = beta.to(torch::kFloat64).contiguous();
+  const int64_t n = p.size(0);
+  auto out = torch::empty({n, 3 * hand::kKeypoints}, torch::kFloat32);
+  auto o = out.accessor<float, 2>();
+  for (int64_t i = 0; i < n; ++i) {
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(w[i].data_ptr<double>());
+    const Eigen::Map<const Eigen::Vector3d> t(p[i].data_ptr<double>());
+    const Eigen::Map<const hand::Beta> angles(b[i].data_ptr<double>());
+    const hand::Keypoints k =
+        hand::posed_keypoints(hand, geometry::make_pose(r, t), hand::HandModel::clamp(angles));
+    for (int j = 0; j < hand::kKeypoints; ++j)
+      for (int a = 0; a < 3; ++a) o[i][3 * j + a] = static_cast<float>(k[j][a]);
+  }
+  return out;
+}
+
+torch::Tensor rotate_keypoints(const torch::Tensor& keypoints, const torch::Tensor& p_hand,
+                               const torch::Tensor& w_hand, const torch::Tensor& noisy_w_hand) {
+  const int64_t n = keypoints.size(0);
+  const auto r = torch::bmm(noisy_w_hand, w_hand.transpose(1, 2));  // R = W' W^T
+  const auto local = keypoints.reshape({n, hand::kKeypoints, 3}) - p_hand.unsqueeze(1);
+  return (torch::bmm(local, r.transpose(1, 2)) + p_hand.unsqueeze(1)).reshape({n, -1});
+}
+
 HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
                        const std::function<geometry::Symmetry(const std::string&)>& symmetry_of) {
   HopsLosses l;
   l.hand = torch::mse_loss(out.p_hand, t.p_hand) + torch::mse_loss(out.w_hand, t.w_hand) +
            torch::mse_loss(out.beta, t.beta);
-  l.refined = torch::mse_loss(out.p_hand_refined, t.p_hand) +
-              torch::mse_loss(out.w_hand_refined, t.w_hand) +
-              torch::mse_loss(out.beta_refined, t.beta);
-  // Orientation per sample with its category's representation.
-  torch::Tensor orientation = torch::zeros({}, torch::kFloat32);
-  const int64_t n = out.w_object.size(0);
-  for (int64_t i = 0; i < n; ++i) {
-    const geometry::Symmetry s = symmetry_of(t.category[static_cast<std::size_t>(i)]);
-    const bool axial = s.kind == geometry::Symmetry::Kind::kAxial;
-    orientation =
-        orientation +
-        torch::mse_loss(orientation_representation(out.w_object.slice(0, i, i + 1), axial, s.axis),
+  // The object and the object-informed refinement only where there is an object (hand-only
+  // samples, as from FHB, have the category "").
+  std::vector<int64_t> with;
+  for (std::size_t i = 0; i < t.category.size(); ++i)
+    if (!t.category[i].empty()) with.push_back(static_cast<int64_t>(i));
+  l.object = l.refined = torch::zeros({}, torch::kFloat32);
+  if (!with.empty()) {
+    const auto idx = torch::tensor(with, torch::kLong);
+    auto pick = [&](const torch::Tensor& x) { return x.index_select(0, idx); };
+    l.refined = torch::mse_loss(pick(out.p_hand_refined), pick(t.p_hand)) +
+                torch::mse_loss(pick(out.w_hand_refined), pick(t.w_hand)) +
+                torch::mse_loss(pick(out.beta_refined), pick(t.beta));
+    // Orientation per sample with its category's representation.
+    torch::Tensor orientation = torch::zeros({}, torch::kFloat32);
+    for (const int64_t i : with) {
+      const geometry::Symmetry s = symmetry_of(t.category[static_cast<std::size_t>(i)]);
+      const bool axial = s.kind == geometry::Symmetry::Kind::kAxial;
+      orientation = orientation +
+                    torch::mse_loss(
+                        orientation_representation(out.w_object.slice(0, i, i + 1), axial, s.axis),
                         orientation_representation(t.w_object.slice(0, i, i + 1), axial, s.axis));
+    }
+    l.object = torch::mse_loss(pick(out.p_object), pick(t.p_object)) +
+               orientation / static_cast<double>(with.size());
   }
-  l.object = torch::mse_loss(out.p_object, t.p_object) +
-             orientation / static_cast<double>(std::max<int64_t>(1, n));
   l.total = l.hand + l.object + l.refined;
   return l;
 }
@@ -94,6 +133,7 @@ HopsOptions checkpoint_options(const fs::path& file) {
     o.crop_size = j.at("crop_size");
     o.voxel_size = j.at("voxel_size");
     o.embedding = j.at("embedding");
+    o.fov_deg = j.at("fov_deg");
     o.object_uses_hand = j.at("object_uses_hand");
     o.hand_refinement = j.at("hand_refinement");
     o.hand_as_joints = j.at("hand_as_joints");

@@ -14,6 +14,7 @@
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/transform.hpp"
+#include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/nets/hops.hpp"
 #include "tograsp/nets/hops_train.hpp"
 #include "tograsp/objects/library.hpp"
@@ -28,8 +29,11 @@ namespace {
 // The library's voxel grids, by "category/id", as N x 1 x V^3 float tensors.
 class VoxelCache {
  public:
-  explicit VoxelCache(const fs::path& library) : lib_(objects::Library::open(library)) {
-    for (const auto& e : lib_.entries()) entries_[e.category + "/" + e.id] = e;
+  // `manifest`: the dataset's; hand-only datasets (FHB) name no library.
+  explicit VoxelCache(const nlohmann::json& manifest) {
+    if (!manifest.at("sources").contains("library")) return;
+    lib_ = objects::Library::open(manifest.at("sources").at("library").get<std::string>());
+    for (const auto& e : lib_->entries()) entries_[e.category + "/" + e.id] = e;
   }
   torch::Tensor batch(const std::vector<std::string>& categories,
                       const std::vector<std::string>& ids) {
@@ -39,9 +43,11 @@ class VoxelCache {
       auto it = cache_.find(key);
       if (it == cache_.end()) {
         const auto e = entries_.find(key);
-        if (e == entries_.end())
-          throw InputError(lib_.dir().string(), "object " + key, "the dataset's objects");
-        it = cache_.emplace(key, voxel_tensor(lib_.load_voxels(e->second))).first;
+        if (e == entries_.end()) {
+          throw InputError(lib_ ? lib_->dir().string() : "dataset manifest", "object " + key,
+                           "an object of the dataset's library");
+        }
+        it = cache_.emplace(key, voxel_tensor(lib_->load_voxels(e->second))).first;
       }
       grids.push_back(it->second);
     }
@@ -49,7 +55,7 @@ class VoxelCache {
   }
 
  private:
-  objects::Library lib_;
+  std::optional<objects::Library> lib_;
   std::map<std::string, objects::ObjectEntry> entries_;
   std::map<std::string, torch::Tensor> cache_;
 };
@@ -97,9 +103,10 @@ TrainSummary train_hops(const TrainOptions& o) {
   HopsOptions net_options = o.network;
   net_options.image_size = manifest.at("config").at("image_size").get<int>();
   net_options.crop_size = manifest.at("config").at("crop_size").get<int>();
+  net_options.fov_deg = manifest.at("config").at("fov_deg").get<double>();
   const auto reg = objects::CategoryRegistry::builtin();
   const std::vector<std::string> categories = reg.names();
-  VoxelCache voxels(manifest.at("sources").at("library").get<std::string>());
+  VoxelCache voxels(manifest);
 
   torch::manual_seed(o.seed);
   HopsNet net(net_options);
@@ -138,6 +145,11 @@ TrainSummary train_hops(const TrainOptions& o) {
     spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
   }
   auto sym = [&](const std::string& c) { return symmetry_for(reg, c); };
+  const hand::HandModel hand_model(grasp::builtin_hand_config().hand_length);
+  const auto keypoints_of = [&](const torch::Tensor& p, const torch::Tensor& w,
+                                const torch::Tensor& beta) {
+    return hand_keypoints(hand_model, p, w, beta);
+  };
   // One pass; with `learn`, ground-truth hand inputs (W_H with Euler noise) and Adam steps.
   auto run = [&](dataset::Reader& reader, int epoch, bool learn, std::size_t* samples) {
     net->train(learn);
@@ -163,20 +175,31 @@ TrainSummary train_hops(const TrainOptions& o) {
         }
         in.p_hand = t.p_hand;
         in.w_hand = noisy;
-        in.keypoints = t.keypoints;
-      } else if (net_options.hand_as_joints) {
-        in.keypoints = t.keypoints;  // H-JP needs joints; the paper evaluates with given ones
+        // H-JP sees the same perturbed hand as H-PC, so that the ablation compares inputs only.
+        if (net_options.hand_as_joints)
+          in.keypoints = rotate_keypoints(t.keypoints, t.p_hand, t.w_hand, noisy);
+      } else {
+        in.keypoints_of = keypoints_of;  // validation uses the network's own hand, as inference
       }
       const HopsOutput out = net->forward(in);
       HopsLosses l = hops_losses(out, t, sym);
-      // Siamese shape loss: each image matches its own mesh and no other in the batch.
-      const auto dm = net->encode_voxels(voxels.batch(b.category, b.mesh_id));
-      auto same = torch::zeros({b.size, b.size});
+      // Siamese shape loss: each image matches its own mesh and no other in the batch (samples
+      // with an object only).
+      std::vector<int64_t> with;
+      std::vector<std::string> cats, ids;
       for (int i = 0; i < b.size; ++i)
-        for (int j = 0; j < b.size; ++j)
-          same[i][j] = b.mesh_id[i] == b.mesh_id[j] && b.category[i] == b.category[j];
-      const auto total =
-          l.total + torch::binary_cross_entropy_with_logits(net->match_logits(out.shape, dm), same);
+        if (!b.category[i].empty())
+          with.push_back(i), cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
+      auto total = l.total;
+      if (!with.empty()) {
+        const int64_t m = static_cast<int64_t>(with.size());
+        const auto dm = net->encode_voxels(voxels.batch(cats, ids));
+        auto same = torch::zeros({m, m});
+        for (int64_t i = 0; i < m; ++i)
+          for (int64_t j = 0; j < m; ++j) same[i][j] = ids[i] == ids[j] && cats[i] == cats[j];
+        const auto shape = out.shape.index_select(0, torch::tensor(with, torch::kLong));
+        total = total + torch::binary_cross_entropy_with_logits(net->match_logits(shape, dm), same);
+      }
       if (learn) {
         adam.zero_grad();
         total.backward();

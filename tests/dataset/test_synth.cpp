@@ -7,6 +7,7 @@
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/network_input.hpp"
 #include "tograsp/dataset/reader.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/sampling.hpp"
@@ -233,6 +234,48 @@ TEST_F(Synth, ReaderBatchesEverySampleOnceDeterministically) {
       core::InputError);
   opt.split = "test";
   EXPECT_THROW(Reader(job.out, opt), core::InputError);
+}
+
+}  // namespace
+}  // namespace tograsp::dataset
+
+namespace tograsp::dataset {
+namespace {
+
+// A wide photo: padded to a square, its mask and hand box carried to X, its camera to X's.
+TEST(NetworkInput, PadsResizesAndKeepsTheCameraConsistent) {
+  cv::Mat image(100, 200, CV_8UC3, cv::Scalar(40, 80, 120));
+  cv::Mat mask = cv::Mat::zeros(100, 200, CV_8U);
+  mask(cv::Rect(120, 20, 40, 60)).setTo(255);
+  image(cv::Rect(120, 20, 40, 60)).setTo(cv::Scalar(10, 200, 10));
+  const render::Camera camera = render::Camera::with_fov(200, 100, 60 * M_PI / 180);
+  const NetworkInput in = network_input(image, mask, cv::Rect(20, 30, 40, 40), camera, 64, 32);
+  ASSERT_EQ(in.x.size(), cv::Size(64, 64));
+  ASSERT_EQ(in.hand_crop.size(), cv::Size(32, 32));
+  ASSERT_EQ(in.object_crop.size(), cv::Size(32, 32));
+  // 200 px side -> 64: scale 0.32, 50 px of padding above.
+  EXPECT_NEAR(in.object_box.x, 120 * 0.32, 1.0);
+  EXPECT_NEAR(in.object_box.y, (20 + 50) * 0.32, 1.0);
+  EXPECT_NEAR(in.object_box.width, 40 * 0.32, 1.0);
+  EXPECT_NEAR(in.hand_box.y, (30 + 50) * 0.32, 1.0);
+  // X_O keeps the object's colour inside the mask and is white outside.
+  const cv::Vec3b inside = in.object_only.at<cv::Vec3b>(in.object_box.y + in.object_box.height / 2,
+                                                        in.object_box.x + in.object_box.width / 2);
+  EXPECT_EQ(inside, cv::Vec3b(10, 200, 10));
+  EXPECT_EQ(in.object_only.at<cv::Vec3b>(2, 2), cv::Vec3b(255, 255, 255));
+  // A 3-D point lands on the same image content through both cameras.
+  const Eigen::Vector3d p(0.05, 0.02, 0.5);
+  const Eigen::Vector2d uv = camera.project(p), uv64 = in.camera.project(p);
+  EXPECT_NEAR(uv64.x(), uv.x() * 0.32, 1e-9);
+  EXPECT_NEAR(uv64.y(), (uv.y() + 50) * 0.32, 1e-9);
+  EXPECT_THROW(network_input(image, cv::Mat::zeros(100, 200, CV_8U), cv::Rect(20, 30, 40, 40),
+                             camera, 64, 32),
+               core::InputError);
+  EXPECT_THROW(
+      network_input(image, cv::Mat::zeros(10, 20, CV_8U), cv::Rect(20, 30, 40, 40), camera, 64, 32),
+      core::InputError);
+  EXPECT_THROW(network_input(image, mask, cv::Rect(300, 300, 10, 10), camera, 64, 32),
+               core::InputError);
 }
 
 }  // namespace

@@ -6,9 +6,12 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
+#include "tograsp/hand/ik.hpp"
 #include "tograsp/nets/hops.hpp"
 #include "tograsp/nets/hops_eval.hpp"
+#include "tograsp/nets/hops_predict.hpp"
 #include "tograsp/nets/hops_train.hpp"
+#include "tograsp/objects/generators.hpp"
 
 namespace tograsp::nets {
 namespace {
@@ -64,7 +67,8 @@ TEST(Hops, ShapesOfEveryOutputAndTheAblations) {
                  torch::randn({2, 3, 64, 64}),
                  {},
                  {},
-                 torch::randn({2, 63})};
+                 torch::randn({2, 63}),
+                 {}};
     const HopsOutput out = net->forward(in);
     EXPECT_EQ(out.p_hand.sizes(), (std::vector<int64_t>{2, 3}));
     EXPECT_EQ(out.w_hand.sizes(), (std::vector<int64_t>{2, 3, 3}));
@@ -95,6 +99,7 @@ TEST(Hops, LossesFallOverAFewSteps) {
                torch::randn({n, 3, 16, 16}),
                torch::randn({n, 3, 32, 32}),
                torch::randn({n, 3, 16, 16}),
+               {},
                {},
                {},
                {}};
@@ -199,6 +204,146 @@ TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
                    }(),
                    symmetry_of),
                core::InputError);
+}
+
+// Hand-only samples (FHB, category "") count for the initial hand and nothing else.
+TEST(HopsTrain, HandOnlySamplesTrainTheHandOnly) {
+  torch::manual_seed(6);
+  HopsOptions opt;
+  opt.image_size = 32, opt.crop_size = 16, opt.voxel_size = 16, opt.embedding = 16;
+  HopsNet net(opt);
+  net->eval();
+  dataset::Batch batch = random_batch(4, 32, 16);
+  batch.category[0] = batch.category[2] = "";
+  const HopsOutput out = net->forward(to_input(batch));
+  const HopsTargets t = to_targets(batch);
+  const HopsLosses mixed = hops_losses(out, t, symmetry_of);
+  // The same outputs and targets restricted to samples 1 and 3.
+  const auto idx = torch::tensor(std::vector<int64_t>{1, 3}, torch::kLong);
+  auto pick = [&](const torch::Tensor& x) { return x.index_select(0, idx); };
+  HopsOutput o2 = out;
+  for (torch::Tensor* x : {&o2.p_hand, &o2.w_hand, &o2.beta, &o2.p_object, &o2.w_object,
+                           &o2.p_hand_refined, &o2.w_hand_refined, &o2.beta_refined})
+    *x = pick(*x);
+  HopsTargets t2 = t;
+  for (torch::Tensor* x : {&t2.p_hand, &t2.w_hand, &t2.beta, &t2.p_object, &t2.w_object})
+    *x = pick(*x);
+  t2.category = {t.category[1], t.category[3]};
+  const HopsLosses subset = hops_losses(o2, t2, symmetry_of);
+  EXPECT_NEAR(mixed.object.item<double>(), subset.object.item<double>(), 1e-6);
+  EXPECT_NEAR(mixed.refined.item<double>(), subset.refined.item<double>(), 1e-6);
+  EXPECT_GT(std::abs(mixed.hand.item<double>() - subset.hand.item<double>()), 1e-6);  // all four
+  batch.category = {"", "", "", ""};
+  const HopsLosses none = hops_losses(out, to_targets(batch), symmetry_of);
+  EXPECT_EQ(none.object.item<double>(), 0.0);
+  EXPECT_NEAR(none.total.item<double>(), none.hand.item<double>(), 1e-9);
+}
+
+// H-JP inputs: joint positions from the forward kinematics, and the training noise on W_H
+// carried over to them exactly.
+TEST(HopsTrain, HandKeypointsFollowTheKinematicsAndTheNoise) {
+  const hand::HandModel model;
+  const hand::Beta beta = hand::HandModel::clamp(hand::Beta::Constant(0.3));
+  const geometry::Pose T =
+      geometry::make_pose(geometry::rotation_from_euler(Eigen::Vector3d(0.4, -0.2, 1.0)),
+                          Eigen::Vector3d(0.05, -0.02, 0.4));
+  const Eigen::Matrix3d noise = geometry::rotation_from_euler(Eigen::Vector3d(0.3, 0.1, -0.4));
+  auto tensor = [](const Eigen::MatrixXd& m) {
+    auto t = torch::empty({1, m.rows(), m.cols()}, torch::kFloat32);
+    for (int r = 0; r < m.rows(); ++r)
+      for (int c = 0; c < m.cols(); ++c) t[0][r][c] = static_cast<float>(m(r, c));
+    return t;
+  };
+  const auto p = tensor(T.translation().transpose()).reshape({1, 3});
+  const auto w = tensor(T.linear()), b = tensor(beta.transpose()).reshape({1, 21});
+  const auto k = hand_keypoints(model, p, w, b);
+  const hand::Keypoints truth = hand::posed_keypoints(model, T, beta);
+  ASSERT_EQ(k.sizes(), (std::vector<int64_t>{1, 63}));
+  for (int j = 0; j < hand::kKeypoints; ++j)
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(k[0][3 * j + a].item<double>(), truth[j][a], 1e-6);
+  const auto noisy = tensor(noise * T.linear());
+  const auto moved = rotate_keypoints(k, p, w, noisy);
+  const hand::Keypoints expected =
+      hand::posed_keypoints(model, geometry::make_pose(noise * T.linear(), T.translation()), beta);
+  for (int j = 0; j < hand::kKeypoints; ++j)
+    for (int a = 0; a < 3; ++a)
+      EXPECT_NEAR(moved[0][3 * j + a].item<double>(), expected[j][a], 1e-5);
+}
+
+// The predictor runs the paper's chain, retrieves a mesh of the asked category, and for H-JP
+// feeds the object predictor the joints of the network's own hand.
+TEST(HopsPredict, RetrievesFromTheCategoryAndMatchesTheForwardPass) {
+  tograsp::testing::TempDir tmp;
+  const auto reg = objects::CategoryRegistry::builtin();
+  const objects::Library lib = objects::Library::create(tmp / "lib");
+  for (const std::string c : {"bottle", "knife", "spoon"}) {
+    for (int i = 0; i < 2; ++i) {
+      core::Rng rng = core::Rng(5).derive(c + std::to_string(i));
+      lib.add(reg.get(c), c + "_000" + std::to_string(i), "train",
+              objects::generate_object(reg.get(c), rng).mesh, {});
+    }
+  }
+  for (const bool joints : {false, true}) {
+    torch::manual_seed(4);
+    HopsOptions opt;
+    opt.image_size = 32, opt.crop_size = 16, opt.embedding = 16, opt.hand_as_joints = joints;
+    HopsNet net(opt);
+    const auto model = tmp / (joints ? "hjp" : "hpc");
+    save_checkpoint(model / "last.pt", net, reg.names(), 0);
+    const HopsPredictor predictor(model, tmp / "lib");
+    const dataset::Batch batch = random_batch(3, 32, 16);
+    const std::vector<std::string> cats = {"spoon", "bottle", "knife"};
+    const auto out = predictor.predict(batch, cats);
+    ASSERT_EQ(out.size(), 3u);
+    net->eval();
+    torch::NoGradGuard no_grad;
+    HopsInput in = to_input(batch);
+    const hand::HandModel& hm = predictor.hand();
+    in.keypoints_of = [&](const torch::Tensor& p, const torch::Tensor& w, const torch::Tensor& b) {
+      return hand_keypoints(hm, p, w, b);
+    };
+    const HopsOutput direct = net->forward(in);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_EQ(out[i].category, cats[i]);
+      EXPECT_EQ(out[i].mesh_id.rfind(cats[i] + "_", 0), 0u) << out[i].mesh_id;
+      EXPECT_GT(out[i].probability, 0.0);
+      EXPECT_LT(out[i].probability, 1.0);
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(out[i].T_camera_object.translation()[a], direct.p_object[i][a].item<double>(),
+                    1e-5);
+        EXPECT_NEAR(out[i].T_camera_hand_refined.translation()[a],
+                    direct.p_hand_refined[i][a].item<double>(), 1e-5);
+      }
+      EXPECT_NEAR((out[i].T_camera_object.linear().transpose() * out[i].T_camera_object.linear() -
+                   Eigen::Matrix3d::Identity())
+                      .norm(),
+                  0.0, 1e-5);
+    }
+    EXPECT_THROW(predictor.predict(batch, {"spoon", "bottle", "cup"}), core::InputError);
+    EXPECT_THROW(predictor.predict(random_batch(1, 48, 16), {"knife"}), core::InputError);
+    EXPECT_THROW(predictor.voxels("knife", "knife_0099"), core::InputError);
+  }
+  EXPECT_THROW(HopsPredictor(tmp / "nowhere", tmp / "lib"), core::InputError);
+}
+
+// Re-expressing a prediction for a longer focal length keeps every position on its pixel ray
+// and scales its depth by the focal ratio.
+TEST(HopsPredict, ForCameraKeepsThePixelAndScalesTheDepth) {
+  const render::Camera trained = render::Camera::with_fov(128, 128, 50 * M_PI / 180);
+  render::Camera actual = trained;
+  actual.fx *= 2, actual.fy *= 2, actual.cx += 10;
+  HopsPrediction p;
+  p.T_camera_object =
+      geometry::make_pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.05, -0.03, 0.4));
+  p.T_camera_hand = p.T_camera_hand_refined = p.T_camera_object;
+  const HopsPrediction q = for_camera(p, trained, actual);
+  EXPECT_NEAR(q.T_camera_object.translation().z(), 0.8, 1e-12);
+  const Eigen::Vector2d before = trained.project(p.T_camera_object.translation()),
+                        after = actual.project(q.T_camera_object.translation());
+  EXPECT_NEAR((before - after).norm(), 0.0, 1e-9);
+  const HopsPrediction same = for_camera(p, trained, trained);
+  EXPECT_NEAR((same.T_camera_hand.translation() - p.T_camera_hand.translation()).norm(), 0.0,
+              1e-12);
 }
 
 TEST(HopsEval, MetricsOnHandMadeCases) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -32,9 +33,14 @@ struct Batch {
   std::vector<float> x, hand_crop, object_only, object_crop;
   // Labels, row-major per sample: p_H 3, W_H 9, beta 21, keypoints_3d 63, p_O 3, W_O 9.
   std::vector<float> p_hand, w_hand, beta, keypoints, p_object, w_object;
-  std::vector<std::string> category, mesh_id;
-  std::vector<int> index;  // sample indices
+  std::vector<std::string> category, mesh_id;  // "" for hand-only samples (FHB)
+  std::vector<int> index;                      // sample indices
 };
+
+// Appends one sample's images (BGR, X and X_O at the batch's image size, the crops at its crop
+// size) to the batch's image arrays. Throws InputError for another size or type.
+void append_images(Batch& batch, const cv::Mat& x, const cv::Mat& hand_crop,
+                   const cv::Mat& object_only, const cv::Mat& object_crop);
 
 class Reader {
  public:

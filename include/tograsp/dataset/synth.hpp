@@ -62,6 +62,10 @@ std::vector<GraspSet> load_grasp_sets(const objects::Library& lib,
                                       const objects::CategoryRegistry& reg,
                                       const std::filesystem::path& grasps_dir);
 
+// The crops X_H^c and X_O^c: the square of side max(w, h) centred on `box`, white beyond the
+// image, resized to size x size. `used` receives that square in pixels of `image`.
+cv::Mat square_crop(const cv::Mat& image, const cv::Rect& box, int size, cv::Rect* used = nullptr);
+
 // Which of `set_count` grasp sets sample `index` shows (its stream's first draw), so that
 // split counts are known without rendering.
 int object_of_sample(std::uint64_t seed, int index, int set_count);

@@ -8,6 +8,8 @@
 // This header is for the nets module and its users; it pulls in LibTorch.
 #include <torch/torch.h>
 
+#include <functional>
+
 #include "tograsp/nets/hops_options.hpp"
 
 namespace tograsp::nets {
@@ -32,7 +34,11 @@ struct HopsInput {
   torch::Tensor x, hand_crop, object_only, object_crop;  // N x 3 x S x S, in [-1, 1]
   // Hand estimates fed to the object predictor. Empty: the network's own (inference order of
   // the paper); during training the ground truth, with noise on W_H.
-  torch::Tensor p_hand, w_hand, keypoints;  // N x 3, N x 3 x 3, N x 63 (hand frame, for H-JP)
+  torch::Tensor p_hand, w_hand, keypoints;  // N x 3, N x 3 x 3, N x 63 (camera frame, for H-JP)
+  // H-JP without given keypoints: the joint positions (N x 63, camera frame, metres) of the
+  // network's own initial hand (p_H, W_H, beta).
+  std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>
+      keypoints_of;
 };
 
 class HopsNetImpl : public torch::nn::Module {

@@ -18,10 +18,15 @@ double joint_mae_deg(const hand::Beta& predicted, const hand::Beta& truth);
 // Mean absolute position error over x, y, z in millimetres.
 double position_mae_mm(const Eigen::Vector3d& predicted, const Eigen::Vector3d& truth);
 
+struct HandMetrics {
+  double position_mm = 0, orientation_deg = 0, joint_mae_deg = 0, hp_error_mm = 0;
+};
+
 struct HopsMetrics {
   int samples = 0;
   double object_position_mm = 0, object_orientation_deg = 0, shape_f1 = 0;
-  double hand_position_mm = 0, hand_orientation_deg = 0, joint_mae_deg = 0, hp_error_mm = 0;
+  HandMetrics hand;                 // refined with the object (the paper's "with O")
+  HandMetrics hand_without_object;  // the initial estimate
 };
 
 struct EvalOptions {
@@ -29,9 +34,8 @@ struct EvalOptions {
   std::string split = "test";
 };
 
-// Runs the model in the paper's order (hand, object with the hand, refined hand) over the
-// split, retrieves each object's mesh among the library meshes of its category, and averages
-// the metrics per category ("all" for everything). Throws InputError for a missing or
+// Runs HopsPredictor over the split (the dataset's library for retrieval) and averages the
+// metrics per category ("all" for everything). Throws InputError for a missing or
 // mismatched model or dataset.
 std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& options);
 

@@ -7,11 +7,12 @@
 #include "tograsp/dataset/reader.hpp"
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/voxel.hpp"
+#include "tograsp/hand/hand_model.hpp"
 #include "tograsp/nets/hops.hpp"
 
 namespace tograsp::nets {
 
-inline constexpr int kCheckpointFormat = 1;
+inline constexpr int kCheckpointFormat = 2;  // 2: the training camera in the options
 
 struct HopsTargets {
   torch::Tensor p_hand, w_hand, beta, keypoints, p_object, w_object;  // N x 3, N x 3 x 3, ...
@@ -22,14 +23,24 @@ struct HopsTargets {
 HopsInput to_input(const dataset::Batch& batch);
 HopsTargets to_targets(const dataset::Batch& batch);
 
+// The 21 joint positions (N x 63, camera frame, metres) of hands at (p_H N x 3, W_H N x 3 x 3)
+// with joint angles beta (N x 21, clamped to the joint limits): the H-JP hand input.
+torch::Tensor hand_keypoints(const hand::HandModel& hand, const torch::Tensor& p_hand,
+                             const torch::Tensor& w_hand, const torch::Tensor& beta);
+
+// H-JP inputs for hands whose orientation W_H was perturbed to R W_H (noisy_w_hand): the true
+// keypoints turned by R about the hand origin p_H.
+torch::Tensor rotate_keypoints(const torch::Tensor& keypoints, const torch::Tensor& p_hand,
+                               const torch::Tensor& w_hand, const torch::Tensor& noisy_w_hand);
+
 struct HopsLosses {
   torch::Tensor total, hand, object, refined;
 };
 
 // MSE on positions, rotation matrices and joint angles (paper Sec. IV-A); the object
 // orientation loss is the MSE between the R_O representations of the category (Fig. 3) of each
-// sample. `symmetry_of` maps a category name to its symmetry; throws InputError for an
-// unknown category.
+// sample. Samples without an object (category "") count for the initial hand only.
+// `symmetry_of` maps a category name to its symmetry; throws InputError for an unknown one.
 HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& target,
                        const std::function<geometry::Symmetry(const std::string&)>& symmetry_of);
 

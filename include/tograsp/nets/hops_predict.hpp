@@ -1,0 +1,63 @@
+#pragma once
+// HOPS inference as the paper runs it (Sec. III-A4): the hand without the object, the object
+// with that hand, the hand refined with the object; then the object's mesh retrieved among the
+// library meshes of its category by the precomputed embeddings delta(M_V). No LibTorch here.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tograsp/dataset/reader.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/geometry/voxel.hpp"
+#include "tograsp/hand/hand_model.hpp"
+#include "tograsp/nets/hops_options.hpp"
+#include "tograsp/objects/library.hpp"
+#include "tograsp/render/renderer.hpp"
+
+namespace tograsp::nets {
+
+struct HopsPrediction {
+  geometry::Pose T_camera_hand;          // initial hand, without the object (metres)
+  hand::Beta beta;                       // its joint angles (radians, within the limits)
+  geometry::Pose T_camera_hand_refined;  // refined with the object (= initial without refinement)
+  hand::Beta beta_refined;
+  geometry::Pose T_camera_object;
+  std::string category, mesh_id;  // the retrieved library mesh
+  double probability = 0;         // its match probability, sigmoid of the logit
+};
+
+class HopsPredictor {
+ public:
+  // Loads <model>/last.pt and encodes every voxel grid of `library`. Throws InputError for a
+  // missing or mismatched checkpoint or library.
+  HopsPredictor(const std::filesystem::path& model, const std::filesystem::path& library);
+  ~HopsPredictor();
+  HopsPredictor(const HopsPredictor&) = delete;
+  HopsPredictor& operator=(const HopsPredictor&) = delete;
+
+  const HopsOptions& options() const;
+  // The camera the model was trained with: options().image_size square, options().fov_deg.
+  render::Camera camera() const;
+  const hand::HandModel& hand() const;
+  const objects::Library& library() const;
+  // One prediction per sample of `batch` (labels unused); sample i is matched against the
+  // meshes of categories[i]. Throws InputError for image sizes other than the model's or a
+  // category without meshes in the library.
+  std::vector<HopsPrediction> predict(const dataset::Batch& batch,
+                                      const std::vector<std::string>& categories) const;
+  // The voxel grid of a library mesh; throws InputError when the library lacks it.
+  const geometry::VoxelGrid& voxels(const std::string& category, const std::string& id) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A prediction made as if by camera `trained` re-expressed for the image's real camera `actual`
+// (intrinsics of the same image): each position moves along its pixel ray to the depth that
+// keeps its image size (z scaled by actual.fx / trained.fx). Orientations are kept.
+HopsPrediction for_camera(const HopsPrediction& prediction, const render::Camera& trained,
+                          const render::Camera& actual);
+
+}  // namespace tograsp::nets

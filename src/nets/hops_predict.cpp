@@ -1,0 +1,147 @@
+#include "tograsp/nets/hops_predict.hpp"
+
+#include <map>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/grasp/eigengrasp.hpp"
+#include "tograsp/nets/hops.hpp"
+#include "tograsp/nets/hops_train.hpp"
+
+namespace tograsp::nets {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+Eigen::Matrix3d matrix(const torch::Tensor& t, int64_t i) {
+  const auto m = t[i].to(torch::kFloat64).contiguous();
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data_ptr<double>());
+}
+Eigen::Vector3d vector(const torch::Tensor& t, int64_t i) {
+  const auto v = t[i].to(torch::kFloat64).contiguous();
+  return Eigen::Map<const Eigen::Vector3d>(v.data_ptr<double>());
+}
+hand::Beta angles(const torch::Tensor& t, int64_t i) {
+  const auto v = t[i].to(torch::kFloat64).contiguous();
+  return hand::HandModel::clamp(Eigen::Map<const hand::Beta>(v.data_ptr<double>()));
+}
+}  // namespace
+
+struct HopsPredictor::Impl {
+  HopsOptions options;
+  HopsNet net{nullptr};
+  hand::HandModel hand{grasp::builtin_hand_config().hand_length};
+  objects::Library library;
+  struct Candidates {
+    std::vector<std::string> ids;
+    std::vector<geometry::VoxelGrid> grids;
+    torch::Tensor embedding;  // M x E
+  };
+  std::map<std::string, Candidates> candidates;
+
+  Impl(const fs::path& model, const fs::path& lib)
+      : options(checkpoint_options(model / "last.pt")), library(objects::Library::open(lib)) {
+    net = HopsNet(options);
+    load_checkpoint(model / "last.pt", net, objects::CategoryRegistry::builtin().names());
+    net->eval();
+    torch::NoGradGuard no_grad;
+    for (const auto& e : library.entries()) {
+      auto& c = candidates[e.category];
+      c.ids.push_back(e.id);
+      c.grids.push_back(library.load_voxels(e));
+    }
+    for (auto& [cat, c] : candidates) {
+      std::vector<torch::Tensor> grids;
+      for (const auto& g : c.grids) grids.push_back(voxel_tensor(g));
+      c.embedding = net->encode_voxels(torch::stack(grids));
+    }
+  }
+};
+
+HopsPredictor::HopsPredictor(const fs::path& model, const fs::path& library)
+    : impl_(std::make_unique<Impl>(model, library)) {}
+HopsPredictor::~HopsPredictor() = default;
+
+const HopsOptions& HopsPredictor::options() const {
+  return impl_->options;
+}
+render::Camera HopsPredictor::camera() const {
+  return render::Camera::with_fov(impl_->options.image_size, impl_->options.image_size,
+                                  impl_->options.fov_deg * M_PI / 180);
+}
+
+HopsPrediction for_camera(const HopsPrediction& p, const render::Camera& trained,
+                          const render::Camera& actual) {
+  auto move = [&](geometry::Pose& T) {
+    const Eigen::Vector3d t = T.translation();
+    const double u = trained.fx * t.x() / t.z() + trained.cx,
+                 v = trained.fy * t.y() / t.z() + trained.cy;
+    const double z = t.z() * actual.fx / trained.fx;
+    T.translation() =
+        Eigen::Vector3d((u - actual.cx) * z / actual.fx, (v - actual.cy) * z / actual.fy, z);
+  };
+  HopsPrediction out = p;
+  move(out.T_camera_hand);
+  move(out.T_camera_hand_refined);
+  move(out.T_camera_object);
+  return out;
+}
+
+const hand::HandModel& HopsPredictor::hand() const {
+  return impl_->hand;
+}
+const objects::Library& HopsPredictor::library() const {
+  return impl_->library;
+}
+
+std::vector<HopsPrediction> HopsPredictor::predict(
+    const dataset::Batch& b, const std::vector<std::string>& categories) const {
+  const HopsOptions& o = impl_->options;
+  if (b.image_size != o.image_size || b.crop_size != o.crop_size) {
+    throw InputError("HOPS input", "image sizes",
+                     std::to_string(o.image_size) + " px images and " +
+                         std::to_string(o.crop_size) + " px crops, as the model was trained");
+  }
+  if (categories.size() != static_cast<std::size_t>(b.size))
+    throw InputError("HOPS input", "categories", "one per sample");
+  torch::NoGradGuard no_grad;
+  HopsInput in = to_input(b);
+  const hand::HandModel& hand = impl_->hand;
+  in.keypoints_of = [&hand](const torch::Tensor& p, const torch::Tensor& w,
+                            const torch::Tensor& beta) { return hand_keypoints(hand, p, w, beta); };
+  const HopsOutput out = impl_->net->forward(in);
+  std::vector<HopsPrediction> result(b.size);
+  for (int i = 0; i < b.size; ++i) {
+    HopsPrediction& r = result[i];
+    r.T_camera_hand = geometry::make_pose(matrix(out.w_hand, i), vector(out.p_hand, i));
+    r.beta = angles(out.beta, i);
+    r.T_camera_hand_refined =
+        geometry::make_pose(matrix(out.w_hand_refined, i), vector(out.p_hand_refined, i));
+    r.beta_refined = angles(out.beta_refined, i);
+    r.T_camera_object = geometry::make_pose(matrix(out.w_object, i), vector(out.p_object, i));
+    const auto c = impl_->candidates.find(categories[i]);
+    if (c == impl_->candidates.end()) {
+      throw InputError(impl_->library.dir().string(), "category " + categories[i],
+                       "at least one mesh of the category to retrieve from");
+    }
+    const auto logits =
+        impl_->net->match_logits(out.shape.slice(0, i, i + 1), c->second.embedding)[0];
+    const int64_t best = logits.argmax().item<int64_t>();
+    r.category = categories[i];
+    r.mesh_id = c->second.ids[static_cast<std::size_t>(best)];
+    r.probability = torch::sigmoid(logits[best]).item<double>();
+  }
+  return result;
+}
+
+const geometry::VoxelGrid& HopsPredictor::voxels(const std::string& category,
+                                                 const std::string& id) const {
+  const auto c = impl_->candidates.find(category);
+  if (c != impl_->candidates.end()) {
+    const auto it = std::find(c->second.ids.begin(), c->second.ids.end(), id);
+    if (it != c->second.ids.end()) return c->second.grids[it - c->second.ids.begin()];
+  }
+  throw InputError(impl_->library.dir().string(), category + "/" + id, "a mesh of the library");
+}
+
+}  // namespace tograsp::nets
