@@ -7,3 +7,6 @@ grasps:
   task_per_object: 4      # task grasps per test-split object and task (the activity set's)
 synth:
   count: 512             # synthetic HOPS samples from the realistic grasps
+hops:
+  epochs: 3               # HOPS training epochs on the synthetic samples (a smoke run)
+  batch: 32

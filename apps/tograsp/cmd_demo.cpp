@@ -4,11 +4,14 @@
 
 #include <chrono>
 #include <set>
+#include <sstream>
 
 #include "context.hpp"
 #include "tograsp/core/config.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/writer.hpp"
+#include "tograsp/nets/hops_trainer.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp_builtin_configs.hpp"
 
@@ -24,10 +27,11 @@ struct DemoConfig {
   int grasps_per_object = 4;
   int task_grasps_per_object = 4;
   int synth_count = 512;
+  int hops_epochs = 3, hops_batch = 32;
 };
 
 DemoConfig read_demo_config(const core::Config& cfg) {
-  cfg.check_keys({"objects", "grasps", "synth"});
+  cfg.check_keys({"objects", "grasps", "synth", "hops"});
   const core::Config o = cfg.section("objects");
   o.check_keys({"per_category", "sheet_columns"});
   DemoConfig d;
@@ -49,6 +53,14 @@ DemoConfig read_demo_config(const core::Config& cfg) {
     y.check_keys({"count"});
     d.synth_count = y.get_or("count", d.synth_count);
     if (d.synth_count < 1) throw core::InputError(y.where("count"), "", "at least 1");
+  }
+  if (cfg.has("hops")) {
+    const core::Config h = cfg.section("hops");
+    h.check_keys({"epochs", "batch"});
+    d.hops_epochs = h.get_or("epochs", d.hops_epochs);
+    d.hops_batch = h.get_or("batch", d.hops_batch);
+    if (d.hops_epochs < 1) throw core::InputError(h.where("epochs"), "", "at least 1");
+    if (d.hops_batch < 1) throw core::InputError(h.where("batch"), "", "at least 1");
   }
   return d;
 }
@@ -116,6 +128,31 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "| synthetic hand-object images (HOPS training set) | {} samples in `synth/` | {:.1f} s |\n",
       demo.synth_count, seconds_since(t));
 
+  // HOPS: train on the synthetic set, evaluate on its novel-mesh test split, predict a few.
+  t = clock::now();
+  nets::TrainOptions train;
+  train.data = out / "synth";
+  train.out = out / "hops";
+  train.epochs = demo.hops_epochs;
+  train.batch_size = demo.hops_batch;
+  train.resume = true;
+  train.seed = ctx.seed;
+  nets::train_hops(train);
+  const std::string hops_md = hops_eval(cmd, ctx, {"demo=" + train.out.string()},
+                                        train.data.string(), "test", train.out.string());
+  PredictArgs shown;
+  shown.model = train.out.string();
+  shown.data = train.data.string();
+  shown.out = (out / "hops-predict").string();
+  for (const auto& r : dataset::read_samples(train.data))
+    if (r.at("split") == "test" && shown.indices.size() < 4)
+      shown.indices.push_back(r.at("index").get<int>());
+  hops_predict(cmd, ctx, shown);
+  rows += fmt::format(
+      "| HOPS network: {} epochs, evaluated on the novel-mesh test split | `hops/` "
+      "(`eval.md`, `training.png`), `hops-predict/` | {:.1f} s |\n",
+      demo.hops_epochs, seconds_since(t));
+
   t = clock::now();
   synth.grasps = (lib / "grasps").string();
   synth.out = (out / "activity").string();
@@ -132,8 +169,8 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
-  for (const char* stage : {"HOPS network", "mining activity images", "TOG-T / TOG-S networks",
-                            "robot-side grasp selection"}) {
+  for (const char* stage :
+       {"mining activity images", "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
     report += fmt::format("| {} | not built yet | |\n", stage);
   }
   report +=
@@ -148,9 +185,19 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "\n## Synthetic images\n\nX with keypoints, boxes and object axes; right: X_H^c, X_O^c and "
       "X_O:\n\n"
       "![synth](synth.png)\n";
+  // The evaluation's tables, one heading level down.
+  report += "\n## HOPS (trained for " + std::to_string(demo.hops_epochs) +
+            " epochs only: a smoke run, not the paper's figures)\n\n"
+            "Test samples: retrieved mesh at the predicted pose (blue), object axes, predicted "
+            "hand (yellow), true hand (white):\n\n![hops](hops-predict/overlay.png)\n\n"
+            "Training curve: ![training](hops/training.png)\n";
+  std::istringstream md(hops_md);
+  std::string line;
+  std::getline(md, line);  // the evaluation's title
+  while (std::getline(md, line)) report += (line.rfind("## ", 0) == 0 ? "#" : "") + line + "\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
-  spdlog::warn("stages after the synthetic images are not built yet; the report lists them");
+  spdlog::warn("stages after HOPS are not built yet; the report lists them");
 }
 
 }  // namespace

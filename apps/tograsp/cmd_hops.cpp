@@ -5,9 +5,11 @@
 #include "context.hpp"
 
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
@@ -21,14 +23,13 @@
 
 namespace tograsp::cli {
 
-namespace {
-
 namespace fs = std::filesystem;
 using core::InputError;
 
 // Tables shaped like the paper's: one column per model (name=dir), one row per category.
-void eval(const CLI::App& cmd, const Context& ctx, const std::vector<std::string>& models,
-          const std::string& data, const std::string& split, const std::string& out) {
+std::string hops_eval(const CLI::App& cmd, const Context& ctx,
+                      const std::vector<std::string>& models, const std::string& data,
+                      const std::string& split, const std::string& out) {
   std::vector<std::pair<std::string, std::map<std::string, nets::HopsMetrics>>> results;
   for (const auto& m : models) {
     const auto eq = m.find('=');
@@ -92,8 +93,10 @@ void eval(const CLI::App& cmd, const Context& ctx, const std::vector<std::string
   core::write_file_atomic(std::filesystem::path(out) / "eval.json", j.dump(1) + "\n");
   core::write_file_atomic(std::filesystem::path(out) / "eval.md", md);
   ctx.save_settings(cmd, std::filesystem::path(out) / "settings-eval.json");
-  std::cout << md;
+  return md;
 }
+
+namespace {
 
 nlohmann::json pose_json(const geometry::Pose& T) {
   nlohmann::json rows = nlohmann::json::array();
@@ -117,132 +120,172 @@ std::array<Eigen::Vector2d, hand::kKeypoints> project(const render::Camera& came
   return uv;
 }
 
-struct PredictArgs {
-  std::string model, out, data, image, mask, lib, category;
-  std::vector<int> hand_box;
-  int index = -1;
-  double fov_deg = 50;
+// One network input with what the overlay needs.
+struct PredictInput {
+  dataset::Batch batch;
+  cv::Mat x;
+  render::Camera camera;  // of x
+  std::string category;
+  nlohmann::json source;
+  std::optional<hand::Keypoints> truth;  // dataset samples: the true hand
 };
 
-// One image through HOPS: a dataset sample, or a user's image with a hand box and an object
-// mask. Writes prediction.json and overlay.png (X enlarged: retrieved mesh silhouette at the
-// predicted object pose, object axes, predicted hand; the true hand in white for samples).
-void predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a) {
+std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ctx,
+                                         const nets::HopsPredictor& predictor) {
+  const auto& o = predictor.options();
+  std::vector<PredictInput> inputs;
+  auto start = [&] {
+    PredictInput in;
+    in.batch.size = 1, in.batch.image_size = o.image_size, in.batch.crop_size = o.crop_size;
+    return in;
+  };
+  if (a.data.empty()) {
+    PredictInput in = start();
+    in.category = a.category;
+    ctx.categories().get(a.category, "--category");
+    if (!(a.fov_deg > 5 && a.fov_deg < 150))
+      throw InputError("--fov", std::to_string(a.fov_deg), "5 to 150 degrees");
+    const cv::Mat image = cv::imread(a.image, cv::IMREAD_COLOR);
+    if (image.empty()) throw InputError(a.image, "", "a readable image");
+    const cv::Mat mask = cv::imread(a.mask, cv::IMREAD_GRAYSCALE);
+    if (mask.empty()) throw InputError(a.mask, "", "a readable mask image");
+    const auto n = dataset::network_input(
+        image, mask, cv::Rect(a.hand_box[0], a.hand_box[1], a.hand_box[2], a.hand_box[3]),
+        render::Camera::with_fov(image.cols, image.rows, a.fov_deg * M_PI / 180), o.image_size,
+        o.crop_size);
+    dataset::append_images(in.batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+    in.x = n.x, in.camera = n.camera;
+    in.source = {{"image", a.image}, {"mask", a.mask}, {"hand_box", a.hand_box}};
+    inputs.push_back(std::move(in));
+    return inputs;
+  }
+  std::map<int, nlohmann::json> records;
+  for (auto& r : dataset::read_samples(a.data)) {
+    const int i = r.value("index", -1);
+    if (std::count(a.indices.begin(), a.indices.end(), i)) records[i] = std::move(r);
+  }
+  for (const int index : a.indices) {
+    const auto it = records.find(index);
+    if (it == records.end() || !it->second.contains("files"))
+      throw InputError(a.data, "--index " + std::to_string(index), "a HOPS sample of the dataset");
+    const nlohmann::json& r = it->second;
+    PredictInput in = start();
+    const fs::path shard = r.at("shard_dir").get<std::string>();
+    auto png = [&](const char* key) {
+      const fs::path f = shard / r.at("files").at(key).get<std::string>();
+      cv::Mat m = cv::imread(f.string(), cv::IMREAD_COLOR);
+      if (m.empty()) throw InputError(f.string(), "", "a readable PNG");
+      return m;
+    };
+    in.x = png("x");
+    dataset::append_images(in.batch, in.x, png("hand_crop"), png("object_only"),
+                           png("object_crop"));
+    in.category = r.at("category").get<std::string>();
+    if (in.category.empty())
+      throw InputError(a.data, "--index " + std::to_string(index), "a sample with an object");
+    in.camera = predictor.camera();
+    const auto& k = r.at("intrinsics");
+    in.camera.fx = k[0], in.camera.fy = k[1], in.camera.cx = k[2], in.camera.cy = k[3];
+    hand::Keypoints truth;
+    for (int j = 0; j < hand::kKeypoints; ++j)
+      for (int c = 0; c < 3; ++c) truth[j][c] = r.at("keypoints_3d")[j][c].get<double>();
+    in.truth = truth;
+    in.source = {{"data", a.data}, {"index", index}};
+    inputs.push_back(std::move(in));
+  }
+  return inputs;
+}
+
+// X enlarged 4x: the retrieved mesh's silhouette at the predicted object pose, object axes,
+// the predicted hand (yellow) and the true one (white) when known.
+cv::Mat overlay(const PredictInput& in, const nets::HopsPrediction& p,
+                const nets::HopsPredictor& predictor) {
+  const double scale = 4;
+  cv::Mat big;
+  cv::resize(in.x, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
+  render::Camera cam = in.camera;
+  cam.fx *= scale, cam.fy *= scale, cam.cx *= scale, cam.cy *= scale;
+  cam.width = big.cols, cam.height = big.rows;
+  const auto& lib = predictor.library();
+  for (const auto& e : lib.entries(p.category)) {
+    if (e.id == p.mesh_id)
+      render::draw_silhouette(big, cam, lib.load(e).mesh, p.T_camera_object,
+                              cv::Scalar(255, 120, 0));
+  }
+  render::draw_axes(big, cam, p.T_camera_object, 0.05);
+  if (in.truth) render::draw_hand(big, project(cam, *in.truth), cv::Scalar(255, 255, 255));
+  render::draw_hand(big,
+                    project(cam, hand::posed_keypoints(predictor.hand(), p.T_camera_hand_refined,
+                                                       p.beta_refined)),
+                    cv::Scalar(0, 255, 255));
+  const std::string label = fmt::format("{} {} p={:.2f}", p.category, p.mesh_id, p.probability);
+  cv::rectangle(big, cv::Rect(0, 0, 10 + 9 * static_cast<int>(label.size()), 26),
+                cv::Scalar(255, 255, 255), cv::FILLED);
+  cv::putText(big, label, {6, 18}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+  return big;
+}
+
+}  // namespace
+
+void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a) {
   const bool from_data = !a.data.empty();
-  if (from_data == !a.image.empty() || (from_data && a.index < 0) ||
+  if (from_data == !a.image.empty() || (from_data && a.indices.empty()) ||
       (!from_data &&
        (a.mask.empty() || a.hand_box.size() != 4 || a.category.empty() || a.lib.empty()))) {
     throw InputError("hops predict", "inputs",
                      "--data with --index, or --image with --hand-box x,y,w,h, --object-mask, "
                      "--category and --lib");
   }
-  std::string lib = a.lib;
-  nlohmann::json record;
-  if (from_data) {
-    if (lib.empty())
-      lib = dataset::read_manifest(a.data).at("sources").at("library").get<std::string>();
-    for (auto& r : dataset::read_samples(a.data))
-      if (r.value("index", -1) == a.index) record = std::move(r);
-    if (record.is_null() || !record.contains("files"))
-      throw InputError(a.data, "--index " + std::to_string(a.index),
-                       "a HOPS sample of the dataset");
-  }
+  const std::string lib =
+      from_data && a.lib.empty()
+          ? dataset::read_manifest(a.data).at("sources").at("library").get<std::string>()
+          : a.lib;
   const nets::HopsPredictor predictor(a.model, lib);
-  const auto& o = predictor.options();
-  dataset::Batch b;
-  b.size = 1, b.image_size = o.image_size, b.crop_size = o.crop_size;
-  render::Camera camera = predictor.camera();
-  std::string category = a.category;
-  cv::Mat x;
-  if (from_data) {
-    const fs::path shard = record.at("shard_dir").get<std::string>();
-    auto png = [&](const char* key) {
-      const fs::path f = shard / record.at("files").at(key).get<std::string>();
-      cv::Mat m = cv::imread(f.string(), cv::IMREAD_COLOR);
-      if (m.empty()) throw InputError(f.string(), "", "a readable PNG");
-      return m;
-    };
-    x = png("x");
-    dataset::append_images(b, x, png("hand_crop"), png("object_only"), png("object_crop"));
-    category = record.at("category").get<std::string>();
-    const auto& in = record.at("intrinsics");
-    camera.fx = in[0], camera.fy = in[1], camera.cx = in[2], camera.cy = in[3];
-  } else {
-    ctx.categories().get(category, "--category");
-    const cv::Mat image = cv::imread(a.image, cv::IMREAD_COLOR);
-    if (image.empty()) throw InputError(a.image, "", "a readable image");
-    const cv::Mat mask = cv::imread(a.mask, cv::IMREAD_GRAYSCALE);
-    if (mask.empty()) throw InputError(a.mask, "", "a readable mask image");
-    if (!(a.fov_deg > 5 && a.fov_deg < 150))
-      throw InputError("--fov", std::to_string(a.fov_deg), "5 to 150 degrees");
-    const auto in = dataset::network_input(
-        image, mask, cv::Rect(a.hand_box[0], a.hand_box[1], a.hand_box[2], a.hand_box[3]),
-        render::Camera::with_fov(image.cols, image.rows, a.fov_deg * M_PI / 180), o.image_size,
-        o.crop_size);
-    x = in.x;
-    dataset::append_images(b, in.x, in.hand_crop, in.object_only, in.object_crop);
-    camera = in.camera;
+  const auto inputs = predict_inputs(a, ctx, predictor);
+  nlohmann::json list = nlohmann::json::array();
+  std::vector<cv::Mat> tiles;
+  for (const auto& in : inputs) {
+    nets::HopsPrediction p = predictor.predict(in.batch, {in.category})[0];
+    if (!from_data) p = nets::for_camera(p, predictor.camera(), in.camera);
+    const auto& model = predictor.hand();
+    const auto& c = in.camera;
+    list.push_back({{"input", in.source},
+                    {"camera",
+                     {{"fx", c.fx},
+                      {"fy", c.fy},
+                      {"cx", c.cx},
+                      {"cy", c.cy},
+                      {"width", c.width},
+                      {"height", c.height}}},
+                    {"hand", hand_json(model, p.T_camera_hand_refined, p.beta_refined)},
+                    {"hand_without_object", hand_json(model, p.T_camera_hand, p.beta)},
+                    {"object",
+                     {{"T_camera_object", pose_json(p.T_camera_object)},
+                      {"category", p.category},
+                      {"mesh_id", p.mesh_id},
+                      {"probability", p.probability}}}});
+    tiles.push_back(overlay(in, p, predictor));
   }
-  nets::HopsPrediction p = predictor.predict(b, {category})[0];
-  if (!from_data) p = nets::for_camera(p, predictor.camera(), camera);
-
-  const auto& model = predictor.hand();
-  nlohmann::json j = {{"model", a.model},
-                      {"input", from_data ? nlohmann::json{{"data", a.data}, {"index", a.index}}
-                                          : nlohmann::json{{"image", a.image}, {"mask", a.mask}}},
-                      {"camera",
-                       {{"fx", camera.fx},
-                        {"fy", camera.fy},
-                        {"cx", camera.cx},
-                        {"cy", camera.cy},
-                        {"width", camera.width},
-                        {"height", camera.height}}},
-                      {"hand", hand_json(model, p.T_camera_hand_refined, p.beta_refined)},
-                      {"hand_without_object", hand_json(model, p.T_camera_hand, p.beta)},
-                      {"object",
-                       {{"T_camera_object", pose_json(p.T_camera_object)},
-                        {"category", p.category},
-                        {"mesh_id", p.mesh_id},
-                        {"probability", p.probability}}}};
-
-  const double scale = 4;
-  cv::Mat big;
-  cv::resize(x, big, cv::Size(), scale, scale, cv::INTER_NEAREST);
-  const auto& library = predictor.library();
-  const auto entry = library.entries(p.category);
-  const auto mesh = std::find_if(entry.begin(), entry.end(),
-                                 [&](const objects::ObjectEntry& e) { return e.id == p.mesh_id; });
-  render::Camera big_camera = camera;
-  big_camera.fx *= scale, big_camera.fy *= scale, big_camera.cx *= scale, big_camera.cy *= scale;
-  big_camera.width = big.cols, big_camera.height = big.rows;
-  render::draw_silhouette(big, big_camera, library.load(*mesh).mesh, p.T_camera_object,
-                          cv::Scalar(255, 120, 0));
-  render::draw_axes(big, big_camera, p.T_camera_object, 0.05);
-  if (from_data) {
-    hand::Keypoints truth;
-    for (int k = 0; k < hand::kKeypoints; ++k)
-      for (int c = 0; c < 3; ++c) truth[k][c] = record.at("keypoints_3d")[k][c].get<double>();
-    render::draw_hand(big, project(big_camera, truth), cv::Scalar(255, 255, 255));
-  }
-  render::draw_hand(
-      big,
-      project(big_camera, hand::posed_keypoints(model, p.T_camera_hand_refined, p.beta_refined)),
-      cv::Scalar(0, 255, 255));
-  cv::putText(big, fmt::format("{} {} p={:.2f}", p.category, p.mesh_id, p.probability), {6, 18},
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1, cv::LINE_AA);
-
+  const int cols = std::min<int>(2, static_cast<int>(tiles.size()));
+  const int tw = tiles[0].cols, th = tiles[0].rows;
+  cv::Mat sheet(((static_cast<int>(tiles.size()) + cols - 1) / cols) * th, cols * tw, CV_8UC3,
+                cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < tiles.size(); ++i)
+    tiles[i].copyTo(
+        sheet(cv::Rect(static_cast<int>(i % cols) * tw, static_cast<int>(i / cols) * th, tw, th)));
+  const nlohmann::json j = {{"model", a.model}, {"predictions", list}};
   const fs::path out(a.out);
   fs::create_directories(out);
   core::write_file_atomic(out / "prediction.json", j.dump(1) + "\n");
   core::write_atomic_with(out / "overlay.png", [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), big))
+    if (!cv::imwrite(tmp.string(), sheet))
       throw core::IoError((out / "overlay.png").string() + ": cannot write PNG");
   });
   ctx.save_settings(cmd, out / "settings-predict.json");
-  std::cout << j.dump(1) << "\n";
+  spdlog::info("wrote {} and {}", (out / "prediction.json").string(),
+               (out / "overlay.png").string());
 }
-
-}  // namespace
 
 void add_hops_commands(CLI::App& app, Context& ctx) {
   CLI::App* hops = app.add_subcommand("hops", "The hand-object pose and shape network");
@@ -259,8 +302,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   ev->add_option("--data", data, "Dataset directory")->required();
   ev->add_option("--split", split, "Split to evaluate");
   ev->add_option("--out", eval_out, "Output directory")->required();
-  ev->callback(
-      [&ctx, ev] { ctx.action = [&ctx, ev] { eval(*ev, ctx, models, data, split, eval_out); }; });
+  ev->callback([&ctx, ev] {
+    ctx.action = [&ctx, ev] { std::cout << hops_eval(*ev, ctx, models, data, split, eval_out); };
+  });
 
   static PredictArgs pa;
   auto* pr = hops->add_subcommand(
@@ -268,7 +312,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   pr->add_option("--model", pa.model, "Model directory")->required();
   pr->add_option("--out", pa.out, "Output directory")->required();
   pr->add_option("--data", pa.data, "A dataset (with --index)");
-  pr->add_option("--index", pa.index, "Sample index in --data");
+  pr->add_option("--index", pa.indices, "Sample indices in --data (repeatable: one tile each)");
   pr->add_option("--image", pa.image, "An image (with --hand-box, --object-mask, --category)");
   pr->add_option("--hand-box", pa.hand_box, "Hand box in the image: x,y,w,h (pixels)")
       ->delimiter(',')
@@ -277,7 +321,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   pr->add_option("--category", pa.category, "Object category, to retrieve its meshes");
   pr->add_option("--lib", pa.lib, "Library to retrieve from (default for --data: its own)");
   pr->add_option("--fov", pa.fov_deg, "Horizontal field of view of --image (degrees)");
-  pr->callback([&ctx, pr] { ctx.action = [&ctx, pr] { predict(*pr, ctx, pa); }; });
+  pr->callback([&ctx, pr] { ctx.action = [&ctx, pr] { hops_predict(*pr, ctx, pa); }; });
 
   auto* tr = hops->add_subcommand(
       "train", "Train on a synthetic dataset (checkpoints, curve, metrics in --out)");

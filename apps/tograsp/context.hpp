@@ -62,6 +62,20 @@ struct SynthArgs {
 void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args);
 void synth_sheet(const std::filesystem::path& data, int count, const std::filesystem::path& png);
 
+// The HOPS stages, shared by their subcommands and the demo. hops_eval writes eval.md and
+// eval.json to `out` and returns the Markdown; models are "name=dir" or "dir".
+std::string hops_eval(const CLI::App& cmd, const Context& ctx,
+                      const std::vector<std::string>& models, const std::string& data,
+                      const std::string& split, const std::string& out);
+struct PredictArgs {
+  std::string model, out, data, image, mask, lib, category;
+  std::vector<int> hand_box, indices;
+  double fov_deg = 50;
+};
+// Images through HOPS: dataset samples, or a user's image with a hand box and an object mask.
+// Writes prediction.json ({"predictions": [...]}) and overlay.png (one tile per image).
+void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& args);
+
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
 void add_grasps_commands(CLI::App& app, Context& ctx);

@@ -37,6 +37,8 @@ printf '{"rule": "realistic", "T_object_hand": [[1,0]]}\n' > "$IN/badgrasps/knif
 if [[ "$args" == *IN/implib* ]]; then
   "$tograsp" --log-level off objects import --category knife --in "$IN/box.obj" --scale 0.001 --out "$IN/implib"
 fi
+mkdir -p "$IN/emptyfhb/Hand_pose_annotation_v1" "$IN/badfhb/Hand_pose_annotation_v1/S1/pour/1"
+printf '0 1 2 3\n' > "$IN/badfhb/Hand_pose_annotation_v1/S1/pour/1/skeleton.txt"
 mkdir -p "$IN/orphan/knife"
 printf '{}\n' > "$IN/orphan/knife/knife_0099.jsonl"
 if [[ "$args" == *IN/lib1* ]]; then
