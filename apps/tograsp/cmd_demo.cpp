@@ -30,37 +30,36 @@ struct DemoConfig {
   int hops_epochs = 3, hops_batch = 32;
 };
 
+// A count from the demo config, at least 1.
+int count(const core::Config& c, const std::string& key, int fallback) {
+  const int v = c.get_or(key, fallback);
+  if (v < 1) throw core::InputError(c.where(key), "", "at least 1");
+  return v;
+}
+
 DemoConfig read_demo_config(const core::Config& cfg) {
   cfg.check_keys({"objects", "grasps", "synth", "hops"});
+  DemoConfig d;
   const core::Config o = cfg.section("objects");
   o.check_keys({"per_category", "sheet_columns"});
-  DemoConfig d;
-  d.per_category = o.get_or("per_category", d.per_category);
-  d.sheet_columns = o.get_or("sheet_columns", d.sheet_columns);
-  if (d.per_category < 1) throw core::InputError(o.where("per_category"), "", "at least 1");
-  if (d.sheet_columns < 1) throw core::InputError(o.where("sheet_columns"), "", "at least 1");
+  d.per_category = count(o, "per_category", d.per_category);
+  d.sheet_columns = count(o, "sheet_columns", d.sheet_columns);
   if (cfg.has("grasps")) {
     const core::Config g = cfg.section("grasps");
     g.check_keys({"per_object", "task_per_object"});
-    d.grasps_per_object = g.get_or("per_object", d.grasps_per_object);
-    d.task_grasps_per_object = g.get_or("task_per_object", d.task_grasps_per_object);
-    if (d.grasps_per_object < 1) throw core::InputError(g.where("per_object"), "", "at least 1");
-    if (d.task_grasps_per_object < 1)
-      throw core::InputError(g.where("task_per_object"), "", "at least 1");
+    d.grasps_per_object = count(g, "per_object", d.grasps_per_object);
+    d.task_grasps_per_object = count(g, "task_per_object", d.task_grasps_per_object);
   }
   if (cfg.has("synth")) {
     const core::Config y = cfg.section("synth");
     y.check_keys({"count"});
-    d.synth_count = y.get_or("count", d.synth_count);
-    if (d.synth_count < 1) throw core::InputError(y.where("count"), "", "at least 1");
+    d.synth_count = count(y, "count", d.synth_count);
   }
   if (cfg.has("hops")) {
     const core::Config h = cfg.section("hops");
     h.check_keys({"epochs", "batch"});
-    d.hops_epochs = h.get_or("epochs", d.hops_epochs);
-    d.hops_batch = h.get_or("batch", d.hops_batch);
-    if (d.hops_epochs < 1) throw core::InputError(h.where("epochs"), "", "at least 1");
-    if (d.hops_batch < 1) throw core::InputError(h.where("batch"), "", "at least 1");
+    d.hops_epochs = count(h, "epochs", d.hops_epochs);
+    d.hops_batch = count(h, "batch", d.hops_batch);
   }
   return d;
 }

@@ -151,7 +151,14 @@ TrainSummary train_hops(const TrainOptions& o) {
     return hand_keypoints(hand_model, p, w, beta);
   };
   // One pass; with `learn`, ground-truth hand inputs (W_H with Euler noise) and Adam steps.
-  auto run = [&](dataset::Reader& reader, int epoch, bool learn, std::size_t* samples) {
+  // Validation metrics (paper units): position MAE of the object and the refined hand (mm),
+  // joint-angle MAE (deg); sums over samples, then means.
+  struct Validation {
+    double object_mm = 0, hand_mm = 0, joints_deg = 0;
+    int64_t objects = 0, hands = 0;
+  };
+  auto run = [&](dataset::Reader& reader, int epoch, bool learn, std::size_t* samples,
+                 Validation* metrics) {
     net->train(learn);
     std::optional<torch::NoGradGuard> no_grad;
     if (!learn) no_grad.emplace();
@@ -205,6 +212,23 @@ TrainSummary train_hops(const TrainOptions& o) {
         total.backward();
         adam.step();
       }
+      if (metrics) {
+        metrics->hand_mm +=
+            1000 * (out.p_hand_refined - t.p_hand).abs().mean(1).sum().item<double>();
+        metrics->joints_deg +=
+            180 / M_PI * (out.beta_refined - t.beta).abs().mean(1).sum().item<double>();
+        metrics->hands += b.size;
+        if (!with.empty()) {
+          const auto idx = torch::tensor(with, torch::kLong);
+          metrics->object_mm +=
+              1000 * (out.p_object.index_select(0, idx) - t.p_object.index_select(0, idx))
+                         .abs()
+                         .mean(1)
+                         .sum()
+                         .item<double>();
+          metrics->objects += static_cast<int64_t>(with.size());
+        }
+      }
       sum += total.item<double>();
       ++batches;
       if (samples) *samples += static_cast<std::size_t>(b.size);
@@ -216,21 +240,26 @@ TrainSummary train_hops(const TrainOptions& o) {
   double seconds = 0;
   for (int epoch = start; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
-    const double train_loss = run(train, epoch, true, &samples);
+    const double train_loss = run(train, epoch, true, &samples, nullptr);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double val_loss = val ? run(*val, 0, false, nullptr) : train_loss;
+    Validation v;
+    const double val_loss = val ? run(*val, 0, false, nullptr, &v) : train_loss;
     train_curve.push_back(train_loss);
     val_curve.push_back(val_loss);
-    log += nlohmann::json({{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}})
-               .dump() +
-           "\n";
+    nlohmann::json entry = {{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}};
+    if (v.hands) {
+      entry["val_hand_position_mm"] = v.hand_mm / v.hands;
+      entry["val_joint_mae_deg"] = v.joints_deg / v.hands;
+    }
+    if (v.objects) entry["val_object_position_mm"] = v.object_mm / v.objects;
+    log += entry.dump() + "\n";
     save_checkpoint(ckpt, net, categories, epoch);
     core::write_atomic_with(opt_file,
                             [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
     core::write_file_atomic(log_file, log);
     draw_curve(o.out / "training.png", train_curve, val_curve);
-    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
-                 val_loss);
+    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f} ({})", epoch, train_loss,
+                 val_loss, entry.dump());
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
     summary.last_val_loss = val_loss;

@@ -10,3 +10,4 @@ endforeach()
 
 add_test(NAME cli.reproducible
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible.sh $<TARGET_FILE:tograsp>)
+add_test(NAME cli.hops COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hops.sh $<TARGET_FILE:tograsp>)

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# HOPS end to end on a tiny dataset: train, refuse to overwrite, resume (equal to one longer
+# run), evaluate, predict.
+set -euo pipefail
+tograsp=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+q="--log-level warn --seed 3 --threads 2"
+"$tograsp" $q objects generate --count 2 --out "$work/lib"
+"$tograsp" $q grasps plan --lib "$work/lib" --per-object 1
+"$tograsp" $q synth generate --lib "$work/lib" --grasps "$work/lib/grasps/realistic" \
+  --count 48 --image-size 32 --crop-size 16 --out "$work/data"
+t="hops train --data $work/data --batch 8"
+"$tograsp" $q $t --epochs 3 --out "$work/m3"
+"$tograsp" $q $t --epochs 2 --out "$work/m2"
+if "$tograsp" $q $t --epochs 3 --out "$work/m2" 2> /dev/null; then
+  echo "FAIL: an existing model was overwritten without --resume"; exit 1
+fi
+"$tograsp" $q $t --epochs 3 --out "$work/m2" --resume
+[[ $(wc -l < "$work/m2/metrics.jsonl") == 3 ]] || { echo "FAIL: resume did not add one epoch"; exit 1; }
+python3 - "$work" <<'P'
+import json, sys
+a = [json.loads(l) for l in open(sys.argv[1] + "/m3/metrics.jsonl")]
+b = [json.loads(l) for l in open(sys.argv[1] + "/m2/metrics.jsonl")]
+for x, y in zip(a, b):
+    for k in ("train_loss", "val_loss"):
+        if abs(x[k] - y[k]) > 1e-4 * max(1.0, abs(x[k])):
+            sys.exit(f"FAIL: resumed epoch {x['epoch']} {k} {y[k]} != {x[k]}")
+P
+"$tograsp" $q hops eval --model a="$work/m3" --model b="$work/m2" --data "$work/data" \
+  --out "$work/eval" > /dev/null
+grep -q "Shape retrieval F1" "$work/eval/eval.md" || { echo "FAIL: no F1 table"; exit 1; }
+index=$(python3 -c "
+import json, glob, sys
+for f in sorted(glob.glob('$work/data/shards/*/samples.jsonl')):
+    for l in open(f):
+        j = json.loads(l)
+        if j['split'] == 'test': print(j['index']); sys.exit()")
+"$tograsp" $q hops predict --model "$work/m3" --data "$work/data" --index "$index" --out "$work/p"
+python3 - "$work/p/prediction.json" <<'P'
+import json, sys
+p = json.load(open(sys.argv[1]))["predictions"][0]
+o = p["object"]
+assert o["mesh_id"].startswith(o["category"] + "_"), o
+assert 0 < o["probability"] < 1, o
+assert len(p["hand"]["beta"]) == 21 and len(p["hand"]["keypoints"]) == 21
+P
+[[ -s "$work/p/overlay.png" ]] || { echo "FAIL: no overlay"; exit 1; }
+echo "ok: train, refuse, resume = one run, eval of two models, predict with overlay"
