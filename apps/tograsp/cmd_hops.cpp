@@ -87,7 +87,10 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
         {{"/hand/hp_error_mm", "HP with O (mm)"},
          {"/hand_without_object/hp_error_mm", "HP without O (mm)"},
          {"/hand/joint_mae_deg", "joints with O (deg)"},
-         {"/hand_without_object/joint_mae_deg", "joints without O (deg)"},
+         {"/hand_without_object/joint_mae_deg", "joints without O (deg)"}});
+  table("Hand pose with / without the object (position and orientation MAE)",
+        {{"/hand/position_mm", "position with O (mm)"},
+         {"/hand_without_object/position_mm", "position without O (mm)"},
          {"/hand/orientation_deg", "orientation with O (deg)"},
          {"/hand_without_object/orientation_deg", "orientation without O (deg)"}});
   core::write_file_atomic(std::filesystem::path(out) / "eval.json", j.dump(1) + "\n");

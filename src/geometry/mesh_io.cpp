@@ -63,8 +63,8 @@ Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options
                                        aiProcess_PreTransformVertices | aiProcess_SortByPType |
                                        aiProcess_JoinIdenticalVertices);
   if (!scene) {
-    throw InputError(where, "", std::string("a mesh Assimp can process (") +
-                                    importer.GetErrorString() + ")");
+    throw InputError(
+        where, "", std::string("a mesh file Assimp can read (") + importer.GetErrorString() + ")");
   }
   Mesh mesh;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -101,11 +101,12 @@ namespace {
 const char* export_format(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  static const std::map<std::string, const char*> kFormats = {{".obj", "objnomtl"},
-                                                              {".ply", "ply"},  // ASCII: Assimp 5.2 misreads some binary PLY,
-                                                              {".stl", "stlb"},
-                                                              {".gltf", "gltf2"},
-                                                              {".glb", "glb2"}};
+  static const std::map<std::string, const char*> kFormats = {
+      {".obj", "objnomtl"},
+      {".ply", "ply"},  // ASCII: Assimp 5.2 misreads some binary PLY,
+      {".stl", "stlb"},
+      {".gltf", "gltf2"},
+      {".glb", "glb2"}};
   const auto it = kFormats.find(ext);
   if (it == kFormats.end()) {
     throw InputError(file.string(), "extension", ".obj, .ply, .stl, .gltf or .glb");
