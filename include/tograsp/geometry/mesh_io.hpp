@@ -17,8 +17,8 @@ struct MeshLoadOptions {
 // non-finite coordinates, bad scale, degenerate faces (unless repair).
 Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
 
-// Writes atomically; the format follows the extension (PLY as ASCII, STL as binary). Throws InputError for an unsupported
-// extension, IoError when writing fails.
+// Writes atomically; the format follows the extension (PLY as ASCII, STL as binary). Throws
+// InputError for an unsupported extension, IoError when writing fails.
 void save_mesh(const Mesh& mesh, const std::filesystem::path& file);
 
 }  // namespace tograsp::geometry
