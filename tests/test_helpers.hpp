@@ -2,6 +2,8 @@
 // Shared test helpers: third-party data lookup, temporary directories, tolerances.
 #include <gtest/gtest.h>
 
+#include "tograsp/geometry/mesh.hpp"
+
 #include <Eigen/Core>
 #include <cstdlib>
 #include <filesystem>
@@ -25,6 +27,19 @@ inline fs::path shared_data(const std::string& relative) {
   if (var.empty()) GTEST_SKIP() << "../shared/data/" << relative << " absent"
 
 // A fresh directory removed at the end of the test.
+// An axis-aligned box centred at the origin, outward (CCW) faces.
+inline ::tograsp::geometry::Mesh box_mesh(double sx = 1, double sy = 1, double sz = 1) {
+  ::tograsp::geometry::Mesh m;
+  for (int i = 0; i < 8; ++i) {
+    m.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy,
+                            (i & 4 ? 0.5 : -0.5) * sz);
+  }
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (const auto& t : f) m.faces.emplace_back(t[0], t[1], t[2]);
+  return m;
+}
+
 class TempDir {
  public:
   TempDir() {

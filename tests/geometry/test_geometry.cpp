@@ -14,20 +14,9 @@ namespace {
 
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
+using tograsp::testing::box_mesh;
 using tograsp::testing::near_matrix;
 using tograsp::testing::TempDir;
-
-Mesh unit_box(double sx = 1, double sy = 1, double sz = 1) {
-  Mesh m;
-  for (int i = 0; i < 8; ++i) {
-    m.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy,
-                            (i & 4 ? 0.5 : -0.5) * sz);
-  }
-  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& t : f) m.faces.emplace_back(t[0], t[1], t[2]);
-  return m;
-}
 
 TEST(Transform, EulerRoundTripAndConvention) {
   const Vector3d rpy(0.3, -0.7, 2.1);
@@ -96,7 +85,7 @@ TEST(Symmetry, ParseRejectsUnknownNames) {
 }
 
 TEST(Mesh, BoxPropertiesAndValidation) {
-  Mesh box = unit_box(0.2, 0.1, 0.05);
+  Mesh box = box_mesh(0.2, 0.1, 0.05);
   EXPECT_TRUE(is_watertight(box));
   EXPECT_NEAR(volume(box), 0.2 * 0.1 * 0.05, 1e-12);
   EXPECT_NEAR(surface_area(box), 2 * (0.02 + 0.01 + 0.005), 1e-12);
@@ -125,7 +114,7 @@ TEST(Mesh, BoxPropertiesAndValidation) {
 
 TEST(MeshIo, SaveLoadRoundTripInEveryWritableFormat) {
   TempDir tmp;
-  const Mesh box = unit_box(0.2, 0.1, 0.05);
+  const Mesh box = box_mesh(0.2, 0.1, 0.05);
   for (const char* ext : {".obj", ".ply", ".stl", ".glb", ".gltf"}) {
     const auto file = tmp / (std::string("box") + ext);
     save_mesh(box, file);
@@ -160,7 +149,7 @@ TEST(MeshIo, LoadsOffAndRefusesBadFiles) {
 }
 
 TEST(Sampling, AreaWeightedPointsLieOnTheSurface) {
-  const Mesh box = unit_box(0.4, 0.1, 0.1);
+  const Mesh box = box_mesh(0.4, 0.1, 0.1);
   core::Rng rng(3);
   const auto s = sample_surface(box, 20000, rng);
   ASSERT_EQ(s.points.size(), 20000u);

@@ -4,8 +4,10 @@
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/grasp/planner.hpp"
+#include "tograsp/grasp/representation.hpp"
 #include "tograsp/objects/generators.hpp"
 
 namespace tograsp::grasp {
@@ -186,6 +188,65 @@ TEST(Planner, RefusesUnlabelledObjectsUnderAPartRule) {
   EXPECT_THROW(
       GraspPlanner(mesh, "x", cat, Rules::builtin(reg).get(cat, ""), hand, h.eigengrasps, {}),
       core::InputError);
+}
+
+}  // namespace
+}  // namespace tograsp::grasp
+
+namespace tograsp::grasp {
+namespace {
+
+using Eigen::Vector3d;
+
+// A palm 2 cm above the top of a box, facing down, fingers along +y: g is the top centre,
+// n = +z, s = 2 cm, and the roll from the reference x to y about the approach -z is -90 deg.
+TEST(SurfaceGrasps, KnownHandAboveABox) {
+  const hand::HandModel hand;
+  const geometry::Mesh box = tograsp::testing::box_mesh(0.2, 0.1, 0.06);
+  Eigen::Matrix3d R;
+  R << Vector3d::UnitY(), Vector3d::UnitX(), -Vector3d::UnitZ();  // x = +y, y = +x, z = -z
+  const Vector3d centre(0.01, -0.005, 0.03 + 0.02);
+  const geometry::Pose T = geometry::make_pose(R, centre - R * palm_centre(hand));
+  const SurfaceGrasp g = surface_grasp(hand, box, T);
+  EXPECT_TRUE(tograsp::testing::near_matrix(g.point, Vector3d(0.01, -0.005, 0.03), 1e-9));
+  EXPECT_TRUE(tograsp::testing::near_matrix(g.normal, Vector3d::UnitZ(), 1e-9));
+  EXPECT_NEAR(g.offset, 0.02, 1e-9);
+  EXPECT_NEAR(g.roll, -M_PI / 2, 1e-9);
+  // On a side face (normal -y), zero roll means fingers along the object's z.
+  EXPECT_TRUE(
+      tograsp::testing::near_matrix(roll_reference(-Vector3d::UnitY()), Vector3d::UnitZ(), 1e-12));
+  EXPECT_NEAR(roll_of(-Vector3d::UnitY(), Vector3d::UnitZ()), 0, 1e-12);
+  EXPECT_THROW(surface_grasp(hand, geometry::Mesh{}, T), core::InputError);
+}
+
+// g -> hand pose -> g is the identity, on every face and for any roll and offset; the JSON
+// form round-trips and refuses a non-unit normal.
+TEST(SurfaceGrasps, HandPoseRoundTrip) {
+  const hand::HandModel hand;
+  const geometry::Mesh box = tograsp::testing::box_mesh(0.2, 0.1, 0.06);
+  core::Rng rng(12);
+  for (int k = 0; k < 40; ++k) {
+    SurfaceGrasp g;
+    const int axis = k % 3;
+    const double sign = k % 2 ? 1 : -1;
+    g.normal = sign * Vector3d::Unit(axis);
+    const Vector3d half(0.1, 0.05, 0.03);
+    for (int a = 0; a < 3; ++a)
+      g.point[a] = a == axis ? sign * half[a] : rng.uniform(-0.5, 0.5) * half[a];
+    g.roll = rng.uniform(-3.1, 3.1);
+    g.offset = rng.uniform(0.005, 0.04);
+    const SurfaceGrasp back = surface_grasp(hand, box, hand_pose(hand, g));
+    EXPECT_TRUE(tograsp::testing::near_matrix(back.point, g.point, 1e-9)) << k;
+    EXPECT_TRUE(tograsp::testing::near_matrix(back.normal, g.normal, 1e-9)) << k;
+    EXPECT_NEAR(back.roll, g.roll, 1e-9) << k;
+    EXPECT_NEAR(back.offset, g.offset, 1e-9) << k;
+    const SurfaceGrasp j = surface_grasp_from_json(to_json(g), "test");
+    EXPECT_NEAR(j.roll, g.roll, 1e-12);
+  }
+  nlohmann::json bad = to_json(SurfaceGrasp{});
+  bad["normal"] = {0, 0, 2};
+  EXPECT_THROW(surface_grasp_from_json(bad, "test"), core::InputError);
+  EXPECT_THROW(surface_grasp_from_json(nlohmann::json::object(), "test"), core::InputError);
 }
 
 }  // namespace
