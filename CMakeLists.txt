@@ -23,7 +23,14 @@ find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Torch REQUIRED)
+# Debian's Ceres exports ATLAS (libf77blas, libatlas) as link libraries, and its SuiteSparse
+# lookup prefers ATLAS too when it is installed. Linked into our executables they come first in
+# symbol lookup, and LibTorch's sgemm_ then binds to ATLAS instead of OpenBLAS.
+set(BLA_VENDOR Generic)  # libblas.so: the alternatives choose OpenBLAS at run time
 find_package(Ceres REQUIRED)
+get_target_property(_ceres_libs Ceres::ceres INTERFACE_LINK_LIBRARIES)
+list(FILTER _ceres_libs EXCLUDE REGEX "libf77blas|libatlas")
+set_target_properties(Ceres::ceres PROPERTIES INTERFACE_LINK_LIBRARIES "${_ceres_libs}")
 find_package(tinyxml2 REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(embree 3 REQUIRED)

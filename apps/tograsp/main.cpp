@@ -76,6 +76,12 @@ int main(int argc, char** argv) {
     core::init_logging(ctx.log_level);
     core::set_default_threads(ctx.threads);
     nets::set_threads(ctx.threads);
+    if (nets::slow_blas_in_use()) {
+      spdlog::warn(
+          "LibTorch calls a slow BLAS ('{}'): training and inference will be slow; "
+          "install libopenblas0-openmp (scripts/install-deps.sh)",
+          nets::blas_library());
+    }
     if (ctx.action) ctx.action();
   } catch (const core::InputError& e) {
     std::cerr << "tograsp: error: " << e.what() << "\n";

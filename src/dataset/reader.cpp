@@ -130,23 +130,21 @@ cv::Mat read_png(const fs::path& file) {
 
 void jitter_colour(cv::Mat& bgr, double brightness, double contrast, double saturation,
                    bool keep_white) {
-  cv::Mat f;
+  cv::Mat f, grey, v;
   bgr.convertTo(f, CV_32FC3, 1.0 / 255);
   const cv::Scalar mean = cv::mean(f);
-  const float grey_mean = static_cast<float>((mean[0] + mean[1] + mean[2]) / 3);
-  for (int y = 0; y < f.rows; ++y)
-    for (int x = 0; x < f.cols; ++x) {
-      cv::Vec3f& p = f.at<cv::Vec3f>(y, x);
-      if (keep_white && p[0] >= 1.0f && p[1] >= 1.0f && p[2] >= 1.0f)
-        continue;  // masked pixels stay white
-      const float g = (p[0] + p[1] + p[2]) / 3;
-      for (int c = 0; c < 3; ++c) {
-        float v = g + static_cast<float>(saturation) * (p[c] - g);
-        v = grey_mean + static_cast<float>(contrast) * (v - grey_mean);
-        p[c] = std::clamp(v * static_cast<float>(brightness), 0.0f, 1.0f);
-      }
-    }
-  f.convertTo(bgr, CV_8UC3, 255);
+  const double grey_mean = (mean[0] + mean[1] + mean[2]) / 3;
+  cv::transform(f, grey, cv::Matx13f(1.f / 3, 1.f / 3, 1.f / 3));
+  cv::cvtColor(grey, grey, cv::COLOR_GRAY2BGR);
+  // Saturation about each pixel's grey, contrast about the image's mean grey, then brightness.
+  cv::addWeighted(f, saturation, grey, 1 - saturation, 0, v);
+  v.convertTo(v, CV_32FC3, contrast * brightness, (1 - contrast) * grey_mean * brightness);
+  if (keep_white) {  // masked pixels stay white
+    cv::Mat white;
+    cv::inRange(bgr, cv::Scalar(255, 255, 255), cv::Scalar(255, 255, 255), white);
+    v.setTo(cv::Scalar(1, 1, 1), white);
+  }
+  v.convertTo(bgr, CV_8UC3, 255);  // saturates to [0, 255]
 }
 
 void append_chw(const cv::Mat& bgr, std::vector<float>& out) {

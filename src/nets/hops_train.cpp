@@ -1,5 +1,6 @@
 #include "tograsp/nets/hops_train.hpp"
 
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "tograsp/core/error.hpp"
@@ -96,15 +97,22 @@ HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
     l.refined = torch::mse_loss(pick(out.p_hand_refined), pick(t.p_hand)) +
                 torch::mse_loss(pick(out.w_hand_refined), pick(t.w_hand)) +
                 torch::mse_loss(pick(out.beta_refined), pick(t.beta));
-    // Orientation per sample with its category's representation.
-    torch::Tensor orientation = torch::zeros({}, torch::kFloat32);
+    // Orientation with each sample's category representation, batched per representation:
+    // the mean over samples of each sample's MSE.
+    std::map<std::pair<bool, int>, std::vector<int64_t>> groups;
     for (const int64_t i : with) {
       const geometry::Symmetry s = symmetry_of(t.category[static_cast<std::size_t>(i)]);
-      const bool axial = s.kind == geometry::Symmetry::Kind::kAxial;
-      orientation = orientation +
-                    torch::mse_loss(
-                        orientation_representation(out.w_object.slice(0, i, i + 1), axial, s.axis),
-                        orientation_representation(t.w_object.slice(0, i, i + 1), axial, s.axis));
+      groups[{s.kind == geometry::Symmetry::Kind::kAxial, s.axis}].push_back(i);
+    }
+    torch::Tensor orientation = torch::zeros({}, torch::kFloat32);
+    for (const auto& [key, members] : groups) {
+      const auto g = torch::tensor(members, torch::kLong);
+      orientation =
+          orientation +
+          torch::mse_loss(
+              orientation_representation(out.w_object.index_select(0, g), key.first, key.second),
+              orientation_representation(t.w_object.index_select(0, g), key.first, key.second)) *
+              static_cast<double>(members.size());
     }
     l.object = torch::mse_loss(pick(out.p_object), pick(t.p_object)) +
                orientation / static_cast<double>(with.size());

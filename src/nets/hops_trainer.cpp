@@ -171,15 +171,17 @@ TrainSummary train_hops(const TrainOptions& o) {
       HopsInput in = to_input(b);
       const HopsTargets t = to_targets(b);
       if (learn) {
-        auto noisy = t.w_hand.clone();
+        std::vector<float> noise(static_cast<std::size_t>(9 * b.size));
         for (int i = 0; i < b.size; ++i) {
           const double k = o.hand_noise_deg * M_PI / 180;
-          const Eigen::Matrix3d r = geometry::rotation_from_euler(
-              Eigen::Vector3d(rng.uniform(-k, k), rng.uniform(-k, k), rng.uniform(-k, k)));
-          auto rt = torch::empty({3, 3}, torch::kFloat32);
-          for (int a = 0; a < 9; ++a) rt[a / 3][a % 3] = static_cast<float>(r(a / 3, a % 3));
-          noisy[i] = torch::mm(rt, t.w_hand[i]);
+          const Eigen::Matrix3f r =
+              geometry::rotation_from_euler(
+                  Eigen::Vector3d(rng.uniform(-k, k), rng.uniform(-k, k), rng.uniform(-k, k)))
+                  .cast<float>();
+          Eigen::Map<Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(noise.data() + 9 * i) = r;
         }
+        const auto noisy =
+            torch::bmm(torch::from_blob(noise.data(), {b.size, 3, 3}, torch::kFloat32), t.w_hand);
         in.p_hand = t.p_hand;
         in.w_hand = noisy;
         // H-JP sees the same perturbed hand as H-PC, so that the ablation compares inputs only.
@@ -201,9 +203,12 @@ TrainSummary train_hops(const TrainOptions& o) {
       if (!with.empty()) {
         const int64_t m = static_cast<int64_t>(with.size());
         const auto dm = net->encode_voxels(voxels.batch(cats, ids));
-        auto same = torch::zeros({m, m});
+        std::vector<float> pairs(static_cast<std::size_t>(m * m));
         for (int64_t i = 0; i < m; ++i)
-          for (int64_t j = 0; j < m; ++j) same[i][j] = ids[i] == ids[j] && cats[i] == cats[j];
+          for (int64_t j = 0; j < m; ++j)
+            pairs[i * m + j] = ids[i] == ids[j] && cats[i] == cats[j] ? 1.f : 0.f;
+        // Cloned: autograd keeps the target for the backward pass, after `pairs` is gone.
+        const auto same = torch::from_blob(pairs.data(), {m, m}, torch::kFloat32).clone();
         const auto shape = out.shape.index_select(0, torch::tensor(with, torch::kLong));
         total = total + torch::binary_cross_entropy_with_logits(net->match_logits(shape, dm), same);
       }

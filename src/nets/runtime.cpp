@@ -1,9 +1,9 @@
 #include "tograsp/nets/runtime.hpp"
 
+#include <dlfcn.h>
 #include <torch/torch.h>
 
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 
 #include "tograsp/core/parallel.hpp"
@@ -24,28 +24,20 @@ int threads() {
 }
 
 std::string blas_library() {
-  // Force the BLAS to be loaded and used, then look at what the process has mapped.
-  (void)torch::mm(torch::ones({64, 64}), torch::ones({64, 64})).sum().item<float>();
-  std::ifstream maps("/proc/self/maps");
-  std::string line;
-  while (std::getline(maps, line)) {
-    const auto slash = line.find('/');
-    if (slash == std::string::npos) continue;
-    const std::string path = line.substr(slash);
-    const std::string name = std::filesystem::path(path).filename().string();
-    if (name.rfind("libblas.so", 0) == 0 || name.rfind("libopenblas", 0) == 0 ||
-        name.rfind("libmkl", 0) == 0) {
-      std::error_code ec;
-      const auto real = std::filesystem::canonical(path, ec);
-      return ec ? path : real.string();
-    }
-  }
-  return "";
+  // The sgemm_ that LibTorch's calls bind to: the first definition in the global lookup scope.
+  // Another BLAS linked earlier (ATLAS, through Debian's Ceres) would win over libblas.so.3.
+  void* sgemm = dlsym(RTLD_DEFAULT, "sgemm_");
+  Dl_info info;
+  if (!sgemm || !dladdr(sgemm, &info) || !info.dli_fname) return "";
+  std::error_code ec;
+  const auto real = std::filesystem::canonical(info.dli_fname, ec);
+  return ec ? std::string(info.dli_fname) : real.string();
 }
 
-bool reference_blas_in_use() {
+bool slow_blas_in_use() {
   const std::string lib = blas_library();
-  return lib.find("/blas/libblas.so") != std::string::npos;
+  return lib.empty() || lib.find("/blas/libblas.so") != std::string::npos ||
+         lib.find("atlas") != std::string::npos;
 }
 
 }  // namespace tograsp::nets

@@ -21,8 +21,9 @@ TEST(Runtime, BlasIsFoundAndComputesCorrectly) {
   EXPECT_FLOAT_EQ(c[2][1].item<float>(), 38.0f);
   const std::string lib = blas_library();
   EXPECT_FALSE(lib.empty());
-  // scripts/install-deps.sh installs OpenBLAS; the reference BLAS would be 20-40x slower.
-  EXPECT_FALSE(reference_blas_in_use()) << lib;
+  // scripts/install-deps.sh installs OpenBLAS; the reference BLAS would be 20-40x slower, and
+  // ATLAS (which Debian's Ceres links) would take over if it came first in symbol lookup.
+  EXPECT_FALSE(slow_blas_in_use()) << lib;
 }
 
 }  // namespace

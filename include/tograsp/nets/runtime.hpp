@@ -10,10 +10,11 @@ namespace tograsp::nets {
 int set_threads(int threads);
 int threads();
 
-// The BLAS library that the process has mapped after a small matrix product, e.g.
-// ".../openblas-openmp/libblas.so.3", or "" if none is found. Debian's reference BLAS makes
-// LibTorch 20-40x slower; see reference_blas_in_use().
+// The library whose sgemm_ LibTorch's calls bind to, e.g. ".../openblas-openmp/libblas.so.3",
+// or "" if none is found.
 std::string blas_library();
-bool reference_blas_in_use();
+// True for Debian's reference BLAS or ATLAS, which make LibTorch many times slower (20-40x for
+// the reference), or no BLAS at all.
+bool slow_blas_in_use();
 
 }  // namespace tograsp::nets
