@@ -9,7 +9,7 @@ tograsp_test(objects SOURCES objects/test_objects.cpp)
 tograsp_test(hand SOURCES hand/test_hand.cpp)
 tograsp_test(grasp SOURCES grasp/test_grasp.cpp)
 tograsp_test(render SOURCES render/test_render.cpp)
-tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp)
+tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp)
 tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp DEPS tograsp::geometry)
 
 add_subdirectory(cli)
