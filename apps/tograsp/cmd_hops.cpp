@@ -57,26 +57,25 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
   }
   std::string md = fmt::format("# HOPS evaluation on the {} split of {}\n", split, data);
   // One row per category, for each model the columns (JSON pointer, heading).
+  // One row per category and model (models next to each other, as the paper's bars), one
+  // column per metric (JSON pointer, heading).
   auto table = [&](const std::string& title,
                    const std::vector<std::pair<std::string, std::string>>& cols) {
-    md += "\n## " + title + "\n\n| category | samples |";
-    for (const auto& [name, per_cat] : results) {
-      for (const auto& c : cols) md += " " + name + " " + c.second + " |";
-    }
-    md += "\n|---|---|";
-    for (std::size_t k = 0; k < results.size() * cols.size(); ++k) md += "---|";
+    md += "\n## " + title + "\n\n| category | model | samples |";
+    for (const auto& c : cols) md += " " + c.second + " |";
+    md += "\n|---|---|---|";
+    for (std::size_t k = 0; k < cols.size(); ++k) md += "---|";
     md += "\n";
     for (const auto& [cat, first] : results.front().second) {
-      md += fmt::format("| {} | {} |", cat, first.samples);
       for (const auto& [name, per_cat] : results) {
+        if (!per_cat.count(cat)) continue;
+        md += fmt::format("| {} | {} | {} |", cat, name, per_cat.at(cat).samples);
         for (const auto& c : cols) {
-          md += per_cat.count(cat)
-                    ? fmt::format(" {:.2f} |",
-                                  j[name][cat][nlohmann::json::json_pointer(c.first)].get<double>())
-                    : " - |";
+          md += fmt::format(" {:.2f} |",
+                            j[name][cat][nlohmann::json::json_pointer(c.first)].get<double>());
         }
+        md += "\n";
       }
-      md += "\n";
     }
   };
   table(

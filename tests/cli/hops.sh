@@ -46,4 +46,20 @@ assert 0 < o["probability"] < 1, o
 assert len(p["hand"]["beta"]) == 21 and len(p["hand"]["keypoints"]) == 21
 P
 [[ -s "$work/p/overlay.png" ]] || { echo "FAIL: no overlay"; exit 1; }
-echo "ok: train, refuse, resume = one run, eval of two models, predict with overlay"
+# The same sample as a user's image: the hand box from its labels, the label mask as the mask.
+read -r image mask box < <(python3 -c "
+import json, glob
+for f in sorted(glob.glob('$work/data/shards/*/samples.jsonl')):
+    for l in open(f):
+        j = json.loads(l)
+        if j['index'] == $index:
+            d = f.rsplit('/', 1)[0]
+            print(d + '/' + j['files']['x'], d + '/' + j['files']['mask'], ','.join(map(str, j['box_hand'])))")
+"$tograsp" $q hops predict --model "$work/m3" --lib "$work/lib" --image "$image" \
+  --object-mask "$mask" --hand-box "$box" --category knife --fov 60 --out "$work/p2"
+python3 - "$work/p2/prediction.json" <<'P'
+import json, sys
+p = json.load(open(sys.argv[1]))["predictions"][0]
+assert p["camera"]["width"] == 32 and p["object"]["mesh_id"].startswith("knife_"), p["camera"]
+P
+echo "ok: train, refuse, resume = one run, eval of two models, predict a sample and an image"
