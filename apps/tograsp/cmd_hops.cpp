@@ -332,6 +332,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   tr->add_option("--epochs", t.epochs, "Epochs");
   tr->add_option("--batch", t.batch_size, "Batch size")->check(CLI::Range(1, 4096));
   tr->add_option("--lr", t.learning_rate, "Adam learning rate");
+  tr->add_option("--position-weight", t.position_weight,
+                 "Weight of the position MSE terms (metres; 1: the paper's plain sum)");
   tr->add_flag("--resume", t.resume, "Continue from the last checkpoint in --out");
   tr->add_flag("--no-augment", no_augment, "No colour or box jitter");
   tr->add_flag("--no-hand-input", no_hand,

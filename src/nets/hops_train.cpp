@@ -81,10 +81,11 @@ torch::Tensor rotate_keypoints(const torch::Tensor& keypoints, const torch::Tens
 }
 
 HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
-                       const std::function<geometry::Symmetry(const std::string&)>& symmetry_of) {
+                       const std::function<geometry::Symmetry(const std::string&)>& symmetry_of,
+                       double position_weight) {
   HopsLosses l;
-  l.hand = torch::mse_loss(out.p_hand, t.p_hand) + torch::mse_loss(out.w_hand, t.w_hand) +
-           torch::mse_loss(out.beta, t.beta);
+  l.hand = position_weight * torch::mse_loss(out.p_hand, t.p_hand) +
+           torch::mse_loss(out.w_hand, t.w_hand) + torch::mse_loss(out.beta, t.beta);
   // The object and the object-informed refinement only where there is an object (hand-only
   // samples, as from FHB, have the category "").
   std::vector<int64_t> with;
@@ -94,7 +95,7 @@ HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
   if (!with.empty()) {
     const auto idx = torch::tensor(with, torch::kLong);
     auto pick = [&](const torch::Tensor& x) { return x.index_select(0, idx); };
-    l.refined = torch::mse_loss(pick(out.p_hand_refined), pick(t.p_hand)) +
+    l.refined = position_weight * torch::mse_loss(pick(out.p_hand_refined), pick(t.p_hand)) +
                 torch::mse_loss(pick(out.w_hand_refined), pick(t.w_hand)) +
                 torch::mse_loss(pick(out.beta_refined), pick(t.beta));
     // Orientation with each sample's category representation, batched per representation:
@@ -114,7 +115,7 @@ HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
               orientation_representation(t.w_object.index_select(0, g), key.first, key.second)) *
               static_cast<double>(members.size());
     }
-    l.object = torch::mse_loss(pick(out.p_object), pick(t.p_object)) +
+    l.object = position_weight * torch::mse_loss(pick(out.p_object), pick(t.p_object)) +
                orientation / static_cast<double>(with.size());
   }
   l.total = l.hand + l.object + l.refined;

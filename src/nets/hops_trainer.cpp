@@ -97,6 +97,9 @@ void draw_curve(const fs::path& png, const std::vector<double>& train,
 
 TrainSummary train_hops(const TrainOptions& o) {
   if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
+  if (!(o.position_weight > 0))
+    throw InputError("--position-weight", fmt::format("{}", o.position_weight),
+                     "a positive weight");
   if (!(o.learning_rate > 0))
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
   const nlohmann::json manifest = dataset::read_manifest(o.data);
@@ -191,7 +194,7 @@ TrainSummary train_hops(const TrainOptions& o) {
         in.keypoints_of = keypoints_of;  // validation uses the network's own hand, as inference
       }
       const HopsOutput out = net->forward(in);
-      HopsLosses l = hops_losses(out, t, sym);
+      HopsLosses l = hops_losses(out, t, sym, o.position_weight);
       // Siamese shape loss: each image matches its own mesh and no other in the batch (samples
       // with an object only).
       std::vector<int64_t> with;

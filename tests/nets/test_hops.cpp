@@ -233,6 +233,10 @@ TEST(HopsTrain, HandOnlySamplesTrainTheHandOnly) {
   EXPECT_NEAR(mixed.object.item<double>(), subset.object.item<double>(), 1e-6);
   EXPECT_NEAR(mixed.refined.item<double>(), subset.refined.item<double>(), 1e-6);
   EXPECT_GT(std::abs(mixed.hand.item<double>() - subset.hand.item<double>()), 1e-6);  // all four
+  // The position weight scales the position terms only.
+  const HopsLosses heavy = hops_losses(out, t, symmetry_of, 10.0);
+  const double p_hand = torch::mse_loss(out.p_hand, t.p_hand).item<double>();
+  EXPECT_NEAR(heavy.hand.item<double>() - mixed.hand.item<double>(), 9 * p_hand, 1e-5);
   batch.category = {"", "", "", ""};
   const HopsLosses none = hops_losses(out, to_targets(batch), symmetry_of);
   EXPECT_EQ(none.object.item<double>(), 0.0);

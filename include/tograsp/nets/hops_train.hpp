@@ -41,8 +41,10 @@ struct HopsLosses {
 // orientation loss is the MSE between the R_O representations of the category (Fig. 3) of each
 // sample. Samples without an object (category "") count for the initial hand only.
 // `symmetry_of` maps a category name to its symmetry; throws InputError for an unknown one.
+// `position_weight` scales the position terms (metres; 1 is the paper's plain sum).
 HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& target,
-                       const std::function<geometry::Symmetry(const std::string&)>& symmetry_of);
+                       const std::function<geometry::Symmetry(const std::string&)>& symmetry_of,
+                       double position_weight = 1.0);
 
 // Writes <file> (weights) and <file>.json (format, options, categories, epoch), atomically.
 void save_checkpoint(const std::filesystem::path& file, HopsNet& net,

@@ -15,6 +15,7 @@ struct TrainOptions {
   std::filesystem::path data, out;
   int epochs = 10, batch_size = 32;
   double learning_rate = 1e-3;
+  double position_weight = 1;  // on the position MSE terms (metres); 1: the paper's plain sum
   double hand_noise_deg = 30;  // noise on each Euler angle of W_H fed to o_W (paper Sec. IV-A)
   bool augment = true;
   bool resume = false;
