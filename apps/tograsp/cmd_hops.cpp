@@ -29,14 +29,14 @@ using core::InputError;
 // Tables shaped like the paper's: one column per model (name=dir), one row per category.
 std::string hops_eval(const CLI::App& cmd, const Context& ctx,
                       const std::vector<std::string>& models, const std::string& data,
-                      const std::string& split, const std::string& out) {
+                      const std::string& split, const std::string& out, bool true_hand) {
   std::vector<std::pair<std::string, std::map<std::string, nets::HopsMetrics>>> results;
   for (const auto& m : models) {
     const auto eq = m.find('=');
     const std::string name =
         eq == std::string::npos ? std::filesystem::path(m).filename().string() : m.substr(0, eq);
     const std::string dir = eq == std::string::npos ? m : m.substr(eq + 1);
-    results.emplace_back(name, nets::evaluate_hops({dir, data, split}));
+    results.emplace_back(name, nets::evaluate_hops({dir, data, split, true_hand}));
   }
   auto hand_json = [](const nets::HandMetrics& h) {
     return nlohmann::json{{"position_mm", h.position_mm},
@@ -56,7 +56,7 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
     }
   }
   std::string md = fmt::format("# HOPS evaluation on the {} split of {}\n", split, data);
-  // One row per category, for each model the columns (JSON pointer, heading).
+  if (true_hand) md += "\nDiagnostic run: the object predictors were given the true hand.\n";
   // One row per category and model (models next to each other, as the paper's bars), one
   // column per metric (JSON pointer, heading).
   auto table = [&](const std::string& title,
@@ -297,15 +297,20 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false;
   static std::vector<std::string> models;
   static std::string split = "test", eval_out;
+  static bool true_hand = false;
   auto* ev = hops->add_subcommand(
       "eval", "The paper's metrics per category, one column per model (Markdown + JSON)");
   ev->add_option("--model", models, "Model directory, optionally name=dir (repeatable)")
       ->required();
   ev->add_option("--data", data, "Dataset directory")->required();
   ev->add_option("--split", split, "Split to evaluate");
+  ev->add_flag("--true-hand", true_hand,
+               "Diagnostic: give the object predictors the true hand, not the predicted one");
   ev->add_option("--out", eval_out, "Output directory")->required();
   ev->callback([&ctx, ev] {
-    ctx.action = [&ctx, ev] { std::cout << hops_eval(*ev, ctx, models, data, split, eval_out); };
+    ctx.action = [&ctx, ev] {
+      std::cout << hops_eval(*ev, ctx, models, data, split, eval_out, true_hand);
+    };
   });
 
   static PredictArgs pa;

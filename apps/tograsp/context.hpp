@@ -66,7 +66,7 @@ void synth_sheet(const std::filesystem::path& data, int count, const std::filesy
 // eval.json to `out` and returns the Markdown; models are "name=dir" or "dir".
 std::string hops_eval(const CLI::App& cmd, const Context& ctx,
                       const std::vector<std::string>& models, const std::string& data,
-                      const std::string& split, const std::string& out);
+                      const std::string& split, const std::string& out, bool true_hand = false);
 struct PredictArgs {
   std::string model, out, data, image, mask, lib, category;
   std::vector<int> hand_box, indices;

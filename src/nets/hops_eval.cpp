@@ -80,7 +80,7 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
   std::map<std::string, HopsMetrics> sums;
   dataset::Batch b;
   while (reader.next(b)) {
-    const auto predictions = predictor.predict(b, b.category);
+    const auto predictions = predictor.predict(b, b.category, o.true_hand);
     for (int i = 0; i < b.size; ++i) {
       const HopsPrediction& r = predictions[i];
       const auto& cat = reg.get(b.category[i]);

@@ -94,8 +94,9 @@ const objects::Library& HopsPredictor::library() const {
   return impl_->library;
 }
 
-std::vector<HopsPrediction> HopsPredictor::predict(
-    const dataset::Batch& b, const std::vector<std::string>& categories) const {
+std::vector<HopsPrediction> HopsPredictor::predict(const dataset::Batch& b,
+                                                   const std::vector<std::string>& categories,
+                                                   bool true_hand) const {
   const HopsOptions& o = impl_->options;
   if (b.image_size != o.image_size || b.crop_size != o.crop_size) {
     throw InputError("HOPS input", "image sizes",
@@ -109,6 +110,10 @@ std::vector<HopsPrediction> HopsPredictor::predict(
   const hand::HandModel& hand = impl_->hand;
   in.keypoints_of = [&hand](const torch::Tensor& p, const torch::Tensor& w,
                             const torch::Tensor& beta) { return hand_keypoints(hand, p, w, beta); };
+  if (true_hand) {
+    const HopsTargets t = to_targets(b);
+    in.p_hand = t.p_hand, in.w_hand = t.w_hand, in.keypoints = t.keypoints;
+  }
   const HopsOutput out = impl_->net->forward(in);
   std::vector<HopsPrediction> result(b.size);
   for (int i = 0; i < b.size; ++i) {

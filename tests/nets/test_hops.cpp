@@ -323,6 +323,17 @@ TEST(HopsPredict, RetrievesFromTheCategoryAndMatchesTheForwardPass) {
                       .norm(),
                   0.0, 1e-5);
     }
+    // The diagnostic with the true hand equals the forward pass given the labelled hand.
+    const auto given = predictor.predict(batch, cats, /*true_hand=*/true);
+    HopsInput with_truth = to_input(batch);
+    const HopsTargets truth = to_targets(batch);
+    with_truth.p_hand = truth.p_hand, with_truth.w_hand = truth.w_hand;
+    with_truth.keypoints = truth.keypoints;
+    const HopsOutput told = net->forward(with_truth);
+    for (int i = 0; i < 3; ++i)
+      for (int a = 0; a < 3; ++a)
+        EXPECT_NEAR(given[i].T_camera_object.translation()[a], told.p_object[i][a].item<double>(),
+                    1e-5);
     EXPECT_THROW(predictor.predict(batch, {"spoon", "bottle", "cup"}), core::InputError);
     EXPECT_THROW(predictor.predict(random_batch(1, 48, 16), {"knife"}), core::InputError);
     EXPECT_THROW(predictor.voxels("knife", "knife_0099"), core::InputError);

@@ -32,6 +32,7 @@ struct HopsMetrics {
 struct EvalOptions {
   std::filesystem::path model, data;
   std::string split = "test";
+  bool true_hand = false;  // see HopsPredictor::predict
 };
 
 // Runs HopsPredictor over the split (the dataset's library for retrieval) and averages the

@@ -44,8 +44,11 @@ class HopsPredictor {
   // One prediction per sample of `batch` (labels unused); sample i is matched against the
   // meshes of categories[i]. Throws InputError for image sizes other than the model's or a
   // category without meshes in the library.
+  // With `true_hand`, the object predictors get the batch's labelled hand instead of the
+  // network's own (a diagnostic: the object error without the hand's).
   std::vector<HopsPrediction> predict(const dataset::Batch& batch,
-                                      const std::vector<std::string>& categories) const;
+                                      const std::vector<std::string>& categories,
+                                      bool true_hand = false) const;
   // The voxel grid of a library mesh; throws InputError when the library lacks it.
   const geometry::VoxelGrid& voxels(const std::string& category, const std::string& id) const;
 
