@@ -1,8 +1,8 @@
 tograsp_module(core
   SOURCES core/error.cpp core/log.cpp core/rng.cpp core/files.cpp core/progress.cpp
-          core/parallel.cpp core/config.cpp
-  PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE_DEPS yaml-cpp)
+          core/parallel.cpp core/config.cpp core/image.cpp
+  PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog opencv_core
+  PRIVATE_DEPS yaml-cpp opencv_imgcodecs)
 find_package(Threads REQUIRED)
 target_link_libraries(tograsp_core PUBLIC Threads::Threads)
 

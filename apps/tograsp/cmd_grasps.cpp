@@ -11,14 +11,13 @@
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/hand_instances.hpp"
-
-#include <opencv2/imgcodecs.hpp>
 
 namespace tograsp::cli {
 
@@ -312,16 +311,7 @@ void grasps_render(const Context& ctx, const fs::path& lib_dir, const fs::path& 
     }
   }
   if (tiles.empty()) throw InputError(dir.string(), "", "grasps to render");
-  const int cols = std::max(1, per_object);
-  const int rows = (static_cast<int>(tiles.size()) + cols - 1) / cols;
-  cv::Mat sheet(rows * size, cols * size, CV_8UC3, cv::Scalar(255, 255, 255));
-  for (std::size_t i = 0; i < tiles.size(); ++i) {
-    tiles[i].copyTo(sheet(cv::Rect(static_cast<int>(i % cols) * size,
-                                   static_cast<int>(i / cols) * size, size, size)));
-  }
-  core::write_atomic_with(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), sheet)) throw core::IoError(png.string() + ": cannot write PNG");
-  });
+  core::write_png(png, core::tile_grid(tiles, per_object));
   spdlog::info("wrote {} ({} renders)", png.string(), tiles.size());
 }
 

@@ -13,6 +13,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/dataset/network_input.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/hand/ik.hpp"
@@ -269,21 +270,11 @@ void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a)
                       {"probability", p.probability}}}});
     tiles.push_back(overlay(in, p, predictor));
   }
-  const int cols = std::min<int>(2, static_cast<int>(tiles.size()));
-  const int tw = tiles[0].cols, th = tiles[0].rows;
-  cv::Mat sheet(((static_cast<int>(tiles.size()) + cols - 1) / cols) * th, cols * tw, CV_8UC3,
-                cv::Scalar(255, 255, 255));
-  for (std::size_t i = 0; i < tiles.size(); ++i)
-    tiles[i].copyTo(
-        sheet(cv::Rect(static_cast<int>(i % cols) * tw, static_cast<int>(i / cols) * th, tw, th)));
   const nlohmann::json j = {{"model", a.model}, {"predictions", list}};
   const fs::path out(a.out);
   fs::create_directories(out);
   core::write_file_atomic(out / "prediction.json", j.dump(1) + "\n");
-  core::write_atomic_with(out / "overlay.png", [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), sheet))
-      throw core::IoError((out / "overlay.png").string() + ": cannot write PNG");
-  });
+  core::write_png(out / "overlay.png", core::tile_grid(tiles, 2));
   ctx.save_settings(cmd, out / "settings-predict.json");
   spdlog::info("wrote {} and {}", (out / "prediction.json").string(),
                (out / "overlay.png").string());

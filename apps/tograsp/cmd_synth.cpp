@@ -9,6 +9,7 @@
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/dataset/fhb.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
@@ -164,17 +165,7 @@ void synth_sheet(const fs::path& dir, int count, const fs::path& png) {
                 cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
     tiles.push_back(row);
   }
-  const int cols = 2;
-  const int tw = tiles[0].cols, th = tiles[0].rows;
-  cv::Mat out(((static_cast<int>(tiles.size()) + cols - 1) / cols) * th, cols * tw, CV_8UC3,
-              cv::Scalar(255, 255, 255));
-  for (std::size_t i = 0; i < tiles.size(); ++i) {
-    tiles[i].copyTo(
-        out(cv::Rect(static_cast<int>(i % cols) * tw, static_cast<int>(i / cols) * th, tw, th)));
-  }
-  core::write_atomic_with(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), out)) throw core::IoError(png.string() + ": cannot write PNG");
-  });
+  core::write_png(png, core::tile_grid(tiles, 2));
   spdlog::info("wrote {} ({} samples)", png.string(), tiles.size());
 }
 

@@ -12,6 +12,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/network_input.hpp"
@@ -69,10 +70,6 @@ namespace {
 
 nlohmann::json vec(const Eigen::Vector3d& v) {
   return {v.x(), v.y(), v.z()};
-}
-
-void write_png(const fs::path& file, const cv::Mat& image) {
-  if (!cv::imwrite(file.string(), image)) throw core::IoError(file.string() + ": cannot write PNG");
 }
 
 // The split of a whole sequence, so that neighbouring frames never straddle splits.
@@ -172,10 +169,10 @@ FhbConvertStats convert_fhb(const fs::path& root, const fs::path& out, const han
                                       {"hand_crop", stem + "_hand.png"},
                                       {"object_only", stem + "_object.png"},
                                       {"object_crop", stem + "_object_crop.png"}};
-        write_png(dir / files["x"].get<std::string>(), in.x);
-        write_png(dir / files["hand_crop"].get<std::string>(), in.hand_crop);
-        write_png(dir / files["object_only"].get<std::string>(), white_image);
-        write_png(dir / files["object_crop"].get<std::string>(), white_crop);
+        core::write_png(dir / files["x"].get<std::string>(), in.x);
+        core::write_png(dir / files["hand_crop"].get<std::string>(), in.hand_crop);
+        core::write_png(dir / files["object_only"].get<std::string>(), white_image);
+        core::write_png(dir / files["object_crop"].get<std::string>(), white_crop);
         const cv::Rect& hb = in.hand_box;
         const nlohmann::json record = {
             {"index", i},

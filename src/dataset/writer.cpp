@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <cstdlib>
 #include <mutex>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/progress.hpp"
 
@@ -87,11 +87,7 @@ nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfi
   return m;
 }
 
-namespace {
-void write_png(const fs::path& file, const cv::Mat& image) {
-  if (!cv::imwrite(file.string(), image)) throw core::IoError(file.string() + ": cannot write PNG");
-}
-}  // namespace
+namespace {}  // namespace
 
 WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandModel& hand,
                          const SynthConfig& config, std::uint64_t seed, const WriteJob& job,
@@ -172,7 +168,7 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
                     const std::string image = fmt::format("shards/{:05d}/{}.png", s, stem);
                     const int type =
                         grasp::nearest_posture(grasp::builtin_hand_config(), sample.beta);
-                    write_png(dir / (stem + ".png"), sample.x);
+                    core::write_png(dir / (stem + ".png"), sample.x);
                     labels += fmt::format("{} {} {}\n", image, type, sample.rule);
                     j["image"] = image;
                     j["task"] = sample.rule;
@@ -185,11 +181,11 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
                                 {"object_only", stem + "_object.png"},
                                 {"object_crop", stem + "_object_crop.png"},
                                 {"mask", stem + "_mask.png"}};
-                  write_png(dir / (stem + "_x.png"), sample.x);
-                  write_png(dir / (stem + "_hand.png"), sample.hand_crop);
-                  write_png(dir / (stem + "_object.png"), sample.object_only);
-                  write_png(dir / (stem + "_object_crop.png"), sample.object_crop);
-                  write_png(dir / (stem + "_mask.png"), sample.mask);
+                  core::write_png(dir / (stem + "_x.png"), sample.x);
+                  core::write_png(dir / (stem + "_hand.png"), sample.hand_crop);
+                  core::write_png(dir / (stem + "_object.png"), sample.object_only);
+                  core::write_png(dir / (stem + "_object_crop.png"), sample.object_crop);
+                  core::write_png(dir / (stem + "_mask.png"), sample.mask);
                   lines += j.dump() + "\n";
                 }
                 if (job.activity) {

@@ -80,17 +80,21 @@ torch::Tensor rotate_keypoints(const torch::Tensor& keypoints, const torch::Tens
   return (torch::bmm(local, r.transpose(1, 2)) + p_hand.unsqueeze(1)).reshape({n, -1});
 }
 
+std::vector<int64_t> object_samples(const std::vector<std::string>& categories) {
+  std::vector<int64_t> with;
+  for (std::size_t i = 0; i < categories.size(); ++i)
+    if (!categories[i].empty()) with.push_back(static_cast<int64_t>(i));
+  return with;
+}
+
 HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
                        const std::function<geometry::Symmetry(const std::string&)>& symmetry_of,
                        double position_weight) {
   HopsLosses l;
   l.hand = position_weight * torch::mse_loss(out.p_hand, t.p_hand) +
            torch::mse_loss(out.w_hand, t.w_hand) + torch::mse_loss(out.beta, t.beta);
-  // The object and the object-informed refinement only where there is an object (hand-only
-  // samples, as from FHB, have the category "").
-  std::vector<int64_t> with;
-  for (std::size_t i = 0; i < t.category.size(); ++i)
-    if (!t.category[i].empty()) with.push_back(static_cast<int64_t>(i));
+  // The object and the object-informed refinement only where there is an object.
+  const std::vector<int64_t> with = object_samples(t.category);
   l.object = l.refined = torch::zeros({}, torch::kFloat32);
   if (!with.empty()) {
     const auto idx = torch::tensor(with, torch::kLong);

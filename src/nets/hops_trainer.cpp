@@ -5,12 +5,12 @@
 #include <chrono>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/transform.hpp"
@@ -88,9 +88,7 @@ void draw_curve(const fs::path& png, const std::vector<double>& train,
               cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
   cv::putText(img, cv::format("max %.3g", hi), {4, pad}, cv::FONT_HERSHEY_SIMPLEX, 0.35,
               cv::Scalar(30, 30, 30), 1);
-  core::write_atomic_with(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw core::IoError(png.string() + ": cannot write PNG");
-  });
+  core::write_png(png, img);
 }
 
 }  // namespace
@@ -197,11 +195,10 @@ TrainSummary train_hops(const TrainOptions& o) {
       HopsLosses l = hops_losses(out, t, sym, o.position_weight);
       // Siamese shape loss: each image matches its own mesh and no other in the batch (samples
       // with an object only).
-      std::vector<int64_t> with;
+      const std::vector<int64_t> with = object_samples(b.category);
+      const auto idx = torch::tensor(with, torch::kLong);
       std::vector<std::string> cats, ids;
-      for (int i = 0; i < b.size; ++i)
-        if (!b.category[i].empty())
-          with.push_back(i), cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
+      for (const int64_t i : with) cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
       auto total = l.total;
       if (!with.empty()) {
         const int64_t m = static_cast<int64_t>(with.size());
@@ -212,7 +209,7 @@ TrainSummary train_hops(const TrainOptions& o) {
             pairs[i * m + j] = ids[i] == ids[j] && cats[i] == cats[j] ? 1.f : 0.f;
         // Cloned: autograd keeps the target for the backward pass, after `pairs` is gone.
         const auto same = torch::from_blob(pairs.data(), {m, m}, torch::kFloat32).clone();
-        const auto shape = out.shape.index_select(0, torch::tensor(with, torch::kLong));
+        const auto shape = out.shape.index_select(0, idx);
         total = total + torch::binary_cross_entropy_with_logits(net->match_logits(shape, dm), same);
       }
       if (learn) {
@@ -227,7 +224,6 @@ TrainSummary train_hops(const TrainOptions& o) {
             180 / M_PI * (out.beta_refined - t.beta).abs().mean(1).sum().item<double>();
         metrics->hands += b.size;
         if (!with.empty()) {
-          const auto idx = torch::tensor(with, torch::kLong);
           metrics->object_mm +=
               1000 * (out.p_object.index_select(0, idx) - t.p_object.index_select(0, idx))
                          .abs()

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 
 namespace tograsp::objects {
 
@@ -146,9 +146,7 @@ void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesys
     }
     y += line_h;
   }
-  core::write_atomic_with(png, [&](const std::filesystem::path& tmp) {
-    if (!cv::imwrite(tmp.string(), img)) throw core::IoError(png.string() + ": cannot write PNG");
-  });
+  core::write_png(png, img);
 }
 
 geometry::Mesh voxel_surface_mesh(const geometry::VoxelGrid& grid) {

@@ -33,6 +33,10 @@ torch::Tensor hand_keypoints(const hand::HandModel& hand, const torch::Tensor& p
 torch::Tensor rotate_keypoints(const torch::Tensor& keypoints, const torch::Tensor& p_hand,
                                const torch::Tensor& w_hand, const torch::Tensor& noisy_w_hand);
 
+// Indices of the samples that show an object (hand-only samples, as from FHB, have the
+// category "").
+std::vector<int64_t> object_samples(const std::vector<std::string>& categories);
+
 struct HopsLosses {
   torch::Tensor total, hand, object, refined;
 };

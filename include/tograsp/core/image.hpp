@@ -1,0 +1,16 @@
+#pragma once
+// Images on disk and picture sheets, shared by every stage that draws something.
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace tograsp::core {
+
+// Writes `image` as a PNG atomically (temp file + rename). Throws IoError when it cannot.
+void write_png(const std::filesystem::path& file, const cv::Mat& image);
+
+// `tiles` (BGR, all the size of the first) in rows of `columns`, on white. Throws InputError
+// for no tiles.
+cv::Mat tile_grid(const std::vector<cv::Mat>& tiles, int columns);
+
+}  // namespace tograsp::core
