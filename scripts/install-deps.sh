@@ -10,7 +10,8 @@ PACKAGES=(
   libspdlog-dev libfmt-dev # logging
   libcli11-dev             # the CLI
   libassimp-dev            # mesh import / export
-  libopencv-dev            # images, pictures
+  libopencv-dev            # images, pictures, ONNX models (OpenCV DNN)
+  libonnx-dev              # ONNX protobuf classes: the tests write a small ONNX model
   libembree-dev            # ray casting (rendering)
   libceres-dev             # hand inverse kinematics
   libtinyxml2-dev          # GraspIt! hand files

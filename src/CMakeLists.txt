@@ -2,7 +2,7 @@ tograsp_module(core
   SOURCES core/error.cpp core/log.cpp core/rng.cpp core/files.cpp core/progress.cpp
           core/parallel.cpp core/config.cpp core/image.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog opencv_core
-  PRIVATE_DEPS yaml-cpp opencv_imgcodecs)
+  PRIVATE_DEPS yaml-cpp opencv_imgcodecs opencv_imgproc)
 find_package(Threads REQUIRED)
 target_link_libraries(tograsp_core PUBLIC Threads::Threads)
 
@@ -58,6 +58,12 @@ tograsp_module(dataset
 
 tograsp_module(nets
   SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp nets/hops_eval.cpp
-    nets/hops_predict.cpp
+    nets/hops_predict.cpp nets/seg.cpp
   PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
+
+tograsp_module(mine
+  SOURCES mine/preprocess.cpp mine/mining.cpp mine/distribution.cpp mine/evaluate.cpp
+  PUBLIC_DEPS tograsp::grasp opencv_core
+  PRIVATE_DEPS tograsp::nets tograsp::dataset tograsp::render opencv_dnn opencv_imgproc
+               opencv_imgcodecs)

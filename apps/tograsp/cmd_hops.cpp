@@ -101,17 +101,11 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
 
 namespace {
 
-nlohmann::json pose_json(const geometry::Pose& T) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
-  return rows;
-}
-
 nlohmann::json hand_json(const hand::HandModel& model, const geometry::Pose& T,
                          const hand::Beta& beta) {
   nlohmann::json kp = nlohmann::json::array();
   for (const auto& k : hand::posed_keypoints(model, T, beta)) kp.push_back({k.x(), k.y(), k.z()});
-  return {{"T_camera_hand", pose_json(T)},
+  return {{"T_camera_hand", geometry::pose_to_json(T)},
           {"beta", std::vector<double>(beta.data(), beta.data() + hand::kJoints)},
           {"keypoints", kp}};
 }
@@ -264,7 +258,7 @@ void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a)
                     {"hand", hand_json(model, p.T_camera_hand_refined, p.beta_refined)},
                     {"hand_without_object", hand_json(model, p.T_camera_hand, p.beta)},
                     {"object",
-                     {{"T_camera_object", pose_json(p.T_camera_object)},
+                     {{"T_camera_object", geometry::pose_to_json(p.T_camera_object)},
                       {"category", p.category},
                       {"mesh_id", p.mesh_id},
                       {"probability", p.probability}}}});

@@ -9,6 +9,7 @@
 
 #include "tograsp/dataset/synth.hpp"
 #include "tograsp/grasp/planner.hpp"
+#include "tograsp/mine/mining.hpp"
 #include "tograsp/objects/category.hpp"
 
 namespace tograsp::cli {
@@ -76,11 +77,20 @@ struct PredictArgs {
 // Writes prediction.json ({"predictions": [...]}) and overlay.png (one tile per image).
 void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& args);
 
+struct MineArgs {
+  mine::MineOptions options;
+  std::string models, lib, preprocess, truth, shard = "0/1";
+};
+// Mining an activity set, shared by its subcommand and the demo; with `truth`, also eval.md.
+void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& args);
+
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
 void add_grasps_commands(CLI::App& app, Context& ctx);
 void add_synth_commands(CLI::App& app, Context& ctx);
 void add_hops_commands(CLI::App& app, Context& ctx);
+void add_seg_commands(CLI::App& app, Context& ctx);
+void add_mine_command(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

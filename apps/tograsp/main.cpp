@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   cli::add_grasps_commands(app, ctx);
   cli::add_synth_commands(app, ctx);
   cli::add_hops_commands(app, ctx);
+  cli::add_seg_commands(app, ctx);
+  cli::add_mine_command(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

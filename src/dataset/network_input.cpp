@@ -9,6 +9,17 @@ namespace tograsp::dataset {
 
 using core::InputError;
 
+cv::Mat pad_to_square(const cv::Mat& image, cv::Point* offset) {
+  if (image.empty()) throw InputError("image", "", "a non-empty image");
+  const int side = std::max(image.cols, image.rows);
+  const int left = (side - image.cols) / 2, top = (side - image.rows) / 2;
+  cv::Mat square;
+  cv::copyMakeBorder(image, square, top, side - image.rows - top, left, side - image.cols - left,
+                     cv::BORDER_REPLICATE);
+  if (offset) *offset = {left, top};
+  return square;
+}
+
 NetworkInput network_input(const cv::Mat& image, const cv::Mat& object_mask,
                            const cv::Rect& hand_box, const render::Camera& camera, int image_size,
                            int crop_size) {
@@ -30,12 +41,11 @@ NetworkInput network_input(const cv::Mat& image, const cv::Mat& object_mask,
   if (has_object && cv::countNonZero(mask) == 0)
     throw InputError("object mask", "", "at least one object pixel");
 
-  const int side = std::max(image.cols, image.rows);
-  const int left = (side - image.cols) / 2, top = (side - image.rows) / 2;
+  cv::Point corner;
+  const cv::Mat square = pad_to_square(image, &corner);
+  const int side = square.cols, left = corner.x, top = corner.y;
   const double s = static_cast<double>(image_size) / side;
-  cv::Mat square, square_mask;
-  cv::copyMakeBorder(image, square, top, side - image.rows - top, left, side - image.cols - left,
-                     cv::BORDER_REPLICATE);
+  cv::Mat square_mask;
   cv::copyMakeBorder(mask, square_mask, top, side - image.rows - top, left,
                      side - image.cols - left, cv::BORDER_CONSTANT, 0);
   NetworkInput in;

@@ -182,4 +182,23 @@ int DistanceField::nearest_face(const Vector3d& p) const {
   return face_[node(i.x(), i.y(), i.z())];
 }
 
+Eigen::Vector3d nearest_surface_point(const Mesh& mesh, const Eigen::Vector3d& p,
+                                      std::size_t* face) {
+  if (mesh.faces.empty())
+    throw core::InputError("nearest surface point", "mesh", "at least one face");
+  double best = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d out = p;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& t = mesh.faces[f];
+    const Eigen::Vector3d q =
+        closest_point_on_triangle(p, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
+    const double d = (q - p).squaredNorm();
+    if (d < best) {
+      best = d, out = q;
+      if (face) *face = f;
+    }
+  }
+  return out;
+}
+
 }  // namespace tograsp::geometry

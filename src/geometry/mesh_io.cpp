@@ -115,9 +115,12 @@ const char* export_format(const std::filesystem::path& file) {
 }
 }  // namespace
 
-void save_mesh(const Mesh& mesh, const std::filesystem::path& file) {
+void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
+               const std::vector<Eigen::Vector3f>& vertex_colours) {
   const char* format = export_format(file);
   validate(mesh, file.string());
+  if (!vertex_colours.empty() && vertex_colours.size() != mesh.vertices.size())
+    throw InputError(file.string(), "vertex colours", "one per vertex");
   aiScene scene;
   scene.mRootNode = new aiNode();
   scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
@@ -134,6 +137,13 @@ void save_mesh(const Mesh& mesh, const std::filesystem::path& file) {
     const auto& p = mesh.vertices[v];
     am->mVertices[v] =
         aiVector3D(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  }
+  if (!vertex_colours.empty()) {
+    am->mColors[0] = new aiColor4D[am->mNumVertices];
+    for (unsigned v = 0; v < am->mNumVertices; ++v) {
+      const auto& c = vertex_colours[v];
+      am->mColors[0][v] = aiColor4D(c.x(), c.y(), c.z(), 1.f);
+    }
   }
   am->mNumFaces = static_cast<unsigned>(mesh.faces.size());
   am->mFaces = new aiFace[am->mNumFaces];

@@ -1,5 +1,7 @@
 #include "tograsp/geometry/transform.hpp"
 
+#include "tograsp/core/error.hpp"
+
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
@@ -46,6 +48,29 @@ double angle_difference(double a, double b) {
   double d = std::remainder(a - b, 2.0 * M_PI);
   if (d <= -M_PI) d += 2.0 * M_PI;
   return d;
+}
+
+nlohmann::json pose_to_json(const Pose& T) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  return rows;
+}
+
+Pose pose_from_json(const nlohmann::json& j, const std::string& where) {
+  Eigen::Matrix4d m;
+  try {
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) m(r, c) = j.at(r).at(c).get<double>();
+  } catch (const nlohmann::json::exception&) {
+    throw core::InputError(where, "pose", "a 4 x 4 matrix of numbers");
+  }
+  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
+  if (!((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-4) || R.determinant() < 0 ||
+      !m.allFinite() || !(m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(1e-9))
+    throw core::InputError(where, "pose", "a rigid transform");
+  Pose T = Pose::Identity();
+  T.matrix() = m;
+  return T;
 }
 
 }  // namespace tograsp::geometry

@@ -1,7 +1,6 @@
 #include "tograsp/grasp/representation.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/distance_field.hpp"
@@ -32,16 +31,9 @@ SurfaceGrasp surface_grasp(const hand::HandModel& hand, const geometry::Mesh& me
                            const geometry::Pose& T) {
   if (mesh.faces.empty()) throw core::InputError("surface grasp", "mesh", "at least one face");
   const Vector3d c = T * palm_centre(hand);
-  double best = std::numeric_limits<double>::infinity();
   std::size_t face = 0;
   SurfaceGrasp g;
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const auto& t = mesh.faces[f];
-    const Vector3d q = geometry::closest_point_on_triangle(
-        c, mesh.vertices[t[0]], mesh.vertices[t[1]], mesh.vertices[t[2]]);
-    const double d = (q - c).squaredNorm();
-    if (d < best) best = d, face = f, g.point = q;
-  }
+  g.point = geometry::nearest_surface_point(mesh, c, &face);
   g.normal = geometry::face_normal(mesh, face);
   g.offset = (c - g.point).dot(g.normal);
   g.roll = roll_of(g.normal, T.linear().col(0));

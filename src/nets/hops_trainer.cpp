@@ -64,33 +64,6 @@ geometry::Symmetry symmetry_for(const objects::CategoryRegistry& reg, const std:
   return reg.get(c, "dataset category").symmetry;
 }
 
-void draw_curve(const fs::path& png, const std::vector<double>& train,
-                const std::vector<double>& val) {
-  const int w = 480, h = 300, pad = 40;
-  cv::Mat img(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  double hi = 1e-9;
-  for (double v : train) hi = std::max(hi, v);
-  for (double v : val) hi = std::max(hi, v);
-  auto pt = [&](std::size_t i, double v, std::size_t n) {
-    const double x = pad + (w - 2 * pad) * (n > 1 ? static_cast<double>(i) / (n - 1) : 0.5);
-    return cv::Point(static_cast<int>(x), static_cast<int>(h - pad - (h - 2 * pad) * v / hi));
-  };
-  cv::line(img, {pad, h - pad}, {w - pad, h - pad}, cv::Scalar(0, 0, 0));
-  cv::line(img, {pad, pad}, {pad, h - pad}, cv::Scalar(0, 0, 0));
-  for (const auto& [series, colour] :
-       {std::pair{&train, cv::Scalar(200, 100, 0)}, std::pair{&val, cv::Scalar(0, 100, 230)}}) {
-    for (std::size_t i = 1; i < series->size(); ++i) {
-      cv::line(img, pt(i - 1, (*series)[i - 1], series->size()),
-               pt(i, (*series)[i], series->size()), colour, 2, cv::LINE_AA);
-    }
-  }
-  cv::putText(img, "loss per epoch: train (blue), validation (orange)", {pad, 25},
-              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
-  cv::putText(img, cv::format("max %.3g", hi), {4, pad}, cv::FONT_HERSHEY_SIMPLEX, 0.35,
-              cv::Scalar(30, 30, 30), 1);
-  core::write_png(png, img);
-}
-
 }  // namespace
 
 TrainSummary train_hops(const TrainOptions& o) {
@@ -261,7 +234,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     core::write_atomic_with(opt_file,
                             [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
     core::write_file_atomic(log_file, log);
-    draw_curve(o.out / "training.png", train_curve, val_curve);
+    core::write_curves_png(o.out / "training.png", train_curve, val_curve);
     spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f} ({})", epoch, train_loss,
                  val_loss, entry.dump());
     summary.epochs_run++;

@@ -13,4 +13,8 @@ void write_png(const std::filesystem::path& file, const cv::Mat& image);
 // for no tiles.
 cv::Mat tile_grid(const std::vector<cv::Mat>& tiles, int columns);
 
+// A training curve: loss per epoch, train (blue) and validation (orange), as a PNG.
+void write_curves_png(const std::filesystem::path& png, const std::vector<double>& train,
+                      const std::vector<double>& val);
+
 }  // namespace tograsp::core

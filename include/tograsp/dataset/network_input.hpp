@@ -20,6 +20,10 @@ struct NetworkInput {
 // X_O and X_O^c are then white. `camera`: the intrinsics of `image`. Throws InputError for an
 // empty image, a mask of another size or without object pixels, or a hand box outside the
 // image.
+// `image` padded to a centred square of side max(w, h) by repeating its edges; `offset`
+// receives the image's top-left corner in the square. Throws InputError for an empty image.
+cv::Mat pad_to_square(const cv::Mat& image, cv::Point* offset = nullptr);
+
 NetworkInput network_input(const cv::Mat& image, const cv::Mat& object_mask,
                            const cv::Rect& hand_box, const render::Camera& camera, int image_size,
                            int crop_size);

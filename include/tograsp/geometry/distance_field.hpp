@@ -38,6 +38,11 @@ class DistanceField {
   std::vector<std::int32_t> face_;
 };
 
+// The point of `mesh` nearest to p (exhaustive over faces); `face` receives its face. Throws
+// InputError for a mesh without faces.
+Eigen::Vector3d nearest_surface_point(const Mesh& mesh, const Eigen::Vector3d& p,
+                                      std::size_t* face = nullptr);
+
 // Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c);

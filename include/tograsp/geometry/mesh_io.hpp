@@ -17,8 +17,10 @@ struct MeshLoadOptions {
 // non-finite coordinates, bad scale, degenerate faces (unless repair).
 Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
 
-// Writes atomically; the format follows the extension (PLY as ASCII, STL as binary). Throws
-// InputError for an unsupported extension, IoError when writing fails.
-void save_mesh(const Mesh& mesh, const std::filesystem::path& file);
+// Writes atomically; the format follows the extension (PLY as ASCII, STL as binary), with
+// `vertex_colours` (RGB in [0, 1], one per vertex) when given and the format has them. Throws
+// InputError for an unsupported extension or a colour count, IoError when writing fails.
+void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
+               const std::vector<Eigen::Vector3f>& vertex_colours = {});
 
 }  // namespace tograsp::geometry

@@ -5,6 +5,8 @@
 // order, i.e. R = Rz(yaw) * Ry(pitch) * Rx(roll) (extrinsic XYZ, intrinsic ZYX). Radians.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
+#include <string>
 
 namespace tograsp::geometry {
 
@@ -25,6 +27,11 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m);
 
 // Angle of the relative rotation between two rotations, radians in [0, pi].
 double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+
+// A pose as JSON: its 4 x 4 matrix, row by row.
+nlohmann::json pose_to_json(const Pose& T);
+// Throws InputError naming `where` unless `j` is a 4 x 4 rigid transform (rotation within 1e-4).
+Pose pose_from_json(const nlohmann::json& j, const std::string& where);
 
 // a - b wrapped to (-pi, pi].
 double angle_difference(double a, double b);

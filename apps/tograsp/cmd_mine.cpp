@@ -1,0 +1,95 @@
+// tograsp mine: task-oriented human grasps from an activity image set.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/grasp/rules.hpp"
+#include "tograsp/mine/evaluate.hpp"
+#include "tograsp/mine/mining.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
+  mine::MineOptions o = a.options;
+  const Shard shard = parse_shard(a.shard);
+  o.shard_index = shard.index, o.shard_count = shard.count;
+  const fs::path models(a.models);
+  o.hops_model = models / "hops";
+  o.preprocessor = !a.preprocess.empty()                    ? fs::path(a.preprocess)
+                   : fs::exists(models / "preprocess.yaml") ? models / "preprocess.yaml"
+                                                            : models / "seg";
+  o.library = a.lib.empty() ? models / "library" : fs::path(a.lib);
+  if (!fs::is_directory(o.library))
+    throw InputError(o.library.string(), "--lib", "a mesh library (or <models>/library)");
+  const auto reg = ctx.categories();
+  const auto s = mine::mine(o, reg);
+  ctx.save_settings(cmd,
+                    o.out / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  spdlog::info("mine: {} images in {} chunks; {} written, {} kept from earlier runs", s.images,
+               s.chunks, s.chunks_written, s.chunks_skipped);
+  if (!s.complete) return;
+  spdlog::info("mine: {} mined, {} rejected; wrote {}", s.mined, s.rejected,
+               (o.out / "summary.md").string());
+  if (a.truth.empty()) return;
+  const auto rows =
+      mine::evaluate_mining(o.out, a.truth, o.library, reg, grasp::Rules::builtin(reg));
+  const std::string md = fmt::format(
+      "Mined grasps of `{}` against `{}` (contacts on the true mesh; errors up to the "
+      "category's symmetry, over grasps of the right category):\n\n{}",
+      o.out.string(), a.truth, mine::evaluation_markdown(rows));
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& e : rows) {
+    j.push_back({{"category", e.category},
+                 {"task", e.task},
+                 {"images", e.images},
+                 {"mined", e.mined},
+                 {"wrong_category", e.wrong_category},
+                 {"on_part", e.on_part},
+                 {"part_area", e.part_area},
+                 {"position_mm", e.position_mm},
+                 {"normal_deg", e.normal_deg},
+                 {"roll_deg", e.roll_deg},
+                 {"offset_mm", e.offset_mm}});
+  }
+  core::write_file_atomic(o.out / "eval.md", md);
+  core::write_file_atomic(o.out / "eval.json", j.dump(1) + "\n");
+  std::cout << md;
+}
+
+void add_mine_command(CLI::App& app, Context& ctx) {
+  static MineArgs a;
+  auto* m = app.add_subcommand(
+      "mine", "Task-oriented human grasps from an activity image set (per category and task)");
+  m->add_option("--images", a.options.images, "Folder the label file's image paths start from")
+      ->required();
+  m->add_option("--labels", a.options.labels, "Label file: '<image> <grasp type> <task>' lines")
+      ->required();
+  m->add_option("--models", a.models,
+                "Models folder: hops/ (HOPS), seg/ or preprocess.yaml (pre-processing), "
+                "library/ (meshes, unless --lib)")
+      ->required();
+  m->add_option("--out", a.options.out, "Output directory")->required();
+  m->add_option("--lib", a.lib, "Mesh library to retrieve from (default <models>/library)");
+  m->add_option("--preprocess", a.preprocess,
+                "Segmentation model folder or ONNX description (default from --models)");
+  m->add_option("--truth", a.truth,
+                "Ground truth (an activity set's ground_truth.jsonl): evaluate into eval.md");
+  m->add_option("--fov", a.options.fov_deg, "Horizontal field of view of the images (degrees)");
+  m->add_option("--min-probability", a.options.min_probability,
+                "Reject retrievals less probable than this");
+  m->add_option("--max-offset", a.options.max_offset,
+                "Reject palms farther than this from the retrieved mesh (metres)");
+  m->add_option("--chunk", a.options.chunk, "Images per chunk (the unit of --resume and --shard)");
+  m->add_option("--shard", a.shard, "Mine only the chunks k with k % N == i");
+  m->add_flag("--resume", a.options.resume, "Keep the chunks already written");
+  m->callback([&ctx, m] { ctx.action = [&ctx, m] { mine_images(*m, ctx, a); }; });
+}
+
+}  // namespace tograsp::cli

@@ -1,0 +1,47 @@
+#pragma once
+// Mining task-oriented human grasps from an activity image set (paper Sec. III-A4, III-B):
+// per labelled image, pre-process (hand and object masks, category) -> HOPS (hand, object with
+// the hand, refined hand) -> the retrieved library mesh -> the hand pose in the object frame,
+// T_object_hand = T_camera_object^-1 T_camera_hand -> g = (n, omega, s) (grasp/representation).
+// Every image ends as a mined grasp or a rejection with its reason (docs/mining.md).
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/objects/category.hpp"
+
+namespace tograsp::mine {
+
+struct MineOptions {
+  std::filesystem::path images, labels, out;
+  std::filesystem::path hops_model;    // a HOPS model directory (last.pt)
+  std::filesystem::path preprocessor;  // a segmentation model directory or an ONNX .yaml
+  std::filesystem::path library;       // the meshes to retrieve from
+  double fov_deg = 50;                 // horizontal field of view of the images
+  double min_probability = 0.3;        // retrieval probability below which an image is rejected
+  double max_offset = 0.05;            // metres: |s| beyond which the hand is not at the object
+  int chunk = 64;                      // images per output chunk (the unit of resume and shards)
+  int shard_index = 0, shard_count = 1;
+  bool resume = false;
+};
+
+struct MineStats {
+  int images = 0, chunks = 0, chunks_written = 0, chunks_skipped = 0;
+  int mined = 0, rejected = 0;  // over the whole set, once complete
+  bool complete = false;        // every chunk is there and the outputs are written
+};
+
+// Runs the chunks of this shard, then, when every chunk of the set is present (from any
+// shard), writes the outputs: grasps/<category>/<task>.jsonl, rejected.jsonl, summary.md,
+// distribution/<category>_<task>.{png,ply}. Throws InputError for bad labels, models or
+// options, and for an output folder of another run or with chunks but no --resume.
+MineStats mine(const MineOptions& options, const objects::CategoryRegistry& categories);
+
+// The hand pose in the object frame from camera-frame poses: T_camera_object^-1 T_camera_hand.
+geometry::Pose object_frame(const geometry::Pose& T_camera_object,
+                            const geometry::Pose& T_camera_hand);
+
+}  // namespace tograsp::mine

@@ -1,0 +1,99 @@
+#include "tograsp/mine/distribution.hpp"
+
+#include <fmt/format.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/grasp/representation.hpp"
+#include "tograsp/objects/library.hpp"
+#include "tograsp/objects/sheet.hpp"
+#include "tograsp/render/renderer.hpp"
+
+namespace tograsp::mine {
+
+namespace fs = std::filesystem;
+
+std::vector<double> contact_density(const geometry::Mesh& mesh,
+                                    const std::vector<Eigen::Vector3d>& points, double sigma) {
+  std::vector<double> d(mesh.vertices.size(), 0.0);
+  const double k = -0.5 / (sigma * sigma);
+  for (std::size_t v = 0; v < d.size(); ++v)
+    for (const auto& p : points) d[v] += std::exp(k * (mesh.vertices[v] - p).squaredNorm());
+  const double top = d.empty() ? 0 : *std::max_element(d.begin(), d.end());
+  if (top > 0)
+    for (auto& x : d) x /= top;
+  return d;
+}
+
+Eigen::Vector3f heat_colour(double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  const Eigen::Vector3f grey(0.82f, 0.82f, 0.82f), yellow(1.0f, 0.85f, 0.1f),
+      red(0.85f, 0.05f, 0.05f);
+  return t < 0.5 ? grey + (yellow - grey) * static_cast<float>(2 * t)
+                 : yellow + (red - yellow) * static_cast<float>(2 * t - 1);
+}
+
+std::map<std::pair<std::string, std::string>, std::string> write_distributions(
+    const fs::path& dir, const MinedByPair& mined, const fs::path& library,
+    const objects::CategoryRegistry& reg) {
+  std::map<std::pair<std::string, std::string>, std::string> out;
+  std::vector<cv::Mat> tiles;
+  const auto lib = objects::Library::open(library);
+  constexpr int kBins = 16;
+  for (const auto& [pair, records] : mined) {
+    if (records.empty()) continue;
+    const auto& [category, task] = pair;
+    reg.get(category, "mined category");
+    // The mesh retrieved most often (ties: the first id) carries every contact of the pair:
+    // all are in the category's canonical frame.
+    std::map<std::string, int> votes;
+    for (const auto* r : records) ++votes[r->at("mesh_id").get<std::string>()];
+    const std::string id =
+        std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
+          return a.second < b.second;
+        })->first;
+    if (!lib.contains(category, id))
+      throw core::InputError(library.string(), category + "/" + id, "a mesh of the library");
+    geometry::Mesh mesh;
+    for (const auto& e : lib.entries(category))
+      if (e.id == id) mesh = lib.load(e).mesh;
+    std::vector<Eigen::Vector3d> points;
+    for (const auto* r : records)
+      points.push_back(grasp::surface_grasp_from_json(r->at("grasp"), "mined grasp").point);
+    const auto density = contact_density(mesh, points, 0.01);
+    std::vector<Eigen::Vector3f> vertex_colours, bin_colours;
+    for (const double x : density) vertex_colours.push_back(heat_colour(x));
+    for (int b = 0; b < kBins; ++b) bin_colours.push_back(heat_colour((b + 0.5) / kBins));
+    // The renderer colours faces by part: parts become density bins.
+    geometry::Mesh binned = mesh;
+    binned.part_names.assign(kBins, "");
+    binned.face_parts.resize(mesh.faces.size());
+    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+      const auto& t = mesh.faces[f];
+      const double x = (density[t[0]] + density[t[1]] + density[t[2]]) / 3;
+      binned.face_parts[f] = std::min(kBins - 1, static_cast<int>(x * kBins));
+    }
+    Eigen::Matrix3d front = objects::sheet_view(category), back = front;
+    back.row(0) *= -1, back.row(2) *= -1;
+    cv::Mat a = render::render_preview(binned, bin_colours, front, 256),
+            b = render::render_preview(binned, bin_colours, back, 256), pic;
+    cv::hconcat(a, b, pic);
+    const std::string label =
+        fmt::format("{} / {}: {} grasps on {}", category, task, records.size(), id);
+    cv::putText(pic, label, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
+                cv::LINE_AA);
+    const std::string stem = category + "_" + task;
+    fs::create_directories(dir);
+    core::write_png(dir / (stem + ".png"), pic);
+    geometry::save_mesh(mesh, dir / (stem + ".ply"), vertex_colours);
+    out[pair] = (dir.filename() / (stem + ".png")).generic_string();
+    tiles.push_back(pic);
+  }
+  if (!tiles.empty()) core::write_png(dir / "overview.png", core::tile_grid(tiles, 2));
+  return out;
+}
+
+}  // namespace tograsp::mine

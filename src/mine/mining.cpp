@@ -1,0 +1,326 @@
+#include "tograsp/mine/mining.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/progress.hpp"
+#include "tograsp/core/rng.hpp"
+#include "tograsp/dataset/activity.hpp"
+#include "tograsp/dataset/network_input.hpp"
+#include "tograsp/grasp/representation.hpp"
+#include "tograsp/mine/distribution.hpp"
+#include "tograsp/mine/preprocess.hpp"
+#include "tograsp/nets/hops_predict.hpp"
+
+namespace tograsp::mine {
+
+namespace fs = std::filesystem;
+using core::InputError;
+using nlohmann::json;
+
+namespace {
+
+constexpr int kMineFormat = 1;
+
+std::string chunk_file(int k) {
+  return fmt::format("{:05d}.jsonl", k);
+}
+
+json box_json(const cv::Rect& b) {
+  return {b.x, b.y, b.width, b.height};
+}
+
+// What identifies a run: same inputs and options, same output, so that chunks of different
+// runs never mix.
+json run_description(const MineOptions& o) {
+  const std::string ckpt = (o.hops_model / "last.pt.json").string();
+  return {{"format", kMineFormat},
+          {"images", fs::absolute(o.images).lexically_normal().string()},
+          {"labels_hash", fmt::format("{:016x}", core::stable_hash(core::read_file(o.labels)))},
+          {"hops_model", fs::absolute(o.hops_model).lexically_normal().string()},
+          {"hops_checkpoint_hash",
+           fs::exists(ckpt) ? fmt::format("{:016x}", core::stable_hash(core::read_file(ckpt)))
+                            : std::string()},
+          {"preprocessor", fs::absolute(o.preprocessor).lexically_normal().string()},
+          {"library", fs::absolute(o.library).lexically_normal().string()},
+          {"fov_deg", o.fov_deg},
+          {"min_probability", o.min_probability},
+          {"max_offset", o.max_offset},
+          {"chunk", o.chunk}};
+}
+
+class Miner {
+ public:
+  Miner(const MineOptions& o, const objects::CategoryRegistry& reg)
+      : o_(o),
+        reg_(reg),
+        predictor_(o.hops_model, o.library),
+        pre_(open_preprocessor(o.preprocessor, reg.names())) {
+    spdlog::info("mine: pre-processing with {}", pre_->describe());
+  }
+
+  // The records of one chunk, one per image, in order.
+  std::vector<json> run(const std::vector<dataset::ActivityImage>& images) {
+    const auto& opt = predictor_.options();
+    std::vector<json> records;
+    dataset::Batch batch;
+    batch.image_size = opt.image_size, batch.crop_size = opt.crop_size;
+    std::vector<std::size_t> waiting;  // records that go through HOPS
+    std::vector<std::string> categories;
+    std::vector<render::Camera> cameras;
+    for (const auto& a : images) {
+      json r = {{"image", a.image.lexically_relative(o_.images).generic_string()},
+                {"line", a.line},
+                {"task", a.task},
+                {"grasp_type", a.grasp_type}};
+      const std::size_t at = records.size();
+      records.push_back(std::move(r));
+      json& rec = records.back();
+      const cv::Mat image = cv::imread(a.image.string(), cv::IMREAD_COLOR);
+      if (image.empty()) {
+        reject(rec, "unreadable", "the image cannot be decoded");
+        continue;
+      }
+      const Detection d = pre_->detect(image);
+      if (!d.has_hand()) {
+        reject(rec, "no_hand", "no hand found");
+        continue;
+      }
+      rec["hand_box"] = box_json(d.hand_box);
+      rec["hand_score"] = d.hand_score;
+      if (!d.has_object()) {
+        reject(rec, "no_object", "no object found");
+        continue;
+      }
+      rec["category"] = d.category;
+      rec["object_box"] = box_json(d.object_box);
+      rec["object_score"] = d.object_score;
+      const auto& tasks = reg_.get(d.category, "detected category").tasks;
+      if (std::find(tasks.begin(), tasks.end(), a.task) == tasks.end()) {
+        reject(rec, "task_mismatch",
+               fmt::format("the detected {} has no task '{}'", d.category, a.task));
+        continue;
+      }
+      const auto n = dataset::network_input(
+          image, d.object_mask, d.hand_box,
+          render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180), opt.image_size,
+          opt.crop_size);
+      dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+      ++batch.size;
+      waiting.push_back(at);
+      categories.push_back(d.category);
+      cameras.push_back(n.camera);
+    }
+    if (waiting.empty()) return records;
+    const auto predictions = predictor_.predict(batch, categories);
+    for (std::size_t i = 0; i < waiting.size(); ++i) {
+      json& rec = records[waiting[i]];
+      const auto p = nets::for_camera(predictions[i], predictor_.camera(), cameras[i]);
+      rec["mesh_id"] = p.mesh_id;
+      rec["probability"] = p.probability;
+      rec["T_camera_object"] = geometry::pose_to_json(p.T_camera_object);
+      rec["T_camera_hand"] = geometry::pose_to_json(p.T_camera_hand_refined);
+      if (p.probability < o_.min_probability) {
+        reject(rec, "low_probability",
+               fmt::format("retrieval probability {:.2f} below {:.2f}", p.probability,
+                           o_.min_probability));
+        continue;
+      }
+      const geometry::Pose T = object_frame(p.T_camera_object, p.T_camera_hand_refined);
+      const grasp::SurfaceGrasp g = grasp::surface_grasp(predictor_.hand(), mesh(p), T);
+      rec["T_object_hand"] = geometry::pose_to_json(T);
+      rec["beta"] =
+          std::vector<double>(p.beta_refined.data(), p.beta_refined.data() + hand::kJoints);
+      rec["grasp"] = grasp::to_json(g);
+      if (std::abs(g.offset) > o_.max_offset) {
+        reject(rec, "far_from_object",
+               fmt::format("palm centre {:.0f} mm from the retrieved mesh (at most {:.0f})",
+                           std::abs(g.offset) * 1000, o_.max_offset * 1000));
+        continue;
+      }
+      rec["status"] = "mined";
+      // Detection and retrieval agree: the product of their probabilities.
+      rec["confidence"] =
+          p.probability * rec["hand_score"].get<double>() * rec["object_score"].get<double>();
+    }
+    return records;
+  }
+
+ private:
+  static void reject(json& rec, const std::string& code, const std::string& reason) {
+    rec["status"] = "rejected";
+    rec["rejection"] = code;
+    rec["reason"] = reason;
+  }
+
+  const geometry::Mesh& mesh(const nets::HopsPrediction& p) {
+    const std::string key = p.category + "/" + p.mesh_id;
+    auto it = meshes_.find(key);
+    if (it == meshes_.end()) {
+      const auto& lib = predictor_.library();
+      for (const auto& e : lib.entries(p.category))
+        if (e.id == p.mesh_id) it = meshes_.emplace(key, lib.load(e).mesh).first;
+      if (it == meshes_.end())
+        throw InputError(lib.dir().string(), "mesh " + key, "a mesh of the library");
+    }
+    return it->second;
+  }
+
+  const MineOptions& o_;
+  const objects::CategoryRegistry& reg_;
+  nets::HopsPredictor predictor_;
+  std::unique_ptr<Preprocessor> pre_;
+  std::map<std::string, geometry::Mesh> meshes_;
+};
+
+// The outputs from every chunk's records, in image order.
+MineStats write_outputs(const MineOptions& o, const std::vector<json>& records,
+                        const objects::CategoryRegistry& reg) {
+  MineStats s;
+  std::map<std::pair<std::string, std::string>, std::vector<const json*>> mined;
+  std::map<std::string, int> rejections;
+  std::string rejected;
+  for (const auto& r : records) {
+    if (r.at("status") == "mined") {
+      mined[{r.at("category").get<std::string>(), r.at("task").get<std::string>()}].push_back(&r);
+      ++s.mined;
+    } else {
+      ++rejections[r.at("rejection").get<std::string>()];
+      rejected += r.dump() + "\n";
+      ++s.rejected;
+    }
+  }
+  // Every (category, task) gets its file, empty when nothing was mined for it.
+  for (const auto& c : reg.all()) {
+    for (const auto& t : c.tasks) {
+      std::string lines;
+      for (const json* r : mined[{c.name, t}]) lines += r->dump() + "\n";
+      fs::create_directories(o.out / "grasps" / c.name);
+      core::write_file_atomic(o.out / "grasps" / c.name / (t + ".jsonl"), lines);
+    }
+  }
+  core::write_file_atomic(o.out / "rejected.jsonl", rejected);
+  std::string md = fmt::format(
+      "# Mined grasps\n\n{} labelled images from `{}`: {} mined, {} rejected.\n\n"
+      "| category | task | mined | mean retrieval probability | mean confidence | mean "
+      "|s| (mm) | picture |\n|---|---|---|---|---|---|---|\n",
+      records.size(), o.labels.string(), s.mined, s.rejected);
+  const auto pictures = write_distributions(o.out / "distribution", mined, o.library, reg);
+  for (const auto& c : reg.all()) {
+    for (const auto& t : c.tasks) {
+      const auto& list = mined[{c.name, t}];
+      double p = 0, conf = 0, off = 0;
+      for (const json* r : list) {
+        p += r->at("probability").get<double>();
+        conf += r->at("confidence").get<double>();
+        off += std::abs(r->at("grasp").at("offset").get<double>()) * 1000;
+      }
+      const double n = std::max<double>(1, list.size());
+      const auto pic = pictures.find({c.name, t});
+      md += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.1f} | {} |\n", c.name, t,
+                        list.size(), p / n, conf / n, off / n,
+                        pic == pictures.end() ? "" : fmt::format("![]({})", pic->second));
+    }
+  }
+  md += "\n| rejection | images |\n|---|---|\n";
+  for (const auto& [code, count] : rejections) md += fmt::format("| {} | {} |\n", code, count);
+  core::write_file_atomic(o.out / "summary.md", md);
+  s.complete = true;
+  return s;
+}
+
+}  // namespace
+
+geometry::Pose object_frame(const geometry::Pose& T_camera_object,
+                            const geometry::Pose& T_camera_hand) {
+  return T_camera_object.inverse() * T_camera_hand;
+}
+
+MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
+    throw InputError("--shard", fmt::format("{}/{}", o.shard_index, o.shard_count),
+                     "i/N, 0 <= i < N");
+  if (o.chunk < 1) throw InputError("--chunk", std::to_string(o.chunk), "at least 1");
+  if (!(o.fov_deg > 5 && o.fov_deg < 150))
+    throw InputError("--fov", std::to_string(o.fov_deg), "5 to 150 degrees");
+  if (!(o.min_probability >= 0 && o.min_probability <= 1))
+    throw InputError("--min-probability", std::to_string(o.min_probability), "0 to 1");
+  if (!(o.max_offset > 0)) throw InputError("--max-offset", std::to_string(o.max_offset), "> 0");
+  std::set<std::string> tasks;
+  for (const auto& c : reg.all()) tasks.insert(c.tasks.begin(), c.tasks.end());
+  const auto images = dataset::read_activity_labels(o.images, o.labels, tasks);
+  if (!fs::exists(o.hops_model / "last.pt"))
+    throw InputError((o.hops_model / "last.pt").string(), "", "a HOPS checkpoint");
+
+  const json description = run_description(o);
+  const fs::path chunks = o.out / "chunks", run_file = o.out / "mine.json";
+  if (fs::exists(run_file)) {
+    json old;
+    try {
+      old = json::parse(core::read_file(run_file));
+    } catch (const json::exception&) {
+      throw InputError(run_file.string(), "", "a mining run description");
+    }
+    if (old != description)
+      throw InputError(run_file.string(), "",
+                       "the same inputs and options as this run (use another --out)");
+  }
+  MineStats s;
+  s.images = static_cast<int>(images.size());
+  s.chunks = (s.images + o.chunk - 1) / o.chunk;
+  std::vector<int> todo;
+  for (int k = o.shard_index; k < s.chunks; k += o.shard_count) {
+    if (fs::exists(chunks / chunk_file(k))) {
+      if (!o.resume)
+        throw InputError(o.out.string(), "chunks/" + chunk_file(k),
+                         "no earlier output (use --resume)");
+      ++s.chunks_skipped;
+      continue;
+    }
+    todo.push_back(k);
+  }
+  fs::create_directories(chunks);
+  core::write_file_atomic(run_file, description.dump(1) + "\n");
+  if (!todo.empty()) {
+    Miner miner(o, reg);
+    core::Progress progress("mine", todo.size() * static_cast<std::size_t>(o.chunk));
+    for (const int k : todo) {
+      const auto first = images.begin() + static_cast<std::ptrdiff_t>(k) * o.chunk;
+      const auto last = images.begin() + std::min<std::ptrdiff_t>(s.images, (k + 1LL) * o.chunk);
+      std::string lines;
+      for (const auto& r : miner.run({first, last})) lines += r.dump() + "\n";
+      core::write_file_atomic(chunks / chunk_file(k), lines);
+      ++s.chunks_written;
+      progress.tick(static_cast<std::size_t>(last - first));
+    }
+  }
+  std::vector<json> records;
+  for (int k = 0; k < s.chunks; ++k) {
+    const fs::path f = chunks / chunk_file(k);
+    if (!fs::exists(f)) {
+      spdlog::info("mine: shard {}/{} done; chunk {} of {} is still missing, outputs wait for it",
+                   o.shard_index, o.shard_count, k, s.chunks);
+      return s;
+    }
+    std::istringstream in(core::read_file(f));
+    int n = 0;
+    for (std::string line; std::getline(in, line); ++n) {
+      try {
+        records.push_back(json::parse(line));
+      } catch (const json::exception&) {
+        throw InputError(f.string() + ":" + std::to_string(n + 1), "", "a JSON record");
+      }
+    }
+  }
+  const MineStats out = write_outputs(o, records, reg);
+  s.mined = out.mined, s.rejected = out.rejected, s.complete = true;
+  return s;
+}
+
+}  // namespace tograsp::mine

@@ -1,0 +1,384 @@
+#include "tograsp/nets/seg.hpp"
+
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
+#include <sstream>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/core/parallel.hpp"
+#include "tograsp/core/rng.hpp"
+#include "tograsp/dataset/writer.hpp"
+#include "tograsp/objects/category.hpp"
+
+namespace tograsp::nets {
+
+namespace fs = std::filesystem;
+namespace nn = torch::nn;
+using core::InputError;
+
+namespace {
+
+constexpr int kSegFormat = 1;
+
+nn::Sequential conv_block(int in, int out, int stride) {
+  return nn::Sequential(nn::Conv2d(nn::Conv2dOptions(in, out, 3).stride(stride).padding(1)),
+                        nn::BatchNorm2d(out), nn::ReLU(),
+                        nn::Conv2d(nn::Conv2dOptions(out, out, 3).padding(1)), nn::BatchNorm2d(out),
+                        nn::ReLU());
+}
+
+// A U-Net at half the input resolution: a strided stem, three strided levels down, three up
+// with skip connections, logits upsampled bilinearly to the input size. Half resolution keeps
+// a training step cheap on a CPU; boxes and masks need no finer labels.
+struct SegNetImpl : nn::Module {
+  SegNetImpl(int width, int classes) {
+    const int w1 = width, w2 = 2 * width, w3 = 4 * width;
+    stem = register_module("stem", conv_block(3, w1, 2));
+    down1 = register_module("down1", conv_block(w1, w2, 2));
+    down2 = register_module("down2", conv_block(w2, w3, 2));
+    down3 = register_module("down3", conv_block(w3, w3, 2));
+    up2 = register_module("up2", conv_block(w3 + w3, w3, 1));
+    up1 = register_module("up1", conv_block(w3 + w2, w2, 1));
+    up0 = register_module("up0", conv_block(w2 + w1, w1, 1));
+    head = register_module("head", nn::Conv2d(nn::Conv2dOptions(w1, classes, 1)));
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    namespace F = torch::nn::functional;
+    auto up = [](const torch::Tensor& t, const torch::Tensor& like) {
+      return F::interpolate(t, F::InterpolateFuncOptions()
+                                   .size(std::vector<int64_t>{like.size(2), like.size(3)})
+                                   .mode(torch::kBilinear)
+                                   .align_corners(false));
+    };
+    const auto a = stem->forward(x), b = down1->forward(a), c = down2->forward(b),
+               d = down3->forward(c);
+    auto y = up2->forward(torch::cat({up(d, c), c}, 1));
+    y = up1->forward(torch::cat({up(y, b), b}, 1));
+    y = up0->forward(torch::cat({up(y, a), a}, 1));
+    return up(head->forward(y), x);
+  }
+  nn::Sequential stem{nullptr}, down1{nullptr}, down2{nullptr}, down3{nullptr}, up2{nullptr},
+      up1{nullptr}, up0{nullptr};
+  nn::Conv2d head{nullptr};
+};
+TORCH_MODULE(SegNet);
+
+// Images (N x 3 x S x S, uint8 RGB) and class maps (N x S x S, int64) of a dataset split.
+struct SegData {
+  torch::Tensor x, y;
+  std::vector<int> category;  // class index of each image's object, -1 if none is visible
+};
+
+SegData load_split(const fs::path& data, const std::string& split, int size, int limit,
+                   const std::vector<std::string>& classes) {
+  std::vector<nlohmann::json> records;
+  for (auto& r : dataset::read_samples(data)) {
+    if (r.value("split", "") != split || !r.contains("files") || !r["files"].contains("mask"))
+      continue;
+    records.push_back(std::move(r));
+    if (limit > 0 && static_cast<int>(records.size()) >= limit) break;
+  }
+  if (records.empty())
+    throw InputError(data.string(), "split '" + split + "'", "samples with masks");
+  const int64_t n = static_cast<int64_t>(records.size());
+  SegData d{torch::empty({n, 3, size, size}, torch::kUInt8),
+            torch::empty({n, size, size}, torch::kLong), std::vector<int>(n, -1)};
+  core::parallel_for(records.size(), [&](std::size_t i) {
+    const auto& r = records[i];
+    const fs::path shard = r.at("shard_dir").get<std::string>();
+    auto read = [&](const char* key, int flags) {
+      const fs::path f = shard / r.at("files").at(key).get<std::string>();
+      cv::Mat m = cv::imread(f.string(), flags);
+      if (m.empty()) throw InputError(f.string(), "", "a readable PNG");
+      return m;
+    };
+    cv::Mat x, mask;
+    cv::resize(read("x", cv::IMREAD_COLOR), x, cv::Size(size, size), 0, 0, cv::INTER_AREA);
+    cv::resize(read("mask", cv::IMREAD_GRAYSCALE), mask, cv::Size(size, size), 0, 0,
+               cv::INTER_NEAREST);
+    cv::cvtColor(x, x, cv::COLOR_BGR2RGB);
+    const std::string category = r.value("category", "");
+    const auto it = std::find(classes.begin(), classes.end(), category);
+    const int object_class = it == classes.end() ? 0 : static_cast<int>(it - classes.begin());
+    auto* xp = d.x[static_cast<int64_t>(i)].data_ptr<uint8_t>();
+    auto* yp = d.y[static_cast<int64_t>(i)].data_ptr<int64_t>();
+    const int plane = size * size;
+    for (int p = 0; p < plane; ++p) {
+      for (int c = 0; c < 3; ++c) xp[c * plane + p] = x.data[3 * p + c];
+      // Synthetic masks: 0 background, 1 object, 2 hand.
+      const uint8_t m = mask.data[p];
+      yp[p] = m == 2 ? 1 : m == 1 ? object_class : 0;
+    }
+    if (object_class > 1 && cv::countNonZero(mask == 1) > 0) d.category[i] = object_class;
+  });
+  return d;
+}
+
+torch::Tensor normalise(const torch::Tensor& x_uint8) {
+  return (x_uint8.to(torch::kFloat32) / 255.0 - 0.5) / 0.5;
+}
+
+nlohmann::json seg_meta(int input_size, int width, const std::vector<std::string>& classes,
+                        int epoch) {
+  return {{"format", kSegFormat},
+          {"network", "seg"},
+          {"options", {{"input_size", input_size}, {"width", width}}},
+          {"classes", classes},
+          {"epoch", epoch}};
+}
+
+nlohmann::json read_seg_meta(const fs::path& file) {
+  const fs::path meta_file = file.string() + ".json";
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(core::read_file(meta_file));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(meta_file.string(), "",
+                     std::string("a segmentation checkpoint description (") + e.what() + ")");
+  }
+  if (meta.value("format", -1) != kSegFormat || meta.value("network", "") != "seg") {
+    throw InputError(meta_file.string(), "format",
+                     "a segmentation checkpoint of format " + std::to_string(kSegFormat));
+  }
+  return meta;
+}
+
+void load_weights(const fs::path& file, SegNet& net) {
+  try {
+    torch::load(net, file.string());
+  } catch (const c10::Error&) {
+    throw InputError(file.string(), "weights", "weights that fit the segmentation network");
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> seg_classes(const std::vector<std::string>& categories) {
+  std::vector<std::string> c = {"background", "hand"};
+  c.insert(c.end(), categories.begin(), categories.end());
+  return c;
+}
+
+SegTrainSummary train_seg(const SegTrainOptions& o) {
+  if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
+  if (o.input_size < 32 || o.input_size % 16)
+    throw InputError("--size", std::to_string(o.input_size), "a multiple of 16, at least 32");
+  if (o.width < 4 || o.width > 64)
+    throw InputError("--width", std::to_string(o.width), "4 to 64 channels");
+  if (!(o.learning_rate > 0))
+    throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
+  dataset::read_manifest(o.data);
+  const auto classes = seg_classes(objects::CategoryRegistry::builtin().names());
+  const fs::path ckpt = o.out / "seg.pt", opt_file = o.out / "seg.optimizer.pt",
+                 log_file = o.out / "metrics.jsonl";
+  torch::manual_seed(o.seed);
+  SegNet net(o.width, static_cast<int>(classes.size()));
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  int start = 0;
+  std::string log;
+  std::vector<double> train_curve, val_curve;
+  if (fs::exists(ckpt) && !o.resume)
+    throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
+  if (fs::exists(ckpt)) {
+    const auto meta = read_seg_meta(ckpt);
+    if (meta.at("options") != seg_meta(o.input_size, o.width, classes, 0).at("options") ||
+        meta.at("classes") != nlohmann::json(classes)) {
+      throw InputError(ckpt.string() + ".json", "options",
+                       "the options and classes of this run: " +
+                           seg_meta(o.input_size, o.width, classes, 0).dump());
+    }
+    load_weights(ckpt, net);
+    torch::load(adam, opt_file.string());
+    start = meta.at("epoch").get<int>() + 1;
+    log = core::read_file(log_file);
+    std::istringstream in(log);
+    for (std::string line; std::getline(in, line);) {
+      const auto j = nlohmann::json::parse(line);
+      train_curve.push_back(j.at("train_loss").get<double>());
+      val_curve.push_back(j.at("val_loss").get<double>());
+    }
+    spdlog::info("resuming after epoch {}", start - 1);
+  }
+  fs::create_directories(o.out);
+  const SegData train = load_split(o.data, "train", o.input_size, o.limit, classes);
+  std::optional<SegData> val;
+  try {
+    val = load_split(o.data, "val", o.input_size, o.limit > 0 ? o.limit / 4 + 1 : 0, classes);
+  } catch (const InputError&) {
+    spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
+  }
+  spdlog::info("seg train: {} training images at {}x{}", train.x.size(0), o.input_size,
+               o.input_size);
+  // Background covers most pixels; hand and object pixels count twice as much.
+  auto weights = torch::full({static_cast<int64_t>(classes.size())}, 2.0f);
+  weights[0] = 1.0f;
+  const auto loss_of = [&](const torch::Tensor& logits, const torch::Tensor& y) {
+    return torch::nn::functional::cross_entropy(
+        logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(weights));
+  };
+  SegTrainSummary summary;
+  double seconds = 0;
+  std::size_t samples = 0;
+  const int64_t n = train.x.size(0), bs = o.batch_size;
+  for (int epoch = start; epoch < o.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    net->train();
+    torch::manual_seed(core::stable_hash("seg/epoch/" + std::to_string(epoch)) ^ o.seed);
+    const auto order = torch::randperm(n, torch::kLong);
+    double sum = 0;
+    int batches = 0;
+    for (int64_t first = 0; first < n; first += bs) {
+      const auto idx = order.slice(0, first, std::min(n, first + bs));
+      auto x = normalise(train.x.index_select(0, idx));
+      auto y = train.y.index_select(0, idx);
+      if (o.augment) {
+        const int64_t b = x.size(0);
+        const auto contrast = torch::empty({b, 1, 1, 1}).uniform_(0.8, 1.2);
+        const auto brightness = torch::empty({b, 1, 1, 1}).uniform_(-0.2, 0.2);
+        const auto tint = torch::empty({b, 3, 1, 1}).uniform_(-0.1, 0.1);
+        x = (x * contrast + brightness + tint).clamp(-1, 1);
+        if (torch::rand({1}).item<float>() < 0.5f) x = x.flip({3}), y = y.flip({2});
+      }
+      const auto loss = loss_of(net->forward(x), y);
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+      sum += loss.item<double>();
+      ++batches;
+      samples += static_cast<std::size_t>(idx.size(0));
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double train_loss = sum / std::max(1, batches);
+    double val_loss = train_loss;
+    if (val) {
+      torch::NoGradGuard no_grad;
+      net->eval();
+      double vs = 0;
+      int vb = 0;
+      for (int64_t first = 0; first < val->x.size(0); first += bs, ++vb) {
+        const int64_t last = std::min(val->x.size(0), first + bs);
+        vs += loss_of(net->forward(normalise(val->x.slice(0, first, last))),
+                      val->y.slice(0, first, last))
+                  .item<double>();
+      }
+      val_loss = vs / std::max(1, vb);
+    }
+    train_curve.push_back(train_loss);
+    val_curve.push_back(val_loss);
+    log += nlohmann::json{{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}}
+               .dump() +
+           "\n";
+    core::write_atomic_with(ckpt, [&](const fs::path& tmp) { torch::save(net, tmp.string()); });
+    core::write_file_atomic(fs::path(ckpt.string() + ".json"),
+                            seg_meta(o.input_size, o.width, classes, epoch).dump(1) + "\n");
+    core::write_atomic_with(opt_file,
+                            [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
+    core::write_file_atomic(log_file, log);
+    core::write_curves_png(o.out / "training.png", train_curve, val_curve);
+    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
+                 val_loss);
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    summary.last_val_loss = val_loss;
+  }
+  summary.samples_per_second = seconds > 0 ? samples / seconds : 0;
+  return summary;
+}
+
+struct SegModel::Impl {
+  SegNet net{nullptr};
+  std::vector<std::string> classes;
+  int input_size = 0;
+};
+
+SegModel::SegModel(const fs::path& model) : impl_(std::make_unique<Impl>()) {
+  const fs::path file = model / "seg.pt";
+  if (!fs::exists(file)) throw InputError(file.string(), "", "a segmentation checkpoint");
+  const auto meta = read_seg_meta(file);
+  try {
+    impl_->classes = meta.at("classes").get<std::vector<std::string>>();
+    impl_->input_size = meta.at("options").at("input_size").get<int>();
+    impl_->net =
+        SegNet(meta.at("options").at("width").get<int>(), static_cast<int>(impl_->classes.size()));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(file.string() + ".json", "options/classes", e.what());
+  }
+  load_weights(file, impl_->net);
+  impl_->net->eval();
+}
+
+SegModel::~SegModel() = default;
+
+const std::vector<std::string>& SegModel::classes() const {
+  return impl_->classes;
+}
+
+int SegModel::input_size() const {
+  return impl_->input_size;
+}
+
+std::vector<cv::Mat> SegModel::probabilities(const cv::Mat& bgr) const {
+  if (bgr.empty() || bgr.rows != bgr.cols || bgr.type() != CV_8UC3)
+    throw InputError("segmentation input", "image", "a non-empty square 8-bit BGR image");
+  const int s = impl_->input_size;
+  cv::Mat rgb;
+  cv::resize(bgr, rgb, cv::Size(s, s), 0, 0, cv::INTER_AREA);
+  cv::cvtColor(rgb, rgb, cv::COLOR_BGR2RGB);
+  const auto x = torch::from_blob(rgb.data, {1, s, s, 3}, torch::kUInt8).permute({0, 3, 1, 2});
+  torch::NoGradGuard no_grad;
+  const auto p = torch::softmax(impl_->net->forward(normalise(x.contiguous())), 1)[0].contiguous();
+  std::vector<cv::Mat> planes;
+  for (int64_t c = 0; c < p.size(0); ++c)
+    planes.push_back(cv::Mat(s, s, CV_32F, p[c].data_ptr<float>()).clone());
+  return planes;
+}
+
+SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::string& split,
+                        int limit) {
+  const auto& classes = model.classes();
+  const int k = static_cast<int>(classes.size()), s = model.input_size();
+  const SegData d = load_split(data, split, s, limit, classes);
+  std::vector<int64_t> inter(k + 1, 0), uni(k + 1, 0);
+  SegMetrics m;
+  int votes_right = 0, voted = 0;
+  for (int64_t i = 0; i < d.x.size(0); ++i) {
+    const auto xi = d.x[i].permute({1, 2, 0}).contiguous();
+    cv::Mat rgb(s, s, CV_8UC3, xi.data_ptr<uint8_t>()), bgr;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    const auto probs = model.probabilities(bgr);
+    const auto* truth = d.y[i].data_ptr<int64_t>();
+    std::vector<double> vote(k, 0);
+    for (int p = 0; p < s * s; ++p) {
+      int best = 0;
+      for (int c = 1; c < k; ++c)
+        if (probs[c].ptr<float>()[p] > probs[best].ptr<float>()[p]) best = c;
+      const int t = static_cast<int>(truth[p]);
+      for (int c = 0; c < k; ++c) {
+        inter[c] += best == c && t == c;
+        uni[c] += best == c || t == c;
+      }
+      inter[k] += best > 1 && t > 1;  // any object class
+      uni[k] += best > 1 || t > 1;
+      if (best > 1) vote[best] += 1;
+    }
+    if (d.category[i] > 1) {
+      ++voted;
+      votes_right += std::max_element(vote.begin(), vote.end()) - vote.begin() == d.category[i];
+    }
+  }
+  m.images = static_cast<int>(d.x.size(0));
+  for (int c = 0; c <= k; ++c)
+    m.iou[c < k ? classes[c] : "object"] = uni[c] ? static_cast<double>(inter[c]) / uni[c] : 0;
+  m.category_accuracy = voted ? static_cast<double>(votes_right) / voted : 0;
+  return m;
+}
+
+}  // namespace tograsp::nets
