@@ -86,10 +86,18 @@ void add_mine_command(CLI::App& app, Context& ctx) {
                 "Reject retrievals less probable than this");
   m->add_option("--max-offset", a.options.max_offset,
                 "Reject palms farther than this from the retrieved mesh (metres)");
+  static bool no_contact_depth = false;
+  m->add_flag("--no-contact-depth", no_contact_depth,
+              "Keep HOPS's object depth (default: settle it where the hand touches the mesh)");
   m->add_option("--chunk", a.options.chunk, "Images per chunk (the unit of --resume and --shard)");
   m->add_option("--shard", a.shard, "Mine only the chunks k with k % N == i");
   m->add_flag("--resume", a.options.resume, "Keep the chunks already written");
-  m->callback([&ctx, m] { ctx.action = [&ctx, m] { mine_images(*m, ctx, a); }; });
+  m->callback([&ctx, m] {
+    ctx.action = [&ctx, m] {
+      a.options.contact_depth = !no_contact_depth;
+      mine_images(*m, ctx, a);
+    };
+  });
 }
 
 }  // namespace tograsp::cli

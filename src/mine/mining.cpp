@@ -52,6 +52,7 @@ json run_description(const MineOptions& o) {
           {"fov_deg", o.fov_deg},
           {"min_probability", o.min_probability},
           {"max_offset", o.max_offset},
+          {"contact_depth", o.contact_depth},
           {"chunk", o.chunk}};
 }
 
@@ -132,8 +133,16 @@ class Miner {
                            o_.min_probability));
         continue;
       }
-      const geometry::Pose T = object_frame(p.T_camera_object, p.T_camera_hand_refined);
-      const grasp::SurfaceGrasp g = grasp::surface_grasp(predictor_.hand(), mesh(p), T);
+      const Known& m = mesh(p);
+      geometry::Pose T_co = p.T_camera_object;
+      if (o_.contact_depth) {
+        double scale = 1;
+        T_co = settle_depth(predictor_.hand(), p.beta_refined, p.T_camera_hand_refined, T_co,
+                            m.field, 0.3, &scale);
+        rec["depth_scale"] = scale;
+      }
+      const geometry::Pose T = object_frame(T_co, p.T_camera_hand_refined);
+      const grasp::SurfaceGrasp g = grasp::surface_grasp(predictor_.hand(), m.mesh, T);
       rec["T_object_hand"] = geometry::pose_to_json(T);
       rec["beta"] =
           std::vector<double>(p.beta_refined.data(), p.beta_refined.data() + hand::kJoints);
@@ -159,13 +168,22 @@ class Miner {
     rec["reason"] = reason;
   }
 
-  const geometry::Mesh& mesh(const nets::HopsPrediction& p) {
+  // A retrieved mesh with its distance field (for settle_depth), loaded once.
+  struct Known {
+    geometry::Mesh mesh;
+    geometry::DistanceField field;
+  };
+  const Known& mesh(const nets::HopsPrediction& p) {
     const std::string key = p.category + "/" + p.mesh_id;
     auto it = meshes_.find(key);
     if (it == meshes_.end()) {
       const auto& lib = predictor_.library();
-      for (const auto& e : lib.entries(p.category))
-        if (e.id == p.mesh_id) it = meshes_.emplace(key, lib.load(e).mesh).first;
+      for (const auto& e : lib.entries(p.category)) {
+        if (e.id != p.mesh_id) continue;
+        auto mesh = lib.load(e).mesh;
+        geometry::DistanceField field(mesh, 0.003, 0.03);
+        it = meshes_.emplace(key, Known{std::move(mesh), std::move(field)}).first;
+      }
       if (it == meshes_.end())
         throw InputError(lib.dir().string(), "mesh " + key, "a mesh of the library");
     }
@@ -176,7 +194,7 @@ class Miner {
   const objects::CategoryRegistry& reg_;
   nets::HopsPredictor predictor_;
   std::unique_ptr<Preprocessor> pre_;
-  std::map<std::string, geometry::Mesh> meshes_;
+  std::map<std::string, Known> meshes_;
 };
 
 // The outputs from every chunk's records, in image order.
@@ -242,6 +260,37 @@ geometry::Pose object_frame(const geometry::Pose& T_camera_object,
   return T_camera_object.inverse() * T_camera_hand;
 }
 
+geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
+                            const geometry::Pose& T_camera_hand,
+                            const geometry::Pose& T_camera_object,
+                            const geometry::DistanceField& field, double range, double* scale) {
+  const auto pads = hand.pose(beta).pads;
+  std::vector<Eigen::Vector3d> in_camera;
+  for (const auto& pad : pads) in_camera.push_back(T_camera_hand * pad.point);
+  auto cost = [&](double f) {
+    geometry::Pose T = T_camera_object;
+    T.translation() *= f;
+    const geometry::Pose T_object_camera = T.inverse();
+    double c = 0;
+    for (const auto& q : in_camera)
+      c += std::min(std::abs(field.distance(T_object_camera * q)), 0.015);
+    return c;
+  };
+  // Ties (all pads beyond the cap) keep the factor nearest 1.
+  double best = 1, best_cost = cost(1);
+  const int steps = static_cast<int>(std::round(range / 0.01));
+  for (int k = -steps; k <= steps; ++k) {
+    const double f = 1 + 0.01 * k, c = cost(f);
+    if (c < best_cost - 1e-12 ||
+        (std::abs(c - best_cost) <= 1e-12 && std::abs(f - 1) < std::abs(best - 1)))
+      best = f, best_cost = c;
+  }
+  if (scale) *scale = best;
+  geometry::Pose T = T_camera_object;
+  T.translation() *= best;
+  return T;
+}
+
 MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
     throw InputError("--shard", fmt::format("{}/{}", o.shard_index, o.shard_count),
@@ -289,7 +338,9 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
   core::write_file_atomic(run_file, description.dump(1) + "\n");
   if (!todo.empty()) {
     Miner miner(o, reg);
-    core::Progress progress("mine", todo.size() * static_cast<std::size_t>(o.chunk));
+    std::size_t total = 0;
+    for (const int k : todo) total += std::min(o.chunk, s.images - k * o.chunk);
+    core::Progress progress("mine", total);
     for (const int k : todo) {
       const auto first = images.begin() + static_cast<std::ptrdiff_t>(k) * o.chunk;
       const auto last = images.begin() + std::min<std::ptrdiff_t>(s.images, (k + 1LL) * o.chunk);

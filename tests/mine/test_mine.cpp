@@ -66,6 +66,31 @@ TEST(Mine, GraspFromKnownHandPoseOnKnownMesh) {
   EXPECT_NEAR(back.offset, g.offset, 1e-9);
 }
 
+// A hand resting on a box, the box seen 12 % too far: settling its depth on the hand's
+// contacts brings it back along its ray.
+TEST(Mine, SettleDepthFindsTheTouchingDepth) {
+  const auto box = testing::box_mesh(0.16, 0.12, 0.05);
+  grasp::SurfaceGrasp g;
+  g.point = Vector3d(0, 0, 0.025);
+  g.normal = Vector3d::UnitZ();
+  g.offset = 0.0;
+  core::Rng rng(5);
+  const Pose T_co = random_pose(rng);
+  const Pose T_ch = T_co * grasp::hand_pose(hand_model(), g);
+  const geometry::DistanceField field(box, 0.003, 0.03);
+  Pose far = T_co;
+  far.translation() *= 1.12;
+  double scale = 0;
+  const Pose settled =
+      settle_depth(hand_model(), hand::Beta::Zero(), T_ch, far, field, 0.3, &scale);
+  EXPECT_NEAR(scale, 1 / 1.12, 0.011);
+  EXPECT_LT((settled.translation() - T_co.translation()).norm(), 0.008);
+  EXPECT_TRUE(near_matrix(settled.linear(), T_co.linear(), 1e-12));
+  // Already touching: kept.
+  settle_depth(hand_model(), hand::Beta::Zero(), T_ch, T_co, field, 0.3, &scale);
+  EXPECT_NEAR(scale, 1.0, 0.011);
+}
+
 // Planes over the square view of a 200 x 100 image (padded by 50 rows above and below).
 TEST(Mine, DetectionFromProbabilitiesMapsRegionsToTheImage) {
   const std::vector<std::string> classes = {"background", "hand", "knife", "cup", "spoon"};

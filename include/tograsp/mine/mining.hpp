@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/transform.hpp"
+#include "tograsp/hand/hand_model.hpp"
 #include "tograsp/objects/category.hpp"
 
 namespace tograsp::mine {
@@ -21,8 +23,9 @@ struct MineOptions {
   std::filesystem::path preprocessor;  // a segmentation model directory or an ONNX .yaml
   std::filesystem::path library;       // the meshes to retrieve from
   double fov_deg = 50;                 // horizontal field of view of the images
-  double min_probability = 0.3;        // retrieval probability below which an image is rejected
+  double min_probability = 0.05;       // retrieval probability below which an image is rejected
   double max_offset = 0.05;            // metres: |s| beyond which the hand is not at the object
+  bool contact_depth = true;           // settle the object's depth on the hand (settle_depth)
   int chunk = 64;                      // images per output chunk (the unit of resume and shards)
   int shard_index = 0, shard_count = 1;
   bool resume = false;
@@ -43,5 +46,16 @@ MineStats mine(const MineOptions& options, const objects::CategoryRegistry& cate
 // The hand pose in the object frame from camera-frame poses: T_camera_object^-1 T_camera_hand.
 geometry::Pose object_frame(const geometry::Pose& T_camera_object,
                             const geometry::Pose& T_camera_hand);
+
+// The object moved along its viewing ray (its pixel kept, depth times a factor in
+// [1 - range, 1 + range]) to where the hand's virtual contacts lie nearest its surface: the
+// sum over pads of min(|signed distance|, 15 mm), minimised on a 1 % grid. Depth is what an
+// image tells least; a holding hand touches the object. `field`: the mesh's, object frame.
+// `scale` receives the factor.
+geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
+                            const geometry::Pose& T_camera_hand,
+                            const geometry::Pose& T_camera_object,
+                            const geometry::DistanceField& field, double range = 0.3,
+                            double* scale = nullptr);
 
 }  // namespace tograsp::mine
