@@ -134,14 +134,15 @@ class Miner {
         continue;
       }
       const Known& m = mesh(p);
-      geometry::Pose T_co = p.T_camera_object;
+      const geometry::Pose T_co = p.T_camera_object;
+      geometry::Pose T_ch = p.T_camera_hand_refined;
       if (o_.contact_depth) {
         double scale = 1;
-        T_co = settle_depth(predictor_.hand(), p.beta_refined, p.T_camera_hand_refined, T_co,
-                            m.field, 0.3, &scale);
-        rec["depth_scale"] = scale;
+        T_ch = settle_depth(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field, 0.3, &scale);
+        rec["hand_depth_scale"] = scale;
       }
-      const geometry::Pose T = object_frame(T_co, p.T_camera_hand_refined);
+      rec["T_camera_hand_settled"] = geometry::pose_to_json(T_ch);
+      const geometry::Pose T = object_frame(T_co, T_ch);
       const grasp::SurfaceGrasp g = grasp::surface_grasp(predictor_.hand(), m.mesh, T);
       rec["T_object_hand"] = geometry::pose_to_json(T);
       rec["beta"] =
@@ -265,15 +266,13 @@ geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
                             const geometry::Pose& T_camera_object,
                             const geometry::DistanceField& field, double range, double* scale) {
   const auto pads = hand.pose(beta).pads;
-  std::vector<Eigen::Vector3d> in_camera;
-  for (const auto& pad : pads) in_camera.push_back(T_camera_hand * pad.point);
+  const geometry::Pose T_object_camera = T_camera_object.inverse();
   auto cost = [&](double f) {
-    geometry::Pose T = T_camera_object;
+    geometry::Pose T = T_camera_hand;
     T.translation() *= f;
-    const geometry::Pose T_object_camera = T.inverse();
     double c = 0;
-    for (const auto& q : in_camera)
-      c += std::min(std::abs(field.distance(T_object_camera * q)), 0.015);
+    for (const auto& pad : pads)
+      c += std::min(std::abs(field.distance(T_object_camera * (T * pad.point))), 0.015);
     return c;
   };
   // Ties (all pads beyond the cap) keep the factor nearest 1.
@@ -286,7 +285,7 @@ geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
       best = f, best_cost = c;
   }
   if (scale) *scale = best;
-  geometry::Pose T = T_camera_object;
+  geometry::Pose T = T_camera_hand;
   T.translation() *= best;
   return T;
 }

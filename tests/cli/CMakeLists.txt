@@ -11,6 +11,7 @@ endforeach()
 add_test(NAME cli.reproducible
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.hops COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hops.sh $<TARGET_FILE:tograsp>)
+add_test(NAME cli.mine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mine.sh $<TARGET_FILE:tograsp>)
 # The CLI links Ceres, whose Debian package drags in ATLAS: LibTorch must still get OpenBLAS.
 add_test(NAME cli.fast_blas
          COMMAND bash -c "! $<TARGET_FILE:tograsp> hand info 2>&1 >/dev/null | grep -q 'slow BLAS'")

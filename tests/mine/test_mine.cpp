@@ -66,8 +66,8 @@ TEST(Mine, GraspFromKnownHandPoseOnKnownMesh) {
   EXPECT_NEAR(back.offset, g.offset, 1e-9);
 }
 
-// A hand resting on a box, the box seen 12 % too far: settling its depth on the hand's
-// contacts brings it back along its ray.
+// A hand resting on a box, seen 12 % too far: settling its depth on its contacts brings it
+// back along its ray.
 TEST(Mine, SettleDepthFindsTheTouchingDepth) {
   const auto box = testing::box_mesh(0.16, 0.12, 0.05);
   grasp::SurfaceGrasp g;
@@ -78,15 +78,15 @@ TEST(Mine, SettleDepthFindsTheTouchingDepth) {
   const Pose T_co = random_pose(rng);
   const Pose T_ch = T_co * grasp::hand_pose(hand_model(), g);
   const geometry::DistanceField field(box, 0.003, 0.03);
-  Pose far = T_co;
+  Pose far = T_ch;
   far.translation() *= 1.12;
   double scale = 0;
   const Pose settled =
-      settle_depth(hand_model(), hand::Beta::Zero(), T_ch, far, field, 0.3, &scale);
+      settle_depth(hand_model(), hand::Beta::Zero(), far, T_co, field, 0.3, &scale);
   EXPECT_NEAR(scale, 1 / 1.12, 0.011);
-  EXPECT_LT((settled.translation() - T_co.translation()).norm(), 0.008);
-  EXPECT_TRUE(near_matrix(settled.linear(), T_co.linear(), 1e-12));
-  // Already touching: kept.
+  EXPECT_LT((settled.translation() - T_ch.translation()).norm(), 0.008);
+  EXPECT_TRUE(near_matrix(settled.linear(), T_ch.linear(), 1e-12));
+  // Already touching: kept (within the 1 % grid).
   settle_depth(hand_model(), hand::Beta::Zero(), T_ch, T_co, field, 0.3, &scale);
   EXPECT_NEAR(scale, 1.0, 0.011);
 }

@@ -25,7 +25,7 @@ struct MineOptions {
   double fov_deg = 50;                 // horizontal field of view of the images
   double min_probability = 0.05;       // retrieval probability below which an image is rejected
   double max_offset = 0.05;            // metres: |s| beyond which the hand is not at the object
-  bool contact_depth = true;           // settle the object's depth on the hand (settle_depth)
+  bool contact_depth = true;           // settle the hand's depth on the object (settle_depth)
   int chunk = 64;                      // images per output chunk (the unit of resume and shards)
   int shard_index = 0, shard_count = 1;
   bool resume = false;
@@ -47,11 +47,11 @@ MineStats mine(const MineOptions& options, const objects::CategoryRegistry& cate
 geometry::Pose object_frame(const geometry::Pose& T_camera_object,
                             const geometry::Pose& T_camera_hand);
 
-// The object moved along its viewing ray (its pixel kept, depth times a factor in
-// [1 - range, 1 + range]) to where the hand's virtual contacts lie nearest its surface: the
+// The hand moved along its viewing ray (its pixel kept, depth times a factor in
+// [1 - range, 1 + range]) to where its virtual contacts lie nearest the object's surface: the
 // sum over pads of min(|signed distance|, 15 mm), minimised on a 1 % grid. Depth is what an
 // image tells least; a holding hand touches the object. `field`: the mesh's, object frame.
-// `scale` receives the factor.
+// `scale` receives the factor. Returns the new T_camera_hand.
 geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
                             const geometry::Pose& T_camera_hand,
                             const geometry::Pose& T_camera_object,
