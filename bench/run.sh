@@ -36,3 +36,7 @@ echo "## HOPS network (2 threads)"
 echo
 echo "## LibTorch sgemm"
 "$build/bench/bench_blas" --benchmark_counters_tabular=true
+
+echo
+echo "## Mining (all cores)"
+bench/bench_mine.sh "$build"

@@ -89,6 +89,8 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   static bool no_contact_depth = false;
   m->add_flag("--no-contact-depth", no_contact_depth,
               "Keep HOPS's hand depth (default: settle it where the hand touches the mesh)");
+  m->add_option("--overlays", a.options.overlay_every,
+                "An overlay PNG (masks, mesh, hand, outcome) for every n-th image (0: none)");
   m->add_option("--chunk", a.options.chunk, "Images per chunk (the unit of --resume and --shard)");
   m->add_option("--shard", a.shard, "Mine only the chunks k with k % N == i");
   m->add_flag("--resume", a.options.resume, "Keep the chunks already written");

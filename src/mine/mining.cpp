@@ -3,20 +3,25 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/activity.hpp"
 #include "tograsp/dataset/network_input.hpp"
 #include "tograsp/grasp/representation.hpp"
+#include "tograsp/hand/ik.hpp"
 #include "tograsp/mine/distribution.hpp"
 #include "tograsp/mine/preprocess.hpp"
 #include "tograsp/nets/hops_predict.hpp"
+#include "tograsp/render/overlay.hpp"
 
 namespace tograsp::mine {
 
@@ -75,6 +80,8 @@ class Miner {
     std::vector<std::size_t> waiting;  // records that go through HOPS
     std::vector<std::string> categories;
     std::vector<render::Camera> cameras;
+    std::vector<cv::Mat> originals(images.size());  // kept for overlays
+    std::vector<Detection> detections(images.size());
     for (const auto& a : images) {
       json r = {{"image", a.image.lexically_relative(o_.images).generic_string()},
                 {"line", a.line},
@@ -83,12 +90,16 @@ class Miner {
       const std::size_t at = records.size();
       records.push_back(std::move(r));
       json& rec = records.back();
+      Clock clock(seconds_[0]);
       const cv::Mat image = cv::imread(a.image.string(), cv::IMREAD_COLOR);
       if (image.empty()) {
         reject(rec, "unreadable", "the image cannot be decoded");
         continue;
       }
+      clock.next(seconds_[1]);
       const Detection d = pre_->detect(image);
+      clock.next(seconds_[2]);
+      if (overlay(a)) originals[at] = image, detections[at] = d;
       if (!d.has_hand()) {
         reject(rec, "no_hand", "no hand found");
         continue;
@@ -118,8 +129,53 @@ class Miner {
       categories.push_back(d.category);
       cameras.push_back(n.camera);
     }
-    if (waiting.empty()) return records;
+    if (!waiting.empty()) settle(records, batch, waiting, categories, cameras);
+    for (std::size_t i = 0; i < images.size(); ++i)
+      if (overlay(images[i])) draw(images[i], originals[i], detections[i], records[i]);
+    return records;
+  }
+
+  // Seconds spent reading, pre-processing, making network inputs, in HOPS, then on g.
+  void log_timings(int images) const {
+    const double n = std::max(1, images) / 1000.0;
+    spdlog::info(
+        "mine: per image {:.2f} ms reading, {:.2f} ms pre-processing, {:.2f} ms network input, "
+        "{:.2f} ms HOPS, {:.2f} ms object frame, depth and g",
+        seconds_[0] / n, seconds_[1] / n, seconds_[2] / n, seconds_[3] / n, seconds_[4] / n);
+  }
+
+ private:
+  // Adds the time from construction (or the last next()) to a counter.
+  class Clock {
+   public:
+    explicit Clock(double& into) : into_(&into), start_(std::chrono::steady_clock::now()) {}
+    ~Clock() { stop(); }
+    void next(double& into) {
+      stop();
+      into_ = &into;
+    }
+
+   private:
+    void stop() {
+      const auto now = std::chrono::steady_clock::now();
+      *into_ += std::chrono::duration<double>(now - start_).count();
+      start_ = now;
+    }
+    double* into_;
+    std::chrono::steady_clock::time_point start_;
+  };
+
+  bool overlay(const dataset::ActivityImage& a) const {
+    return o_.overlay_every > 0 && (a.line - 1) % o_.overlay_every == 0;
+  }
+
+  // HOPS over the batch, then g for each record that reached it.
+  void settle(std::vector<json>& records, const dataset::Batch& batch,
+              const std::vector<std::size_t>& waiting, const std::vector<std::string>& categories,
+              const std::vector<render::Camera>& cameras) {
+    Clock clock(seconds_[3]);
     const auto predictions = predictor_.predict(batch, categories);
+    clock.next(seconds_[4]);
     for (std::size_t i = 0; i < waiting.size(); ++i) {
       json& rec = records[waiting[i]];
       const auto p = nets::for_camera(predictions[i], predictor_.camera(), cameras[i]);
@@ -159,10 +215,51 @@ class Miner {
       rec["confidence"] =
           p.probability * rec["hand_score"].get<double>() * rec["object_score"].get<double>();
     }
-    return records;
   }
 
- private:
+  // The image with the masks' outlines (hand orange, object blue), the retrieved mesh at its
+  // pose, the hand's keypoints (yellow) and the outcome.
+  void draw(const dataset::ActivityImage& a, const cv::Mat& image, const Detection& d,
+            const json& rec) {
+    cv::Mat out =
+        image.empty() ? cv::Mat(240, 320, CV_8UC3, cv::Scalar(255, 255, 255)) : image.clone();
+    const double scale = std::max(1.0, 480.0 / std::max(out.cols, out.rows));
+    cv::resize(out, out, cv::Size(), scale, scale, cv::INTER_LINEAR);
+    for (const auto& [mask, colour] : {std::pair{d.hand_mask, cv::Scalar(0, 140, 255)},
+                                       std::pair{d.object_mask, cv::Scalar(255, 90, 0)}}) {
+      if (mask.empty()) continue;
+      cv::Mat big;
+      cv::resize(mask, big, out.size(), 0, 0, cv::INTER_NEAREST);
+      std::vector<std::vector<cv::Point>> contours;
+      cv::findContours(big, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+      cv::drawContours(out, contours, -1, colour, 2, cv::LINE_AA);
+    }
+    if (rec.contains("T_object_hand") && !image.empty()) {
+      const auto camera = render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180);
+      const auto T_co = geometry::pose_from_json(rec["T_camera_object"], "record");
+      const auto T_ch = T_co * geometry::pose_from_json(rec["T_object_hand"], "record");
+      nets::HopsPrediction p;
+      p.category = rec["category"], p.mesh_id = rec["mesh_id"];
+      render::draw_silhouette(out, camera, mesh(p).mesh, T_co, cv::Scalar(255, 120, 0), scale);
+      render::draw_axes(out, camera, T_co, 0.05, scale);
+      hand::Beta beta;
+      for (int j = 0; j < hand::kJoints; ++j) beta[j] = rec["beta"][j];
+      std::array<Eigen::Vector2d, hand::kKeypoints> uv;
+      const auto k = hand::posed_keypoints(predictor_.hand(), T_ch, beta);
+      for (int j = 0; j < hand::kKeypoints; ++j) uv[j] = camera.project(k[j]);
+      render::draw_hand(out, uv, cv::Scalar(0, 255, 255), scale);
+    }
+    const std::string label =
+        rec["status"] == "mined"
+            ? fmt::format("{} {}: {} p={:.2f}", rec.value("category", ""), a.task,
+                          rec.value("mesh_id", ""), rec.value("probability", 0.0))
+            : a.task + ": " + rec.value("reason", "");
+    cv::rectangle(out, cv::Rect(0, 0, out.cols, 24), cv::Scalar(255, 255, 255), cv::FILLED);
+    cv::putText(out, label, {6, 17}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
+                cv::LINE_AA);
+    core::write_png(o_.out / "overlays" / fmt::format("{:06d}.png", a.line), out);
+  }
+
   static void reject(json& rec, const std::string& code, const std::string& reason) {
     rec["status"] = "rejected";
     rec["rejection"] = code;
@@ -196,6 +293,7 @@ class Miner {
   nets::HopsPredictor predictor_;
   std::unique_ptr<Preprocessor> pre_;
   std::map<std::string, Known> meshes_;
+  double seconds_[5] = {0, 0, 0, 0, 0};
 };
 
 // The outputs from every chunk's records, in image order.
@@ -334,6 +432,7 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
     todo.push_back(k);
   }
   fs::create_directories(chunks);
+  if (o.overlay_every > 0) fs::create_directories(o.out / "overlays");
   core::write_file_atomic(run_file, description.dump(1) + "\n");
   if (!todo.empty()) {
     Miner miner(o, reg);
@@ -349,6 +448,7 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
       ++s.chunks_written;
       progress.tick(static_cast<std::size_t>(last - first));
     }
+    miner.log_timings(static_cast<int>(total));
   }
   std::vector<json> records;
   for (int k = 0; k < s.chunks; ++k) {

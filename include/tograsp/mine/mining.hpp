@@ -26,6 +26,7 @@ struct MineOptions {
   double min_probability = 0.05;       // retrieval probability below which an image is rejected
   double max_offset = 0.05;            // metres: |s| beyond which the hand is not at the object
   bool contact_depth = true;           // settle the hand's depth on the object (settle_depth)
+  int overlay_every = 0;               // an overlay PNG for every n-th image (0: none)
   int chunk = 64;                      // images per output chunk (the unit of resume and shards)
   int shard_index = 0, shard_count = 1;
   bool resume = false;
@@ -39,8 +40,9 @@ struct MineStats {
 
 // Runs the chunks of this shard, then, when every chunk of the set is present (from any
 // shard), writes the outputs: grasps/<category>/<task>.jsonl, rejected.jsonl, summary.md,
-// distribution/<category>_<task>.{png,ply}. Throws InputError for bad labels, models or
-// options, and for an output folder of another run or with chunks but no --resume.
+// distribution/<category>_<task>.{png,ply}; overlays/<line>.png as the chunks are mined. Throws
+// InputError for bad labels, models or options, and for an output folder of another run or with
+// chunks but no --resume.
 MineStats mine(const MineOptions& options, const objects::CategoryRegistry& categories);
 
 // The hand pose in the object frame from camera-frame poses: T_camera_object^-1 T_camera_hand.
