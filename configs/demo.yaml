@@ -10,3 +10,6 @@ synth:
 hops:
   epochs: 3               # HOPS training epochs on the synthetic samples (a smoke run)
   batch: 32
+seg:
+  epochs: 8               # segmentation network epochs on the synthetic samples (pre-processing)
+  batch: 16

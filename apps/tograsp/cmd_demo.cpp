@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
@@ -10,8 +11,13 @@
 #include "tograsp/core/config.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/dataset/writer.hpp"
+#include "tograsp/grasp/rules.hpp"
+#include "tograsp/mine/evaluate.hpp"
+#include "tograsp/mine/mining.hpp"
 #include "tograsp/nets/hops_trainer.hpp"
+#include "tograsp/nets/seg.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp_builtin_configs.hpp"
 
@@ -28,6 +34,7 @@ struct DemoConfig {
   int task_grasps_per_object = 4;
   int synth_count = 512;
   int hops_epochs = 3, hops_batch = 32;
+  int seg_epochs = 8, seg_batch = 16;
 };
 
 // A count from the demo config, at least 1.
@@ -38,7 +45,7 @@ int count(const core::Config& c, const std::string& key, int fallback) {
 }
 
 DemoConfig read_demo_config(const core::Config& cfg) {
-  cfg.check_keys({"objects", "grasps", "synth", "hops"});
+  cfg.check_keys({"objects", "grasps", "synth", "hops", "seg"});
   DemoConfig d;
   const core::Config o = cfg.section("objects");
   o.check_keys({"per_category", "sheet_columns"});
@@ -60,6 +67,12 @@ DemoConfig read_demo_config(const core::Config& cfg) {
     h.check_keys({"epochs", "batch"});
     d.hops_epochs = count(h, "epochs", d.hops_epochs);
     d.hops_batch = count(h, "batch", d.hops_batch);
+  }
+  if (cfg.has("seg")) {
+    const core::Config g = cfg.section("seg");
+    g.check_keys({"epochs", "batch"});
+    d.seg_epochs = count(g, "epochs", d.seg_epochs);
+    d.seg_batch = count(g, "batch", d.seg_batch);
   }
   return d;
 }
@@ -164,12 +177,45 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "`activity/labels.txt` | {:.1f} s |\n",
       synth.count, seconds_since(t));
 
+  // Pre-processing network and mining of the activity set, evaluated against its truth.
+  t = clock::now();
+  nets::SegTrainOptions seg;
+  seg.data = out / "synth";
+  seg.out = out / "seg";
+  seg.epochs = demo.seg_epochs;
+  seg.batch_size = demo.seg_batch;
+  seg.resume = true;
+  seg.seed = ctx.seed;
+  nets::train_seg(seg);
+  const auto seg_metrics = nets::evaluate_seg(nets::SegModel(seg.out), seg.data, "test");
+  mine::MineOptions mo;
+  mo.images = out / "activity";
+  mo.labels = out / "activity" / "labels.txt";
+  mo.out = out / "mined";
+  mo.hops_model = train.out;
+  mo.preprocessor = seg.out;
+  mo.library = lib;
+  mo.overlay_every = 8;
+  mo.resume = true;
+  const auto mined = mine::mine(mo, reg);
+  const auto mine_rows = mine::evaluate_mining(mo.out, mo.images / "ground_truth.jsonl", lib, reg,
+                                               grasp::Rules::builtin(reg));
+  std::vector<cv::Mat> overlays;
+  for (const auto& f : fs::directory_iterator(mo.out / "overlays")) {
+    if (overlays.size() < 8 && f.path().extension() == ".png")
+      overlays.push_back(cv::imread(f.path().string()));
+  }
+  if (!overlays.empty()) core::write_png(out / "mining-overlays.png", core::tile_grid(overlays, 4));
+  rows += fmt::format(
+      "| segmentation network ({} epochs) and mining of the activity set | `seg/`, `mined/` "
+      "(`summary.md`, `grasps/`, `distribution/`) | {:.1f} s |\n",
+      demo.seg_epochs, seconds_since(t));
+
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
-  for (const char* stage :
-       {"mining activity images", "TOG-T / TOG-S networks", "robot-side grasp selection"}) {
+  for (const char* stage : {"TOG-T / TOG-S networks", "robot-side grasp selection"}) {
     report += fmt::format("| {} | not built yet | |\n", stage);
   }
   report +=
@@ -194,9 +240,24 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   std::string line;
   std::getline(md, line);  // the evaluation's title
   while (std::getline(md, line)) report += (line.rfind("## ", 0) == 0 ? "#" : "") + line + "\n";
+  report += fmt::format(
+      "\n## Mining (a smoke run: HOPS and the segmentation are barely trained)\n\n"
+      "Segmentation on the synthetic test split ({} images): hand IoU {:.2f}, object IoU {:.2f}, "
+      "category accuracy {:.2f}.\n\n{} activity images: {} mined, {} rejected "
+      "(`mined/summary.md` has the reasons). Against the ground truth:\n\n{}\n",
+      seg_metrics.images, seg_metrics.iou.at("hand"), seg_metrics.iou.at("object"),
+      seg_metrics.category_accuracy, mined.images, mined.mined, mined.rejected,
+      mine::evaluation_markdown(mine_rows));
+  if (fs::exists(mo.out / "distribution" / "overview.png"))
+    report +=
+        "Mined contacts per category and "
+        "task:\n\n![distribution](mined/distribution/overview.png)\n\n";
+  if (!overlays.empty())
+    report +=
+        "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mining-overlays.png)\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
-  spdlog::warn("stages after HOPS are not built yet; the report lists them");
+  spdlog::warn("stages after mining are not built yet; the report lists them");
 }
 
 }  // namespace

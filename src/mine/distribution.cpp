@@ -76,8 +76,11 @@ std::map<std::pair<std::string, std::string>, std::string> write_distributions(
       const double x = (density[t[0]] + density[t[1]] + density[t[2]]) / 3;
       binned.face_parts[f] = std::min(kBins - 1, static_cast<int>(x * kBins));
     }
-    Eigen::Matrix3d front = objects::sheet_view(category), back = front;
-    back.row(0) *= -1, back.row(2) *= -1;
+    // The back: the object turned half a turn about the image's vertical.
+    const Eigen::Matrix3d front = objects::sheet_view(category),
+                          back =
+                              front * Eigen::AngleAxisd(M_PI, front.row(1).transpose().normalized())
+                                          .toRotationMatrix();
     cv::Mat a = render::render_preview(binned, bin_colours, front, 256),
             b = render::render_preview(binned, bin_colours, back, 256), pic;
     cv::hconcat(a, b, pic);

@@ -24,8 +24,9 @@ mkdir -p "$work/models"
 ln -s "$work/lib" "$work/models/library"
 python3 -c "import sys; sys.stdout.buffer.write(b'P6 32 32 255\n' + b'\xff' * 32 * 32 * 3)" \
   > "$work/act/blank.ppm"
+head -c 64 /dev/urandom > "$work/act/corrupt.png"
 cp "$work/act/labels.txt" "$work/labels.txt"
-echo "blank.ppm 0 pour" >> "$work/labels.txt"
+printf 'blank.ppm 0 pour\ncorrupt.png 0 cut\n' >> "$work/labels.txt"
 lines=$(grep -c . "$work/labels.txt")
 
 m="mine --images $work/act --labels $work/labels.txt --models $work/models --fov 50 --chunk 3"
@@ -39,6 +40,8 @@ images = sorted(r["image"] for r in mined + rejected)
 assert len(images) == lines == len(set(images)), (len(images), lines)
 blank = [r for r in rejected if r["image"] == "blank.ppm"]
 assert blank and blank[0]["rejection"] == "no_hand", blank
+corrupt = [r for r in rejected if r["image"] == "corrupt.png"]
+assert corrupt and corrupt[0]["rejection"] == "unreadable", corrupt
 for r in rejected:
     assert r["reason"] and r["rejection"] in (
         "unreadable", "no_hand", "no_object", "task_mismatch", "low_probability",

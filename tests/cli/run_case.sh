@@ -39,6 +39,13 @@ if [[ "$args" == *IN/implib* ]]; then
 fi
 mkdir -p "$IN/emptyfhb/Hand_pose_annotation_v1" "$IN/badfhb/Hand_pose_annotation_v1/S1/pour/1"
 printf '0 1 2 3\n' > "$IN/badfhb/Hand_pose_annotation_v1/S1/pour/1/skeleton.txt"
+mkdir -p "$IN/models/library" "$IN/act"
+printf '\x89PNG\r\n' > "$IN/act/a.png"
+printf 'a.png 3 pour\n' > "$IN/act/labels.txt"
+printf 'a.png pour\n' > "$IN/act/twofields.txt"
+printf 'a.png 3 juggle\n' > "$IN/act/badtask.txt"
+printf 'nope.png 3 pour\n' > "$IN/act/noimage.txt"
+printf '# nothing\n' > "$IN/act/empty.txt"
 mkdir -p "$IN/orphan/knife"
 printf '{}\n' > "$IN/orphan/knife/knife_0099.jsonl"
 if [[ "$args" == *IN/lib1* ]]; then
