@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <sstream>
 
@@ -11,7 +10,6 @@
 #include "tograsp/core/config.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
-#include "tograsp/core/image.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/mine/evaluate.hpp"
@@ -200,12 +198,6 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   const auto mined = mine::mine(mo, reg);
   const auto mine_rows = mine::evaluate_mining(mo.out, mo.images / "ground_truth.jsonl", lib, reg,
                                                grasp::Rules::builtin(reg));
-  std::vector<cv::Mat> overlays;
-  for (const auto& f : fs::directory_iterator(mo.out / "overlays")) {
-    if (overlays.size() < 8 && f.path().extension() == ".png")
-      overlays.push_back(cv::imread(f.path().string()));
-  }
-  if (!overlays.empty()) core::write_png(out / "mining-overlays.png", core::tile_grid(overlays, 4));
   rows += fmt::format(
       "| segmentation network ({} epochs) and mining of the activity set | `seg/`, `mined/` "
       "(`summary.md`, `grasps/`, `distribution/`) | {:.1f} s |\n",
@@ -252,9 +244,9 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
     report +=
         "Mined contacts per category and "
         "task:\n\n![distribution](mined/distribution/overview.png)\n\n";
-  if (!overlays.empty())
+  if (fs::exists(mo.out / "overlays.png"))
     report +=
-        "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mining-overlays.png)\n";
+        "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mined/overlays.png)\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
   spdlog::warn("stages after mining are not built yet; the report lists them");

@@ -347,6 +347,26 @@ MineStats write_outputs(const MineOptions& o, const std::vector<json>& records,
   }
   md += "\n| rejection | images |\n|---|---|\n";
   for (const auto& [code, count] : rejections) md += fmt::format("| {} | {} |\n", code, count);
+  if (fs::is_directory(o.out / "overlays")) {
+    // A sheet of the first overlays, in label order.
+    std::vector<fs::path> files;
+    for (const auto& f : fs::directory_iterator(o.out / "overlays"))
+      if (f.path().extension() == ".png") files.push_back(f.path());
+    std::sort(files.begin(), files.end());
+    std::vector<cv::Mat> tiles;
+    for (std::size_t i = 0; i < files.size() && tiles.size() < 16; ++i) {
+      cv::Mat m = cv::imread(files[i].string(), cv::IMREAD_COLOR), small;
+      if (m.empty()) continue;
+      cv::resize(m, small, cv::Size(240, 240), 0, 0, cv::INTER_AREA);
+      tiles.push_back(small);
+    }
+    if (!tiles.empty()) {
+      core::write_png(o.out / "overlays.png", core::tile_grid(tiles, 4));
+      md +=
+          "\nOverlays (masks: hand orange, object blue; retrieved mesh; hand yellow):\n\n"
+          "![overlays](overlays.png)\n";
+    }
+  }
   core::write_file_atomic(o.out / "summary.md", md);
   s.complete = true;
   return s;

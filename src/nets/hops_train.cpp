@@ -1,5 +1,7 @@
 #include "tograsp/nets/hops_train.hpp"
 
+#include "checkpoint.hpp"
+
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -167,17 +169,7 @@ torch::Tensor voxel_tensor(const geometry::VoxelGrid& g) {
 int load_checkpoint(const fs::path& file, HopsNet& net,
                     const std::vector<std::string>& categories) {
   const fs::path meta_file = file.string() + ".json";
-  nlohmann::json meta;
-  try {
-    meta = nlohmann::json::parse(core::read_file(meta_file));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(meta_file.string(), "",
-                     std::string("a checkpoint description (") + e.what() + ")");
-  }
-  if (meta.value("format", -1) != kCheckpointFormat || meta.value("network", "") != "hops") {
-    throw InputError(meta_file.string(), "format",
-                     "a HOPS checkpoint of format " + std::to_string(kCheckpointFormat));
-  }
+  const nlohmann::json meta = read_checkpoint_meta(file, "hops", kCheckpointFormat, "HOPS");
   if (meta.value("options", nlohmann::json()) != options_json(net->options())) {
     throw InputError(meta_file.string(), "options",
                      "the network options of this run: " + options_json(net->options()).dump());

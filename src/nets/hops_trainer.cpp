@@ -19,6 +19,8 @@
 #include "tograsp/nets/hops_train.hpp"
 #include "tograsp/objects/library.hpp"
 
+#include "checkpoint.hpp"
+
 namespace tograsp::nets {
 
 namespace fs = std::filesystem;
@@ -93,13 +95,7 @@ TrainSummary train_hops(const TrainOptions& o) {
   if (o.resume && fs::exists(ckpt)) {
     start = load_checkpoint(ckpt, net, categories) + 1;
     torch::load(adam, opt_file.string());
-    log = core::read_file(log_file);
-    std::istringstream in(log);
-    for (std::string line; std::getline(in, line);) {
-      const auto j = nlohmann::json::parse(line);
-      train_curve.push_back(j.at("train_loss").get<double>());
-      val_curve.push_back(j.at("val_loss").get<double>());
-    }
+    log = read_metrics_log(log_file, train_curve, val_curve);
     spdlog::info("resuming after epoch {}", start - 1);
   } else if (fs::exists(ckpt)) {
     throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");

@@ -18,6 +18,8 @@
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/objects/category.hpp"
 
+#include "checkpoint.hpp"
+
 namespace tograsp::nets {
 
 namespace fs = std::filesystem;
@@ -136,19 +138,7 @@ nlohmann::json seg_meta(int input_size, int width, const std::vector<std::string
 }
 
 nlohmann::json read_seg_meta(const fs::path& file) {
-  const fs::path meta_file = file.string() + ".json";
-  nlohmann::json meta;
-  try {
-    meta = nlohmann::json::parse(core::read_file(meta_file));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(meta_file.string(), "",
-                     std::string("a segmentation checkpoint description (") + e.what() + ")");
-  }
-  if (meta.value("format", -1) != kSegFormat || meta.value("network", "") != "seg") {
-    throw InputError(meta_file.string(), "format",
-                     "a segmentation checkpoint of format " + std::to_string(kSegFormat));
-  }
-  return meta;
+  return read_checkpoint_meta(file, "seg", kSegFormat, "segmentation");
 }
 
 void load_weights(const fs::path& file, SegNet& net) {
@@ -198,13 +188,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     load_weights(ckpt, net);
     torch::load(adam, opt_file.string());
     start = meta.at("epoch").get<int>() + 1;
-    log = core::read_file(log_file);
-    std::istringstream in(log);
-    for (std::string line; std::getline(in, line);) {
-      const auto j = nlohmann::json::parse(line);
-      train_curve.push_back(j.at("train_loss").get<double>());
-      val_curve.push_back(j.at("val_loss").get<double>());
-    }
+    log = read_metrics_log(log_file, train_curve, val_curve);
     spdlog::info("resuming after epoch {}", start - 1);
   }
   fs::create_directories(o.out);

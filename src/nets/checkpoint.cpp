@@ -1,0 +1,43 @@
+#include "checkpoint.hpp"
+
+#include <sstream>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+
+namespace tograsp::nets {
+
+nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std::string& network,
+                                    int format, const std::string& what) {
+  const std::filesystem::path meta_file = file.string() + ".json";
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(core::read_file(meta_file));
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(meta_file.string(), "",
+                           "a " + what + " checkpoint description (" + e.what() + ")");
+  }
+  if (meta.value("format", -1) != format || meta.value("network", "") != network) {
+    throw core::InputError(meta_file.string(), "format",
+                           "a " + what + " checkpoint of format " + std::to_string(format));
+  }
+  return meta;
+}
+
+std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<double>& train,
+                             std::vector<double>& val) {
+  std::string log = core::read_file(log_file);
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    try {
+      const auto j = nlohmann::json::parse(line);
+      train.push_back(j.at("train_loss").get<double>());
+      val.push_back(j.at("val_loss").get<double>());
+    } catch (const nlohmann::json::exception&) {
+      throw core::InputError(log_file.string(), "", "one JSON line of losses per epoch");
+    }
+  }
+  return log;
+}
+
+}  // namespace tograsp::nets

@@ -1,0 +1,20 @@
+#pragma once
+// Checkpoint bookkeeping shared by the trainers of the nets module (not installed).
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace tograsp::nets {
+
+// <file>.json, checked to describe a `network` checkpoint of `format`. Throws InputError naming
+// the file when it is missing, malformed or of another kind; `what` names the kind in messages.
+nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std::string& network,
+                                    int format, const std::string& what);
+
+// The per-epoch losses of a metrics.jsonl (train_loss, val_loss), appended to the curves;
+// returns the file's text, to which later epochs are appended.
+std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<double>& train,
+                             std::vector<double>& val);
+
+}  // namespace tograsp::nets
