@@ -19,11 +19,13 @@ file(READ ${PROJECT_SOURCE_DIR}/configs/categories.yaml TOGRASP_CATEGORIES_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/demo.yaml TOGRASP_DEMO_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/rules.yaml TOGRASP_RULES_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/hand.yaml TOGRASP_HAND_YAML)
+file(READ ${PROJECT_SOURCE_DIR}/configs/gripper.yaml TOGRASP_GRIPPER_YAML)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/builtin_configs.hpp.in
                ${TOGRASP_GENERATED}/tograsp_builtin_configs.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/configs/categories.yaml ${PROJECT_SOURCE_DIR}/configs/demo.yaml
-             ${PROJECT_SOURCE_DIR}/configs/rules.yaml ${PROJECT_SOURCE_DIR}/configs/hand.yaml)
+             ${PROJECT_SOURCE_DIR}/configs/rules.yaml ${PROJECT_SOURCE_DIR}/configs/hand.yaml
+             ${PROJECT_SOURCE_DIR}/configs/gripper.yaml)
 
 tograsp_module(objects
   SOURCES objects/category.cpp objects/generators.cpp objects/library.cpp objects/import.cpp
@@ -40,7 +42,7 @@ tograsp_module(hand
 
 tograsp_module(grasp
   SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp
-    grasp/representation.cpp
+    grasp/representation.cpp grasp/gripper.cpp
   PUBLIC_DEPS tograsp::hand tograsp::objects
   PRIVATE_DEPS Qhull::qhullcpp Qhull::qhull_r)
 target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})

@@ -6,6 +6,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/transform.hpp"
+#include "tograsp/grasp/gripper.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/objects/generators.hpp"
@@ -247,6 +248,46 @@ TEST(SurfaceGrasps, HandPoseRoundTrip) {
   bad["normal"] = {0, 0, 2};
   EXPECT_THROW(surface_grasp_from_json(bad, "test"), core::InputError);
   EXPECT_THROW(surface_grasp_from_json(nlohmann::json::object(), "test"), core::InputError);
+}
+
+// g -> gripper pose -> g on every face direction of a box, with rolls and offsets.
+TEST(Gripper, PoseRoundTripOnABox) {
+  const auto box = testing::box_mesh(0.08, 0.06, 0.1);
+  core::Rng rng(9);
+  const std::vector<std::pair<Vector3d, Vector3d>> faces = {
+      {Vector3d(0.01, -0.01, 0.05), Vector3d::UnitZ()},
+      {Vector3d(0.04, 0.01, 0.02), Vector3d::UnitX()},
+      {Vector3d(-0.02, -0.03, -0.01), -Vector3d::UnitY()}};
+  for (const auto& [point, normal] : faces) {
+    SurfaceGrasp g;
+    g.point = point, g.normal = normal;
+    g.roll = rng.uniform(-3, 3), g.offset = rng.uniform(-0.02, 0.01);
+    const geometry::Pose T = gripper_pose(g);
+    EXPECT_TRUE(testing::near_matrix(T.linear().col(2), -normal, 1e-12));
+    EXPECT_TRUE(testing::near_matrix(T.translation(), point + g.offset * normal, 1e-12));
+    const SurfaceGrasp back = grasp_of_gripper(T, box);
+    EXPECT_TRUE(testing::near_matrix(back.point, g.point, 1e-9));
+    EXPECT_TRUE(testing::near_matrix(back.normal, g.normal, 1e-12));
+    EXPECT_NEAR(back.roll, g.roll, 1e-9);
+    EXPECT_NEAR(back.offset, g.offset, 1e-9);
+  }
+  geometry::Pose away = gripper_pose({Vector3d(0.3, 0, 0.05), Vector3d::UnitZ(), 0, 0});
+  EXPECT_THROW(grasp_of_gripper(away, box), core::InputError);
+}
+
+TEST(Gripper, BuiltinAndBoxes) {
+  const Gripper g = Gripper::builtin();
+  EXPECT_DOUBLE_EQ(g.max_opening, 0.08);
+  const auto boxes = g.boxes(0.05);
+  ASSERT_EQ(boxes.size(), 3u);
+  // The fingers' inner faces are the opening apart; the fingertips pad_depth / 2 beyond the TCP.
+  EXPECT_NEAR(boxes[2].centre.x() - boxes[2].half.x() - (boxes[1].centre.x() + boxes[1].half.x()),
+              0.05, 1e-12);
+  EXPECT_NEAR(boxes[1].centre.z() + boxes[1].half.z(), g.pad_depth / 2, 1e-12);
+  EXPECT_NEAR(boxes[0].centre.z() + boxes[0].half.z(), g.pad_depth / 2 - g.finger_length, 1e-12);
+  EXPECT_THROW(Gripper::from_config(core::Config::parse("max_opening: 0.08\n", "t.yaml")),
+               core::InputError);
+  EXPECT_THROW(gripper_pose({Vector3d::Zero(), Vector3d(0, 0, 2), 0, 0}), core::InputError);
 }
 
 }  // namespace

@@ -43,6 +43,11 @@ class DistanceField {
 Eigen::Vector3d nearest_surface_point(const Mesh& mesh, const Eigen::Vector3d& p,
                                       std::size_t* face = nullptr);
 
+// The first face the ray origin + t * direction (t > 0, unit direction) crosses: t, or a
+// negative value when it misses; `face` receives the face. Exhaustive (Moller-Trumbore).
+double first_hit(const Mesh& mesh, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                 std::size_t* face = nullptr);
+
 // Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                           const Eigen::Vector3d& b, const Eigen::Vector3d& c);

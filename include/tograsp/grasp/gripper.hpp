@@ -1,0 +1,43 @@
+#pragma once
+// The parallel-jaw gripper (configs/gripper.yaml) and the map between g = (n, omega, s) and its
+// pose (docs/grasps.md). Gripper frame: z the approach, x the closing direction, origin the tool
+// centre point (TCP) between the fingertip pads. g places the TCP at p + s n with z = -n and x
+// at roll omega from roll_reference(n): s < 0 puts the TCP inside the surface, the fingers then
+// closing across the object.
+#include <filesystem>
+#include <vector>
+
+#include "tograsp/core/config.hpp"
+#include "tograsp/geometry/mesh.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/grasp/representation.hpp"
+
+namespace tograsp::grasp {
+
+struct Gripper {
+  double max_opening = 0.08, finger_length = 0.045, finger_width = 0.02, finger_thickness = 0.01;
+  double pad_depth = 0.015;
+  Eigen::Vector3d palm = Eigen::Vector3d(0.06, 0.2, 0.05);
+  double max_force = 70;
+
+  // Throws InputError naming the file and key for a missing, unknown or non-positive value.
+  static Gripper from_config(const core::Config& config);
+  static Gripper builtin();  // configs/gripper.yaml
+
+  // Collision boxes in the gripper frame at an opening (metres between the pads): the palm and
+  // the two fingers. Each box: centre and half extents, axis-aligned in the gripper frame.
+  struct Box {
+    Eigen::Vector3d centre, half;
+  };
+  std::vector<Box> boxes(double opening) const;
+};
+
+// T_object_gripper of g. Throws InputError for a normal that is not unit.
+geometry::Pose gripper_pose(const SurfaceGrasp& g);
+// g of a gripper pose on `mesh` (object frame): p is where the approach axis, from behind the
+// gripper, first meets the surface, n is that face's normal turned outward against the approach,
+// omega the roll of the gripper's x axis, s the TCP's offset along n. Throws InputError when
+// the approach axis misses the mesh.
+SurfaceGrasp grasp_of_gripper(const geometry::Pose& T_object_gripper, const geometry::Mesh& mesh);
+
+}  // namespace tograsp::grasp

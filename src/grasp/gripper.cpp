@@ -1,0 +1,80 @@
+#include "tograsp/grasp/gripper.hpp"
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/geometry/distance_field.hpp"
+#include "tograsp_builtin_configs.hpp"
+
+namespace tograsp::grasp {
+
+using core::InputError;
+using Eigen::Vector3d;
+
+Gripper Gripper::from_config(const core::Config& c) {
+  c.check_keys({"max_opening", "finger_length", "finger_width", "finger_thickness", "pad_depth",
+                "palm", "max_force"});
+  Gripper g;
+  auto positive = [&](const std::string& key, double& v) {
+    v = c.get<double>(key);
+    if (!(v > 0)) throw InputError(c.where(key), "", "a positive value");
+  };
+  positive("max_opening", g.max_opening);
+  positive("finger_length", g.finger_length);
+  positive("finger_width", g.finger_width);
+  positive("finger_thickness", g.finger_thickness);
+  positive("pad_depth", g.pad_depth);
+  positive("max_force", g.max_force);
+  const auto palm = c.get<std::vector<double>>("palm");
+  if (palm.size() != 3 || !(palm[0] > 0 && palm[1] > 0 && palm[2] > 0))
+    throw InputError(c.where("palm"), "", "three positive sizes [x, y, z]");
+  g.palm = Vector3d(palm[0], palm[1], palm[2]);
+  if (g.pad_depth > g.finger_length)
+    throw InputError(c.where("pad_depth"), "", "at most finger_length");
+  return g;
+}
+
+Gripper Gripper::builtin() {
+  static const Gripper g =
+      from_config(core::Config::parse(builtin_configs::kGripper, "<builtin>/gripper.yaml"));
+  return g;
+}
+
+std::vector<Gripper::Box> Gripper::boxes(double opening) const {
+  // The fingertips reach pad_depth / 2 beyond the TCP; the palm's face is finger_length behind
+  // them.
+  const double tip = pad_depth / 2, base = tip - finger_length;
+  std::vector<Box> out;
+  out.push_back({Vector3d(0, 0, base - palm.z() / 2), palm / 2});
+  for (const double side : {-1.0, 1.0}) {
+    out.push_back({Vector3d(side * (opening + finger_thickness) / 2, 0, (tip + base) / 2),
+                   Vector3d(finger_thickness, finger_width, finger_length) / 2});
+  }
+  return out;
+}
+
+geometry::Pose gripper_pose(const SurfaceGrasp& g) {
+  if (!(std::abs(g.normal.norm() - 1) < 1e-6))
+    throw InputError("gripper pose", "normal", "a unit vector");
+  const Vector3d z = -g.normal, r = roll_reference(g.normal);
+  const Vector3d x = std::cos(g.roll) * r + std::sin(g.roll) * z.cross(r);
+  Eigen::Matrix3d R;
+  R << x, z.cross(x), z;
+  return geometry::make_pose(R, g.point + g.offset * g.normal);
+}
+
+SurfaceGrasp grasp_of_gripper(const geometry::Pose& T, const geometry::Mesh& mesh) {
+  const Vector3d z = T.linear().col(2), tcp = T.translation();
+  // From well behind the gripper, along the approach.
+  const double back = 10 * geometry::bounds(mesh).sizes().norm() + (tcp).norm();
+  std::size_t face = 0;
+  const double t = geometry::first_hit(mesh, tcp - back * z, z, &face);
+  if (t < 0) throw InputError("gripper pose", "approach axis", "a line that meets the mesh");
+  SurfaceGrasp g;
+  g.point = tcp - back * z + t * z;
+  g.normal = geometry::face_normal(mesh, face);
+  if (g.normal.dot(z) > 0) g.normal = -g.normal;
+  g.offset = (tcp - g.point).dot(g.normal);
+  g.roll = roll_of(g.normal, T.linear().col(0));
+  return g;
+}
+
+}  // namespace tograsp::grasp
