@@ -34,6 +34,7 @@ set_target_properties(Ceres::ceres PROPERTIES INTERFACE_LINK_LIBRARIES "${_ceres
 find_package(tinyxml2 REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(mujoco REQUIRED)
 
 include(cmake/TograspModule.cmake)
 

@@ -15,7 +15,8 @@ PACKAGES=(
   libembree-dev            # ray casting (rendering)
   libceres-dev             # hand inverse kinematics
   libtinyxml2-dev          # GraspIt! hand files
-  libqhull-dev             # wrench-space hulls (grasp quality)
+  libqhull-dev             # wrench-space hulls (grasp quality); MuJoCo's CMake config needs it too
+  libmujoco-dev libgl-dev  # physics: stability labels (its CMake config wants OpenGL headers)
   libtorch-dev             # networks (CPU)
   libopenblas0-openmp      # without it LibTorch uses the reference BLAS, 20-40x slower
   libgtest-dev libgmock-dev libbenchmark-dev

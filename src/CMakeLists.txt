@@ -69,3 +69,8 @@ tograsp_module(mine
   PUBLIC_DEPS tograsp::grasp opencv_core
   PRIVATE_DEPS tograsp::nets tograsp::dataset tograsp::render opencv_dnn opencv_imgproc
                opencv_imgcodecs)
+
+tograsp_module(sim
+  SOURCES sim/stability.cpp
+  PUBLIC_DEPS tograsp::grasp
+  PRIVATE_DEPS mujoco::mujoco)

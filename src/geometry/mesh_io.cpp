@@ -9,6 +9,7 @@
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <map>
+#include <memory>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
@@ -115,21 +116,19 @@ const char* export_format(const std::filesystem::path& file) {
 }
 }  // namespace
 
-void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
-               const std::vector<Eigen::Vector3f>& vertex_colours) {
-  const char* format = export_format(file);
-  validate(mesh, file.string());
-  if (!vertex_colours.empty() && vertex_colours.size() != mesh.vertices.size())
-    throw InputError(file.string(), "vertex colours", "one per vertex");
-  aiScene scene;
-  scene.mRootNode = new aiNode();
-  scene.mMaterials = new aiMaterial* [1] { new aiMaterial() };
-  scene.mNumMaterials = 1;
-  scene.mMeshes = new aiMesh* [1] { new aiMesh() };
-  scene.mNumMeshes = 1;
-  scene.mRootNode->mMeshes = new unsigned[1]{0};
-  scene.mRootNode->mNumMeshes = 1;
-  aiMesh* am = scene.mMeshes[0];
+namespace {
+
+// An Assimp scene holding one mesh (and its vertex colours, if any).
+std::unique_ptr<aiScene> make_scene(const Mesh& mesh, const std::vector<Eigen::Vector3f>& colours) {
+  auto scene = std::make_unique<aiScene>();
+  scene->mRootNode = new aiNode();
+  scene->mMaterials = new aiMaterial* [1] { new aiMaterial() };
+  scene->mNumMaterials = 1;
+  scene->mMeshes = new aiMesh* [1] { new aiMesh() };
+  scene->mNumMeshes = 1;
+  scene->mRootNode->mMeshes = new unsigned[1]{0};
+  scene->mRootNode->mNumMeshes = 1;
+  aiMesh* am = scene->mMeshes[0];
   am->mPrimitiveTypes = aiPrimitiveType_TRIANGLE;
   am->mNumVertices = static_cast<unsigned>(mesh.vertices.size());
   am->mVertices = new aiVector3D[am->mNumVertices];
@@ -138,10 +137,10 @@ void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
     am->mVertices[v] =
         aiVector3D(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   }
-  if (!vertex_colours.empty()) {
+  if (!colours.empty()) {
     am->mColors[0] = new aiColor4D[am->mNumVertices];
     for (unsigned v = 0; v < am->mNumVertices; ++v) {
-      const auto& c = vertex_colours[v];
+      const auto& c = colours[v];
       am->mColors[0][v] = aiColor4D(c.x(), c.y(), c.z(), 1.f);
     }
   }
@@ -152,13 +151,35 @@ void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
     am->mFaces[f].mIndices = new unsigned[3];
     for (int k = 0; k < 3; ++k) am->mFaces[f].mIndices[k] = static_cast<unsigned>(mesh.faces[f][k]);
   }
+  return scene;
+}
+
+}  // namespace
+
+void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
+               const std::vector<Eigen::Vector3f>& vertex_colours) {
+  const char* format = export_format(file);
+  validate(mesh, file.string());
+  if (!vertex_colours.empty() && vertex_colours.size() != mesh.vertices.size())
+    throw InputError(file.string(), "vertex colours", "one per vertex");
+  const auto scene = make_scene(mesh, vertex_colours);
   core::write_atomic_with(file, [&](const std::filesystem::path& tmp) {
     Assimp::Exporter exporter;
-    if (exporter.Export(&scene, format, tmp.string()) != AI_SUCCESS) {
+    if (exporter.Export(scene.get(), format, tmp.string()) != AI_SUCCESS) {
       throw core::IoError(file.string() + ": cannot write mesh (" + exporter.GetErrorString() +
                           ")");
     }
   });
+}
+
+std::string mesh_file_bytes(const Mesh& mesh, const std::string& extension) {
+  const char* format = export_format("mesh" + extension);
+  validate(mesh, "mesh" + extension);
+  const auto scene = make_scene(mesh, {});
+  Assimp::Exporter exporter;
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format);
+  if (!blob) throw core::IoError(std::string("cannot encode mesh: ") + exporter.GetErrorString());
+  return std::string(static_cast<const char*>(blob->data), blob->size);
 }
 
 }  // namespace tograsp::geometry

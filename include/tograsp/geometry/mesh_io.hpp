@@ -2,6 +2,7 @@
 // Mesh files through Assimp. Import: OBJ, OFF, PLY, STL, glTF/GLB (and whatever else Assimp
 // reads). Export: .obj, .ply (binary), .stl (binary), .gltf, .glb. Assimp has no OFF writer.
 #include <filesystem>
+#include <string>
 
 #include "tograsp/geometry/mesh.hpp"
 
@@ -22,5 +23,9 @@ Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options
 // InputError for an unsupported extension or a colour count, IoError when writing fails.
 void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
                const std::vector<Eigen::Vector3f>& vertex_colours = {});
+
+// The bytes of the file save_mesh would write for `extension` (".stl", ".obj", ...), in memory
+// (e.g. for MuJoCo's virtual file system). Throws like save_mesh.
+std::string mesh_file_bytes(const Mesh& mesh, const std::string& extension);
 
 }  // namespace tograsp::geometry

@@ -1,0 +1,67 @@
+#pragma once
+// Stability labels of parallel-jaw grasps (TOG-S training data, paper Sec. III-B): a MuJoCo 2.2
+// trial and an analytic antipodal test to compare with (docs/stability.md).
+//
+// The MuJoCo trial, in the object frame with the object floating still: the gripper (palm and
+// two fingers with capsule pads, configs/gripper.yaml) stands at T_object_gripper, open; it
+// closes with its force limit, gravity comes on, it lifts 10 cm in 1 s, shakes +-2 cm at 4 Hz
+// for 0.5 s along its own y axis and holds for 0.3 s. The grasp is stable when the object
+// ends within 2 cm and 15 degrees of where it sat in the gripper after closing.
+#include <memory>
+#include <string>
+
+#include "tograsp/geometry/mesh.hpp"
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/grasp/gripper.hpp"
+
+namespace tograsp::sim {
+
+struct LiftOptions {
+  double dt = 0.002;                         // s
+  double close_time = 0.4, lift_time = 1.0;  // s
+  double lift = 0.10;                        // m
+  double shake_amplitude = 0.02, shake_hz = 4, shake_time = 0.5, hold_time = 0.3;
+  double friction = 1.0;                       // sliding, between pads and object
+  double density = 500;                        // kg/m^3 of the object (its convex pieces)
+  double max_shift = 0.02, max_turn_deg = 15;  // tolerances of "stayed in the hand"
+};
+
+struct LiftResult {
+  bool stable = false;
+  // "held", "collision" (the open gripper already cuts into the object), "empty" (the fingers
+  // closed on nothing), "dropped" or "slipped".
+  std::string outcome;
+  double shift = 0, turn_deg = 0;  // of the object in the gripper, end against after closing
+};
+
+class LiftTrial {
+ public:
+  // The object collides as its convex pieces: one per labelled part (each part's hull), or the
+  // whole mesh's hull when unlabelled. Throws InputError for an invalid mesh.
+  LiftTrial(const geometry::Mesh& mesh, const grasp::Gripper& gripper,
+            const LiftOptions& options = {});
+  ~LiftTrial();
+  LiftTrial(const LiftTrial&) = delete;
+  LiftTrial& operator=(const LiftTrial&) = delete;
+
+  // One trial; deterministic. Throws IoError if MuJoCo refuses the model it is given.
+  LiftResult run(const geometry::Pose& T_object_gripper) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct AntipodalResult {
+  bool stable = false;
+  double width = 0;     // between the two contacts, m
+  std::string outcome;  // "antipodal", "outside cones", "too wide", "missed"
+};
+
+// The analytic label: the closing line through the TCP along the gripper's x axis meets the
+// surface at two contacts within the opening whose normals both lie within the friction cone
+// (half-angle atan(friction)) of the line.
+AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T_object_gripper,
+                          const grasp::Gripper& gripper, double friction = 0.5);
+
+}  // namespace tograsp::sim

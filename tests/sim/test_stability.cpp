@@ -1,0 +1,60 @@
+#include <gtest/gtest.h>
+
+#include "test_helpers.hpp"
+#include "tograsp/grasp/gripper.hpp"
+#include "tograsp/sim/stability.hpp"
+
+namespace tograsp::sim {
+namespace {
+
+using Eigen::Vector3d;
+
+// A 5 cm cube gripped across its x faces from above, the TCP at its centre.
+geometry::Pose across_the_cube(const Vector3d& shift = Vector3d::Zero(), double roll = 0) {
+  grasp::SurfaceGrasp g;
+  g.point = Vector3d(0, 0, 0.025) + shift;
+  g.normal = Vector3d::UnitZ();
+  g.roll = roll;
+  g.offset = -0.025;
+  return grasp::gripper_pose(g);
+}
+
+TEST(Stability, CubeBetweenTheFingersIsLifted) {
+  const auto cube = testing::box_mesh(0.05, 0.05, 0.05);
+  const LiftTrial trial(cube, grasp::Gripper::builtin());
+  const auto held = trial.run(across_the_cube());
+  EXPECT_TRUE(held.stable) << held.outcome << " shift " << held.shift << " turn " << held.turn_deg;
+  EXPECT_EQ(held.outcome, "held");
+  EXPECT_LT(held.shift, 0.005);
+  // Deterministic.
+  const auto again = trial.run(across_the_cube());
+  EXPECT_EQ(again.shift, held.shift);
+}
+
+TEST(Stability, FingersBesideTheCubeFail) {
+  const auto cube = testing::box_mesh(0.05, 0.05, 0.05);
+  const LiftTrial trial(cube, grasp::Gripper::builtin());
+  const auto beside = trial.run(across_the_cube(Vector3d(0, 0.07, 0)));
+  EXPECT_FALSE(beside.stable);
+  EXPECT_EQ(beside.outcome, "empty");
+  const auto into = trial.run(across_the_cube(Vector3d(0.035, 0, 0)));
+  EXPECT_FALSE(into.stable);
+  EXPECT_EQ(into.outcome, "collision");
+}
+
+TEST(Stability, AntipodalLabel) {
+  const auto cube = testing::box_mesh(0.05, 0.05, 0.05);
+  const auto gripper = grasp::Gripper::builtin();
+  const auto straight = antipodal(cube, across_the_cube(), gripper, 0.5);
+  EXPECT_TRUE(straight.stable) << straight.outcome;
+  EXPECT_NEAR(straight.width, 0.05, 1e-9);
+  // Closing along the diagonal: the normals are 45 degrees off the line, beyond atan(0.5).
+  const auto diagonal = antipodal(cube, across_the_cube(Vector3d::Zero(), M_PI / 4), gripper, 0.5);
+  EXPECT_FALSE(diagonal.stable);
+  EXPECT_EQ(diagonal.outcome, "outside cones");
+  EXPECT_TRUE(antipodal(cube, across_the_cube(Vector3d::Zero(), M_PI / 4), gripper, 1.2).stable);
+  EXPECT_EQ(antipodal(cube, across_the_cube(Vector3d(0, 0.07, 0)), gripper).outcome, "missed");
+}
+
+}  // namespace
+}  // namespace tograsp::sim
