@@ -18,3 +18,7 @@ target_link_libraries(bench_render PRIVATE tograsp::render tograsp::objects benc
 add_executable(bench_hops bench_hops.cpp)
 target_compile_options(bench_hops PRIVATE -Wall -Wextra)
 target_link_libraries(bench_hops PRIVATE tograsp::nets benchmark::benchmark)
+
+add_executable(bench_sim bench_sim.cpp)
+target_compile_options(bench_sim PRIVATE -Wall -Wextra)
+target_link_libraries(bench_sim PRIVATE tograsp::sim tograsp::objects benchmark::benchmark)

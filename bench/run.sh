@@ -40,3 +40,7 @@ echo "## LibTorch sgemm"
 echo
 echo "## Mining (all cores)"
 bench/bench_mine.sh "$build"
+
+echo
+echo "## Stability labels: MuJoCo lift trials (1 thread)"
+"$build/bench/bench_sim" --benchmark_counters_tabular=true

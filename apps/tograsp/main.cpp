@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
   cli::add_hops_commands(app, ctx);
   cli::add_seg_commands(app, ctx);
   cli::add_mine_command(app, ctx);
+  cli::add_stability_commands(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

@@ -12,6 +12,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/geometry/sampling.hpp"
 
 namespace tograsp::sim {
 
@@ -225,15 +226,17 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
   return r;
 }
 
-AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T,
-                          const grasp::Gripper& gripper, double friction) {
-  const Vector3d x = T.linear().col(0), tcp = T.translation();
+namespace {
+
+// The antipodal test on the closing line through `centre` along x.
+AntipodalResult antipodal_line(const geometry::Mesh& mesh, const Vector3d& centre,
+                               const Vector3d& x, const grasp::Gripper& gripper, double friction) {
   AntipodalResult r;
   // Each finger, from its open position, moves inward along the closing line.
   Vector3d contact[2], normal[2];
   for (int s = 0; s < 2; ++s) {
     const double sign = s == 0 ? -1 : 1;
-    const Vector3d start = tcp + sign * gripper.max_opening / 2 * x, dir = -sign * x;
+    const Vector3d start = centre + sign * gripper.max_opening / 2 * x, dir = -sign * x;
     std::size_t face = 0;
     const double t = geometry::first_hit(mesh, start, dir, &face);
     if (t < 0 || t > gripper.max_opening) {
@@ -244,10 +247,6 @@ AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T,
     normal[s] = geometry::face_normal(mesh, face);
   }
   r.width = (contact[1] - contact[0]).norm();
-  if (r.width > gripper.max_opening) {
-    r.outcome = "too wide";
-    return r;
-  }
   const double cone = std::atan(friction);
   const Vector3d line = (contact[1] - contact[0]).normalized();
   // The outward normal at each contact must point back along the line, towards its finger.
@@ -256,6 +255,58 @@ AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T,
   r.stable = in0 && in1;
   r.outcome = r.stable ? "antipodal" : "outside cones";
   return r;
+}
+
+}  // namespace
+
+AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T,
+                          const grasp::Gripper& gripper, double friction) {
+  // Five closing lines across the pads' depth: the first antipodal one, else the last seen
+  // that met the object, else "missed".
+  const Vector3d x = T.linear().col(0), z = T.linear().col(2);
+  AntipodalResult best;
+  best.outcome = "missed";
+  for (int k = 0; k < 5; ++k) {
+    const double depth = gripper.pad_depth * (k / 4.0 - 0.5);
+    const AntipodalResult r =
+        antipodal_line(mesh, T.translation() + depth * z, x, gripper, friction);
+    if (r.stable) return r;
+    if (r.outcome != "missed") best = r;
+  }
+  return best;
+}
+
+std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
+                                             const grasp::Gripper& gripper, int count,
+                                             core::Rng& rng, const LiftOptions& lift,
+                                             const CandidateOptions& c) {
+  const LiftTrial trial(mesh, gripper, lift);
+  const auto samples = geometry::sample_surface(mesh, static_cast<std::size_t>(count), rng);
+  std::vector<StabilityLabel> out;
+  for (int i = 0; i < count; ++i) {
+    StabilityLabel l;
+    l.grasp.point = samples.points[i];
+    l.grasp.normal = samples.normals[i];
+    l.grasp.roll = rng.uniform(-M_PI, M_PI);
+    l.grasp.offset = rng.uniform(c.min_offset, c.max_offset);
+    l.T_object_gripper = grasp::gripper_pose(l.grasp);
+    l.lift = trial.run(l.T_object_gripper);
+    l.analytic = antipodal(mesh, l.T_object_gripper, gripper, c.friction);
+    out.push_back(std::move(l));
+  }
+  return out;
+}
+
+nlohmann::json to_json(const StabilityLabel& l) {
+  return {{"grasp", grasp::to_json(l.grasp)},
+          {"T_object_gripper", geometry::pose_to_json(l.T_object_gripper)},
+          {"stable", l.lift.stable},
+          {"outcome", l.lift.outcome},
+          {"shift", l.lift.shift},
+          {"turn_deg", l.lift.turn_deg},
+          {"antipodal", l.analytic.stable},
+          {"antipodal_outcome", l.analytic.outcome},
+          {"width", l.analytic.width}};
 }
 
 }  // namespace tograsp::sim

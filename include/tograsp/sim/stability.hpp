@@ -8,7 +8,11 @@
 // for 0.5 s along its own y axis and holds for 0.3 s. The grasp is stable when the object
 // ends within 2 cm and 15 degrees of where it sat in the gripper after closing.
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "tograsp/core/rng.hpp"
 
 #include "tograsp/geometry/mesh.hpp"
 #include "tograsp/geometry/transform.hpp"
@@ -55,13 +59,36 @@ class LiftTrial {
 struct AntipodalResult {
   bool stable = false;
   double width = 0;     // between the two contacts, m
-  std::string outcome;  // "antipodal", "outside cones", "too wide", "missed"
+  std::string outcome;  // "antipodal", "outside cones", "missed"
 };
 
-// The analytic label: the closing line through the TCP along the gripper's x axis meets the
-// surface at two contacts within the opening whose normals both lie within the friction cone
-// (half-angle atan(friction)) of the line.
+// The analytic label: a closing line along the gripper's x axis, at one of five depths across
+// the pads, meets the surface at two contacts within the opening whose normals both lie within
+// the friction cone (half-angle atan(friction)) of the line. No collision test: the palm and
+// the fingers' backs may still hit the object, which the MuJoCo trial sees.
 AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T_object_gripper,
                           const grasp::Gripper& gripper, double friction = 0.5);
+
+struct StabilityLabel {
+  grasp::SurfaceGrasp grasp;
+  geometry::Pose T_object_gripper;
+  LiftResult lift;
+  AntipodalResult analytic;
+};
+
+struct CandidateOptions {
+  double min_offset = -0.035, max_offset = 0.0;  // s of the TCP, metres (negative: inside)
+  double friction = 0.5;                         // of the analytic label's cones
+};
+
+// `count` candidate grasps on `mesh`: points drawn uniformly on the surface with their face
+// normals, rolls uniform in [-pi, pi), offsets uniform in [min_offset, max_offset]; each
+// labelled by the MuJoCo trial and the analytic test. Deterministic for a given rng state.
+std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
+                                             const grasp::Gripper& gripper, int count,
+                                             core::Rng& rng, const LiftOptions& lift = {},
+                                             const CandidateOptions& candidates = {});
+
+nlohmann::json to_json(const StabilityLabel& label);
 
 }  // namespace tograsp::sim
