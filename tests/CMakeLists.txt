@@ -10,7 +10,7 @@ tograsp_test(hand SOURCES hand/test_hand.cpp)
 tograsp_test(grasp SOURCES grasp/test_grasp.cpp)
 tograsp_test(render SOURCES render/test_render.cpp)
 tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp)
-tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp DEPS tograsp::geometry)
+tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp nets/test_tog.cpp DEPS tograsp::geometry)
 tograsp_test(sim SOURCES sim/test_stability.cpp)
 find_package(ONNX REQUIRED)  # the protobuf classes, to write a test model
 tograsp_test(mine SOURCES mine/test_mine.cpp DEPS onnx_proto)

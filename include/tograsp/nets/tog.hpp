@@ -1,0 +1,110 @@
+#pragma once
+// TOG-T (task suitability) and TOG-S (stability) networks (paper Sec. III-B, IV-B): two 3-D
+// convolutions on the 50^3 grid, flattened, concatenated with g (and, for TOG-T, the task as a
+// one-hot), a hidden layer of 256 and one logit. The first fully connected layer splits into
+// a grid term and a grasp term, so the grid term is computed once per object and any number of
+// grasps are scored by the grasp-dependent layers only (TogModel::encode / score). No LibTorch
+// in this header.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tograsp/geometry/voxel.hpp"
+#include "tograsp/grasp/representation.hpp"
+
+namespace tograsp::nets {
+
+inline constexpr int kGraspFeatures = 10;
+using GraspFeatures = std::array<float, kGraspFeatures>;
+
+// g as the networks see it, relative to the object's grid: the contact in grid coordinates
+// scaled to [-1, 1], the normal, cos and sin of the roll, the offset in grid units (2 / grid
+// side) and in decimetres.
+GraspFeatures grasp_features(const grasp::SurfaceGrasp& g, const geometry::GridFrame& frame);
+
+enum class TogKind { kTask, kStability };
+
+struct TogSample {
+  int object = 0;  // index into TogData::grids
+  GraspFeatures g{};
+  int task = -1;  // index into the task list (TOG-T), -1 for TOG-S
+  float label = 0;
+};
+
+struct TogData {
+  std::vector<geometry::VoxelGrid> grids;
+  std::vector<std::string> objects;     // "category/id" of each grid
+  std::vector<std::string> categories;  // of each grid
+  std::vector<TogSample> samples;
+};
+
+struct TogTrainOptions {
+  std::filesystem::path out;
+  int epochs = 10, batch_size = 64;
+  double learning_rate = 1e-3;
+  double voxel_dropout = 0.5;  // occupied voxels removed per training sample (partial views)
+  bool resume = false;
+  std::uint64_t seed = 1;
+};
+
+struct TogTrainSummary {
+  int epochs_run = 0;
+  double last_train_loss = 0, last_val_loss = 0, samples_per_second = 0;
+};
+
+// `tasks`: the one-hot's tasks for TOG-T, empty for TOG-S. Writes <out>/tog.pt (+ .json with
+// kind, tasks and the task list of each category, optimizer, metrics.jsonl, training.png).
+// Throws InputError for empty data, a grid that is not 50^3, or an existing checkpoint without
+// --resume (or one of another kind or task set with it).
+TogTrainSummary train_tog(
+    TogKind kind, const TogData& train, const TogData* val, const std::vector<std::string>& tasks,
+    const std::vector<std::pair<std::string, std::vector<std::string>>>& category_tasks,
+    const TogTrainOptions& options);
+
+class TogModel {
+ public:
+  // Loads <dir>/tog.pt. Throws InputError for a missing or foreign checkpoint.
+  explicit TogModel(const std::filesystem::path& dir);
+  ~TogModel();
+  TogModel(const TogModel&) = delete;
+  TogModel& operator=(const TogModel&) = delete;
+
+  TogKind kind() const;
+  const std::vector<std::string>& tasks() const;
+  // The index of `task` in tasks() for an object of `category`; throws InputError naming both
+  // when the category has no such task or the model was trained for another category set.
+  int task_index(const std::string& category, const std::string& task) const;
+
+  struct Features {
+    std::vector<float> values;  // the grid's term of the first layer
+  };
+  // Throws InputError for a grid of another size.
+  Features encode(const geometry::VoxelGrid& grid) const;
+  // Probabilities (sigmoid of the logit), one per grasp, in batched passes of the
+  // grasp-dependent layers. `task`: task_index(...) for TOG-T, -1 for TOG-S.
+  std::vector<float> score(const Features& features, const std::vector<GraspFeatures>& grasps,
+                           int task) const;
+  // The same through the whole network at once (no cache): for tests and evaluation.
+  std::vector<float> forward(const geometry::VoxelGrid& grid,
+                             const std::vector<GraspFeatures>& grasps, int task) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct TogMetrics {
+  int samples = 0, positives = 0;
+  double accuracy = 0, average_precision = 0, auc = 0;  // at threshold 0.5
+};
+TogMetrics evaluate_tog(const TogModel& model, const TogData& data);
+
+// The voxel dropout of training, exposed for its test: each occupied voxel of `occupancy`
+// (0/1 floats) kept with probability 1 - rate, empty voxels untouched.
+std::vector<float> drop_voxels(const std::vector<float>& occupancy, double rate,
+                               std::uint64_t seed);
+
+}  // namespace tograsp::nets

@@ -1,0 +1,44 @@
+#pragma once
+// Training and evaluation samples for TOG-T and TOG-S from a mesh library (docs/tog.md).
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tograsp/core/rng.hpp"
+#include "tograsp/nets/tog.hpp"
+#include "tograsp/objects/category.hpp"
+#include "tograsp/objects/library.hpp"
+
+namespace tograsp::nets {
+
+// TOG-S: every candidate labelled by `tograsp stability label` (<lib>/stability/) on the
+// objects of `split` ("" for all), label = held in the MuJoCo trial. Throws InputError when
+// none is found.
+TogData stability_data(const objects::Library& lib, const std::string& split);
+
+// Task grasps per object ("category/id") and task, object frame.
+using TaskGrasps = std::map<std::string, std::map<std::string, std::vector<grasp::SurfaceGrasp>>>;
+
+// The human grasps of `grasps plan --task T` runs: <dir>/<task>/<category>/<id>.jsonl, g of
+// each hand (grasp/representation.hpp). Throws InputError for malformed files.
+TaskGrasps planned_task_grasps(const objects::Library& lib, const std::filesystem::path& dir,
+                               const objects::CategoryRegistry& categories);
+// The grasps of a `tograsp mine` run: <dir>/grasps/<category>/<task>.jsonl, on the retrieved
+// meshes. Throws InputError for malformed files or meshes the library lacks.
+TaskGrasps mined_task_grasps(const objects::Library& lib, const std::filesystem::path& dir,
+                             const objects::CategoryRegistry& categories);
+
+// TOG-T samples on the objects of `split` ("" for all) that have task grasps. For each object
+// and each task of its category: the task's grasps are positives; negatives are the same
+// object's grasps of its other tasks, and `random` grasps at surface points farther than 3 cm
+// from every contact of the task (rolls and offsets as the robot side draws them). Throws
+// InputError when no object has task grasps.
+TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const std::string& split,
+                  const objects::CategoryRegistry& categories,
+                  const std::vector<std::string>& tasks, int random, core::Rng& rng);
+
+// Every task of the registry, sorted: the one-hot of TOG-T.
+std::vector<std::string> all_tasks(const objects::CategoryRegistry& categories);
+
+}  // namespace tograsp::nets

@@ -1,0 +1,377 @@
+#include "tograsp/nets/tog.hpp"
+
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <numeric>
+
+#include "checkpoint.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/core/rng.hpp"
+
+namespace tograsp::nets {
+
+namespace fs = std::filesystem;
+namespace nn = torch::nn;
+using core::InputError;
+
+namespace {
+
+constexpr int kTogFormat = 1, kGrid = 50;
+
+// 50^3 -> conv 5 stride 2 -> 25^3 x 16 -> conv 3 stride 2 -> 13^3 x 32 -> max-pool 2 -> 6^3 x 32.
+constexpr int kFlat = 32 * 6 * 6 * 6;
+
+struct TogNetImpl : nn::Module {
+  TogNetImpl(int tasks) : tasks(tasks) {
+    conv1 = register_module("conv1", nn::Conv3d(nn::Conv3dOptions(1, 16, 5).stride(2).padding(2)));
+    conv2 = register_module("conv2", nn::Conv3d(nn::Conv3dOptions(16, 32, 3).stride(2).padding(1)));
+    grid_fc = register_module("grid_fc", nn::Linear(kFlat, 256));
+    grasp_fc = register_module(
+        "grasp_fc", nn::Linear(nn::LinearOptions(kGraspFeatures + tasks, 256).bias(false)));
+    out = register_module("out", nn::Linear(256, 1));
+  }
+  // N x 1 x 50^3 -> N x 256: the grid's term of the first fully connected layer.
+  torch::Tensor encode(const torch::Tensor& grid) {
+    auto x = torch::relu(conv1->forward(grid));
+    x = torch::max_pool3d(torch::relu(conv2->forward(x)), 2);
+    return grid_fc->forward(x.flatten(1));
+  }
+  // Logits of grasps (M x kGraspFeatures, tasks one-hot appended inside) on encoded grids
+  // (M x 256, one row per grasp).
+  torch::Tensor head(const torch::Tensor& encoded, const torch::Tensor& g,
+                     const torch::Tensor& task) {
+    auto in = g;
+    if (tasks > 0) in = torch::cat({g, torch::one_hot(task, tasks).to(torch::kFloat32)}, 1);
+    return out->forward(torch::relu(encoded + grasp_fc->forward(in))).squeeze(1);
+  }
+  int tasks;
+  nn::Conv3d conv1{nullptr}, conv2{nullptr};
+  nn::Linear grid_fc{nullptr}, grasp_fc{nullptr}, out{nullptr};
+};
+TORCH_MODULE(TogNet);
+
+torch::Tensor grid_tensor(const geometry::VoxelGrid& g) {
+  if (g.n() != kGrid) throw InputError("voxel grid", std::to_string(g.n()) + "^3", "a 50^3 grid");
+  auto t = torch::empty({1, kGrid, kGrid, kGrid}, torch::kFloat32);
+  float* p = t.data_ptr<float>();
+  for (std::size_t k = 0; k < g.occupancy.size(); ++k) p[k] = g.occupancy[k];
+  return t;
+}
+
+torch::Tensor drop(const torch::Tensor& x, double rate) {
+  return x * (torch::rand_like(x) >= rate).to(torch::kFloat32);
+}
+
+const char* kind_name(TogKind k) {
+  return k == TogKind::kTask ? "tog-t" : "tog-s";
+}
+
+// The batch of samples[first, last) of `order`: grids, grasps, tasks, labels.
+struct Batch {
+  torch::Tensor grids, g, task, label;
+};
+Batch make_batch(const TogData& d, const std::vector<torch::Tensor>& grids,
+                 const std::vector<int64_t>& order, std::size_t first, std::size_t last) {
+  const int64_t n = static_cast<int64_t>(last - first);
+  Batch b{torch::empty({n, 1, kGrid, kGrid, kGrid}), torch::empty({n, kGraspFeatures}),
+          torch::empty({n}, torch::kLong), torch::empty({n})};
+  for (int64_t i = 0; i < n; ++i) {
+    const auto& s = d.samples[static_cast<std::size_t>(order[first + i])];
+    b.grids[i].copy_(grids[static_cast<std::size_t>(s.object)]);
+    std::copy(s.g.begin(), s.g.end(), b.g[i].data_ptr<float>());
+    b.task[i] = std::max(0, s.task);
+    b.label[i] = s.label;
+  }
+  return b;
+}
+
+}  // namespace
+
+GraspFeatures grasp_features(const grasp::SurfaceGrasp& g, const geometry::GridFrame& f) {
+  const double side = f.n * f.voxel_size;
+  const Eigen::Vector3d p = (g.point - f.origin) / side * 2 - Eigen::Vector3d::Ones();
+  return {static_cast<float>(p.x()),
+          static_cast<float>(p.y()),
+          static_cast<float>(p.z()),
+          static_cast<float>(g.normal.x()),
+          static_cast<float>(g.normal.y()),
+          static_cast<float>(g.normal.z()),
+          static_cast<float>(std::cos(g.roll)),
+          static_cast<float>(std::sin(g.roll)),
+          static_cast<float>(g.offset / side * 2),
+          static_cast<float>(g.offset * 10)};
+}
+
+std::vector<float> drop_voxels(const std::vector<float>& occupancy, double rate,
+                               std::uint64_t seed) {
+  torch::manual_seed(seed);
+  auto t = torch::from_blob(const_cast<float*>(occupancy.data()),
+                            {static_cast<int64_t>(occupancy.size())}, torch::kFloat32);
+  const auto d = drop(t, rate).contiguous();
+  return {d.data_ptr<float>(), d.data_ptr<float>() + d.numel()};
+}
+
+TogTrainSummary train_tog(
+    TogKind kind, const TogData& train, const TogData* val, const std::vector<std::string>& tasks,
+    const std::vector<std::pair<std::string, std::vector<std::string>>>& category_tasks,
+    const TogTrainOptions& o) {
+  if (train.samples.empty()) throw InputError("training data", "samples", "at least one");
+  if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
+  if (!(o.learning_rate > 0))
+    throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
+  if (!(o.voxel_dropout >= 0 && o.voxel_dropout < 1))
+    throw InputError("--voxel-dropout", std::to_string(o.voxel_dropout), "0 <= rate < 1");
+  nlohmann::json cats = nlohmann::json::object();
+  for (const auto& [c, t] : category_tasks) cats[c] = t;
+  const nlohmann::json meta_base = {{"format", kTogFormat},
+                                    {"network", kind_name(kind)},
+                                    {"tasks", tasks},
+                                    {"category_tasks", cats}};
+  const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
+                 log_file = o.out / "metrics.jsonl";
+  torch::manual_seed(o.seed);
+  TogNet net(kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  int start = 0;
+  std::string log;
+  std::vector<double> train_curve, val_curve;
+  if (fs::exists(ckpt) && !o.resume)
+    throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
+  if (fs::exists(ckpt)) {
+    auto meta = read_checkpoint_meta(ckpt, kind_name(kind), kTogFormat, kind_name(kind));
+    const int epoch = meta.value("epoch", 0);
+    meta.erase("epoch");
+    if (meta != meta_base)
+      throw InputError(ckpt.string() + ".json", "tasks",
+                       "the tasks of this run: " + meta_base.dump());
+    torch::load(net, ckpt.string());
+    torch::load(adam, opt_file.string());
+    start = epoch + 1;
+    log = read_metrics_log(log_file, train_curve, val_curve);
+  }
+  fs::create_directories(o.out);
+  auto tensors = [](const TogData& d) {
+    std::vector<torch::Tensor> t;
+    for (const auto& g : d.grids) t.push_back(grid_tensor(g));
+    return t;
+  };
+  const auto train_grids = tensors(train);
+  const auto val_grids = val ? tensors(*val) : std::vector<torch::Tensor>{};
+  const auto loss_of = [&](const Batch& b, bool learn) {
+    const auto grids = learn && o.voxel_dropout > 0 ? drop(b.grids, o.voxel_dropout) : b.grids;
+    return torch::binary_cross_entropy_with_logits(net->head(net->encode(grids), b.g, b.task),
+                                                   b.label);
+  };
+  TogTrainSummary summary;
+  double seconds = 0;
+  std::size_t seen = 0;
+  for (int epoch = start; epoch < o.epochs; ++epoch) {
+    const auto t0 = std::chrono::steady_clock::now();
+    net->train();
+    torch::manual_seed(core::stable_hash("tog/epoch/" + std::to_string(epoch)) ^ o.seed);
+    const auto perm = torch::randperm(static_cast<int64_t>(train.samples.size()), torch::kLong);
+    const std::vector<int64_t> order(perm.data_ptr<int64_t>(),
+                                     perm.data_ptr<int64_t>() + perm.numel());
+    double sum = 0;
+    int batches = 0;
+    for (std::size_t first = 0; first < order.size(); first += o.batch_size) {
+      const auto b = make_batch(train, train_grids, order, first,
+                                std::min(order.size(), first + o.batch_size));
+      const auto loss = loss_of(b, true);
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+      sum += loss.item<double>();
+      ++batches;
+      seen += static_cast<std::size_t>(b.label.size(0));
+    }
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double train_loss = sum / std::max(1, batches);
+    double val_loss = train_loss;
+    if (val && !val->samples.empty()) {
+      torch::NoGradGuard no_grad;
+      net->eval();
+      std::vector<int64_t> all(val->samples.size());
+      std::iota(all.begin(), all.end(), 0);
+      double vs = 0;
+      int vb = 0;
+      for (std::size_t first = 0; first < all.size(); first += 256, ++vb)
+        vs += loss_of(make_batch(*val, val_grids, all, first, std::min(all.size(), first + 256)),
+                      false)
+                  .item<double>();
+      val_loss = vs / std::max(1, vb);
+    }
+    train_curve.push_back(train_loss);
+    val_curve.push_back(val_loss);
+    log += nlohmann::json{{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}}
+               .dump() +
+           "\n";
+    nlohmann::json meta = meta_base;
+    meta["epoch"] = epoch;
+    core::write_atomic_with(ckpt, [&](const fs::path& tmp) { torch::save(net, tmp.string()); });
+    core::write_file_atomic(fs::path(ckpt.string() + ".json"), meta.dump(1) + "\n");
+    core::write_atomic_with(opt_file,
+                            [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
+    core::write_file_atomic(log_file, log);
+    core::write_curves_png(o.out / "training.png", train_curve, val_curve);
+    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
+                 val_loss);
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    summary.last_val_loss = val_loss;
+  }
+  summary.samples_per_second = seconds > 0 ? seen / seconds : 0;
+  return summary;
+}
+
+struct TogModel::Impl {
+  TogNet net{nullptr};
+  TogKind kind = TogKind::kTask;
+  std::vector<std::string> tasks;
+  nlohmann::json category_tasks;
+};
+
+TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
+  const fs::path file = dir / "tog.pt";
+  if (!fs::exists(file)) throw InputError(file.string(), "", "a TOG-T or TOG-S checkpoint");
+  nlohmann::json meta;
+  try {
+    meta = read_checkpoint_meta(file, "tog-t", kTogFormat, "TOG-T");
+  } catch (const InputError&) {
+    meta = read_checkpoint_meta(file, "tog-s", kTogFormat, "TOG-T or TOG-S");
+  }
+  impl_->kind = meta.at("network") == "tog-t" ? TogKind::kTask : TogKind::kStability;
+  impl_->tasks = meta.at("tasks").get<std::vector<std::string>>();
+  impl_->category_tasks = meta.at("category_tasks");
+  impl_->net = TogNet(impl_->kind == TogKind::kTask ? static_cast<int>(impl_->tasks.size()) : 0);
+  try {
+    torch::load(impl_->net, file.string());
+  } catch (const c10::Error&) {
+    throw InputError(file.string(), "weights", "weights that fit the network");
+  }
+  impl_->net->eval();
+}
+
+TogModel::~TogModel() = default;
+
+TogKind TogModel::kind() const {
+  return impl_->kind;
+}
+
+const std::vector<std::string>& TogModel::tasks() const {
+  return impl_->tasks;
+}
+
+int TogModel::task_index(const std::string& category, const std::string& task) const {
+  const auto& ct = impl_->category_tasks;
+  if (!ct.contains(category)) {
+    throw InputError(
+        "model", "category '" + category + "'",
+        "one of the model's categories " + ct.dump() + " (a checkpoint for another category set?)");
+  }
+  const auto list = ct.at(category).get<std::vector<std::string>>();
+  if (std::find(list.begin(), list.end(), task) == list.end())
+    throw InputError("--task", "'" + task + "'",
+                     "a task of " + category + ": " + ct.at(category).dump());
+  return static_cast<int>(std::find(impl_->tasks.begin(), impl_->tasks.end(), task) -
+                          impl_->tasks.begin());
+}
+
+TogModel::Features TogModel::encode(const geometry::VoxelGrid& grid) const {
+  torch::NoGradGuard no_grad;
+  const auto e = impl_->net->encode(grid_tensor(grid).unsqueeze(0)).contiguous();
+  return {std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel())};
+}
+
+std::vector<float> TogModel::score(const Features& f, const std::vector<GraspFeatures>& grasps,
+                                   int task) const {
+  torch::NoGradGuard no_grad;
+  std::vector<float> out;
+  out.reserve(grasps.size());
+  const auto encoded =
+      torch::from_blob(const_cast<float*>(f.values.data()), {1, 256}, torch::kFloat32);
+  constexpr std::size_t kBatch = 8192;
+  for (std::size_t first = 0; first < grasps.size(); first += kBatch) {
+    const int64_t n = static_cast<int64_t>(std::min(kBatch, grasps.size() - first));
+    const auto g = torch::from_blob(const_cast<GraspFeatures*>(grasps.data() + first),
+                                    {n, kGraspFeatures}, torch::kFloat32);
+    const auto t = torch::full({n}, std::max(0, task), torch::kLong);
+    const auto p = torch::sigmoid(impl_->net->head(encoded.expand({n, 256}), g, t)).contiguous();
+    out.insert(out.end(), p.data_ptr<float>(), p.data_ptr<float>() + n);
+  }
+  return out;
+}
+
+std::vector<float> TogModel::forward(const geometry::VoxelGrid& grid,
+                                     const std::vector<GraspFeatures>& grasps, int task) const {
+  torch::NoGradGuard no_grad;
+  const int64_t n = static_cast<int64_t>(grasps.size());
+  const auto grids = grid_tensor(grid).unsqueeze(0).expand({n, 1, kGrid, kGrid, kGrid});
+  const auto g = torch::from_blob(const_cast<GraspFeatures*>(grasps.data()), {n, kGraspFeatures},
+                                  torch::kFloat32);
+  const auto p = torch::sigmoid(impl_->net->head(impl_->net->encode(grids.contiguous()), g,
+                                                 torch::full({n}, std::max(0, task), torch::kLong)))
+                     .contiguous();
+  return {p.data_ptr<float>(), p.data_ptr<float>() + n};
+}
+
+TogMetrics evaluate_tog(const TogModel& model, const TogData& d) {
+  TogMetrics m;
+  std::vector<std::pair<float, float>> scored;  // probability, label
+  for (std::size_t o = 0; o < d.grids.size(); ++o) {
+    const auto features = model.encode(d.grids[o]);
+    std::map<int, std::vector<std::size_t>> by_task;
+    for (std::size_t i = 0; i < d.samples.size(); ++i)
+      if (d.samples[i].object == static_cast<int>(o)) by_task[d.samples[i].task].push_back(i);
+    for (const auto& [task, idx] : by_task) {
+      std::vector<GraspFeatures> g;
+      for (const auto i : idx) g.push_back(d.samples[i].g);
+      const auto p = model.score(features, g, task);
+      for (std::size_t k = 0; k < idx.size(); ++k)
+        scored.push_back({p[k], d.samples[idx[k]].label});
+    }
+  }
+  m.samples = static_cast<int>(scored.size());
+  if (scored.empty()) return m;
+  int right = 0;
+  for (const auto& [p, y] : scored) right += (p >= 0.5f) == (y > 0.5f), m.positives += y > 0.5f;
+  m.accuracy = static_cast<double>(right) / m.samples;
+  // AP: precision averaged at each positive, by decreasing probability; AUC: the share of
+  // (positive, negative) pairs ordered right, ties half.
+  std::sort(scored.begin(), scored.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  double tp = 0, ap = 0;
+  for (std::size_t i = 0; i < scored.size(); ++i) {
+    if (scored[i].second > 0.5f) {
+      ++tp;
+      ap += tp / (i + 1);
+    }
+  }
+  m.average_precision = m.positives ? ap / m.positives : 0;
+  const int negatives = m.samples - m.positives;
+  if (m.positives && negatives) {
+    double pairs = 0, seen_neg = 0;
+    // Walking down: each positive ranks above the negatives not yet seen.
+    for (std::size_t i = 0; i < scored.size();) {
+      std::size_t j = i;
+      double pos = 0, neg = 0;
+      while (j < scored.size() && scored[j].first == scored[i].first) {
+        (scored[j].second > 0.5f ? pos : neg) += 1;
+        ++j;
+      }
+      pairs += pos * (negatives - seen_neg - neg) + 0.5 * pos * neg;
+      seen_neg += neg;
+      i = j;
+    }
+    m.auc = pairs / (static_cast<double>(m.positives) * negatives);
+  }
+  return m;
+}
+
+}  // namespace tograsp::nets

@@ -1,0 +1,158 @@
+#include "tograsp/nets/tog_data.hpp"
+
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/geometry/sampling.hpp"
+#include "tograsp/grasp/eigengrasp.hpp"
+#include "tograsp/grasp/planner.hpp"
+
+namespace tograsp::nets {
+
+namespace fs = std::filesystem;
+using core::InputError;
+using nlohmann::json;
+
+namespace {
+
+std::vector<json> read_jsonl(const fs::path& file) {
+  std::vector<json> out;
+  std::istringstream in(core::read_file(file));
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.empty()) continue;
+    try {
+      out.push_back(json::parse(line));
+    } catch (const json::exception&) {
+      throw InputError(file.string() + ":" + std::to_string(n), "", "a JSON record");
+    }
+  }
+  return out;
+}
+
+// Adds an object's grid to `d`; returns its index.
+int add_grid(TogData& d, const objects::Library& lib, const objects::ObjectEntry& e) {
+  d.grids.push_back(lib.load_voxels(e));
+  d.objects.push_back(e.category + "/" + e.id);
+  d.categories.push_back(e.category);
+  return static_cast<int>(d.grids.size()) - 1;
+}
+
+}  // namespace
+
+std::vector<std::string> all_tasks(const objects::CategoryRegistry& reg) {
+  std::set<std::string> t;
+  for (const auto& c : reg.all()) t.insert(c.tasks.begin(), c.tasks.end());
+  return {t.begin(), t.end()};
+}
+
+TogData stability_data(const objects::Library& lib, const std::string& split) {
+  TogData d;
+  for (const auto& e : lib.entries("", split)) {
+    const fs::path f = lib.dir() / "stability" / e.category / (e.id + ".jsonl");
+    if (!fs::exists(f)) continue;
+    const int object = add_grid(d, lib, e);
+    const auto& frame = d.grids.back().frame;
+    for (const auto& r : read_jsonl(f)) {
+      TogSample s;
+      s.object = object;
+      s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()), frame);
+      s.label = r.at("stable").get<bool>() ? 1.f : 0.f;
+      d.samples.push_back(s);
+    }
+  }
+  if (d.samples.empty())
+    throw InputError((lib.dir() / "stability").string(), "split '" + split + "'",
+                     "stability labels (tograsp stability label)");
+  return d;
+}
+
+TaskGrasps planned_task_grasps(const objects::Library& lib, const fs::path& dir,
+                               const objects::CategoryRegistry& reg) {
+  TaskGrasps out;
+  const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
+  for (const auto& e : lib.entries()) {
+    const auto& cat = reg.get(e.category, lib.dir().string());
+    std::optional<geometry::Mesh> mesh;
+    for (const auto& task : cat.tasks) {
+      const fs::path f = dir / task / e.category / (e.id + ".jsonl");
+      if (!fs::exists(f)) continue;
+      if (!mesh) mesh = lib.load(e).mesh;
+      auto& list = out[e.category + "/" + e.id][task];
+      for (const auto& h : grasp::read_grasps(f, cat))
+        list.push_back(grasp::surface_grasp(hand, *mesh, h.T_object_hand));
+    }
+  }
+  return out;
+}
+
+TaskGrasps mined_task_grasps(const objects::Library& lib, const fs::path& dir,
+                             const objects::CategoryRegistry& reg) {
+  TaskGrasps out;
+  for (const auto& c : reg.all()) {
+    for (const auto& task : c.tasks) {
+      const fs::path f = dir / "grasps" / c.name / (task + ".jsonl");
+      if (!fs::exists(f)) continue;
+      for (const auto& r : read_jsonl(f)) {
+        const std::string id = r.at("mesh_id").get<std::string>();
+        if (!lib.contains(c.name, id))
+          throw InputError(f.string(), "mesh " + c.name + "/" + id, "a mesh of the library");
+        out[c.name + "/" + id][task].push_back(
+            grasp::surface_grasp_from_json(r.at("grasp"), f.string()));
+      }
+    }
+  }
+  return out;
+}
+
+TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const std::string& split,
+                  const objects::CategoryRegistry& reg, const std::vector<std::string>& tasks,
+                  int random, core::Rng& rng) {
+  TogData d;
+  auto index_of = [&](const std::string& t) {
+    return static_cast<int>(std::find(tasks.begin(), tasks.end(), t) - tasks.begin());
+  };
+  for (const auto& e : lib.entries("", split)) {
+    const auto it = grasps.find(e.category + "/" + e.id);
+    if (it == grasps.end()) continue;
+    const auto& cat = reg.get(e.category, lib.dir().string());
+    const int object = add_grid(d, lib, e);
+    const auto& frame = d.grids.back().frame;
+    const auto mesh = lib.load(e).mesh;
+    for (const auto& task : cat.tasks) {
+      const int t = index_of(task);
+      const auto own = it->second.find(task);
+      for (const auto& [other, list] : it->second) {
+        for (const auto& g : list)
+          d.samples.push_back({object, grasp_features(g, frame), t, other == task ? 1.f : 0.f});
+      }
+      // Random grasps away from every contact of this task.
+      const auto samples =
+          geometry::sample_surface(mesh, static_cast<std::size_t>(4 * random), rng);
+      int added = 0;
+      for (std::size_t i = 0; i < samples.points.size() && added < random; ++i) {
+        bool far = true;
+        if (own != it->second.end())
+          for (const auto& g : own->second)
+            far = far && (g.point - samples.points[i]).norm() > 0.03;
+        if (!far) continue;
+        grasp::SurfaceGrasp g;
+        g.point = samples.points[i];
+        g.normal = samples.normals[i];
+        g.roll = rng.uniform(-M_PI, M_PI);
+        g.offset = rng.uniform(-0.035, 0.0);
+        d.samples.push_back({object, grasp_features(g, frame), t, 0.f});
+        ++added;
+      }
+    }
+  }
+  if (d.samples.empty())
+    throw InputError(lib.dir().string(), "split '" + split + "'", "objects with task grasps");
+  return d;
+}
+
+}  // namespace tograsp::nets

@@ -1,0 +1,96 @@
+#include <gtest/gtest.h>
+
+#include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/nets/tog.hpp"
+
+namespace tograsp::nets {
+namespace {
+
+using Eigen::Vector3d;
+
+geometry::VoxelGrid cube_grid() {
+  const auto frame =
+      geometry::fit_frame(Eigen::AlignedBox3d(Vector3d::Constant(-0.05), Vector3d::Constant(0.05)));
+  return geometry::voxelize_solid(testing::box_mesh(0.1, 0.06, 0.04), frame);
+}
+
+TEST(Tog, VoxelDropoutRemovesHalfTheOccupiedVoxelsOnly) {
+  std::vector<float> x(20000, 0.f);
+  for (std::size_t i = 0; i < x.size(); i += 2) x[i] = 1.f;
+  const auto y = drop_voxels(x, 0.5, 7);
+  int kept = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] == 0.f) {
+      EXPECT_EQ(y[i], 0.f);
+    }
+    kept += y[i] == 1.f;
+  }
+  EXPECT_NEAR(kept, 5000, 250);  // 5 standard deviations
+}
+
+TEST(Tog, GraspFeaturesAreRelativeToTheGrid) {
+  const auto grid = cube_grid();
+  grasp::SurfaceGrasp g;
+  g.point = Vector3d::Zero();
+  g.normal = Vector3d::UnitX();
+  g.roll = M_PI / 2;
+  g.offset = -0.01;
+  const auto f = grasp_features(g, grid.frame);
+  const double side = grid.frame.n * grid.frame.voxel_size;
+  EXPECT_NEAR(f[0], 0, 1e-6);
+  EXPECT_NEAR(f[3], 1, 1e-6);
+  EXPECT_NEAR(f[6], 0, 1e-6);
+  EXPECT_NEAR(f[7], 1, 1e-6);
+  EXPECT_NEAR(f[8], -0.02 / side, 1e-6);
+  EXPECT_NEAR(f[9], -0.1, 1e-6);
+}
+
+// A model trained for one epoch: its cached scoring equals the plain forward pass, and its
+// task lookup refuses unknown tasks and categories.
+TEST(Tog, CachedScoringEqualsTheForwardPass) {
+  testing::TempDir dir;
+  TogData d;
+  d.grids.push_back(cube_grid());
+  d.objects = {"knife/k"};
+  d.categories = {"knife"};
+  for (int i = 0; i < 16; ++i) {
+    grasp::SurfaceGrasp g;
+    g.point = Vector3d(0.01 * (i % 5) - 0.02, 0, 0.02);
+    g.roll = 0.3 * i;
+    d.samples.push_back({0, grasp_features(g, d.grids[0].frame), i % 2, i % 3 == 0 ? 1.f : 0.f});
+  }
+  TogTrainOptions o;
+  o.out = dir / "model";
+  o.epochs = 1;
+  o.batch_size = 8;
+  train_tog(TogKind::kTask, d, nullptr, {"cut", "handover"}, {{"knife", {"cut", "handover"}}}, o);
+  EXPECT_THROW(train_tog(TogKind::kTask, d, nullptr, {"cut", "handover"},
+                         {{"knife", {"cut", "handover"}}}, o),
+               core::InputError);  // exists, no --resume
+  const TogModel m(dir / "model");
+  EXPECT_EQ(m.kind(), TogKind::kTask);
+  const int cut = m.task_index("knife", "cut");
+  std::vector<GraspFeatures> grasps;
+  for (const auto& s : d.samples) grasps.push_back(s.g);
+  const auto cached = m.score(m.encode(d.grids[0]), grasps, cut);
+  const auto plain = m.forward(d.grids[0], grasps, cut);
+  ASSERT_EQ(cached.size(), plain.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_NEAR(cached[i], plain[i], 1e-5);
+    EXPECT_GT(plain[i], 0.f);
+    EXPECT_LT(plain[i], 1.f);
+  }
+  EXPECT_THROW(m.task_index("knife", "pour"), core::InputError);
+  EXPECT_THROW(m.task_index("mug", "cut"), core::InputError);
+  geometry::VoxelGrid small(geometry::GridFrame{32, Vector3d::Zero(), 0.01});
+  EXPECT_THROW(m.encode(small), core::InputError);
+  const auto metrics = evaluate_tog(m, d);
+  EXPECT_EQ(metrics.samples, 16);
+  EXPECT_EQ(metrics.positives, 6);
+  EXPECT_GE(metrics.auc, 0.0);
+  EXPECT_LE(metrics.auc, 1.0);
+}
+
+}  // namespace
+}  // namespace tograsp::nets
