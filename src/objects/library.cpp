@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 bool is_reserved_folder(const std::string& name) {
-  return name == "settings" || name == "grasps";
+  return name == "settings" || name == "grasps" || name == "stability";
 }
 
 std::string split_for_index(int index) {

@@ -153,6 +153,9 @@ TEST(Library, AddListLoadAndSplits) {
   const auto g = generate_object(knife, rng);
   lib.add(knife, "knife_0000", "train", g.mesh, {{"source", "procedural"}});
   lib.add(knife, "knife_0001", "test", g.mesh, {{"source", "procedural"}});
+  // Later stages' folders, laid out like categories, are not objects.
+  for (const char* stage : {"settings", "grasps", "stability"})
+    fs::create_directories(tmp / "lib" / stage / "knife" / "knife_0000");
   const Library back = Library::open(tmp / "lib");
   ASSERT_EQ(back.entries().size(), 2u);
   EXPECT_EQ(back.entries("knife", "test").size(), 1u);

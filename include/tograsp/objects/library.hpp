@@ -4,7 +4,7 @@
 //                         parts.json    {"names": [...], "face_parts": [...]} (empty if unlabelled)
 //                         voxels.binvox solid occupancy, 50^3, fitted as geometry::fit_frame
 //                         meta.json     id, category, split, source, parameters, sizes
-//   <lib>/settings/, <lib>/grasps/      outputs of later stages (never categories)
+//   <lib>/settings/, <lib>/grasps/, <lib>/stability/   outputs of later stages (never categories)
 // Each object directory is written atomically, so a listed object is always complete.
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -31,7 +31,8 @@ struct ObjectEntry {
   std::filesystem::path dir;
 };
 
-// Top-level folders of a library that hold stage outputs, not categories: settings, grasps.
+// Top-level folders of a library that hold stage outputs, not categories: settings, grasps,
+// stability.
 bool is_reserved_folder(const std::string& name);
 
 // Instance-level split of the index-th object of a category: every 10 objects hold one test
