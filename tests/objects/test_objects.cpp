@@ -155,7 +155,7 @@ TEST(Library, AddListLoadAndSplits) {
   lib.add(knife, "knife_0001", "test", g.mesh, {{"source", "procedural"}});
   // Later stages' folders, laid out like categories, are not objects.
   for (const char* stage : {"settings", "grasps", "stability"})
-    fs::create_directories(tmp / "lib" / stage / "knife" / "knife_0000");
+    std::filesystem::create_directories(tmp / "lib" / stage / "knife" / "knife_0000");
   const Library back = Library::open(tmp / "lib");
   ASSERT_EQ(back.entries().size(), 2u);
   EXPECT_EQ(back.entries("knife", "test").size(), 1u);
