@@ -92,6 +92,8 @@ void add_hops_commands(CLI::App& app, Context& ctx);
 void add_seg_commands(CLI::App& app, Context& ctx);
 void add_mine_command(CLI::App& app, Context& ctx);
 void add_stability_commands(CLI::App& app, Context& ctx);
+void add_tog_commands(CLI::App& app, Context& ctx);
+void add_regions_command(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

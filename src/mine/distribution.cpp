@@ -36,13 +36,28 @@ Eigen::Vector3f heat_colour(double t) {
                  : yellow + (red - yellow) * static_cast<float>(2 * t - 1);
 }
 
+cv::Mat face_value_picture(const geometry::Mesh& mesh, const std::vector<float>& values,
+                           const std::function<Eigen::Vector3f(double)>& colour,
+                           const std::string& category, const std::string& title) {
+  // The back: the object turned half a turn about the image's vertical.
+  const Eigen::Matrix3d front = objects::sheet_view(category),
+                        back =
+                            front * Eigen::AngleAxisd(M_PI, front.row(1).transpose().normalized())
+                                        .toRotationMatrix();
+  cv::Mat pic;
+  cv::hconcat(render::render_face_values(mesh, values, colour, front, 256),
+              render::render_face_values(mesh, values, colour, back, 256), pic);
+  cv::putText(pic, title, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
+              cv::LINE_AA);
+  return pic;
+}
+
 std::map<std::pair<std::string, std::string>, std::string> write_distributions(
     const fs::path& dir, const MinedByPair& mined, const fs::path& library,
     const objects::CategoryRegistry& reg) {
   std::map<std::pair<std::string, std::string>, std::string> out;
   std::vector<cv::Mat> tiles;
   const auto lib = objects::Library::open(library);
-  constexpr int kBins = 16;
   for (const auto& [pair, records] : mined) {
     if (records.empty()) continue;
     const auto& [category, task] = pair;
@@ -64,30 +79,16 @@ std::map<std::pair<std::string, std::string>, std::string> write_distributions(
     for (const auto* r : records)
       points.push_back(grasp::surface_grasp_from_json(r->at("grasp"), "mined grasp").point);
     const auto density = contact_density(mesh, points, 0.01);
-    std::vector<Eigen::Vector3f> vertex_colours, bin_colours;
+    std::vector<Eigen::Vector3f> vertex_colours;
     for (const double x : density) vertex_colours.push_back(heat_colour(x));
-    for (int b = 0; b < kBins; ++b) bin_colours.push_back(heat_colour((b + 0.5) / kBins));
-    // The renderer colours faces by part: parts become density bins.
-    geometry::Mesh binned = mesh;
-    binned.part_names.assign(kBins, "");
-    binned.face_parts.resize(mesh.faces.size());
+    std::vector<float> face_density(mesh.faces.size());
     for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
       const auto& t = mesh.faces[f];
-      const double x = (density[t[0]] + density[t[1]] + density[t[2]]) / 3;
-      binned.face_parts[f] = std::min(kBins - 1, static_cast<int>(x * kBins));
+      face_density[f] = static_cast<float>((density[t[0]] + density[t[1]] + density[t[2]]) / 3);
     }
-    // The back: the object turned half a turn about the image's vertical.
-    const Eigen::Matrix3d front = objects::sheet_view(category),
-                          back =
-                              front * Eigen::AngleAxisd(M_PI, front.row(1).transpose().normalized())
-                                          .toRotationMatrix();
-    cv::Mat a = render::render_preview(binned, bin_colours, front, 256),
-            b = render::render_preview(binned, bin_colours, back, 256), pic;
-    cv::hconcat(a, b, pic);
-    const std::string label =
-        fmt::format("{} / {}: {} grasps on {}", category, task, records.size(), id);
-    cv::putText(pic, label, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
-                cv::LINE_AA);
+    const cv::Mat pic = face_value_picture(
+        mesh, face_density, heat_colour, category,
+        fmt::format("{} / {}: {} grasps on {}", category, task, records.size(), id));
     const std::string stem = category + "_" + task;
     fs::create_directories(dir);
     core::write_png(dir / (stem + ".png"), pic);

@@ -155,4 +155,33 @@ TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const s
   return d;
 }
 
+std::vector<float> face_scores(const TogModel& model, const geometry::Mesh& mesh,
+                               const geometry::VoxelGrid& grid, int task, int rolls,
+                               const std::vector<double>& offsets) {
+  if (rolls < 1 || offsets.empty())
+    throw InputError("face scores", "rolls", "at least one roll and offset");
+  const auto features = model.encode(grid);
+  std::vector<GraspFeatures> g;
+  const std::size_t per_face = static_cast<std::size_t>(rolls) * offsets.size();
+  g.reserve(mesh.faces.size() * per_face);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& t = mesh.faces[f];
+    grasp::SurfaceGrasp s;
+    s.point = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3;
+    s.normal = geometry::face_normal(mesh, f);
+    for (int r = 0; r < rolls; ++r) {
+      s.roll = -M_PI + 2 * M_PI * r / rolls;
+      for (const double o : offsets) {
+        s.offset = o;
+        g.push_back(grasp_features(s, grid.frame));
+      }
+    }
+  }
+  const auto p = model.score(features, g, task);
+  std::vector<float> out(mesh.faces.size());
+  for (std::size_t f = 0; f < out.size(); ++f)
+    out[f] = *std::max_element(p.begin() + f * per_face, p.begin() + (f + 1) * per_face);
+  return out;
+}
+
 }  // namespace tograsp::nets

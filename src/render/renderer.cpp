@@ -274,4 +274,20 @@ cv::Mat render_preview(const geometry::Mesh& mesh, const std::vector<Eigen::Vect
   return scene.render(cam, opt).rgb;
 }
 
+cv::Mat render_face_values(const geometry::Mesh& mesh, const std::vector<float>& values,
+                           const std::function<Eigen::Vector3f(double)>& colour,
+                           const Eigen::Matrix3d& view, int size, int levels) {
+  if (values.size() != mesh.faces.size())
+    throw core::InputError("face values", std::to_string(values.size()), "one per face");
+  // The renderer colours faces by part: parts become value levels.
+  geometry::Mesh binned = mesh;
+  binned.part_names.assign(static_cast<std::size_t>(levels), "");
+  binned.face_parts.resize(mesh.faces.size());
+  std::vector<Eigen::Vector3f> colours;
+  for (int b = 0; b < levels; ++b) colours.push_back(colour((b + 0.5) / levels));
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    binned.face_parts[f] = std::clamp(static_cast<int>(values[f] * levels), 0, levels - 1);
+  return render_preview(binned, colours, view, size);
+}
+
 }  // namespace tograsp::render

@@ -4,8 +4,10 @@
 // as a density on the mesh retrieved most often for that pair.
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,12 @@ std::vector<double> contact_density(const geometry::Mesh& mesh,
 
 // Light grey (0) through yellow to red (1); RGB in [0, 1].
 Eigen::Vector3f heat_colour(double t);
+
+// Two opposite views of `mesh` (objects::sheet_view of the category and its back), faces
+// coloured by colour(values[f]), with `title` on top: 512 x 256 BGR.
+cv::Mat face_value_picture(const geometry::Mesh& mesh, const std::vector<float>& values,
+                           const std::function<Eigen::Vector3f(double)>& colour,
+                           const std::string& category, const std::string& title);
 
 // For each pair with mined grasps (records with "mesh_id" and "grasp"): <dir>/<category>_<task>
 // .png (two opposite views) and .ply (vertex colours), and <dir>/overview.png. Returns the PNG

@@ -38,6 +38,14 @@ TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const s
                   const objects::CategoryRegistry& categories,
                   const std::vector<std::string>& tasks, int random, core::Rng& rng);
 
+// Per face of `mesh` (object frame, on `grid`): the largest probability the model gives a grasp
+// at the face's centre along its normal, over `rolls` rolls evenly spread and the `offsets`
+// (metres). `task`: TogModel::task_index for TOG-T, -1 for TOG-S. The grid term is encoded
+// once and every face's grasps are scored in batches.
+std::vector<float> face_scores(const TogModel& model, const geometry::Mesh& mesh,
+                               const geometry::VoxelGrid& grid, int task, int rolls = 8,
+                               const std::vector<double>& offsets = {-0.03, -0.015, 0.0});
+
 // Every task of the registry, sorted: the one-hot of TOG-T.
 std::vector<std::string> all_tasks(const objects::CategoryRegistry& categories);
 

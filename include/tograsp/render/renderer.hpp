@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -84,5 +85,11 @@ class Scene {
 // size x size BGR image.
 cv::Mat render_preview(const geometry::Mesh& mesh, const std::vector<Eigen::Vector3f>& part_colours,
                        const Eigen::Matrix3d& view, int size);
+
+// render_preview of a mesh coloured per face by colour(value[f]) (value in [0, 1], quantised
+// to `levels` colours). Throws InputError unless there is one value per face.
+cv::Mat render_face_values(const geometry::Mesh& mesh, const std::vector<float>& values,
+                           const std::function<Eigen::Vector3f(double)>& colour,
+                           const Eigen::Matrix3d& view, int size, int levels = 16);
 
 }  // namespace tograsp::render

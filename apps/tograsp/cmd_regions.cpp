@@ -1,0 +1,140 @@
+// tograsp regions: where on an object TOG-T finds grasps suitable for a task, and TOG-S stable
+// ones (the two rows of the paper's Fig. 10).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <opencv2/core.hpp>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/grasp/rules.hpp"
+#include "tograsp/mine/distribution.hpp"
+#include "tograsp/nets/tog_data.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+struct RegionArgs {
+  std::string object, category, lib, id, task, models, out;
+  int rolls = 8;
+};
+
+// Per vertex, the mean of its faces' colours (for the PLY).
+std::vector<Eigen::Vector3f> vertex_colours(const geometry::Mesh& m, const std::vector<float>& v,
+                                            const std::function<Eigen::Vector3f(double)>& colour) {
+  std::vector<Eigen::Vector3f> sum(m.vertices.size(), Eigen::Vector3f::Zero());
+  std::vector<int> n(m.vertices.size(), 0);
+  for (std::size_t f = 0; f < m.faces.size(); ++f)
+    for (int k = 0; k < 3; ++k) sum[m.faces[f][k]] += colour(v[f]), ++n[m.faces[f][k]];
+  for (std::size_t i = 0; i < sum.size(); ++i) sum[i] /= std::max(1, n[i]);
+  return sum;
+}
+
+void regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& a) {
+  const auto reg = ctx.categories();
+  if (a.object.empty() == a.lib.empty() || (!a.lib.empty() && a.id.empty()) ||
+      (!a.object.empty() && a.category.empty()))
+    throw InputError("regions", "inputs", "--object MESH with --category, or --lib with --id");
+  std::string category = a.category;
+  geometry::Mesh mesh;
+  geometry::VoxelGrid grid;
+  if (!a.lib.empty()) {
+    const auto lib = objects::Library::open(a.lib);
+    bool found = false;
+    for (const auto& e : lib.entries(a.category)) {
+      if (e.id != a.id) continue;
+      mesh = lib.load(e).mesh, grid = lib.load_voxels(e), category = e.category, found = true;
+    }
+    if (!found) throw InputError(a.lib, "--id " + a.id, "an object of the library");
+  } else {
+    reg.get(category, "--category");
+    mesh = geometry::load_mesh(a.object);
+    grid = geometry::voxelize_solid(mesh, geometry::fit_frame(geometry::bounds(mesh)));
+  }
+  const nets::TogModel togt(fs::path(a.models) / "togt"), togs(fs::path(a.models) / "togs");
+  if (togt.kind() != nets::TogKind::kTask || togs.kind() != nets::TogKind::kStability)
+    throw InputError(a.models, "togt/, togs/", "a TOG-T and a TOG-S model");
+  const int task = togt.task_index(category, a.task);
+  const auto suit = nets::face_scores(togt, mesh, grid, task, a.rolls);
+  const auto stable = nets::face_scores(togs, mesh, grid, -1, a.rolls);
+  const auto green = [](double t) {
+    return t >= 0.5 ? Eigen::Vector3f(0.2f, 0.75f, 0.25f) : Eigen::Vector3f(0.8f, 0.8f, 0.8f);
+  };
+  std::vector<float> valid(suit.size());
+  double area = 0, suit_area = 0, valid_area = 0;
+  for (std::size_t f = 0; f < suit.size(); ++f) {
+    valid[f] = suit[f] >= 0.5f && stable[f] >= 0.5f ? 1.f : 0.f;
+    const double s = geometry::face_area(mesh, f);
+    area += s, suit_area += s * (suit[f] >= 0.5f), valid_area += s * valid[f];
+  }
+  const fs::path out(a.out);
+  fs::create_directories(out);
+  cv::Mat pic;
+  cv::vconcat(
+      std::vector<cv::Mat>{
+          mine::face_value_picture(mesh, suit, green, category,
+                                   fmt::format("TOG-T {}: suitable (green)", a.task)),
+          mine::face_value_picture(mesh, stable, mine::heat_colour, category,
+                                   "TOG-S: stability (grey 0 to red 1)"),
+          mine::face_value_picture(mesh, valid, green, category,
+                                   "valid: suitable and stable (green)")},
+      pic);
+  core::write_png(out / "regions.png", pic);
+  geometry::save_mesh(mesh, out / "suitable.ply", vertex_colours(mesh, suit, green));
+  geometry::save_mesh(mesh, out / "stability.ply", vertex_colours(mesh, stable, mine::heat_colour));
+  nlohmann::json j = {{"category", category},
+                      {"task", a.task},
+                      {"faces", suit.size()},
+                      {"suitable_area", suit_area / area},
+                      {"valid_area", valid_area / area}};
+  std::string md = fmt::format(
+      "Regions for `{}` on a {}: {:.0f} % of the surface suitable, {:.0f} % suitable and stable.\n",
+      a.task, category, 100 * suit_area / area, 100 * valid_area / area);
+  if (mesh.has_parts()) {
+    // Against the task's parts: IoU of the suitable faces with the faces the rule allows.
+    const auto& rule = grasp::Rules::builtin(reg).get(reg.get(category), a.task);
+    const auto b = geometry::bounds(mesh);
+    double inter = 0, uni = 0;
+    for (std::size_t f = 0; f < suit.size(); ++f) {
+      const auto& t = mesh.faces[f];
+      const Eigen::Vector3d c =
+          (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3;
+      const bool truth = rule.allows(mesh.face_parts[f], c, b.min(), b.max()), s = suit[f] >= 0.5f;
+      const double w = geometry::face_area(mesh, f);
+      inter += w * (truth && s), uni += w * (truth || s);
+    }
+    j["iou_task_part"] = uni > 0 ? inter / uni : 0;
+    md += fmt::format("IoU of the suitable area with the task's parts: {:.2f}\n",
+                      uni > 0 ? inter / uni : 0);
+  }
+  core::write_file_atomic(out / "regions.json", j.dump(1) + "\n");
+  ctx.save_settings(cmd, out / "settings-regions.json");
+  std::cout << md;
+}
+
+}  // namespace
+
+void add_regions_command(CLI::App& app, Context& ctx) {
+  static RegionArgs a;
+  auto* r = app.add_subcommand(
+      "regions", "Task-suitable and stable regions of an object (PNG + coloured PLY)");
+  r->add_option("--object", a.object, "A mesh file (with --category)");
+  r->add_option("--category", a.category, "Its category");
+  r->add_option("--lib", a.lib, "A library (with --id): its labelled object, IoU with the parts");
+  r->add_option("--id", a.id, "The object's id in --lib");
+  r->add_option("--task", a.task, "Task")->required();
+  r->add_option("--models", a.models, "Folder with togt/ and togs/ models")->required();
+  r->add_option("--rolls", a.rolls, "Rolls tried per surface point")->check(CLI::Range(1, 64));
+  r->add_option("--out", a.out, "Output directory")->required();
+  r->callback([&ctx, r] { ctx.action = [&ctx, r] { regions(*r, ctx, a); }; });
+}
+
+}  // namespace tograsp::cli

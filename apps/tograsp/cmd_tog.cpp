@@ -1,0 +1,175 @@
+// tograsp togt | togs: the task-suitability and stability networks.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <map>
+#include <optional>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/nets/tog_data.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+struct TogArgs {
+  std::string lib, grasps, mined, model, out, split = "test";
+  int random = 16;
+  nets::TogTrainOptions train;
+};
+
+std::vector<std::pair<std::string, std::vector<std::string>>> category_tasks(
+    const objects::CategoryRegistry& reg) {
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  for (const auto& c : reg.all()) out.push_back({c.name, c.tasks});
+  return out;
+}
+
+// TOG-T data of a split: ground-truth task grasps (--grasps, default <lib>/grasps) or mined.
+nets::TogData task_split(const TogArgs& a, const objects::Library& lib,
+                         const objects::CategoryRegistry& reg, const std::string& split,
+                         bool mined) {
+  const auto grasps =
+      mined ? nets::mined_task_grasps(lib, a.mined, reg)
+            : nets::planned_task_grasps(
+                  lib, a.grasps.empty() ? lib.dir() / "grasps" : fs::path(a.grasps), reg);
+  core::Rng rng = core::Rng(a.train.seed).derive("togt/" + split);
+  return nets::task_data(lib, grasps, split, reg, nets::all_tasks(reg), a.random, rng);
+}
+
+// The samples of `d` of one category and (TOG-T) one task, as their own data set.
+nets::TogData subset(const nets::TogData& d, const std::string& category, int task) {
+  nets::TogData s;
+  s.grids = d.grids, s.objects = d.objects, s.categories = d.categories;
+  for (const auto& x : d.samples)
+    if ((category.empty() || d.categories[x.object] == category) && (task < 0 || x.task == task))
+      s.samples.push_back(x);
+  return s;
+}
+
+std::string metrics_row(const std::string& a, const std::string& b, const nets::TogMetrics& m) {
+  return fmt::format("| {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3f} |\n", a, b, m.samples,
+                     m.positives, m.accuracy, m.average_precision, m.auc);
+}
+
+void train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind kind) {
+  const auto reg = ctx.categories();
+  const auto lib = objects::Library::open(a.lib);
+  a.train.out = a.out;
+  a.train.seed = ctx.seed;
+  const bool task = kind == nets::TogKind::kTask;
+  if (task && !a.grasps.empty() && !a.mined.empty())
+    throw InputError("togt train", "--grasps, --mined", "one of them");
+  const bool mined = task && !a.mined.empty();
+  // Mined grasps lie on retrieved meshes of any split: train on all of them, validate on none.
+  const auto data = task ? task_split(a, lib, reg, mined ? "" : "train", mined)
+                         : nets::stability_data(lib, "train");
+  std::optional<nets::TogData> val;
+  if (!mined) {
+    try {
+      val = task ? task_split(a, lib, reg, "val", false) : nets::stability_data(lib, "val");
+    } catch (const InputError&) {
+      spdlog::warn("{}: no validation split; reporting the training loss only", a.lib);
+    }
+  }
+  spdlog::info("{} train: {} samples on {} objects", task ? "togt" : "togs", data.samples.size(),
+               data.grids.size());
+  const auto s = nets::train_tog(kind, data, val ? &*val : nullptr,
+                                 task ? nets::all_tasks(reg) : std::vector<std::string>{},
+                                 category_tasks(reg), a.train);
+  ctx.save_settings(cmd, fs::path(a.out) / "settings.json");
+  spdlog::info("{} epochs, last train loss {:.4f}, validation {:.4f}, {:.0f} samples/s",
+               s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);
+}
+
+void eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a, nets::TogKind kind) {
+  const auto reg = ctx.categories();
+  const auto lib = objects::Library::open(a.lib);
+  const nets::TogModel model(a.model);
+  if (model.kind() != kind)
+    throw InputError(a.model, "kind",
+                     kind == nets::TogKind::kTask ? "a TOG-T model" : "a TOG-S model");
+  const bool task = kind == nets::TogKind::kTask;
+  const auto data =
+      task ? task_split(a, lib, reg, a.split, false) : nets::stability_data(lib, a.split);
+  std::string md = fmt::format(
+      "{} `{}` on the `{}` split of `{}` ({} objects):\n\n| category | task | samples | positives "
+      "| accuracy | AP | AUC |\n|---|---|---|---|---|---|---|\n",
+      task ? "TOG-T" : "TOG-S", a.model, a.split, a.lib, data.grids.size());
+  nlohmann::json j = nlohmann::json::array();
+  auto add = [&](const std::string& c, const std::string& t, const nets::TogData& d) {
+    if (d.samples.empty()) return;
+    const auto m = nets::evaluate_tog(model, d);
+    md += metrics_row(c.empty() ? "all" : c, t.empty() ? "all" : t, m);
+    j.push_back({{"category", c.empty() ? "all" : c},
+                 {"task", t.empty() ? "all" : t},
+                 {"samples", m.samples},
+                 {"accuracy", m.accuracy},
+                 {"average_precision", m.average_precision},
+                 {"auc", m.auc}});
+  };
+  for (const auto& c : reg.all()) {
+    if (!task) {
+      add(c.name, "", subset(data, c.name, -1));
+      continue;
+    }
+    for (const auto& t : c.tasks) add(c.name, t, subset(data, c.name, model.task_index(c.name, t)));
+  }
+  add("", "", data);
+  fs::create_directories(a.out);
+  core::write_file_atomic(fs::path(a.out) / "eval.md", md);
+  core::write_file_atomic(fs::path(a.out) / "eval.json", j.dump(1) + "\n");
+  ctx.save_settings(cmd, fs::path(a.out) / "settings-eval.json");
+  std::cout << md;
+}
+
+void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind kind) {
+  const bool task = kind == nets::TogKind::kTask;
+  CLI::App* top =
+      app.add_subcommand(name, task ? "TOG-T: does a grasp suit a task (voxels + g + task)"
+                                    : "TOG-S: is a gripper grasp stable (voxels + g)");
+  top->require_subcommand(1);
+  static std::map<std::string, TogArgs> args;
+  TogArgs& a = args[name];
+  auto* tr = top->add_subcommand("train", "Train on the library's train split");
+  tr->add_option("--lib", a.lib, "Mesh library")->required();
+  tr->add_option("--out", a.out, "Model directory")->required();
+  if (task) {
+    tr->add_option("--grasps", a.grasps,
+                   "Ground-truth task grasps: <dir>/<task>/<category>/<id>.jsonl (default "
+                   "<lib>/grasps)");
+    tr->add_option("--mined", a.mined, "A 'tograsp mine' output to train on instead");
+    tr->add_option("--random", a.random, "Random negatives per object and task");
+  }
+  tr->add_option("--epochs", a.train.epochs, "Epochs");
+  tr->add_option("--batch", a.train.batch_size, "Batch size")->check(CLI::Range(1, 4096));
+  tr->add_option("--lr", a.train.learning_rate, "Adam learning rate");
+  tr->add_option("--voxel-dropout", a.train.voxel_dropout,
+                 "Share of occupied voxels removed per training sample");
+  tr->add_flag("--resume", a.train.resume, "Continue from the last checkpoint in --out");
+  tr->callback(
+      [&ctx, tr, &a, kind] { ctx.action = [&ctx, tr, &a, kind] { train(*tr, ctx, a, kind); }; });
+  auto* ev = top->add_subcommand("eval", "Accuracy, AP and AUC on held-out objects");
+  ev->add_option("--model", a.model, "Model directory")->required();
+  ev->add_option("--lib", a.lib, "Mesh library")->required();
+  ev->add_option("--split", a.split, "Split to evaluate");
+  if (task) ev->add_option("--grasps", a.grasps, "Ground-truth task grasps (default <lib>/grasps)");
+  ev->add_option("--out", a.out, "Output directory (eval.md, eval.json)")->required();
+  ev->callback(
+      [&ctx, ev, &a, kind] { ctx.action = [&ctx, ev, &a, kind] { eval(*ev, ctx, a, kind); }; });
+}
+
+}  // namespace
+
+void add_tog_commands(CLI::App& app, Context& ctx) {
+  add_tog(app, ctx, "togt", nets::TogKind::kTask);
+  add_tog(app, ctx, "togs", nets::TogKind::kStability);
+}
+
+}  // namespace tograsp::cli
