@@ -22,3 +22,7 @@ target_link_libraries(bench_hops PRIVATE tograsp::nets benchmark::benchmark)
 add_executable(bench_sim bench_sim.cpp)
 target_compile_options(bench_sim PRIVATE -Wall -Wextra)
 target_link_libraries(bench_sim PRIVATE tograsp::sim tograsp::objects benchmark::benchmark)
+
+add_executable(bench_tog bench_tog.cpp)
+target_compile_options(bench_tog PRIVATE -Wall -Wextra)
+target_link_libraries(bench_tog PRIVATE tograsp::nets benchmark::benchmark)

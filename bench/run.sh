@@ -44,3 +44,7 @@ bench/bench_mine.sh "$build"
 echo
 echo "## Stability labels: MuJoCo lift trials (1 thread)"
 "$build/bench/bench_sim" --benchmark_counters_tabular=true
+
+echo
+echo "## TOG-T scoring with a cached grid encoding (2 threads)"
+"$build/bench/bench_tog" --benchmark_counters_tabular=true

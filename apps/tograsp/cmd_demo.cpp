@@ -207,9 +207,10 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
-  for (const char* stage : {"TOG-T / TOG-S networks", "robot-side grasp selection"}) {
-    report += fmt::format("| {} | not built yet | |\n", stage);
-  }
+  report +=
+      "| stability labels, TOG-T / TOG-S networks | built (`tograsp stability`, `togt`, `togs`, "
+      "`regions`; docs/tog.md), not in the demo yet | |\n"
+      "| robot-side grasp selection | not built yet | |\n";
   report +=
       "\n## Objects\n\nProcedural objects coloured by part:\n\n![objects](objects.png)\n\n"
       "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n\n"
@@ -249,7 +250,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
         "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mined/overlays.png)\n";
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
-  spdlog::warn("stages after mining are not built yet; the report lists them");
+  spdlog::warn("stages after mining are not in the demo yet; the report lists them");
 }
 
 }  // namespace

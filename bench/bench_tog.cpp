@@ -1,0 +1,73 @@
+// TOG-T scoring on 2 threads: grasps scored per second with the grid encoded once (target
+// >= 100 000/s), and the encoding of one 50^3 grid. The weights are a one-epoch model on one
+// cube: speed does not depend on them.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "tograsp/core/rng.hpp"
+#include "tograsp/nets/runtime.hpp"
+#include "tograsp/nets/tog.hpp"
+
+namespace {
+
+using namespace tograsp;
+namespace fs = std::filesystem;
+
+struct Fixture {
+  Fixture() {
+    nets::set_threads(2);
+    const auto frame = geometry::fit_frame(
+        Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-0.05), Eigen::Vector3d::Constant(0.05)));
+    grid = geometry::VoxelGrid(frame);
+    for (int x = 10; x < 40; ++x)
+      for (int y = 20; y < 30; ++y)
+        for (int z = 15; z < 35; ++z) grid.occupancy[grid.index(x, y, z)] = 1;
+    nets::TogData d;
+    d.grids = {grid}, d.objects = {"knife/k"}, d.categories = {"knife"};
+    core::Rng rng(1);
+    for (int i = 0; i < 100000; ++i) {
+      grasp::SurfaceGrasp g;
+      g.point = Eigen::Vector3d(rng.uniform(-0.05, 0.05), rng.uniform(-0.01, 0.01), 0.02);
+      g.roll = rng.uniform(-3, 3), g.offset = rng.uniform(-0.03, 0);
+      grasps.push_back(nets::grasp_features(g, frame));
+    }
+    for (int i = 0; i < 4; ++i) d.samples.push_back({0, grasps[i], 0, float(i % 2)});
+    dir = fs::temp_directory_path() / "tograsp-bench-tog";
+    fs::remove_all(dir);
+    nets::TogTrainOptions o;
+    o.out = dir, o.epochs = 1;
+    nets::train_tog(nets::TogKind::kTask, d, nullptr, {"cut", "handover"},
+                    {{"knife", {"cut", "handover"}}}, o);
+    model = std::make_unique<nets::TogModel>(dir);
+  }
+  ~Fixture() { fs::remove_all(dir); }
+  geometry::VoxelGrid grid;
+  std::vector<nets::GraspFeatures> grasps;
+  fs::path dir;
+  std::unique_ptr<nets::TogModel> model;
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void BM_ScoreCached(benchmark::State& state) {
+  auto& f = fixture();
+  const auto features = f.model->encode(f.grid);
+  for (auto _ : state) benchmark::DoNotOptimize(f.model->score(features, f.grasps, 0));
+  state.counters["grasps/s"] = benchmark::Counter(
+      static_cast<double>(f.grasps.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ScoreCached)->Unit(benchmark::kMillisecond)->MinTime(2);
+
+void BM_EncodeGrid(benchmark::State& state) {
+  auto& f = fixture();
+  for (auto _ : state) benchmark::DoNotOptimize(f.model->encode(f.grid));
+}
+BENCHMARK(BM_EncodeGrid)->Unit(benchmark::kMillisecond)->MinTime(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
