@@ -78,9 +78,7 @@ void label(const CLI::App& cmd, const Context& ctx, const LabelArgs& a) {
   // The summary covers every object of this shard, labelled now or before.
   std::map<std::string, Counts> counts;
   for (const auto& e : all) {
-    std::istringstream in(core::read_file(out / e.category / (e.id + ".jsonl")));
-    for (std::string line; std::getline(in, line);) {
-      const auto j = nlohmann::json::parse(line);
+    for (const auto& j : core::read_jsonl(out / e.category / (e.id + ".jsonl"))) {
       for (Counts* c : {&counts[e.category], &counts["all"]}) {
         const bool p = j.at("stable"), an = j.at("antipodal");
         ++c->n, c->physics += p, c->analytic += an, c->both += p && an, c->neither += !p && !an;

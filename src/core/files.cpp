@@ -91,4 +91,20 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
+std::vector<nlohmann::json> read_jsonl(const fs::path& path) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(read_file(path));
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    try {
+      out.push_back(nlohmann::json::parse(line));
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(path.string() + ":" + std::to_string(n), "", "a JSON record");
+    }
+  }
+  return out;
+}
+
 }  // namespace tograsp::core

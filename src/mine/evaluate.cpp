@@ -22,22 +22,6 @@ using nlohmann::json;
 
 namespace {
 
-std::vector<json> read_jsonl(const fs::path& file) {
-  std::vector<json> out;
-  std::istringstream in(core::read_file(file));
-  int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++n;
-    if (line.empty()) continue;
-    try {
-      out.push_back(json::parse(line));
-    } catch (const json::exception&) {
-      throw InputError(file.string() + ":" + std::to_string(n), "", "a JSON record");
-    }
-  }
-  return out;
-}
-
 // T_camera_<x> from the ground truth's p_<x> and W_<x> (rows).
 geometry::Pose truth_pose(const json& r, const std::string& x, const std::string& where) {
   try {
@@ -96,7 +80,7 @@ std::vector<PairEvaluation> evaluate_mining(const fs::path& mined_dir, const fs:
       const fs::path f = mined_dir / "grasps" / c.name / (t + ".jsonl");
       if (!fs::exists(f))
         throw InputError(f.string(), "", "the mined grasps of a complete 'tograsp mine' run");
-      for (auto& r : read_jsonl(f)) {
+      for (auto& r : core::read_jsonl(f)) {
         const std::string image = r.at("image").get<std::string>();
         mined[image] = std::move(r);
       }
@@ -138,7 +122,7 @@ std::vector<PairEvaluation> evaluate_mining(const fs::path& mined_dir, const fs:
     }
   }
   std::map<std::string, double> part_area;  // per mesh and task, cached
-  const auto records = read_jsonl(truth);
+  const auto records = core::read_jsonl(truth);
   if (records.empty()) throw InputError(truth.string(), "", "at least one ground-truth record");
   for (std::size_t i = 0; i < records.size(); ++i) {
     const json& r = records[i];

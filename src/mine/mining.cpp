@@ -478,15 +478,7 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
                    o.shard_index, o.shard_count, k, s.chunks);
       return s;
     }
-    std::istringstream in(core::read_file(f));
-    int n = 0;
-    for (std::string line; std::getline(in, line); ++n) {
-      try {
-        records.push_back(json::parse(line));
-      } catch (const json::exception&) {
-        throw InputError(f.string() + ":" + std::to_string(n + 1), "", "a JSON record");
-      }
-    }
+    for (auto& r : core::read_jsonl(f)) records.push_back(std::move(r));
   }
   const MineStats out = write_outputs(o, records, reg);
   s.mined = out.mined, s.rejected = out.rejected, s.complete = true;

@@ -1,9 +1,12 @@
 #include "checkpoint.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <sstream>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 
 namespace tograsp::nets {
 
@@ -38,6 +41,25 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
     }
   }
   return log;
+}
+
+void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ckpt,
+               const std::filesystem::path& optimizer, const nlohmann::json& meta, int epoch,
+               double train_loss, double val_loss, std::string& log, std::vector<double>& train,
+               std::vector<double>& val,
+               const std::function<void(const std::filesystem::path&)>& save_weights,
+               const std::function<void(const std::filesystem::path&)>& save_optimizer) {
+  train.push_back(train_loss);
+  val.push_back(val_loss);
+  log +=
+      nlohmann::json{{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}}.dump() +
+      "\n";
+  core::write_atomic_with(ckpt, save_weights);
+  core::write_file_atomic(std::filesystem::path(ckpt.string() + ".json"), meta.dump(1) + "\n");
+  core::write_atomic_with(optimizer, save_optimizer);
+  core::write_file_atomic(out / "metrics.jsonl", log);
+  core::write_curves_png(out / "training.png", train, val);
+  spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss, val_loss);
 }
 
 }  // namespace tograsp::nets

@@ -1,6 +1,7 @@
 #pragma once
 // Checkpoint bookkeeping shared by the trainers of the nets module (not installed).
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,5 +17,15 @@ nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std
 // returns the file's text, to which later epochs are appended.
 std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<double>& train,
                              std::vector<double>& val);
+
+// The end of a training epoch of the seg and TOG trainers: the losses appended to the curves
+// and the log text; then the weights (save_weights into a temporary path), <ckpt>.json = meta,
+// the optimizer, <out>/metrics.jsonl and <out>/training.png written atomically; a log line.
+void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ckpt,
+               const std::filesystem::path& optimizer, const nlohmann::json& meta, int epoch,
+               double train_loss, double val_loss, std::string& log, std::vector<double>& train,
+               std::vector<double>& val,
+               const std::function<void(const std::filesystem::path&)>& save_weights,
+               const std::function<void(const std::filesystem::path&)>& save_optimizer);
 
 }  // namespace tograsp::nets

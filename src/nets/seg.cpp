@@ -255,20 +255,11 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
       }
       val_loss = vs / std::max(1, vb);
     }
-    train_curve.push_back(train_loss);
-    val_curve.push_back(val_loss);
-    log += nlohmann::json{{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}}
-               .dump() +
-           "\n";
-    core::write_atomic_with(ckpt, [&](const fs::path& tmp) { torch::save(net, tmp.string()); });
-    core::write_file_atomic(fs::path(ckpt.string() + ".json"),
-                            seg_meta(o.input_size, o.width, classes, epoch).dump(1) + "\n");
-    core::write_atomic_with(opt_file,
-                            [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
-    core::write_file_atomic(log_file, log);
-    core::write_curves_png(o.out / "training.png", train_curve, val_curve);
-    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
-                 val_loss);
+    end_epoch(
+        o.out, ckpt, opt_file, seg_meta(o.input_size, o.width, classes, epoch), epoch, train_loss,
+        val_loss, log, train_curve, val_curve,
+        [&](const fs::path& tmp) { torch::save(net, tmp.string()); },
+        [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
     summary.last_val_loss = val_loss;

@@ -18,22 +18,6 @@ using nlohmann::json;
 
 namespace {
 
-std::vector<json> read_jsonl(const fs::path& file) {
-  std::vector<json> out;
-  std::istringstream in(core::read_file(file));
-  int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++n;
-    if (line.empty()) continue;
-    try {
-      out.push_back(json::parse(line));
-    } catch (const json::exception&) {
-      throw InputError(file.string() + ":" + std::to_string(n), "", "a JSON record");
-    }
-  }
-  return out;
-}
-
 // Adds an object's grid to `d`; returns its index.
 int add_grid(TogData& d, const objects::Library& lib, const objects::ObjectEntry& e) {
   d.grids.push_back(lib.load_voxels(e));
@@ -57,7 +41,7 @@ TogData stability_data(const objects::Library& lib, const std::string& split) {
     if (!fs::exists(f)) continue;
     const int object = add_grid(d, lib, e);
     const auto& frame = d.grids.back().frame;
-    for (const auto& r : read_jsonl(f)) {
+    for (const auto& r : core::read_jsonl(f)) {
       TogSample s;
       s.object = object;
       s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()), frame);
@@ -97,7 +81,7 @@ TaskGrasps mined_task_grasps(const objects::Library& lib, const fs::path& dir,
     for (const auto& task : c.tasks) {
       const fs::path f = dir / "grasps" / c.name / (task + ".jsonl");
       if (!fs::exists(f)) continue;
-      for (const auto& r : read_jsonl(f)) {
+      for (const auto& r : core::read_jsonl(f)) {
         const std::string id = r.at("mesh_id").get<std::string>();
         if (!lib.contains(c.name, id))
           throw InputError(f.string(), "mesh " + c.name + "/" + id, "a mesh of the library");

@@ -3,8 +3,10 @@
 // into place, so a killed job never leaves a truncated file under the final name.
 #include <filesystem>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace tograsp::core {
 
@@ -24,6 +26,10 @@ void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::pa
 
 // Reads a whole file. Throws InputError naming the file if it is missing or unreadable.
 std::string read_file(const fs::path& path);
+
+// The JSON records of a JSON-lines file, blank lines skipped. Throws InputError naming the
+// file and line of a malformed record (and the file if it cannot be read).
+std::vector<nlohmann::json> read_jsonl(const fs::path& path);
 
 // True for names made by the functions above while they run (".<name>.tmp-..."), which
 // readers of a directory must skip.
