@@ -100,7 +100,8 @@ void regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& a) {
       a.task, category, 100 * suit_area / area, 100 * valid_area / area);
   if (mesh.has_parts()) {
     // Against the task's parts: IoU of the suitable faces with the faces the rule allows.
-    const auto& rule = grasp::Rules::builtin(reg).get(reg.get(category), a.task);
+    const auto rules = grasp::Rules::builtin(reg);
+    const auto& rule = rules.get(reg.get(category), a.task);
     const auto b = geometry::bounds(mesh);
     double inter = 0, uni = 0;
     for (std::size_t f = 0; f < suit.size(); ++f) {

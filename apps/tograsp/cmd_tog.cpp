@@ -153,8 +153,15 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   tr->add_option("--voxel-dropout", a.train.voxel_dropout,
                  "Share of occupied voxels removed per training sample");
   tr->add_flag("--resume", a.train.resume, "Continue from the last checkpoint in --out");
-  tr->callback(
-      [&ctx, tr, &a, kind] { ctx.action = [&ctx, tr, &a, kind] { train(*tr, ctx, a, kind); }; });
+  static std::map<std::string, bool> unbalanced;
+  tr->add_flag("--no-balance", unbalanced[name],
+               "Plain cross-entropy (default: positives weighted by negatives / positives)");
+  tr->callback([&ctx, tr, &a, kind, name] {
+    ctx.action = [&ctx, tr, &a, kind, name] {
+      a.train.balance = !unbalanced[name];
+      train(*tr, ctx, a, kind);
+    };
+  });
   auto* ev = top->add_subcommand("eval", "Accuracy, AP and AUC on held-out objects");
   ev->add_option("--model", a.model, "Model directory")->required();
   ev->add_option("--lib", a.lib, "Mesh library")->required();

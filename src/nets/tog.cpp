@@ -132,7 +132,8 @@ TogTrainSummary train_tog(
   const nlohmann::json meta_base = {{"format", kTogFormat},
                                     {"network", kind_name(kind)},
                                     {"tasks", tasks},
-                                    {"category_tasks", cats}};
+                                    {"category_tasks", cats},
+                                    {"balance", o.balance}};
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
   torch::manual_seed(o.seed);
@@ -163,10 +164,21 @@ TogTrainSummary train_tog(
   };
   const auto train_grids = tensors(train);
   const auto val_grids = val ? tensors(*val) : std::vector<torch::Tensor>{};
+  // Stable grasps are rare among random candidates: without a weight the network learns to
+  // call everything unstable, and nothing passes the paper's 0.5 threshold.
+  double positives = 0;
+  for (const auto& x : train.samples) positives += x.label > 0.5f;
+  const double weight = o.balance && positives > 0
+                            ? std::clamp((train.samples.size() - positives) / positives, 1.0, 20.0)
+                            : 1.0;
+  spdlog::info("{} training samples, {:.0f} positive; positive weight {:.2f}", train.samples.size(),
+               positives, weight);
   const auto loss_of = [&](const Batch& b, bool learn) {
     const auto grids = learn && o.voxel_dropout > 0 ? drop(b.grids, o.voxel_dropout) : b.grids;
-    return torch::binary_cross_entropy_with_logits(net->head(net->encode(grids), b.g, b.task),
-                                                   b.label);
+    return torch::nn::functional::binary_cross_entropy_with_logits(
+        net->head(net->encode(grids), b.g, b.task), b.label,
+        torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(
+            torch::tensor({static_cast<float>(weight)})));
   };
   TogTrainSummary summary;
   double seconds = 0;

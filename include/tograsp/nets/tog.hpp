@@ -46,6 +46,7 @@ struct TogTrainOptions {
   int epochs = 10, batch_size = 64;
   double learning_rate = 1e-3;
   double voxel_dropout = 0.5;  // occupied voxels removed per training sample (partial views)
+  bool balance = true;         // weight positives by negatives / positives (at most 20) in the loss
   bool resume = false;
   std::uint64_t seed = 1;
 };
