@@ -114,7 +114,12 @@ TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const s
         for (const auto& g : list)
           d.samples.push_back({object, grasp_features(g, frame), t, other == task ? 1.f : 0.f});
       }
-      // Random grasps away from every contact of this task.
+      // Random grasps away from every contact of this task, with the roll and offset of one of
+      // the object's grasps: they differ from the positives in place only, so that the
+      // network cannot tell them by a human palm's offset.
+      std::vector<const grasp::SurfaceGrasp*> pool;
+      for (const auto& [other, list] : it->second)
+        for (const auto& g : list) pool.push_back(&g);
       const auto samples =
           geometry::sample_surface(mesh, static_cast<std::size_t>(4 * random), rng);
       int added = 0;
@@ -127,8 +132,10 @@ TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const s
         grasp::SurfaceGrasp g;
         g.point = samples.points[i];
         g.normal = samples.normals[i];
-        g.roll = rng.uniform(-M_PI, M_PI);
-        g.offset = rng.uniform(-0.035, 0.0);
+        const auto* like =
+            pool[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(pool.size()) - 1))];
+        g.roll = like->roll;
+        g.offset = like->offset;
         d.samples.push_back({object, grasp_features(g, frame), t, 0.f});
         ++added;
       }

@@ -32,7 +32,8 @@ TaskGrasps mined_task_grasps(const objects::Library& lib, const std::filesystem:
 // TOG-T samples on the objects of `split` ("" for all) that have task grasps. For each object
 // and each task of its category: the task's grasps are positives; negatives are the same
 // object's grasps of its other tasks, and `random` grasps at surface points farther than 3 cm
-// from every contact of the task (rolls and offsets as the robot side draws them). Throws
+// from every contact of the task, each with the roll and offset of one of the object's grasps
+// (so that place, not a palm's offset, tells them apart). Throws
 // InputError when no object has task grasps.
 TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const std::string& split,
                   const objects::CategoryRegistry& categories,
@@ -44,7 +45,7 @@ TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const s
 // once and every face's grasps are scored in batches.
 std::vector<float> face_scores(const TogModel& model, const geometry::Mesh& mesh,
                                const geometry::VoxelGrid& grid, int task, int rolls = 8,
-                               const std::vector<double>& offsets = {-0.03, -0.015, 0.0});
+                               const std::vector<double>& offsets = {-0.02, 0.0, 0.02});
 
 // Every task of the registry, sorted: the one-hot of TOG-T.
 std::vector<std::string> all_tasks(const objects::CategoryRegistry& categories);
