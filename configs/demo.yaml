@@ -13,3 +13,6 @@ hops:
 seg:
   epochs: 8               # segmentation network epochs on the synthetic samples (pre-processing)
   batch: 16
+tog:
+  stability_per_object: 20  # MuJoCo-labelled candidate grasps per object (TOG-S training data)
+  epochs: 3                 # TOG-S and TOG-T epochs

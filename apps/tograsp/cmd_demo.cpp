@@ -33,6 +33,7 @@ struct DemoConfig {
   int synth_count = 512;
   int hops_epochs = 3, hops_batch = 32;
   int seg_epochs = 8, seg_batch = 16;
+  int stability_per_object = 20, tog_epochs = 3;
 };
 
 // A count from the demo config, at least 1.
@@ -43,7 +44,7 @@ int count(const core::Config& c, const std::string& key, int fallback) {
 }
 
 DemoConfig read_demo_config(const core::Config& cfg) {
-  cfg.check_keys({"objects", "grasps", "synth", "hops", "seg"});
+  cfg.check_keys({"objects", "grasps", "synth", "hops", "seg", "tog"});
   DemoConfig d;
   const core::Config o = cfg.section("objects");
   o.check_keys({"per_category", "sheet_columns"});
@@ -71,6 +72,12 @@ DemoConfig read_demo_config(const core::Config& cfg) {
     g.check_keys({"epochs", "batch"});
     d.seg_epochs = count(g, "epochs", d.seg_epochs);
     d.seg_batch = count(g, "batch", d.seg_batch);
+  }
+  if (cfg.has("tog")) {
+    const core::Config g = cfg.section("tog");
+    g.check_keys({"stability_per_object", "epochs"});
+    d.stability_per_object = count(g, "stability_per_object", d.stability_per_object);
+    d.tog_epochs = count(g, "epochs", d.tog_epochs);
   }
   return d;
 }
@@ -203,14 +210,55 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "(`summary.md`, `grasps/`, `distribution/`) | {:.1f} s |\n",
       demo.seg_epochs, seconds_since(t));
 
+  // Stability labels and TOG-S; TOG-T on the mined grasps (when there are any), evaluated on
+  // the test objects' ground-truth task grasps; the regions of one test object per category.
+  t = clock::now();
+  LabelArgs labels;
+  labels.lib = lib.string();
+  labels.per_object = demo.stability_per_object;
+  labels.resume = true;
+  const std::string stability_md = stability_label(cmd, ctx, labels);
+  TogArgs togs;
+  togs.lib = lib.string();
+  togs.out = togs.model = (out / "togs").string();
+  togs.train.epochs = demo.tog_epochs;
+  togs.train.resume = true;
+  tog_train(cmd, ctx, togs, nets::TogKind::kStability);
+  std::string tog_md = tog_eval(cmd, ctx, togs, nets::TogKind::kStability);
+  std::string regions_md;
+  if (mined.mined > 0) {
+    TogArgs togt = togs;
+    togt.mined = (out / "mined").string();
+    togt.out = togt.model = (out / "togt").string();
+    tog_train(cmd, ctx, togt, nets::TogKind::kTask);
+    togt.mined.clear();
+    tog_md += "\n" + tog_eval(cmd, ctx, togt, nets::TogKind::kTask);
+    const auto library = objects::Library::open(lib);
+    for (const auto& c : reg.all()) {
+      const auto test = library.entries(c.name, "test");
+      if (test.empty() || c.tasks.empty()) continue;
+      RegionArgs ra;
+      ra.lib = lib.string();
+      ra.id = test[0].id;
+      ra.task = c.tasks[0];
+      ra.models = out.string();
+      ra.out = (out / "regions" / (ra.id + "-" + ra.task)).string();
+      regions_md += object_regions(cmd, ctx, ra) +
+                    fmt::format("\n![{0}](regions/{0}-{1}/regions.png)\n\n", ra.id, ra.task);
+    }
+  } else {
+    tog_md += "\nNo grasp was mined, so TOG-T was not trained.\n";
+  }
+  rows += fmt::format(
+      "| stability labels ({} per object), TOG-S and TOG-T ({} epochs), task regions | "
+      "`library/stability/`, `togs/`, `togt/`, `regions/` | {:.1f} s |\n",
+      demo.stability_per_object, demo.tog_epochs, seconds_since(t));
+
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
-  report +=
-      "| stability labels, TOG-T / TOG-S networks | built (`tograsp stability`, `togt`, `togs`, "
-      "`regions`; docs/tog.md), not in the demo yet | |\n"
-      "| robot-side grasp selection | not built yet | |\n";
+  report += "| robot-side grasp selection | not built yet | |\n";
   report +=
       "\n## Objects\n\nProcedural objects coloured by part:\n\n![objects](objects.png)\n\n"
       "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n\n"
@@ -248,9 +296,11 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   if (fs::exists(mo.out / "overlays.png"))
     report +=
         "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mined/overlays.png)\n";
+  report += "\n## Stability, TOG-S and TOG-T (smoke runs)\n\n" + stability_md + "\n" + tog_md +
+            "\n### Regions (suitable, stability, valid)\n\n" + regions_md;
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
-  spdlog::warn("stages after mining are not in the demo yet; the report lists them");
+  spdlog::warn("the robot side is not built yet; the report lists it");
 }
 
 }  // namespace

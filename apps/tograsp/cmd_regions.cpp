@@ -22,11 +22,6 @@ using core::InputError;
 
 namespace {
 
-struct RegionArgs {
-  std::string object, category, lib, id, task, models, out;
-  int rolls = 8;
-};
-
 // Per vertex, the mean of its faces' colours (for the PLY).
 std::vector<Eigen::Vector3f> vertex_colours(const geometry::Mesh& m, const std::vector<float>& v,
                                             const std::function<Eigen::Vector3f(double)>& colour) {
@@ -38,7 +33,9 @@ std::vector<Eigen::Vector3f> vertex_colours(const geometry::Mesh& m, const std::
   return sum;
 }
 
-void regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& a) {
+}  // namespace
+
+std::string object_regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& a) {
   const auto reg = ctx.categories();
   if (a.object.empty() == a.lib.empty() || (!a.lib.empty() && a.id.empty()) ||
       (!a.object.empty() && a.category.empty()))
@@ -118,10 +115,8 @@ void regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& a) {
   }
   core::write_file_atomic(out / "regions.json", j.dump(1) + "\n");
   ctx.save_settings(cmd, out / "settings-regions.json");
-  std::cout << md;
+  return md;
 }
-
-}  // namespace
 
 void add_regions_command(CLI::App& app, Context& ctx) {
   static RegionArgs a;
@@ -135,7 +130,7 @@ void add_regions_command(CLI::App& app, Context& ctx) {
   r->add_option("--models", a.models, "Folder with togt/ and togs/ models")->required();
   r->add_option("--rolls", a.rolls, "Rolls tried per surface point")->check(CLI::Range(1, 64));
   r->add_option("--out", a.out, "Output directory")->required();
-  r->callback([&ctx, r] { ctx.action = [&ctx, r] { regions(*r, ctx, a); }; });
+  r->callback([&ctx, r] { ctx.action = [&ctx, r] { std::cout << object_regions(*r, ctx, a); }; });
 }
 
 }  // namespace tograsp::cli

@@ -24,19 +24,15 @@ using core::InputError;
 
 namespace {
 
-struct LabelArgs {
-  std::string lib, category, split, shard = "0/1";
-  int per_object = 50;
-  bool resume = false;
-};
-
 // Per category: candidates, stable by MuJoCo, stable by the analytic test, both, neither.
 struct Counts {
   int n = 0, physics = 0, analytic = 0, both = 0, neither = 0;
   std::map<std::string, int> outcomes;
 };
 
-void label(const CLI::App& cmd, const Context& ctx, const LabelArgs& a) {
+}  // namespace
+
+std::string stability_label(const CLI::App& cmd, const Context& ctx, const LabelArgs& a) {
   const Shard shard = parse_shard(a.shard);
   if (a.per_object < 1)
     throw InputError("--per-object", std::to_string(a.per_object), "at least 1");
@@ -106,10 +102,8 @@ void label(const CLI::App& cmd, const Context& ctx, const LabelArgs& a) {
                       core::resolve_threads(0));
   core::write_file_atomic(out / fmt::format("summary-shard{}of{}.md", shard.index, shard.count),
                           md);
-  std::cout << md;
+  return md;
 }
-
-}  // namespace
 
 void add_stability_commands(CLI::App& app, Context& ctx) {
   CLI::App* st = app.add_subcommand("stability", "Physics stability labels of gripper grasps");
@@ -123,7 +117,8 @@ void add_stability_commands(CLI::App& app, Context& ctx) {
   lb->add_option("--split", a.split, "Only this split (train, val, test)");
   lb->add_option("--shard", a.shard, "Label only shard i of N (objects by a hash of their id)");
   lb->add_flag("--resume", a.resume, "Skip objects already labelled");
-  lb->callback([&ctx, lb] { ctx.action = [&ctx, lb] { label(*lb, ctx, a); }; });
+  lb->callback(
+      [&ctx, lb] { ctx.action = [&ctx, lb] { std::cout << stability_label(*lb, ctx, a); }; });
 }
 
 }  // namespace tograsp::cli

@@ -18,12 +18,6 @@ using core::InputError;
 
 namespace {
 
-struct TogArgs {
-  std::string lib, grasps, mined, model, out, split = "test";
-  int random = 16;
-  nets::TogTrainOptions train;
-};
-
 std::vector<std::pair<std::string, std::vector<std::string>>> category_tasks(
     const objects::CategoryRegistry& reg) {
   std::vector<std::pair<std::string, std::vector<std::string>>> out;
@@ -58,7 +52,9 @@ std::string metrics_row(const std::string& a, const std::string& b, const nets::
                      m.positives, m.accuracy, m.average_precision, m.auc);
 }
 
-void train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind kind) {
+}  // namespace
+
+void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind kind) {
   const auto reg = ctx.categories();
   const auto lib = objects::Library::open(a.lib);
   a.train.out = a.out;
@@ -88,7 +84,8 @@ void train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind kin
                s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);
 }
 
-void eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a, nets::TogKind kind) {
+std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
+                     nets::TogKind kind) {
   const auto reg = ctx.categories();
   const auto lib = objects::Library::open(a.lib);
   const nets::TogModel model(a.model);
@@ -126,8 +123,10 @@ void eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a, nets::TogKi
   core::write_file_atomic(fs::path(a.out) / "eval.md", md);
   core::write_file_atomic(fs::path(a.out) / "eval.json", j.dump(1) + "\n");
   ctx.save_settings(cmd, fs::path(a.out) / "settings-eval.json");
-  std::cout << md;
+  return md;
 }
+
+namespace {
 
 void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind kind) {
   const bool task = kind == nets::TogKind::kTask;
@@ -159,7 +158,7 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {
       a.train.balance = !unbalanced[name];
-      train(*tr, ctx, a, kind);
+      tog_train(*tr, ctx, a, kind);
     };
   });
   auto* ev = top->add_subcommand("eval", "Accuracy, AP and AUC on held-out objects");
@@ -168,8 +167,9 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   ev->add_option("--split", a.split, "Split to evaluate");
   if (task) ev->add_option("--grasps", a.grasps, "Ground-truth task grasps (default <lib>/grasps)");
   ev->add_option("--out", a.out, "Output directory (eval.md, eval.json)")->required();
-  ev->callback(
-      [&ctx, ev, &a, kind] { ctx.action = [&ctx, ev, &a, kind] { eval(*ev, ctx, a, kind); }; });
+  ev->callback([&ctx, ev, &a, kind] {
+    ctx.action = [&ctx, ev, &a, kind] { std::cout << tog_eval(*ev, ctx, a, kind); };
+  });
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "tograsp/dataset/synth.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/mine/mining.hpp"
+#include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/category.hpp"
 
 namespace tograsp::cli {
@@ -83,6 +84,32 @@ struct MineArgs {
 };
 // Mining an activity set, shared by its subcommand and the demo; with `truth`, also eval.md.
 void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& args);
+
+struct LabelArgs {
+  std::string lib, category, split, shard = "0/1";
+  int per_object = 50;
+  bool resume = false;
+};
+// MuJoCo and analytic stability labels into <lib>/stability/; returns the summary (Markdown).
+std::string stability_label(const CLI::App& cmd, const Context& ctx, const LabelArgs& args);
+
+struct TogArgs {
+  std::string lib, grasps, mined, model, out, split = "test";
+  int random = 16;
+  nets::TogTrainOptions train;
+};
+// TOG-T / TOG-S training and evaluation (eval.md, returned), shared by their subcommands and
+// the demo.
+void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs args, nets::TogKind kind);
+std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& args,
+                     nets::TogKind kind);
+
+struct RegionArgs {
+  std::string object, category, lib, id, task, models, out;
+  int rolls = 8;
+};
+// Suitable, stability and valid regions of one object (regions.png, PLY); returns Markdown.
+std::string object_regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& args);
 
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
