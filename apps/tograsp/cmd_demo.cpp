@@ -50,34 +50,22 @@ DemoConfig read_demo_config(const core::Config& cfg) {
   o.check_keys({"per_category", "sheet_columns"});
   d.per_category = count(o, "per_category", d.per_category);
   d.sheet_columns = count(o, "sheet_columns", d.sheet_columns);
-  if (cfg.has("grasps")) {
-    const core::Config g = cfg.section("grasps");
-    g.check_keys({"per_object", "task_per_object"});
-    d.grasps_per_object = count(g, "per_object", d.grasps_per_object);
-    d.task_grasps_per_object = count(g, "task_per_object", d.task_grasps_per_object);
-  }
-  if (cfg.has("synth")) {
-    const core::Config y = cfg.section("synth");
-    y.check_keys({"count"});
-    d.synth_count = count(y, "count", d.synth_count);
-  }
-  if (cfg.has("hops")) {
-    const core::Config h = cfg.section("hops");
-    h.check_keys({"epochs", "batch"});
-    d.hops_epochs = count(h, "epochs", d.hops_epochs);
-    d.hops_batch = count(h, "batch", d.hops_batch);
-  }
-  if (cfg.has("seg")) {
-    const core::Config g = cfg.section("seg");
-    g.check_keys({"epochs", "batch"});
-    d.seg_epochs = count(g, "epochs", d.seg_epochs);
-    d.seg_batch = count(g, "batch", d.seg_batch);
-  }
-  if (cfg.has("tog")) {
-    const core::Config g = cfg.section("tog");
-    g.check_keys({"stability_per_object", "epochs"});
-    d.stability_per_object = count(g, "stability_per_object", d.stability_per_object);
-    d.tog_epochs = count(g, "epochs", d.tog_epochs);
+  // Optional sections of positive counts: name, then key and field pairs.
+  using Fields = std::vector<std::pair<std::string_view, int*>>;
+  const std::vector<std::pair<std::string, Fields>> sections = {
+      {"grasps",
+       {{"per_object", &d.grasps_per_object}, {"task_per_object", &d.task_grasps_per_object}}},
+      {"synth", {{"count", &d.synth_count}}},
+      {"hops", {{"epochs", &d.hops_epochs}, {"batch", &d.hops_batch}}},
+      {"seg", {{"epochs", &d.seg_epochs}, {"batch", &d.seg_batch}}},
+      {"tog", {{"stability_per_object", &d.stability_per_object}, {"epochs", &d.tog_epochs}}}};
+  for (const auto& [name, fields] : sections) {
+    if (!cfg.has(name)) continue;
+    const core::Config c = cfg.section(name);
+    std::vector<std::string_view> keys;
+    for (const auto& f : fields) keys.push_back(f.first);
+    c.check_keys(keys);
+    for (const auto& [key, field] : fields) *field = count(c, std::string(key), *field);
   }
   return d;
 }
@@ -231,7 +219,6 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
     togt.mined = (out / "mined").string();
     togt.out = togt.model = (out / "togt").string();
     tog_train(cmd, ctx, togt, nets::TogKind::kTask);
-    togt.mined.clear();
     tog_md += "\n" + tog_eval(cmd, ctx, togt, nets::TogKind::kTask);
     const auto library = objects::Library::open(lib);
     for (const auto& c : reg.all()) {

@@ -47,12 +47,7 @@ cv::Mat examples(const nets::SegModel& model, const fs::path& data, const std::s
     const cv::Mat mask =
         cv::imread((shard / r["files"]["mask"].get<std::string>()).string(), cv::IMREAD_GRAYSCALE);
     if (x.empty() || mask.empty() || x.rows != x.cols) continue;
-    const auto probs = model.probabilities(x);
-    cv::Mat pred(probs[0].size(), CV_8U, cv::Scalar(0)), best = probs[0].clone();
-    for (std::size_t c = 1; c < probs.size(); ++c) {
-      pred.setTo(static_cast<int>(c), probs[c] > best);
-      best = cv::max(best, probs[c]);
-    }
+    const cv::Mat pred = model.labels(x);
     const auto it = std::find(classes.begin(), classes.end(), r.value("category", ""));
     const int object = it == classes.end() ? 0 : static_cast<int>(it - classes.begin());
     cv::Mat truth(mask.size(), CV_8U, cv::Scalar(0));

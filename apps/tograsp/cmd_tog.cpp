@@ -26,13 +26,17 @@ std::vector<std::pair<std::string, std::vector<std::string>>> category_tasks(
 }
 
 // TOG-T data of a split: ground-truth task grasps (--grasps, default <lib>/grasps) or mined.
-nets::TogData task_split(const TogArgs& a, const objects::Library& lib,
-                         const objects::CategoryRegistry& reg, const std::string& split,
-                         bool mined) {
-  const auto grasps =
-      mined ? nets::mined_task_grasps(lib, a.mined, reg)
-            : nets::planned_task_grasps(
-                  lib, a.grasps.empty() ? lib.dir() / "grasps" : fs::path(a.grasps), reg);
+nets::TaskGrasps task_grasps(const TogArgs& a, const objects::Library& lib,
+                             const objects::CategoryRegistry& reg) {
+  return !a.mined.empty()
+             ? nets::mined_task_grasps(lib, a.mined, reg)
+             : nets::planned_task_grasps(
+                   lib, a.grasps.empty() ? lib.dir() / "grasps" : fs::path(a.grasps), reg);
+}
+
+nets::TogData task_split(const TogArgs& a, const nets::TaskGrasps& grasps,
+                         const objects::Library& lib, const objects::CategoryRegistry& reg,
+                         const std::string& split) {
   core::Rng rng = core::Rng(a.train.seed).derive("togt/" + split);
   return nets::task_data(lib, grasps, split, reg, nets::all_tasks(reg), a.random, rng);
 }
@@ -64,12 +68,13 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
     throw InputError("togt train", "--grasps, --mined", "one of them");
   const bool mined = task && !a.mined.empty();
   // Mined grasps lie on retrieved meshes of any split: train on all of them, validate on none.
-  const auto data = task ? task_split(a, lib, reg, mined ? "" : "train", mined)
+  const nets::TaskGrasps grasps = task ? task_grasps(a, lib, reg) : nets::TaskGrasps{};
+  const auto data = task ? task_split(a, grasps, lib, reg, mined ? "" : "train")
                          : nets::stability_data(lib, "train");
   std::optional<nets::TogData> val;
   if (!mined) {
     try {
-      val = task ? task_split(a, lib, reg, "val", false) : nets::stability_data(lib, "val");
+      val = task ? task_split(a, grasps, lib, reg, "val") : nets::stability_data(lib, "val");
     } catch (const InputError&) {
       spdlog::warn("{}: no validation split; reporting the training loss only", a.lib);
     }
@@ -93,8 +98,11 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
     throw InputError(a.model, "kind",
                      kind == nets::TogKind::kTask ? "a TOG-T model" : "a TOG-S model");
   const bool task = kind == nets::TogKind::kTask;
-  const auto data =
-      task ? task_split(a, lib, reg, a.split, false) : nets::stability_data(lib, a.split);
+  // Evaluation is against the ground-truth task grasps, whatever the model was trained on.
+  TogArgs truth = a;
+  truth.mined.clear();
+  const auto data = task ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, a.split)
+                         : nets::stability_data(lib, a.split);
   std::string md = fmt::format(
       "{} `{}` on the `{}` split of `{}` ({} objects):\n\n| category | task | samples | positives "
       "| accuracy | AP | AUC |\n|---|---|---|---|---|---|---|\n",

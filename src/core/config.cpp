@@ -180,6 +180,10 @@ std::vector<std::string> Config::keys() const {
 }
 
 void Config::check_keys(std::initializer_list<std::string_view> allowed) const {
+  check_keys(std::vector<std::string_view>(allowed));
+}
+
+void Config::check_keys(const std::vector<std::string_view>& allowed) const {
   for (const std::string& key : keys()) {
     bool ok = false;
     for (std::string_view a : allowed) ok = ok || key == a;

@@ -189,7 +189,7 @@ class Miner {
                            o_.min_probability));
         continue;
       }
-      const Known& m = mesh(p);
+      const Known& m = mesh(p.category, p.mesh_id);
       const geometry::Pose T_co = p.T_camera_object;
       geometry::Pose T_ch = p.T_camera_hand_refined;
       if (o_.contact_depth) {
@@ -238,9 +238,8 @@ class Miner {
       const auto camera = render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180);
       const auto T_co = geometry::pose_from_json(rec["T_camera_object"], "record");
       const auto T_ch = T_co * geometry::pose_from_json(rec["T_object_hand"], "record");
-      nets::HopsPrediction p;
-      p.category = rec["category"], p.mesh_id = rec["mesh_id"];
-      render::draw_silhouette(out, camera, mesh(p).mesh, T_co, cv::Scalar(255, 120, 0), scale);
+      render::draw_silhouette(out, camera, mesh(rec["category"], rec["mesh_id"]).mesh, T_co,
+                              cv::Scalar(255, 120, 0), scale);
       render::draw_axes(out, camera, T_co, 0.05, scale);
       hand::Beta beta;
       for (int j = 0; j < hand::kJoints; ++j) beta[j] = rec["beta"][j];
@@ -271,13 +270,13 @@ class Miner {
     geometry::Mesh mesh;
     geometry::DistanceField field;
   };
-  const Known& mesh(const nets::HopsPrediction& p) {
-    const std::string key = p.category + "/" + p.mesh_id;
+  const Known& mesh(const std::string& category, const std::string& id) {
+    const std::string key = category + "/" + id;
     auto it = meshes_.find(key);
     if (it == meshes_.end()) {
       const auto& lib = predictor_.library();
-      for (const auto& e : lib.entries(p.category)) {
-        if (e.id != p.mesh_id) continue;
+      for (const auto& e : lib.entries(category)) {
+        if (e.id != id) continue;
         auto mesh = lib.load(e).mesh;
         geometry::DistanceField field(mesh, 0.003, 0.03);
         it = meshes_.emplace(key, Known{std::move(mesh), std::move(field)}).first;

@@ -300,20 +300,35 @@ int SegModel::input_size() const {
   return impl_->input_size;
 }
 
-std::vector<cv::Mat> SegModel::probabilities(const cv::Mat& bgr) const {
+namespace {
+
+// Class logits (C x S x S) of a square BGR image.
+torch::Tensor seg_logits(SegNet& net, int s, const cv::Mat& bgr) {
   if (bgr.empty() || bgr.rows != bgr.cols || bgr.type() != CV_8UC3)
     throw InputError("segmentation input", "image", "a non-empty square 8-bit BGR image");
-  const int s = impl_->input_size;
   cv::Mat rgb;
   cv::resize(bgr, rgb, cv::Size(s, s), 0, 0, cv::INTER_AREA);
   cv::cvtColor(rgb, rgb, cv::COLOR_BGR2RGB);
   const auto x = torch::from_blob(rgb.data, {1, s, s, 3}, torch::kUInt8).permute({0, 3, 1, 2});
   torch::NoGradGuard no_grad;
-  const auto p = torch::softmax(impl_->net->forward(normalise(x.contiguous())), 1)[0].contiguous();
+  return net->forward(normalise(x.contiguous()))[0];
+}
+
+}  // namespace
+
+std::vector<cv::Mat> SegModel::probabilities(const cv::Mat& bgr) const {
+  const int s = impl_->input_size;
+  const auto p = torch::softmax(seg_logits(impl_->net, s, bgr), 0).contiguous();
   std::vector<cv::Mat> planes;
   for (int64_t c = 0; c < p.size(0); ++c)
     planes.push_back(cv::Mat(s, s, CV_32F, p[c].data_ptr<float>()).clone());
   return planes;
+}
+
+cv::Mat SegModel::labels(const cv::Mat& bgr) const {
+  const int s = impl_->input_size;
+  const auto l = seg_logits(impl_->net, s, bgr).argmax(0).to(torch::kUInt8).contiguous();
+  return cv::Mat(s, s, CV_8U, l.data_ptr<uint8_t>()).clone();
 }
 
 SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::string& split,
@@ -328,13 +343,11 @@ SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::
     const auto xi = d.x[i].permute({1, 2, 0}).contiguous();
     cv::Mat rgb(s, s, CV_8UC3, xi.data_ptr<uint8_t>()), bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    const auto probs = model.probabilities(bgr);
+    const cv::Mat labels = model.labels(bgr);
     const auto* truth = d.y[i].data_ptr<int64_t>();
     std::vector<double> vote(k, 0);
     for (int p = 0; p < s * s; ++p) {
-      int best = 0;
-      for (int c = 1; c < k; ++c)
-        if (probs[c].ptr<float>()[p] > probs[best].ptr<float>()[p]) best = c;
+      const int best = labels.data[p];
       const int t = static_cast<int>(truth[p]);
       for (int c = 0; c < k; ++c) {
         inter[c] += best == c && t == c;

@@ -40,6 +40,7 @@ class Config {
   std::vector<std::string> keys() const;
   // Throws InputError naming the first key not in `allowed` and listing the allowed ones.
   void check_keys(std::initializer_list<std::string_view> allowed) const;
+  void check_keys(const std::vector<std::string_view>& allowed) const;
 
   // "<file>: <key path>" for messages about this mapping or one of its keys.
   std::string where(const std::string& key = "") const;

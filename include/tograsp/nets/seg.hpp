@@ -51,6 +51,8 @@ class SegModel {
   // Class probabilities for a square BGR image (any side, resized to input_size): one CV_32F
   // plane of input_size^2 per class. Throws InputError for an empty or non-square image.
   std::vector<cv::Mat> probabilities(const cv::Mat& bgr) const;
+  // The most probable class of each pixel (CV_8U, index into classes()), same input rules.
+  cv::Mat labels(const cv::Mat& bgr) const;
 
  private:
   struct Impl;
