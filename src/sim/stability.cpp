@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <mujoco/mujoco.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <cstring>
@@ -140,6 +141,12 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
       base - g.palm.z() / 2, vec(g.palm / 2), fingers, g.max_force / 2, g.max_force / 2,
       g.max_force / 2, g.max_force / 2);
 
+  // MuJoCo prints its warnings; they belong in our log.
+  static const bool routed = [] {
+    mju_user_warning = [](const char* message) { spdlog::debug("MuJoCo: {}", message); };
+    return true;
+  }();
+  (void)routed;
   Loaded l;
   l.vfs = new mjVFS;
   mj_defaultVFS(l.vfs);
@@ -218,6 +225,11 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
                     o.shake_amplitude * std::sin(2 * M_PI * o.shake_hz * o.shake_time * t) * side);
   });
   step_for(o.hold_time, [&](double) { return up; });
+  // MuJoCo resets a diverged simulation and goes on: such a trial says nothing.
+  if (d->warning[mjWARN_BADQACC].number > 0) {
+    r.outcome = "diverged";
+    return r;
+  }
   const geometry::Pose end = in_gripper();
   r.shift = (end.translation() - held.translation()).norm();
   r.turn_deg = geometry::rotation_angle_between(end.linear(), held.linear()) * 180 / M_PI;

@@ -33,7 +33,7 @@ struct LiftOptions {
 struct LiftResult {
   bool stable = false;
   // "held", "collision" (the open gripper already cuts into the object), "empty" (the fingers
-  // closed on nothing), "dropped" or "slipped".
+  // closed on nothing), "dropped", "slipped" or "diverged" (the simulation blew up: unstable).
   std::string outcome;
   double shift = 0, turn_deg = 0;  // of the object in the gripper, end against after closing
 };
