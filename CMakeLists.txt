@@ -35,6 +35,17 @@ find_package(tinyxml2 REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(mujoco REQUIRED)
+# The robot side: point clouds, fiducial tags, arm kinematics. PCL's optional VTK is for its
+# viewers, which we do not use (and VTK's CMake config wants MPI targets).
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+find_package(PCL 1.13 REQUIRED COMPONENTS common io filters sample_consensus segmentation features
+                                          search kdtree)
+find_package(apriltag REQUIRED)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+# kdl_parser's CMake and pkg-config files want ROS's ament and pluginlib: take the library itself.
+find_library(TOGRASP_KDL_PARSER kdl_parser REQUIRED)
+find_path(TOGRASP_KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp REQUIRED)
 
 include(cmake/TograspModule.cmake)
 

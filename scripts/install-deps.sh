@@ -17,6 +17,9 @@ PACKAGES=(
   libtinyxml2-dev          # GraspIt! hand files
   libqhull-dev             # wrench-space hulls (grasp quality); MuJoCo's CMake config needs it too
   libmujoco-dev libgl-dev  # physics: stability labels (its CMake config wants OpenGL headers)
+  libpcl-dev               # robot side: point clouds (PCD / PLY, RANSAC, clusters, normals)
+  libapriltag-dev          # robot side: fiducial tags
+  liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev  # robot side: URDF inverse kinematics
   libtorch-dev             # networks (CPU)
   libopenblas0-openmp      # without it LibTorch uses the reference BLAS, 20-40x slower
   libgtest-dev libgmock-dev libbenchmark-dev

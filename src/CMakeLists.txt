@@ -75,3 +75,13 @@ tograsp_module(sim
   SOURCES sim/stability.cpp
   PUBLIC_DEPS tograsp::grasp
   PRIVATE_DEPS mujoco::mujoco)
+
+tograsp_module(robot
+  SOURCES robot/view.cpp robot/tag.cpp robot/simulate.cpp robot/segment.cpp robot/select.cpp
+          robot/report.cpp
+  PUBLIC_DEPS tograsp::render tograsp::grasp opencv_core
+  PRIVATE_DEPS tograsp::nets tograsp::mine apriltag::apriltag ${PCL_LIBRARIES} ${orocos_kdl_LIBRARIES}
+               ${TOGRASP_KDL_PARSER} ${urdfdom_LIBRARIES} opencv_imgproc opencv_imgcodecs)
+target_include_directories(tograsp_robot SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
+                           ${TOGRASP_KDL_PARSER_INCLUDE} ${urdfdom_INCLUDE_DIRS})
+target_compile_definitions(tograsp_robot PRIVATE ${PCL_DEFINITIONS})

@@ -16,3 +16,5 @@ find_package(ONNX REQUIRED)  # the protobuf classes, to write a test model
 tograsp_test(mine SOURCES mine/test_mine.cpp DEPS onnx_proto)
 
 add_subdirectory(cli)
+tograsp_test(robot SOURCES robot/test_robot.cpp DEPS tograsp::objects)
+target_compile_definitions(test_robot PRIVATE TOGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

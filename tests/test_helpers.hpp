@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "tograsp/geometry/mesh.hpp"
+#include "tograsp/geometry/shapes.hpp"
 
 #include <Eigen/Core>
 #include <cstdlib>
@@ -29,15 +30,7 @@ inline fs::path shared_data(const std::string& relative) {
 // A fresh directory removed at the end of the test.
 // An axis-aligned box centred at the origin, outward (CCW) faces.
 inline ::tograsp::geometry::Mesh box_mesh(double sx = 1, double sy = 1, double sz = 1) {
-  ::tograsp::geometry::Mesh m;
-  for (int i = 0; i < 8; ++i) {
-    m.vertices.emplace_back((i & 1 ? 0.5 : -0.5) * sx, (i & 2 ? 0.5 : -0.5) * sy,
-                            (i & 4 ? 0.5 : -0.5) * sz);
-  }
-  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
-  for (const auto& t : f) m.faces.emplace_back(t[0], t[1], t[2]);
-  return m;
+  return ::tograsp::geometry::box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(sx, sy, sz) / 2);
 }
 
 class TempDir {

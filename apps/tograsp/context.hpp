@@ -12,6 +12,7 @@
 #include "tograsp/mine/mining.hpp"
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/category.hpp"
+#include "tograsp/robot/select.hpp"
 
 namespace tograsp::cli {
 
@@ -111,6 +112,17 @@ struct RegionArgs {
 // Suitable, stability and valid regions of one object (regions.png, PLY); returns Markdown.
 std::string object_regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& args);
 
+struct GraspArgs {
+  std::string cloud, depth, rgb, intrinsics, task, category, models, out, robot, urdf;
+  std::string roi, tag_box, tag_family = "tag36h11";
+  double tag_size = 0.06;
+  bool cluster = false;
+  robot::CandidateOptions candidates;  // seed: from --seed
+};
+// The robot side on one view: writes grasps.json and the pictures to args.out (as a whole);
+// returns the Markdown summary.
+std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& args);
+
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
 void add_grasps_commands(CLI::App& app, Context& ctx);
@@ -121,6 +133,7 @@ void add_mine_command(CLI::App& app, Context& ctx);
 void add_stability_commands(CLI::App& app, Context& ctx);
 void add_tog_commands(CLI::App& app, Context& ctx);
 void add_regions_command(CLI::App& app, Context& ctx);
+void add_grasp_commands(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

@@ -50,4 +50,28 @@ Mesh capsule_mesh(const Vector3d& a, const Vector3d& b, double r, int segments, 
   return m;
 }
 
+Mesh box_mesh(const Vector3d& centre, const Vector3d& half) {
+  if (!(half.minCoeff() > 0)) throw core::InputError("box", "half extents", "positive values");
+  Mesh m;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.push_back(centre + Vector3d(i & 1 ? half.x() : -half.x(),
+                                           i & 2 ? half.y() : -half.y(),
+                                           i & 4 ? half.z() : -half.z()));
+  // Two triangles a side, counter-clockwise seen from outside (corner bits: x 1, y 2, z 4).
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                           {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.faces.emplace_back(q[0], q[1], q[2]);
+    m.faces.emplace_back(q[0], q[2], q[3]);
+  }
+  return m;
+}
+
+void append(Mesh& into, const Mesh& part, int label) {
+  const int base = static_cast<int>(into.vertices.size());
+  into.vertices.insert(into.vertices.end(), part.vertices.begin(), part.vertices.end());
+  for (const auto& f : part.faces) into.faces.push_back(f + Eigen::Vector3i::Constant(base));
+  into.face_parts.resize(into.faces.size(), label);
+}
+
 }  // namespace tograsp::geometry

@@ -1,0 +1,203 @@
+// tograsp grasp: the robot side on one RGB-D view (docs/robot.md); tograsp view simulate: a
+// rendered view of a table, a tag and an object to try it on.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <iostream>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/objects/library.hpp"
+#include "tograsp/robot/report.hpp"
+#include "tograsp/robot/simulate.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+// The category of the task: --category, or the only category that has the task.
+std::string task_category(const objects::CategoryRegistry& reg, const std::string& task,
+                          const std::string& category) {
+  if (!category.empty()) {
+    const auto& c = reg.get(category);
+    if (std::find(c.tasks.begin(), c.tasks.end(), task) == c.tasks.end())
+      throw InputError("--task " + task, "", fmt::format("a task of a {}", category));
+    return category;
+  }
+  std::vector<std::string> with;
+  for (const auto& n : reg.names()) {
+    const auto& t = reg.get(n).tasks;
+    if (std::find(t.begin(), t.end(), task) != t.end()) with.push_back(n);
+  }
+  if (with.empty()) throw InputError("--task " + task, "", "a task of some category");
+  if (with.size() > 1)
+    throw InputError("--task " + task, "",
+                     fmt::format("--category: the task belongs to {}", fmt::join(with, ", ")));
+  return with[0];
+}
+
+}  // namespace
+
+std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& a) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const auto reg = ctx.categories();
+  const std::string category = task_category(reg, a.task, a.category);
+  if (a.cloud.empty() == (a.depth.empty() && a.rgb.empty()))
+    throw InputError("grasp", "inputs", "--cloud FILE, or --depth FILE with --rgb FILE");
+  if (a.cloud.empty() && (a.depth.empty() || a.rgb.empty() || a.intrinsics.empty()))
+    throw InputError("grasp", "--depth, --rgb, --intrinsics", "all three together");
+  if (!a.roi.empty() && a.cluster) throw InputError("grasp", "--roi, --cluster", "one of them");
+  std::optional<robot::Intrinsics> k;
+  if (!a.intrinsics.empty()) k = robot::load_intrinsics(a.intrinsics);
+  const robot::View view = a.cloud.empty() ? robot::load_depth(a.depth, a.rgb, *k)
+                                           : robot::load_cloud(a.cloud, k ? &*k : nullptr);
+  const std::string source = a.cloud.empty() ? a.depth + " + " + a.rgb : a.cloud;
+  robot::RobotConfig robot;
+  if (!a.robot.empty()) robot = robot::RobotConfig::load(a.robot);
+  std::unique_ptr<robot::ArmIk> ik;
+  if (!a.urdf.empty()) robot.urdf = a.urdf;
+  if (!robot.urdf.empty()) {
+    if (robot.base_link.empty() || robot.tip_link.empty())
+      throw InputError(a.robot.empty() ? "--urdf" : a.robot, "base_link, tip_link",
+                       "the chain's links (in --robot)");
+    ik = std::make_unique<robot::ArmIk>(robot.urdf, robot.base_link, robot.tip_link);
+  }
+  const auto scorer = robot::tog_scorer(a.models, category, a.task);
+  const auto gripper = grasp::Gripper::builtin();
+  const auto t1 = clock::now();
+
+  robot::GraspRun run{category, a.task, source, std::nullopt};
+  std::optional<robot::Box> roi;
+  std::optional<geometry::Pose> tag_pose;
+  if (!a.roi.empty()) {
+    roi = robot::parse_box(a.roi, "--roi");
+  } else if (!a.cluster) {
+    auto tags = robot::detect_tags(view.rgb, view.camera, a.tag_family, a.tag_size);
+    if (tags.empty())
+      throw InputError(source, "tag",
+                       fmt::format("a visible {} tag (or --roi BOX, or --cluster)", a.tag_family));
+    robot::refine_tag_pose(tags[0], view);
+    run.tag = tags[0];
+    tag_pose = tags[0].T_camera_tag;
+  }
+  const auto t2 = clock::now();
+  robot::SegmentOptions so;
+  if (!a.tag_box.empty()) so.tag_box = robot::parse_box(a.tag_box, "--tag-box");
+  const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
+  const auto t3 = clock::now();
+  robot::CandidateOptions co = a.candidates;
+  co.seed = ctx.seed;
+  auto sel = robot::select_grasps(view, seg, scorer, gripper, robot, ik.get(), co);
+  const auto sec = [](auto d) { return std::chrono::duration<double>(d).count(); };
+  sel.seconds.insert(sel.seconds.begin(),
+                     {{"load", sec(t1 - t0)}, {"tag", sec(t2 - t1)}, {"segment", sec(t3 - t2)}});
+  std::string md;
+  core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
+    md = robot::write_selection(tmp, view, seg, sel, gripper, run);
+    ctx.save_settings(cmd, tmp / "settings-grasp.json");
+  });
+  double total = 0;
+  std::string split;
+  for (const auto& [stage, s] : sel.seconds) {
+    total += s;
+    split += fmt::format(" {} {:.3f}", stage, s);
+  }
+  spdlog::info("{} s per view:{}", fmt::format("{:.3f}", total), split);
+  if (sel.top.empty())
+    spdlog::warn("no grasp passed every filter (counts in {}/grasps.json)", a.out);
+  return md;
+}
+
+namespace {
+
+struct SimulateArgs {
+  std::string object, category, lib, id, out;
+  robot::SceneOptions scene;
+};
+
+void simulate(const Context& ctx, const SimulateArgs& a) {
+  if (a.object.empty() == a.lib.empty() || (!a.lib.empty() && a.id.empty()))
+    throw InputError("view simulate", "inputs", "--object MESH, or --lib DIR with --id");
+  geometry::Mesh mesh;
+  if (!a.lib.empty()) {
+    const auto lib = objects::Library::open(a.lib);
+    bool found = false;
+    for (const auto& e : lib.entries())
+      if (e.id == a.id) mesh = lib.load(e).mesh, found = true;
+    if (!found) throw InputError(a.lib, "--id " + a.id, "an object of the library");
+  } else {
+    mesh = geometry::load_mesh(a.object);
+  }
+  const auto sim = robot::simulate_view(mesh, a.scene, ctx.seed);
+  core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
+    core::write_png(tmp / "rgb.png", sim.view.rgb);
+    robot::save_depth_png(sim.view, tmp / "depth.png");
+    robot::save_intrinsics({sim.view.camera, 1e-3}, tmp / "intrinsics.yaml");
+    const nlohmann::json truth = {
+        {"object", a.lib.empty() ? a.object : a.lib + "/" + a.id},
+        {"tag", {{"family", a.scene.family}, {"id", a.scene.tag_id}, {"size", a.scene.tag_size}}},
+        {"T_camera_tag", geometry::pose_to_json(sim.T_camera_tag)},
+        {"T_camera_object", geometry::pose_to_json(sim.T_camera_object)},
+        {"table_plane_camera", {sim.table[0], sim.table[1], sim.table[2], sim.table[3]}}};
+    core::write_file_atomic(tmp / "truth.json", truth.dump(1) + "\n");
+  });
+  spdlog::info("wrote {} (rgb.png, depth.png, intrinsics.yaml, truth.json)", a.out);
+}
+
+}  // namespace
+
+void add_grasp_commands(CLI::App& app, Context& ctx) {
+  static GraspArgs a;
+  auto* g = app.add_subcommand(
+      "grasp", "Task-oriented grasps from one RGB-D view: grasps.json and pictures");
+  g->add_option("--cloud", a.cloud, "Organised or unorganised PCD / PLY cloud");
+  g->add_option("--depth", a.depth, "Depth image (16-bit PNG in depth_scale units, or float m)");
+  g->add_option("--rgb", a.rgb, "Colour image of the depth's size");
+  g->add_option("--intrinsics", a.intrinsics,
+                "YAML fx fy cx cy width height [depth_scale] (fitted for organised clouds)");
+  g->add_option("--task", a.task, "Task")->required();
+  g->add_option("--category", a.category, "Object category (default: the task's only one)");
+  g->add_option("--models", a.models, "Folder with togt/ and togs/")->required();
+  g->add_option("--out", a.out, "Output directory")->required();
+  g->add_option("--tag-family", a.tag_family, "AprilTag family");
+  g->add_option("--tag-size", a.tag_size, "Tag black-square edge, m")->check(CLI::PositiveNumber);
+  g->add_option("--tag-box", a.tag_box, "Object box in the tag frame: x0,y0,z0,x1,y1,z1 (m)");
+  g->add_option("--roi", a.roi, "No tag: object box in the camera frame x0,y0,z0,x1,y1,z1 (m)");
+  g->add_flag("--cluster", a.cluster, "No tag: the largest cluster above the table");
+  g->add_option("--robot", a.robot, "Robot YAML: base pose, workspace, approach cone, URDF");
+  g->add_option("--urdf", a.urdf, "URDF for inverse kinematics (links from --robot)");
+  g->add_option("--points", a.candidates.points, "Surface points sampled")
+      ->check(CLI::Range(1, 100000));
+  g->add_option("--rolls", a.candidates.rolls, "Rolls per point")->check(CLI::Range(1, 64));
+  g->add_option("--offsets", a.candidates.offsets, "Offsets s per roll, m")->delimiter(',');
+  g->add_option("--top", a.candidates.top_k, "Grasps kept")->check(CLI::Range(1, 1000));
+  g->callback([&ctx, g] { ctx.action = [&ctx, g] { std::cout << grasp_view(*g, ctx, a); }; });
+
+  static SimulateArgs s;
+  auto* v = app.add_subcommand("view", "Simulated RGB-D views");
+  v->require_subcommand(1);
+  auto* sim = v->add_subcommand("simulate", "Render a table, an AprilTag and an object");
+  sim->add_option("--object", s.object, "Mesh in its category's canonical frame");
+  sim->add_option("--lib", s.lib, "Library (with --id)");
+  sim->add_option("--id", s.id, "Object id in --lib");
+  sim->add_option("--out", s.out, "Output directory")->required();
+  sim->add_option("--tag-size", s.scene.tag_size, "Tag edge, m")->check(CLI::PositiveNumber);
+  sim->add_option("--yaw", s.scene.yaw_deg, "Object turned about the vertical, degrees");
+  sim->add_option("--elevation", s.scene.elevation_deg, "Camera elevation, degrees")
+      ->check(CLI::Range(5.0, 90.0));
+  sim->add_option("--azimuth", s.scene.azimuth_deg, "Camera azimuth, degrees");
+  sim->add_option("--distance", s.scene.distance, "Camera distance, m")->check(CLI::PositiveNumber);
+  sim->add_option("--noise", s.scene.depth_noise, "Depth noise std, m")
+      ->check(CLI::NonNegativeNumber);
+  sim->callback([&ctx] { ctx.action = [&ctx] { simulate(ctx, s); }; });
+}
+
+}  // namespace tograsp::cli

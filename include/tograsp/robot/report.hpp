@@ -1,0 +1,32 @@
+#pragma once
+// What the robot side writes (docs/formats.md "Robot grasps"): grasps.json, grasps.png (the
+// view with the segmented object and the top grasps drawn as grippers), regions.png (per
+// visible point: the best task score and the best stability of its candidates), object.ply
+// (the visible points coloured by task suitability).
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "tograsp/grasp/gripper.hpp"
+#include "tograsp/robot/select.hpp"
+#include "tograsp/robot/tag.hpp"
+
+namespace tograsp::robot {
+
+// The open gripper's wireframe (palm and fingers at `opening`) projected through `camera`.
+void draw_gripper(cv::Mat& image, const render::Camera& camera,
+                  const geometry::Pose& T_camera_gripper, const grasp::Gripper& gripper,
+                  double opening, const cv::Scalar& colour, int thickness = 1);
+
+struct GraspRun {
+  std::string category, task, source;  // source: the input files, for the JSON
+  std::optional<TagDetection> tag;
+};
+
+// Writes the four files into `dir` (each atomically) and returns a Markdown summary (counts
+// per filter, the top grasps, seconds per stage).
+std::string write_selection(const std::filesystem::path& dir, const View& view,
+                            const Segmentation& segmentation, const Selection& selection,
+                            const grasp::Gripper& gripper, const GraspRun& run);
+
+}  // namespace tograsp::robot

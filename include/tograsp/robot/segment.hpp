@@ -1,0 +1,57 @@
+#pragma once
+// The object's points in a view (paper Sec. III-B "Inference": the points near the tag), and
+// its canonical frame. Steps, all with PCL: crop (a box in the tag frame, or a camera-frame
+// ROI), remove the table plane (RANSAC), remove statistical outliers, keep the largest
+// Euclidean cluster, estimate normals (oriented towards the camera).
+#include <optional>
+#include <vector>
+
+#include "tograsp/geometry/transform.hpp"
+#include "tograsp/robot/view.hpp"
+
+namespace tograsp::robot {
+
+struct Box {
+  Eigen::Vector3d min, max;
+  bool contains(const Eigen::Vector3d& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+};
+// "xmin,ymin,zmin,xmax,ymax,zmax" in metres; throws InputError naming `what` otherwise.
+Box parse_box(const std::string& text, const std::string& what);
+
+struct SegmentOptions {
+  // Where the object stands, in the tag frame (the tag lies flat, z up): beside the tag along
+  // +y, clear of the tag itself.
+  Box tag_box{Eigen::Vector3d(-0.2, 0.06, -0.02), Eigen::Vector3d(0.2, 0.4, 0.45)};
+  double plane_threshold = 0.008;  // RANSAC inlier distance to the table plane, m
+  double min_height = 0.004;       // points kept above the table, m
+  int outlier_neighbours = 20;     // statistical outlier removal: k and the std multiple
+  double outlier_std = 2.0;
+  double cluster_tolerance = 0.012;  // Euclidean clustering distance, m
+  int min_points = 50;               // fewer object points than this is an error
+  int normal_neighbours = 24;
+};
+
+struct Segmentation {
+  std::vector<Eigen::Vector3d> points, normals;     // camera frame; normals towards the camera
+  std::vector<int> pixels;                          // row * width + column of each point
+  Eigen::Vector4d table = Eigen::Vector4d::Zero();  // n.x + d = 0 (camera), n towards the camera
+  bool has_table = false;
+  // The object's canonical frame: the tag's when there is one (the object stands in canonical
+  // orientation beside it), else z = the table's normal and x the points' principal axis in the
+  // table plane, origin at the centroid.
+  geometry::Pose T_camera_object = geometry::Pose::Identity();
+  struct Counts {
+    int valid = 0, cropped = 0, table = 0, outliers = 0, other_clusters = 0, object = 0;
+  } counts;
+};
+
+// With `T_camera_tag`: the tag box; else with `roi` (camera frame) that box; else the whole
+// view, the largest cluster above the table. Throws InputError (naming `where`) when no or too
+// few object points remain, with the stage that lost them.
+Segmentation segment_object(const View& view, const std::optional<geometry::Pose>& T_camera_tag,
+                            const std::optional<Box>& roi, const SegmentOptions& options,
+                            const std::string& where);
+
+}  // namespace tograsp::robot

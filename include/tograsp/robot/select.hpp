@@ -1,0 +1,115 @@
+#pragma once
+// From a segmented view to ranked gripper grasps (paper Sec. III-B "Inference"): the object's
+// 50^3 grid, candidates g = (n, omega, s) on its visible points, TOG-T and TOG-S scores, and
+// the filters a robot needs: valid (stability >= 0.5 and task-suitable), free of the scene and
+// the table, reachable (approach cone, workspace, inverse kinematics with a URDF). Ranked by
+// task score x stability.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tograsp/geometry/voxel.hpp"
+#include "tograsp/grasp/gripper.hpp"
+#include "tograsp/robot/segment.hpp"
+
+namespace tograsp::robot {
+
+// Where the robot is and what it can reach (configs/robot.yaml). Without a file: the base is
+// the camera, grasps approach within 80 degrees of the viewing direction, no workspace limit.
+struct RobotConfig {
+  geometry::Pose T_base_camera = geometry::Pose::Identity();
+  Box workspace{Eigen::Vector3d::Constant(-1e9), Eigen::Vector3d::Constant(1e9)};  // TCP, base
+  Eigen::Vector3d approach_axis = Eigen::Vector3d::UnitZ();  // base frame, unit
+  double approach_cone_deg = 80;
+  std::filesystem::path urdf;  // empty: no inverse kinematics
+  std::string base_link, tip_link;
+  geometry::Pose T_tip_tcp = geometry::Pose::Identity();
+
+  // Keys T_base_camera (16 numbers, row-major), workspace (6: min then max), approach_axis,
+  // approach_cone_deg, urdf (relative to the file), base_link, tip_link, T_tip_tcp. Throws
+  // InputError naming the file and key; loads the URDF to check the chain.
+  static RobotConfig load(const std::filesystem::path& yaml);
+};
+
+// Inverse kinematics of a URDF chain with KDL (kdl_parser, Levenberg-Marquardt from several
+// starts, joint limits enforced).
+class ArmIk {
+ public:
+  // Throws InputError naming the file for an unreadable URDF or a missing link / chain.
+  ArmIk(const std::filesystem::path& urdf, const std::string& base, const std::string& tip);
+  ~ArmIk();
+  ArmIk(const ArmIk&) = delete;
+  ArmIk& operator=(const ArmIk&) = delete;
+  int joints() const;
+  // True when some joint vector within the limits puts the tip at T_base_tip (1 mm, 1 degree);
+  // fills `q` with it. Thread-safe.
+  bool solve(const geometry::Pose& T_base_tip, std::vector<double>* q = nullptr) const;
+  geometry::Pose forward(const std::vector<double>& q) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The object as the networks see it, in its canonical frame: the visible points completed
+// behind themselves along the camera rays, each slice of the object across the view taken as
+// an elliptic section as deep as it is wide (never below the table), scaled into a 50^3 grid
+// as the paper does.
+struct ObjectGrid {
+  geometry::VoxelGrid grid;
+  std::vector<Eigen::Vector3d> points, normals;  // the visible points, object frame
+};
+ObjectGrid object_grid(const Segmentation& segmentation);
+
+// Task and stability probabilities of grasps (object frame) on a grid.
+using Scorer = std::function<void(const geometry::VoxelGrid& grid,
+                                  const std::vector<grasp::SurfaceGrasp>& grasps,
+                                  std::vector<float>& task, std::vector<float>& stability)>;
+// TOG-T for `task` on a `category` object and TOG-S, from <models>/togt and <models>/togs:
+// the grid encoded once, the grasps in batches. Throws InputError for missing models or a task
+// the category does not have.
+Scorer tog_scorer(const std::filesystem::path& models, const std::string& category,
+                  const std::string& task);
+
+struct CandidateOptions {
+  int points = 400;  // surface points drawn from the visible points
+  int rolls = 8;
+  // TCP offsets s along n: within the range TOG-S's physics labels cover ([-35, 0] mm).
+  std::vector<double> offsets = {-0.03, -0.015, 0.0};
+  double threshold = 0.5;    // on both scores
+  double clearance = 0.003;  // the open gripper's lowest corner above the table, m
+  int top_k = 5;
+  std::uint64_t seed = 1;
+};
+
+struct RankedGrasp {
+  grasp::SurfaceGrasp g;  // object frame
+  geometry::Pose T_camera_gripper, T_object_gripper, T_base_gripper;
+  double opening = 0;  // the width the fingers close to on the visible points, m
+  float task = 0, stability = 0, score = 0;
+  std::vector<double> joints;  // the IK solution, when a URDF was given
+};
+
+struct Selection {
+  ObjectGrid object;
+  std::vector<grasp::SurfaceGrasp> candidates;  // object frame
+  std::vector<int> candidate_point;             // index into object.points of each candidate
+  std::vector<float> task, stability;           // one per candidate
+  std::vector<RankedGrasp> top;                 // best first
+  // Candidates removed at each filter, in this order (each counted once); inverse kinematics
+  // is tried in rank order only until top_k pass, so `valid` counts the untried as valid.
+  struct Counts {
+    int candidates = 0, unstable = 0, unsuitable = 0, collision = 0, outside_cone = 0,
+        outside_workspace = 0, no_ik = 0, valid = 0;
+  } counts;
+  std::vector<std::pair<std::string, double>> seconds;  // per stage
+};
+
+// Throws InputError if the segmentation has no points. `view` gives the scene points the
+// gripper must not touch; `ik` may be null.
+Selection select_grasps(const View& view, const Segmentation& segmentation, const Scorer& scorer,
+                        const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
+                        const CandidateOptions& options);
+
+}  // namespace tograsp::robot

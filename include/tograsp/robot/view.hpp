@@ -1,0 +1,48 @@
+#pragma once
+// An RGB-D view as the robot side reads it: an organised grid of camera-frame points (OpenCV
+// camera frame, metres, NaN where the sensor saw nothing), its colours and the pinhole
+// intrinsics. Sources: a PCD / PLY cloud (read with PCL), a depth image + RGB + intrinsics
+// YAML, or a rendered frame.
+#include <filesystem>
+#include <opencv2/core.hpp>
+
+#include "tograsp/render/renderer.hpp"
+
+namespace tograsp::robot {
+
+struct Intrinsics {
+  render::Camera camera;      // fx, fy, cx, cy, width, height; T_world_camera unused
+  double depth_scale = 1e-3;  // metres per unit of an integer depth image
+};
+// Keys fx, fy, cx, cy (pixels), width, height, optional depth_scale. Throws InputError naming
+// the file and the missing, unknown or invalid key.
+Intrinsics load_intrinsics(const std::filesystem::path& yaml);
+void save_intrinsics(const Intrinsics& intrinsics, const std::filesystem::path& yaml);
+
+struct View {
+  cv::Mat rgb;     // CV_8UC3 BGR, height x width
+  cv::Mat points;  // CV_32FC3, camera frame (m), NaN where there is no depth
+  render::Camera camera;
+
+  int valid_points() const;
+};
+
+// A PCD or PLY cloud. An organised cloud keeps its grid; without `intrinsics` they are fitted
+// to its points (least squares of the pinhole model). An unorganised cloud is projected into an
+// image with `intrinsics`, which it then requires. Colours come from the rgb / rgba field (grey
+// without one). Throws InputError for a missing, unreadable or empty file, a cloud without a
+// finite point, or a missing camera.
+View load_cloud(const std::filesystem::path& file, const Intrinsics* intrinsics);
+// A depth image (16-bit PNG in depth_scale units, or 32-bit float TIFF / EXR in metres; 0 =
+// no depth) and an RGB image of the intrinsics' size. Throws InputError naming the file whose
+// size, type or content does not fit.
+View load_depth(const std::filesystem::path& depth, const std::filesystem::path& rgb,
+                const Intrinsics& intrinsics);
+// The view of a frame rendered through `camera`: its depth back-projected, the intrinsics in
+// OpenCV's convention (pixel centres at integers, so cx and cy half a pixel less).
+View view_of_frame(const render::Frame& frame, const render::Camera& camera);
+
+// The depth as 16-bit PNG in millimetres (0 = none), for simulated views on disk.
+void save_depth_png(const View& view, const std::filesystem::path& png);
+
+}  // namespace tograsp::robot

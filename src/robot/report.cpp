@@ -1,0 +1,190 @@
+#include "tograsp/robot/report.hpp"
+
+#include <fmt/format.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/mine/distribution.hpp"
+#include "tograsp/render/overlay.hpp"
+
+namespace tograsp::robot {
+
+namespace fs = std::filesystem;
+using Eigen::Vector3d;
+
+void draw_gripper(cv::Mat& image, const render::Camera& camera, const geometry::Pose& T,
+                  const grasp::Gripper& gripper, double opening, const cv::Scalar& colour,
+                  int thickness) {
+  for (const auto& b : gripper.boxes(opening)) {
+    std::array<cv::Point, 8> px;
+    bool seen = true;
+    for (int k = 0; k < 8; ++k) {
+      const Vector3d c = T * (b.centre + Vector3d(k & 1 ? b.half.x() : -b.half.x(),
+                                                  k & 2 ? b.half.y() : -b.half.y(),
+                                                  k & 4 ? b.half.z() : -b.half.z()));
+      const auto uv = camera.project(c);
+      seen &= uv.allFinite();
+      if (seen) px[k] = cv::Point(cvRound(uv.x()), cvRound(uv.y()));
+    }
+    if (!seen) continue;
+    for (int a = 0; a < 8; ++a)
+      for (const int bit : {1, 2, 4})
+        if (!(a & bit)) cv::line(image, px[a], px[a | bit], colour, thickness, cv::LINE_AA);
+  }
+}
+
+namespace {
+
+// Per visible point, the best score of the candidates at its nearest sampled point.
+std::vector<float> point_values(const Selection& s, const std::vector<float>& score) {
+  std::vector<float> best(s.object.points.size(), -1.f);
+  for (std::size_t c = 0; c < score.size(); ++c) {
+    float& b = best[static_cast<std::size_t>(s.candidate_point[c])];
+    b = std::max(b, score[c]);
+  }
+  std::vector<std::size_t> sampled;
+  for (std::size_t i = 0; i < best.size(); ++i)
+    if (best[i] >= 0) sampled.push_back(i);
+  std::vector<float> out(best.size(), 0.f);
+  for (std::size_t i = 0; i < best.size(); ++i) {
+    double d = 1e18;
+    for (const std::size_t j : sampled) {
+      const double e = (s.object.points[i] - s.object.points[j]).squaredNorm();
+      if (e < d) d = e, out[i] = best[j];
+    }
+  }
+  return out;
+}
+
+cv::Mat value_panel(const View& view, const Segmentation& seg, const std::vector<float>& v,
+                    const std::function<Eigen::Vector3f(double)>& colour,
+                    const std::string& title) {
+  cv::Mat grey, out;
+  cv::cvtColor(view.rgb, grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(grey, out, cv::COLOR_GRAY2BGR);
+  out = out * 0.6 + cv::Scalar::all(90);
+  for (std::size_t i = 0; i < seg.pixels.size(); ++i) {
+    const Eigen::Vector3f c = colour(v[i]) * 255.f;
+    out.at<cv::Vec3b>(seg.pixels[i] / view.points.cols, seg.pixels[i] % view.points.cols) =
+        cv::Vec3b(cv::saturate_cast<uchar>(c.z()), cv::saturate_cast<uchar>(c.y()),
+                  cv::saturate_cast<uchar>(c.x()));
+  }
+  cv::putText(out, title, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 2, cv::LINE_AA);
+  return out;
+}
+
+Eigen::Vector3f suitable_colour(double t) {
+  return t >= 0.5 ? Eigen::Vector3f(0.2f, 0.75f, 0.25f) : Eigen::Vector3f(0.8f, 0.8f, 0.8f);
+}
+
+}  // namespace
+
+std::string write_selection(const fs::path& dir, const View& view, const Segmentation& seg,
+                            const Selection& s, const grasp::Gripper& gripper,
+                            const GraspRun& run) {
+  fs::create_directories(dir);
+  const auto& cam = view.camera;
+  // grasps.png: the segmented object tinted, the tag's axes, the grasps (best drawn last).
+  cv::Mat pic = view.rgb.clone(), tint = view.rgb.clone();
+  for (const int p : seg.pixels) tint.at<cv::Vec3b>(p / cam.width, p % cam.width) = {60, 200, 60};
+  cv::addWeighted(pic, 0.6, tint, 0.4, 0, pic);
+  if (run.tag) render::draw_axes(pic, cam, run.tag->T_camera_tag, 0.05);
+  render::draw_axes(pic, cam, seg.T_camera_object, 0.03);
+  for (std::size_t k = s.top.size(); k-- > 0;) {
+    const auto& g = s.top[k];
+    draw_gripper(pic, cam, g.T_camera_gripper, gripper, g.opening,
+                 k == 0 ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 160, 255), k == 0 ? 2 : 1);
+    const auto uv = cam.project(g.T_camera_gripper.translation());
+    if (uv.allFinite())
+      cv::putText(pic, std::to_string(k + 1), {cvRound(uv.x()) + 4, cvRound(uv.y()) - 4},
+                  cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
+  }
+  cv::putText(pic,
+              fmt::format("{} / {}: {} valid of {} candidates", run.category, run.task,
+                          s.counts.valid, s.counts.candidates),
+              {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 2, cv::LINE_AA);
+  core::write_png(dir / "grasps.png", pic);
+
+  const auto task = point_values(s, s.task), stable = point_values(s, s.stability);
+  cv::Mat regions;
+  cv::hconcat(value_panel(view, seg, task, suitable_colour,
+                          fmt::format("TOG-T {}: suitable (green)", run.task)),
+              value_panel(view, seg, stable, mine::heat_colour, "TOG-S: stability (grey 0, red 1)"),
+              regions);
+  core::write_png(dir / "regions.png", regions);
+
+  pcl::PointCloud<pcl::PointXYZRGB> ply;
+  for (std::size_t i = 0; i < seg.points.size(); ++i) {
+    const Eigen::Vector3f c = suitable_colour(task[i]) * 255.f;
+    pcl::PointXYZRGB p(static_cast<std::uint8_t>(c.x()), static_cast<std::uint8_t>(c.y()),
+                       static_cast<std::uint8_t>(c.z()));
+    p.x = static_cast<float>(seg.points[i].x()), p.y = static_cast<float>(seg.points[i].y());
+    p.z = static_cast<float>(seg.points[i].z());
+    ply.push_back(p);
+  }
+  core::write_atomic_with(dir / "object.ply", [&](const fs::path& tmp) {
+    if (pcl::io::savePLYFileBinary(tmp.string(), ply) < 0)
+      throw core::IoError((dir / "object.ply").string() + ": cannot write");
+  });
+
+  nlohmann::json j = {{"category", run.category},
+                      {"task", run.task},
+                      {"source", run.source},
+                      {"T_camera_object", geometry::pose_to_json(seg.T_camera_object)},
+                      {"object_points", seg.points.size()}};
+  if (seg.has_table)
+    j["table_plane_camera"] = {seg.table[0], seg.table[1], seg.table[2], seg.table[3]};
+  if (run.tag)
+    j["tag"] = {{"id", run.tag->id},
+                {"T_camera_tag", geometry::pose_to_json(run.tag->T_camera_tag)}};
+  const auto& c = s.counts;
+  j["counts"] = {{"candidates", c.candidates},
+                 {"unstable", c.unstable},
+                 {"unsuitable", c.unsuitable},
+                 {"collision", c.collision},
+                 {"outside_cone", c.outside_cone},
+                 {"outside_workspace", c.outside_workspace},
+                 {"no_ik", c.no_ik},
+                 {"valid", c.valid}};
+  for (const auto& [stage, sec] : s.seconds) j["seconds"][stage] = sec;
+  j["grasps"] = nlohmann::json::array();
+  std::string md = fmt::format(
+      "Grasps for `{}` on a {}: {} candidates; removed: {} unstable, {} not suitable, {} in "
+      "collision, {} outside the approach cone, {} outside the workspace, {} without IK; {} "
+      "valid.\n\n| rank | task | stability | score | opening (mm) | TCP in camera (m) |\n"
+      "|---|---|---|---|---|---|\n",
+      run.task, run.category, c.candidates, c.unstable, c.unsuitable, c.collision, c.outside_cone,
+      c.outside_workspace, c.no_ik, c.valid);
+  for (std::size_t k = 0; k < s.top.size(); ++k) {
+    const auto& g = s.top[k];
+    nlohmann::json e = {{"rank", k + 1},
+                        {"task_score", g.task},
+                        {"stability", g.stability},
+                        {"score", g.score},
+                        {"opening", g.opening},
+                        {"g", grasp::to_json(g.g)},
+                        {"T_camera_gripper", geometry::pose_to_json(g.T_camera_gripper)},
+                        {"T_object_gripper", geometry::pose_to_json(g.T_object_gripper)},
+                        {"T_base_gripper", geometry::pose_to_json(g.T_base_gripper)}};
+    if (run.tag)
+      e["T_tag_gripper"] =
+          geometry::pose_to_json(run.tag->T_camera_tag.inverse() * g.T_camera_gripper);
+    if (!g.joints.empty()) e["joints"] = g.joints;
+    j["grasps"].push_back(e);
+    const Vector3d t = g.T_camera_gripper.translation();
+    md += fmt::format("| {} | {:.2f} | {:.2f} | {:.2f} | {:.0f} | {:.3f} {:.3f} {:.3f} |\n", k + 1,
+                      g.task, g.stability, g.score, 1000 * g.opening, t.x(), t.y(), t.z());
+  }
+  md += "\nSeconds:";
+  for (const auto& [stage, sec] : s.seconds) md += fmt::format(" {} {:.3f};", stage, sec);
+  md += "\n";
+  core::write_file_atomic(dir / "grasps.json", j.dump(1) + "\n");
+  return md;
+}
+
+}  // namespace tograsp::robot

@@ -1,0 +1,204 @@
+#include "tograsp/robot/segment.hpp"
+
+#include <fmt/format.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <sstream>
+
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/parallel.hpp"
+
+namespace tograsp::robot {
+
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using core::InputError;
+using Eigen::Vector3d;
+
+Box parse_box(const std::string& text, const std::string& what) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      v.push_back(std::stod(item, &used));
+      if (used != item.size()) v.clear(), v.resize(7);
+    } catch (const std::exception&) {
+      v.resize(7);
+      break;
+    }
+  }
+  if (v.size() != 6)
+    throw InputError(what, text, "six numbers xmin,ymin,zmin,xmax,ymax,zmax (metres)");
+  Box b{Vector3d(v[0], v[1], v[2]), Vector3d(v[3], v[4], v[5])};
+  if (!(b.min.array() < b.max.array()).all())
+    throw InputError(what, text, "each minimum below its maximum");
+  return b;
+}
+
+namespace {
+
+Cloud::Ptr to_cloud(const std::vector<Vector3d>& pts) {
+  Cloud::Ptr c(new Cloud);
+  c->reserve(pts.size());
+  for (const auto& p : pts) c->emplace_back(p.x(), p.y(), p.z());
+  return c;
+}
+
+// The dominant plane of the view (RANSAC on a 1 cm voxel copy), normal towards the camera;
+// with a tag, only planes within 10 degrees of its face. nullopt if it holds < 10 % of points.
+std::optional<Eigen::Vector4d> table_plane(const std::vector<Vector3d>& pts,
+                                           const std::optional<geometry::Pose>& tag,
+                                           double threshold) {
+  const auto all = to_cloud(pts);
+  Cloud::Ptr sparse(new Cloud);
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  grid.setInputCloud(all);
+  grid.setLeafSize(0.01f, 0.01f, 0.01f);
+  grid.filter(*sparse);
+  if (sparse->size() < 10) return std::nullopt;
+  pcl::SACSegmentation<pcl::PointXYZ> sac;
+  sac.setOptimizeCoefficients(true);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setDistanceThreshold(threshold);
+  sac.setMaxIterations(500);
+  if (tag) {
+    sac.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    sac.setAxis(tag->linear().col(2).cast<float>());
+    sac.setEpsAngle(10 * M_PI / 180);
+  } else {
+    sac.setModelType(pcl::SACMODEL_PLANE);
+  }
+  sac.setInputCloud(sparse);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coeff;
+  sac.segment(inliers, coeff);
+  if (inliers.indices.size() < sparse->size() / 10 || coeff.values.size() != 4) return std::nullopt;
+  Eigen::Vector4d plane(coeff.values[0], coeff.values[1], coeff.values[2], coeff.values[3]);
+  plane /= plane.head<3>().norm();
+  if (plane[3] < 0) plane = -plane;  // the camera (origin) on the positive side
+  return plane;
+}
+
+}  // namespace
+
+Segmentation segment_object(const View& view, const std::optional<geometry::Pose>& T_camera_tag,
+                            const std::optional<Box>& roi, const SegmentOptions& o,
+                            const std::string& where) {
+  Segmentation s;
+  std::vector<Vector3d> pts;
+  std::vector<int> pix;
+  for (int r = 0; r < view.points.rows; ++r)
+    for (int c = 0; c < view.points.cols; ++c) {
+      const auto& p = view.points.at<cv::Vec3f>(r, c);
+      if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
+      pts.emplace_back(p[0], p[1], p[2]);
+      pix.push_back(r * view.points.cols + c);
+    }
+  s.counts.valid = static_cast<int>(pts.size());
+  if (pts.empty()) throw InputError(where, "points", "a view with finite points");
+
+  const auto plane = table_plane(pts, T_camera_tag, o.plane_threshold);
+  if (plane) s.table = *plane, s.has_table = true;
+  const geometry::Pose T_tag_camera =
+      T_camera_tag ? T_camera_tag->inverse() : geometry::Pose::Identity();
+  std::vector<Vector3d> kept;
+  std::vector<int> kept_pix;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const bool in =
+        T_camera_tag ? o.tag_box.contains(T_tag_camera * pts[i]) : (!roi || roi->contains(pts[i]));
+    if (!in) continue;
+    ++s.counts.cropped;
+    if (s.has_table && s.table.head<3>().dot(pts[i]) + s.table[3] < o.min_height) {
+      ++s.counts.table;
+      continue;
+    }
+    kept.push_back(pts[i]), kept_pix.push_back(pix[i]);
+  }
+  const std::string box_name = T_camera_tag ? "the box beside the tag (tag frame)"
+                               : roi        ? "--roi"
+                                            : "the view";
+  if (static_cast<int>(kept.size()) < o.min_points)
+    throw InputError(where, "object points",
+                     fmt::format("at least {} points above the table in {} ({} in it, {} table)",
+                                 o.min_points, box_name, s.counts.cropped, s.counts.table));
+
+  // Statistical outliers (flying pixels at depth edges), then the largest cluster.
+  auto cloud = to_cloud(kept);
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+  sor.setInputCloud(cloud);
+  sor.setMeanK(o.outlier_neighbours);
+  sor.setStddevMulThresh(o.outlier_std);
+  pcl::Indices inlier_idx;
+  sor.filter(inlier_idx);
+  s.counts.outliers = static_cast<int>(kept.size() - inlier_idx.size());
+  Cloud::Ptr clean(new Cloud);
+  pcl::copyPointCloud(*cloud, inlier_idx, *clean);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(clean);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(o.cluster_tolerance);
+  ec.setMinClusterSize(1);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(clean);
+  std::vector<pcl::PointIndices> clusters;
+  ec.extract(clusters);  // sorted by size, largest first
+  if (clusters.empty() || static_cast<int>(clusters[0].indices.size()) < o.min_points)
+    throw InputError(where, "object points",
+                     fmt::format("a cluster of at least {} points in {}", o.min_points, box_name));
+  const auto& best = clusters[0].indices;
+  s.counts.other_clusters = static_cast<int>(clean->size() - best.size());
+  Cloud::Ptr object(new Cloud);
+  pcl::copyPointCloud(*clean, best, *object);
+  for (const int i : best) {
+    const int k = inlier_idx[static_cast<std::size_t>(i)];
+    s.points.push_back(kept[static_cast<std::size_t>(k)]);
+    s.pixels.push_back(kept_pix[static_cast<std::size_t>(k)]);
+  }
+  s.counts.object = static_cast<int>(s.points.size());
+
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(core::default_threads());
+  ne.setInputCloud(object);
+  ne.setSearchMethod(
+      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+  ne.setKSearch(o.normal_neighbours);
+  ne.setViewPoint(0, 0, 0);  // the camera: normals face it
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  for (std::size_t i = 0; i < normals.size(); ++i) {
+    Vector3d n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
+    if (!n.allFinite() || n.norm() < 0.5) n = -s.points[i].normalized();
+    s.normals.push_back(n.normalized());
+  }
+
+  if (T_camera_tag) {
+    s.T_camera_object = *T_camera_tag;
+  } else {
+    Vector3d mean = Vector3d::Zero();
+    for (const auto& p : s.points) mean += p;
+    mean /= static_cast<double>(s.points.size());
+    const Vector3d z = s.has_table ? Vector3d(s.table.head<3>()) : Vector3d(-mean.normalized());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : s.points) {
+      const Vector3d q = (p - mean) - (p - mean).dot(z) * z;
+      cov += q * q.transpose();
+    }
+    Vector3d x = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
+    x = (x - x.dot(z) * z).normalized();
+    s.T_camera_object.linear() << x, z.cross(x), z;
+    s.T_camera_object.translation() = mean;
+  }
+  return s;
+}
+
+}  // namespace tograsp::robot

@@ -1,0 +1,222 @@
+#include "tograsp/robot/view.hpp"
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/conversions.h>
+#include <pcl/io/auto_io.h>
+#include <pcl/point_types.h>
+
+#include <fmt/format.h>
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tograsp/core/config.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+
+namespace tograsp::robot {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+View empty_view(const render::Camera& camera) {
+  View v;
+  v.camera = camera;
+  v.rgb = cv::Mat(camera.height, camera.width, CV_8UC3, cv::Scalar(128, 128, 128));
+  v.points = cv::Mat(camera.height, camera.width, CV_32FC3, cv::Scalar(kNaN, kNaN, kNaN));
+  return v;
+}
+
+// The pinhole that best maps the organised grid's points to their pixels: u = fx x / z + cx,
+// v = fy y / z + cy, each a linear least-squares fit.
+render::Camera fit_camera(const cv::Mat& points, const std::string& where) {
+  std::vector<double> xs, us, ys, vs;
+  for (int r = 0; r < points.rows; r += 2)
+    for (int c = 0; c < points.cols; c += 2) {
+      const auto& p = points.at<cv::Vec3f>(r, c);
+      if (!std::isfinite(p[2]) || p[2] <= 0) continue;
+      xs.push_back(p[0] / p[2]), us.push_back(c), ys.push_back(p[1] / p[2]), vs.push_back(r);
+    }
+  if (xs.size() < 100)
+    throw InputError(where, "points", "at least 100 finite points to fit the intrinsics");
+  auto fit = [](const std::vector<double>& a, const std::vector<double>& b) {
+    Eigen::MatrixX2d A(a.size(), 2);
+    Eigen::VectorXd y(b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) A(i, 0) = a[i], A(i, 1) = 1, y(i) = b[i];
+    return Eigen::Vector2d(A.colPivHouseholderQr().solve(y));
+  };
+  const Eigen::Vector2d fu = fit(xs, us), fv = fit(ys, vs);
+  render::Camera cam;
+  cam.fx = fu(0), cam.cx = fu(1), cam.fy = fv(0), cam.cy = fv(1);
+  cam.width = points.cols, cam.height = points.rows;
+  if (!(cam.fx > 0 && cam.fy > 0))
+    throw InputError(where, "points", "an organised grid a pinhole camera could have seen");
+  return cam;
+}
+
+}  // namespace
+
+int View::valid_points() const {
+  int n = 0;
+  for (int r = 0; r < points.rows; ++r)
+    for (int c = 0; c < points.cols; ++c) n += std::isfinite(points.at<cv::Vec3f>(r, c)[2]);
+  return n;
+}
+
+Intrinsics load_intrinsics(const fs::path& yaml) {
+  const auto cfg = core::Config::load(yaml);
+  cfg.check_keys({"fx", "fy", "cx", "cy", "width", "height", "depth_scale"});
+  Intrinsics k;
+  auto& c = k.camera;
+  c.fx = cfg.get<double>("fx"), c.fy = cfg.get<double>("fy");
+  c.cx = cfg.get<double>("cx"), c.cy = cfg.get<double>("cy");
+  c.width = cfg.get<int>("width"), c.height = cfg.get<int>("height");
+  k.depth_scale = cfg.get_or<double>("depth_scale", 1e-3);
+  const std::string f = yaml.string();
+  if (!(c.fx > 0) || !(c.fy > 0)) throw InputError(f, "fx, fy", "positive focal lengths (pixels)");
+  if (c.width < 1 || c.height < 1 || c.width > 16384 || c.height > 16384)
+    throw InputError(f, "width, height", "image sizes between 1 and 16384 pixels");
+  if (!std::isfinite(c.cx) || !std::isfinite(c.cy)) throw InputError(f, "cx, cy", "finite values");
+  if (!(k.depth_scale > 0)) throw InputError(f, "depth_scale", "a positive number of metres");
+  return k;
+}
+
+void save_intrinsics(const Intrinsics& k, const fs::path& yaml) {
+  const auto& c = k.camera;
+  core::write_file_atomic(yaml,
+                          fmt::format("fx: {}\nfy: {}\ncx: {}\ncy: {}\nwidth: {}\nheight: "
+                                      "{}\ndepth_scale: {}\n",
+                                      c.fx, c.fy, c.cx, c.cy, c.width, c.height, k.depth_scale));
+}
+
+View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
+  const std::string where = file.string();
+  if (!fs::is_regular_file(file)) throw InputError(where, "", "an existing PCD or PLY file");
+  const auto ext = file.extension().string();
+  if (ext != ".pcd" && ext != ".ply") throw InputError(where, "extension", ".pcd or .ply");
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  pcl::PCLPointCloud2 blob;
+  bool ok = false;
+  try {
+    ok = pcl::io::load(file.string(), blob) >= 0;
+  } catch (const std::exception&) {
+    ok = false;
+  }
+  if (!ok || blob.width * blob.height == 0)
+    throw InputError(where, "", "a readable, non-empty PCD or PLY point cloud");
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::fromPCLPointCloud2(blob, xyz);
+  bool has_colour = false;
+  for (const auto& f : blob.fields) has_colour |= f.name == "rgb" || f.name == "rgba";
+  pcl::PointCloud<pcl::PointXYZRGB> rgb;
+  if (has_colour) pcl::fromPCLPointCloud2(blob, rgb);
+  auto colour = [&](std::size_t i) {
+    return has_colour ? cv::Vec3b(rgb[i].b, rgb[i].g, rgb[i].r) : cv::Vec3b(160, 160, 160);
+  };
+
+  View v;
+  if (blob.height > 1) {
+    cv::Mat pts(static_cast<int>(blob.height), static_cast<int>(blob.width), CV_32FC3);
+    for (int r = 0; r < pts.rows; ++r)
+      for (int c = 0; c < pts.cols; ++c) {
+        const auto& p = xyz.at(c, r);
+        const bool fin = std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.z > 0;
+        pts.at<cv::Vec3f>(r, c) = fin ? cv::Vec3f(p.x, p.y, p.z) : cv::Vec3f(kNaN, kNaN, kNaN);
+      }
+    render::Camera cam = intrinsics ? intrinsics->camera : fit_camera(pts, where);
+    if (cam.width != pts.cols || cam.height != pts.rows)
+      throw InputError(where, "width, height",
+                       fmt::format("the intrinsics' size {} x {} for an organised {} x {} cloud",
+                                   cam.width, cam.height, pts.cols, pts.rows));
+    v = empty_view(cam);
+    v.points = pts;
+    for (int r = 0; r < pts.rows; ++r)
+      for (int c = 0; c < pts.cols; ++c)
+        v.rgb.at<cv::Vec3b>(r, c) = colour(static_cast<std::size_t>(r) * pts.cols + c);
+  } else {
+    if (!intrinsics)
+      throw InputError(where, "--intrinsics", "a camera to project an unorganised cloud with");
+    v = empty_view(intrinsics->camera);
+    // Each point into its pixel, the nearest kept (a z-buffer).
+    for (std::size_t i = 0; i < xyz.size(); ++i) {
+      const auto& p = xyz[i];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !(p.z > 0)) continue;
+      const auto uv = v.camera.project(Eigen::Vector3d(p.x, p.y, p.z));
+      const int c = static_cast<int>(std::lround(uv.x())),
+                r = static_cast<int>(std::lround(uv.y()));
+      if (c < 0 || r < 0 || c >= v.camera.width || r >= v.camera.height) continue;
+      auto& q = v.points.at<cv::Vec3f>(r, c);
+      if (std::isfinite(q[2]) && q[2] <= p.z) continue;
+      q = cv::Vec3f(p.x, p.y, p.z);
+      v.rgb.at<cv::Vec3b>(r, c) = colour(i);
+    }
+  }
+  if (v.valid_points() == 0) throw InputError(where, "points", "at least one finite point");
+  return v;
+}
+
+View load_depth(const fs::path& depth, const fs::path& rgb, const Intrinsics& k) {
+  const cv::Mat d = cv::imread(depth.string(), cv::IMREAD_ANYDEPTH);
+  if (d.empty()) throw InputError(depth.string(), "", "a readable depth image");
+  if (d.channels() != 1 || (d.depth() != CV_16U && d.depth() != CV_32F))
+    throw InputError(depth.string(), "type", "one channel, 16-bit integer or 32-bit float");
+  const cv::Mat colour = cv::imread(rgb.string(), cv::IMREAD_COLOR);
+  if (colour.empty()) throw InputError(rgb.string(), "", "a readable colour image");
+  const auto& cam = k.camera;
+  for (const auto& [m, f] : {std::pair{d, depth}, std::pair{colour, rgb}})
+    if (m.cols != cam.width || m.rows != cam.height)
+      throw InputError(f.string(), "size",
+                       fmt::format("{} x {} as in the intrinsics (it is {} x {})", cam.width,
+                                   cam.height, m.cols, m.rows));
+  View v = empty_view(cam);
+  v.rgb = colour;
+  for (int r = 0; r < d.rows; ++r)
+    for (int c = 0; c < d.cols; ++c) {
+      const double z = d.depth() == CV_16U ? d.at<std::uint16_t>(r, c) * k.depth_scale
+                                           : static_cast<double>(d.at<float>(r, c));
+      if (!std::isfinite(z) || z <= 0) continue;
+      v.points.at<cv::Vec3f>(r, c) =
+          cv::Vec3f(static_cast<float>((c - cam.cx) / cam.fx * z),
+                    static_cast<float>((r - cam.cy) / cam.fy * z), static_cast<float>(z));
+    }
+  if (v.valid_points() == 0) throw InputError(depth.string(), "depth", "at least one pixel > 0");
+  return v;
+}
+
+View view_of_frame(const render::Frame& frame, const render::Camera& camera) {
+  // The renderer puts pixel centres at c + 0.5; OpenCV and AprilTag at c.
+  render::Camera cam = camera;
+  cam.cx -= 0.5, cam.cy -= 0.5;
+  cam.T_world_camera = geometry::Pose::Identity();
+  View v = empty_view(cam);
+  v.rgb = frame.rgb.clone();
+  for (int r = 0; r < frame.depth.rows; ++r)
+    for (int c = 0; c < frame.depth.cols; ++c) {
+      const float z = frame.depth.at<float>(r, c);
+      if (z <= 0) continue;
+      v.points.at<cv::Vec3f>(r, c) = cv::Vec3f(static_cast<float>((c - cam.cx) / cam.fx * z),
+                                               static_cast<float>((r - cam.cy) / cam.fy * z), z);
+    }
+  return v;
+}
+
+void save_depth_png(const View& view, const fs::path& png) {
+  cv::Mat d(view.points.rows, view.points.cols, CV_16U, cv::Scalar(0));
+  for (int r = 0; r < d.rows; ++r)
+    for (int c = 0; c < d.cols; ++c) {
+      const float z = view.points.at<cv::Vec3f>(r, c)[2];
+      if (std::isfinite(z))
+        d.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(std::lround(z * 1000));
+    }
+  core::write_atomic_with(png, [&](const fs::path& tmp) {
+    if (!cv::imwrite(tmp.string(), d)) throw core::IoError(png.string() + ": cannot write");
+  });
+}
+
+}  // namespace tograsp::robot

@@ -1,0 +1,208 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/geometry/distance_field.hpp"
+#include "tograsp/objects/category.hpp"
+#include "tograsp/objects/generators.hpp"
+#include "tograsp/robot/segment.hpp"
+#include "tograsp/robot/select.hpp"
+#include "tograsp/robot/simulate.hpp"
+#include "tograsp/robot/tag.hpp"
+
+namespace {
+
+using namespace tograsp;
+using Eigen::Vector3d;
+
+double angle_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180 / M_PI;
+}
+
+geometry::Mesh make(const std::string& category, std::uint64_t seed = 3) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  core::Rng rng(seed);
+  return objects::generate_object(reg.get(category), rng).mesh;
+}
+
+TEST(Tag, PoseOnARenderedViewWithin5mmAnd2deg) {
+  for (const double elevation : {40.0, 60.0, 80.0}) {
+    robot::SceneOptions o;
+    o.elevation_deg = elevation, o.azimuth_deg = -70, o.depth_noise = 0.001;
+    const auto sim = robot::simulate_view(make("knife"), o, 1);
+    auto tags = robot::detect_tags(sim.view.rgb, sim.view.camera, o.family, o.tag_size);
+    ASSERT_EQ(tags.size(), 1u) << "elevation " << elevation;
+    ASSERT_TRUE(robot::refine_tag_pose(tags[0], sim.view));
+    EXPECT_EQ(tags[0].id, o.tag_id);
+    const auto& T = tags[0].T_camera_tag;
+    EXPECT_LT((T.translation() - sim.T_camera_tag.translation()).norm(), 0.005) << elevation;
+    EXPECT_LT(angle_deg(T.linear(), sim.T_camera_tag.linear()), 2.0) << elevation;
+  }
+}
+
+TEST(Tag, NoTagInAnEmptyImageAndBadFamilyThrows) {
+  const cv::Mat grey(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
+  const auto cam = render::Camera::with_fov(640, 480, 1.0);
+  EXPECT_TRUE(robot::detect_tags(grey, cam, "tag36h11", 0.05).empty());
+  EXPECT_THROW(robot::detect_tags(grey, cam, "tag99h1", 0.05), core::InputError);
+  EXPECT_THROW(robot::tag_mesh("tag36h11", 100000, 0.05), core::InputError);
+}
+
+// Of the object's pixels more than `height` above the true table, the share segmented.
+double recall_above(const robot::SimulatedView& sim, const robot::Segmentation& seg,
+                    double height) {
+  cv::Mat mask(sim.frame.label.size(), CV_8U, cv::Scalar(0));
+  for (const int p : seg.pixels) mask.at<std::uint8_t>(p / mask.cols, p % mask.cols) = 1;
+  int all = 0, kept = 0;
+  for (int r = 0; r < mask.rows; ++r)
+    for (int c = 0; c < mask.cols; ++c) {
+      const auto& q = sim.view.points.at<cv::Vec3f>(r, c);
+      if (sim.frame.label.at<std::uint16_t>(r, c) != robot::kObjectLabel || !std::isfinite(q[2]))
+        continue;
+      if (sim.table.head<3>().dot(Vector3d(q[0], q[1], q[2])) + sim.table[3] < height) continue;
+      ++all, kept += mask.at<std::uint8_t>(r, c);
+    }
+  return static_cast<double>(kept) / std::max(1, all);
+}
+
+TEST(Segment, KeepsTheObjectAndDropsTableAndTag) {
+  for (const std::string category : {"knife", "bottle", "spoon"}) {
+    robot::SceneOptions o;
+    o.depth_noise = 0.001;
+    const auto sim = robot::simulate_view(make(category), o, 2);
+    const auto seg = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, {}, "sim");
+    int object = 0, other = 0;
+    for (const int p : seg.pixels) {
+      const int label = sim.frame.label.at<std::uint16_t>(p / o.width, p % o.width);
+      (label == robot::kObjectLabel ? object : other) += 1;
+    }
+    EXPECT_GT(object, 0.97 * seg.pixels.size()) << category;  // precision
+    EXPECT_GT(recall_above(sim, seg, 0.008), 0.93) << category;
+    if (category == "bottle") {
+      EXPECT_GT(recall_above(sim, seg, 0), 0.93);
+    }
+    ASSERT_TRUE(seg.has_table);
+    EXPECT_GT(seg.table.head<3>().dot(sim.table.head<3>()), std::cos(2 * M_PI / 180)) << category;
+    EXPECT_NEAR(seg.table[3], sim.table[3], 0.005) << category;
+    // Normals face the camera.
+    for (std::size_t i = 0; i < seg.points.size(); i += 50)
+      EXPECT_LT(seg.normals[i].dot(seg.points[i]), 0) << category;
+  }
+}
+
+TEST(Segment, NoPointsInTheBoxIsAnError) {
+  robot::SceneOptions o;
+  const auto sim = robot::simulate_view(make("knife"), o, 2);
+  robot::SegmentOptions so;
+  so.tag_box = {Vector3d(1, 1, 0), Vector3d(1.2, 1.2, 0.3)};  // far from the object
+  EXPECT_THROW(robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, so, "sim"),
+               core::InputError);
+}
+
+bool occupied_at(const geometry::VoxelGrid& g, const Vector3d& p) {
+  const Eigen::Vector3d i = (p - g.frame.origin) / g.frame.voxel_size;
+  if ((i.array() < 0).any() || (i.array() >= g.n()).any()) return false;
+  return g.at(static_cast<int>(i.x()), static_cast<int>(i.y()), static_cast<int>(i.z()));
+}
+
+// Precision and recall of `a`'s occupied voxels against the solid `b` (frames may differ).
+std::pair<double, double> overlap(const geometry::VoxelGrid& a, const geometry::VoxelGrid& b) {
+  auto share = [](const geometry::VoxelGrid& x, const geometry::VoxelGrid& y) {
+    int in = 0, all = 0;
+    for (int i = 0; i < x.n(); ++i)
+      for (int j = 0; j < x.n(); ++j)
+        for (int k = 0; k < x.n(); ++k)
+          if (x.at(i, j, k)) ++all, in += occupied_at(y, x.center(i, j, k));
+    return static_cast<double>(in) / std::max(1, all);
+  };
+  return {share(a, b), share(b, a)};
+}
+
+TEST(ObjectGrid, CompletedViewOverlapsTheSolid) {
+  for (const std::string category : {"bottle", "knife", "spoon"}) {
+    robot::SceneOptions o;
+    const auto mesh = make(category);
+    const auto sim = robot::simulate_view(mesh, o, 4);
+    const auto seg = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, {}, "sim");
+    const auto obj = robot::object_grid(seg);
+    geometry::Mesh in_tag = mesh;
+    geometry::transform(in_tag, sim.T_camera_tag.inverse() * sim.T_camera_object);
+    const auto truth =
+        geometry::voxelize_solid(in_tag, geometry::fit_frame(geometry::bounds(in_tag)));
+    const auto [precision, recall] = overlap(obj.grid, truth);
+    EXPECT_GT(precision, 0.7) << category;
+    EXPECT_GT(recall, 0.6) << category;
+  }
+}
+
+// TOG-T replaced by the truth (the handle is suitable), to test the frames from the view to
+// the chosen gripper pose on the mesh.
+TEST(Select, KnifeCutGraspsLieOnTheHandleAndClearTheTable) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  const auto mesh = make("knife", 5);
+  robot::SceneOptions o;
+  o.yaw_deg = 30, o.depth_noise = 0.001;
+  const auto sim = robot::simulate_view(mesh, o, 3);
+  auto tags = robot::detect_tags(sim.view.rgb, sim.view.camera, o.family, o.tag_size);
+  ASSERT_EQ(tags.size(), 1u);
+  robot::refine_tag_pose(tags[0], sim.view);
+  const auto seg = robot::segment_object(sim.view, tags[0].T_camera_tag, std::nullopt, {}, "sim");
+  const geometry::Pose T_mesh_object = sim.T_camera_object.inverse() * tags[0].T_camera_tag;
+  const geometry::DistanceField field(mesh);
+  const int handle = 0;
+  ASSERT_EQ(mesh.part_names[handle], "handle");
+  const robot::Scorer oracle = [&](const geometry::VoxelGrid&,
+                                   const std::vector<grasp::SurfaceGrasp>& g,
+                                   std::vector<float>& task, std::vector<float>& stable) {
+    task.clear(), stable.assign(g.size(), 0.8f);
+    for (const auto& s : g)
+      task.push_back(mesh.face_parts[field.nearest_face(T_mesh_object * s.point)] == handle ? 0.9f
+                                                                                            : 0.1f);
+  };
+  const auto gripper = grasp::Gripper::builtin();
+  robot::CandidateOptions co;
+  co.top_k = 10;
+  const auto sel = robot::select_grasps(sim.view, seg, oracle, gripper, {}, nullptr, co);
+  ASSERT_EQ(sel.top.size(), 10u);
+  EXPECT_GT(sel.counts.unsuitable, 0);
+  EXPECT_GT(sel.counts.collision, 0);
+  for (const auto& g : sel.top) {
+    // Back on the mesh from the camera-frame gripper pose alone.
+    const auto on_mesh =
+        grasp::grasp_of_gripper(sim.T_camera_object.inverse() * g.T_camera_gripper, mesh);
+    std::size_t face = 0;
+    geometry::nearest_surface_point(mesh, on_mesh.point, &face);
+    EXPECT_EQ(mesh.face_parts[face], handle);
+    for (const auto& b : gripper.boxes(gripper.max_opening))
+      for (int k = 0; k < 8; ++k) {
+        const Vector3d c =
+            g.T_camera_gripper * (b.centre + b.half.cwiseProduct(Vector3d(
+                                                 k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1)));
+        EXPECT_GT(sim.table.head<3>().dot(c) + sim.table[3], 0.0);  // above the true table
+      }
+  }
+}
+
+TEST(ArmIk, SolvesWhatForwardKinematicsReaches) {
+  const robot::ArmIk arm(TOGRASP_TEST_DATA "/arm6.urdf", "base_link", "tool0");
+  EXPECT_EQ(arm.joints(), 6);
+  core::Rng rng(7);
+  for (int t = 0; t < 5; ++t) {
+    std::vector<double> q(6);
+    for (double& a : q) a = rng.uniform(-1.5, 1.5);
+    const auto T = arm.forward(q);
+    std::vector<double> sol;
+    ASSERT_TRUE(arm.solve(T, &sol));
+    const auto F = arm.forward(sol);
+    EXPECT_LT((F.translation() - T.translation()).norm(), 1e-3);
+  }
+  geometry::Pose far = geometry::Pose::Identity();
+  far.translation() = Vector3d(3, 0, 0);  // beyond the arm's reach
+  EXPECT_FALSE(arm.solve(far));
+  EXPECT_THROW(robot::ArmIk(TOGRASP_TEST_DATA "/arm6.urdf", "base_link", "gripper"),
+               core::InputError);
+}
+
+}  // namespace
