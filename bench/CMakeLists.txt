@@ -26,3 +26,8 @@ target_link_libraries(bench_sim PRIVATE tograsp::sim tograsp::objects benchmark:
 add_executable(bench_tog bench_tog.cpp)
 target_compile_options(bench_tog PRIVATE -Wall -Wextra)
 target_link_libraries(bench_tog PRIVATE tograsp::nets benchmark::benchmark)
+
+add_executable(bench_robot bench_robot.cpp)
+target_compile_options(bench_robot PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_robot PRIVATE TOGRASP_SHARED_DATA="${TOGRASP_SHARED_DATA}")
+target_link_libraries(bench_robot PRIVATE tograsp::robot tograsp::nets tograsp::objects benchmark::benchmark)

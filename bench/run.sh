@@ -48,3 +48,7 @@ echo "## Stability labels: MuJoCo lift trials (1 thread)"
 echo
 echo "## TOG-T scoring with a cached grid encoding (2 threads)"
 "$build/bench/bench_tog" --benchmark_counters_tabular=true
+
+echo
+echo "## Robot side: one 640 x 480 view to ranked grasps, seconds per stage (2 threads)"
+"$build/bench/bench_robot" --benchmark_counters_tabular=true

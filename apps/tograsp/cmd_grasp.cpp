@@ -70,8 +70,6 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
                        "the chain's links (in --robot)");
     ik = std::make_unique<robot::ArmIk>(robot.urdf, robot.base_link, robot.tip_link);
   }
-  const auto scorer = robot::tog_scorer(a.models, category, a.task);
-  const auto gripper = grasp::Gripper::builtin();
   const auto t1 = clock::now();
 
   robot::GraspRun run{category, a.task, source, std::nullopt};
@@ -93,12 +91,18 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   if (!a.tag_box.empty()) so.tag_box = robot::parse_box(a.tag_box, "--tag-box");
   const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
   const auto t3 = clock::now();
+  // The networks last: every input is checked before the slowest load.
+  const auto scorer = robot::tog_scorer(a.models, category, a.task);
+  const auto gripper = grasp::Gripper::builtin();
   robot::CandidateOptions co = a.candidates;
   co.seed = ctx.seed;
+  const auto t4 = clock::now();
   auto sel = robot::select_grasps(view, seg, scorer, gripper, robot, ik.get(), co);
   const auto sec = [](auto d) { return std::chrono::duration<double>(d).count(); };
-  sel.seconds.insert(sel.seconds.begin(),
-                     {{"load", sec(t1 - t0)}, {"tag", sec(t2 - t1)}, {"segment", sec(t3 - t2)}});
+  sel.seconds.insert(sel.seconds.begin(), {{"load view", sec(t1 - t0)},
+                                           {"tag", sec(t2 - t1)},
+                                           {"segment", sec(t3 - t2)},
+                                           {"load models", sec(t4 - t3)}});
   std::string md;
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     md = robot::write_selection(tmp, view, seg, sel, gripper, run);
@@ -178,6 +182,10 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(1, 100000));
   g->add_option("--rolls", a.candidates.rolls, "Rolls per point")->check(CLI::Range(1, 64));
   g->add_option("--offsets", a.candidates.offsets, "Offsets s per roll, m")->delimiter(',');
+  g->add_option("--min-task", a.candidates.min_task, "TOG-T threshold")
+      ->check(CLI::Range(0.0, 1.0));
+  g->add_option("--min-stability", a.candidates.min_stability, "TOG-S threshold")
+      ->check(CLI::Range(0.0, 1.0));
   g->add_option("--top", a.candidates.top_k, "Grasps kept")->check(CLI::Range(1, 1000));
   g->callback([&ctx, g] { ctx.action = [&ctx, g] { std::cout << grasp_view(*g, ctx, a); }; });
 

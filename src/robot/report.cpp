@@ -137,6 +137,9 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
                       {"source", run.source},
                       {"T_camera_object", geometry::pose_to_json(seg.T_camera_object)},
                       {"object_points", seg.points.size()}};
+  Eigen::AlignedBox3d extent;
+  for (const auto& p : s.object.points) extent.extend(p);
+  j["visible_extent_object"] = {extent.sizes().x(), extent.sizes().y(), extent.sizes().z()};
   if (seg.has_table)
     j["table_plane_camera"] = {seg.table[0], seg.table[1], seg.table[2], seg.table[3]};
   if (run.tag)
@@ -171,6 +174,8 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
                         {"T_camera_gripper", geometry::pose_to_json(g.T_camera_gripper)},
                         {"T_object_gripper", geometry::pose_to_json(g.T_object_gripper)},
                         {"T_base_gripper", geometry::pose_to_json(g.T_base_gripper)}};
+    if (!view.T_input_camera.isApprox(geometry::Pose::Identity()))
+      e["T_input_gripper"] = geometry::pose_to_json(view.T_input_camera * g.T_camera_gripper);
     if (run.tag)
       e["T_tag_gripper"] =
           geometry::pose_to_json(run.tag->T_camera_tag.inverse() * g.T_camera_gripper);

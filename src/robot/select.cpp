@@ -306,8 +306,8 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
   std::vector<RankedGrasp> ranked(s.candidates.size());
   core::parallel_for(s.candidates.size(), [&](std::size_t i) {
     auto& v = verdict[i];
-    if (s.stability[i] < opt.threshold) return void(v = kUnstable);
-    if (s.task[i] < opt.threshold) return void(v = kUnsuitable);
+    if (s.stability[i] < opt.min_stability) return void(v = kUnstable);
+    if (s.task[i] < opt.min_task) return void(v = kUnsuitable);
     RankedGrasp& g = ranked[i];
     g.g = s.candidates[i];
     g.T_object_gripper = grasp::gripper_pose(g.g);

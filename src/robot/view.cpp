@@ -7,6 +7,7 @@
 #include <pcl/point_types.h>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
@@ -60,6 +61,23 @@ render::Camera fit_camera(const cv::Mat& points, const std::string& where) {
   return cam;
 }
 
+// PCL crashes on some malformed files instead of failing: check the header's shape first.
+void check_cloud_header(const fs::path& file, const std::string& ext) {
+  std::string head = core::read_file(file).substr(0, 65536);
+  const auto has_line = [&](const std::string& key) {
+    return head.rfind(key, 0) == 0 || head.find("\n" + key) != std::string::npos;
+  };
+  if (ext == ".ply") {
+    if (head.rfind("ply", 0) != 0 || !has_line("end_header"))
+      throw InputError(file.string(), "header", "a PLY header ('ply' ... 'end_header')");
+    return;
+  }
+  for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
+    if (!has_line(key))
+      throw InputError(file.string(), "header",
+                       std::string("a PCD header with a ") + key + " line");
+}
+
 }  // namespace
 
 int View::valid_points() const {
@@ -100,6 +118,7 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
   if (!fs::is_regular_file(file)) throw InputError(where, "", "an existing PCD or PLY file");
   const auto ext = file.extension().string();
   if (ext != ".pcd" && ext != ".ply") throw InputError(where, "extension", ".pcd or .ply");
+  check_cloud_header(file, ext);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
   bool ok = false;
@@ -112,6 +131,16 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
     throw InputError(where, "", "a readable, non-empty PCD or PLY point cloud");
   pcl::PointCloud<pcl::PointXYZ> xyz;
   pcl::fromPCLPointCloud2(blob, xyz);
+  int behind = 0, finite = 0;
+  for (const auto& p : xyz)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) ++finite, behind += p.z < 0;
+  if (finite == 0) throw InputError(where, "points", "at least one finite point");
+  const bool gl = behind > finite / 2;
+  if (gl) {
+    spdlog::info("{}: most points have z < 0: read as an OpenGL camera frame (x right, y up)",
+                 where);
+    for (auto& p : xyz) p.y = -p.y, p.z = -p.z;
+  }
   bool has_colour = false;
   for (const auto& f : blob.fields) has_colour |= f.name == "rgb" || f.name == "rgba";
   pcl::PointCloud<pcl::PointXYZRGB> rgb;
@@ -158,6 +187,7 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
     }
   }
   if (v.valid_points() == 0) throw InputError(where, "points", "at least one finite point");
+  if (gl) v.T_input_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
   return v;
 }
 

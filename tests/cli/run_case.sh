@@ -54,6 +54,24 @@ fi
 if [[ "$args" == *IN/lib1/grasps* ]]; then
   "$tograsp" --log-level off grasps plan --lib "$IN/lib1" --per-object 1
 fi
+# Robot-side inputs: an organised 32 x 24 cloud of a plane (no tag in its grey image), an
+# all-NaN cloud, bad intrinsics and robot files, and a simulated view.
+{
+  printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 32\nHEIGHT 24\n'
+  printf 'VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 768\nDATA ascii\n'
+  for r in $(seq 0 23); do for c in $(seq 0 31); do
+    echo "$(( c - 16 ))e-2 $(( r - 12 ))e-2 0.8"
+  done; done
+} > "$IN/plane.pcd"
+printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\nnan nan nan\nnan nan nan\nnan nan nan\nnan nan nan\n' > "$IN/nan.pcd"
+head -c 500 /dev/urandom > "$IN/garbage.pcd"
+printf 'fx: -1\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n' > "$IN/badk.yaml"
+printf 'fx: 250\nfy: 250\ncx: 160\ncy: 120\nwidth: 320\nheight: 240\n' > "$IN/smallk.yaml"
+printf 'T_base_camera: [1, 0, 0, 0,  0, 2, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n' > "$IN/badrobot.yaml"
+if [[ "$args" == *IN/view/* ]]; then
+  "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/viewlib"
+  "$tograsp" --log-level off view simulate --lib "$IN/viewlib" --id knife_0000 --out "$IN/view"
+fi
 find "$work" -type f -print0 | xargs -0 md5sum | sort > "$work.before"
 
 args=${args//IN/$IN}

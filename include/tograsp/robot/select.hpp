@@ -77,7 +77,7 @@ struct CandidateOptions {
   int rolls = 8;
   // TCP offsets s along n: within the range TOG-S's physics labels cover ([-35, 0] mm).
   std::vector<double> offsets = {-0.03, -0.015, 0.0};
-  double threshold = 0.5;    // on both scores
+  double min_task = 0.5, min_stability = 0.5;  // valid: both scores at least these (paper: 0.5)
   double clearance = 0.003;  // the open gripper's lowest corner above the table, m
   int top_k = 5;
   std::uint64_t seed = 1;

@@ -23,13 +23,17 @@ struct View {
   cv::Mat rgb;     // CV_8UC3 BGR, height x width
   cv::Mat points;  // CV_32FC3, camera frame (m), NaN where there is no depth
   render::Camera camera;
+  // The input's own frame, when it is not OpenCV's: clouds with z pointing backwards (OpenGL's
+  // x right, y up, as some Kinect recordings are) are turned by 180 degrees about x on loading.
+  geometry::Pose T_input_camera = geometry::Pose::Identity();
 
   int valid_points() const;
 };
 
-// A PCD or PLY cloud. An organised cloud keeps its grid; without `intrinsics` they are fitted
-// to its points (least squares of the pinhole model). An unorganised cloud is projected into an
-// image with `intrinsics`, which it then requires. Colours come from the rgb / rgba field (grey
+// A PCD or PLY cloud (OpenCV camera frame, or OpenGL's, detected by most points having z < 0
+// and turned into OpenCV's). An organised cloud keeps its grid; without `intrinsics` they are
+// fitted to its points (least squares of the pinhole model). An unorganised cloud is projected into
+// an image with `intrinsics`, which it then requires. Colours come from the rgb / rgba field (grey
 // without one). Throws InputError for a missing, unreadable or empty file, a cloud without a
 // finite point, or a missing camera.
 View load_cloud(const std::filesystem::path& file, const Intrinsics* intrinsics);
