@@ -241,11 +241,42 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "`library/stability/`, `togs/`, `togt/`, `regions/` | {:.1f} s |\n",
       demo.stability_per_object, demo.tog_epochs, seconds_since(t));
 
+  // The robot side: a simulated view of each category's first test object, grasps per task.
+  t = clock::now();
+  std::string robot_md;
+  if (fs::exists(out / "togt" / "tog.pt")) {
+    const auto library = objects::Library::open(lib);
+    for (const auto& c : reg.all()) {
+      const auto test = library.entries(c.name, "test");
+      if (test.empty()) continue;
+      const auto view = out / "robot" / (test[0].id + "-view");
+      robot::SceneOptions scene;
+      scene.yaw_deg = 20, scene.depth_noise = 0.001;
+      write_simulated_view(ctx, library.load(test[0]).mesh, test[0].id, scene, view);
+      for (const auto& task : c.tasks) {
+        GraspArgs ga;
+        ga.depth = (view / "depth.png").string(), ga.rgb = (view / "rgb.png").string();
+        ga.intrinsics = (view / "intrinsics.yaml").string();
+        ga.task = task, ga.category = c.name, ga.models = out.string();
+        const std::string dir = test[0].id + "-" + task;
+        ga.out = (out / "robot" / dir).string();
+        robot_md += fmt::format(
+            "#### {} / {}\n\n{}\n![{}](robot/{}/grasps.png)\n\n"
+            "![{} regions](robot/{}/regions.png)\n\n",
+            test[0].id, task, grasp_view(cmd, ctx, ga), dir, dir, dir, dir);
+      }
+    }
+  } else {
+    robot_md = "TOG-T was not trained, so the robot side did not run.\n";
+  }
+  rows += fmt::format(
+      "| robot side: simulated views of novel objects, grasps per task | `robot/` | {:.1f} s |\n",
+      seconds_since(t));
+
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
                        "|---|---|---|\n" +
                        rows;
-  report += "| robot-side grasp selection | not built yet | |\n";
   report +=
       "\n## Objects\n\nProcedural objects coloured by part:\n\n![objects](objects.png)\n\n"
       "Meshes and their 50^3 solid voxel grids:\n\n![voxels](voxels.png)\n\n"
@@ -284,10 +315,10 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
     report +=
         "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mined/overlays.png)\n";
   report += "\n## Stability, TOG-S and TOG-T (smoke runs)\n\n" + stability_md + "\n" + tog_md +
-            "\n### Regions (suitable, stability, valid)\n\n" + regions_md;
+            "\n### Regions (suitable, stability, valid)\n\n" + regions_md +
+            "\n## Robot side (simulated views of novel objects)\n\n" + robot_md;
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
-  spdlog::warn("the robot side is not built yet; the report lists it");
 }
 
 }  // namespace

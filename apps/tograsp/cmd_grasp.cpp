@@ -10,6 +10,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/robot/report.hpp"
@@ -120,10 +121,27 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   return md;
 }
 
+void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const std::string& name,
+                          const robot::SceneOptions& scene, const fs::path& out) {
+  const auto sim = robot::simulate_view(mesh, scene, ctx.seed);
+  core::write_dir_atomic(out, [&](const fs::path& tmp) {
+    core::write_png(tmp / "rgb.png", sim.view.rgb);
+    robot::save_depth_png(sim.view, tmp / "depth.png");
+    robot::save_intrinsics({sim.view.camera, 1e-3}, tmp / "intrinsics.yaml");
+    const nlohmann::json truth = {
+        {"object", name},
+        {"tag", {{"family", scene.family}, {"id", scene.tag_id}, {"size", scene.tag_size}}},
+        {"T_camera_tag", geometry::pose_to_json(sim.T_camera_tag)},
+        {"T_camera_object", geometry::pose_to_json(sim.T_camera_object)},
+        {"table_plane_camera", {sim.table[0], sim.table[1], sim.table[2], sim.table[3]}}};
+    core::write_file_atomic(tmp / "truth.json", truth.dump(1) + "\n");
+  });
+}
+
 namespace {
 
 struct SimulateArgs {
-  std::string object, category, lib, id, out;
+  std::string object, lib, id, out;
   robot::SceneOptions scene;
 };
 
@@ -140,20 +158,42 @@ void simulate(const Context& ctx, const SimulateArgs& a) {
   } else {
     mesh = geometry::load_mesh(a.object);
   }
-  const auto sim = robot::simulate_view(mesh, a.scene, ctx.seed);
-  core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
-    core::write_png(tmp / "rgb.png", sim.view.rgb);
-    robot::save_depth_png(sim.view, tmp / "depth.png");
-    robot::save_intrinsics({sim.view.camera, 1e-3}, tmp / "intrinsics.yaml");
-    const nlohmann::json truth = {
-        {"object", a.lib.empty() ? a.object : a.lib + "/" + a.id},
-        {"tag", {{"family", a.scene.family}, {"id", a.scene.tag_id}, {"size", a.scene.tag_size}}},
-        {"T_camera_tag", geometry::pose_to_json(sim.T_camera_tag)},
-        {"T_camera_object", geometry::pose_to_json(sim.T_camera_object)},
-        {"table_plane_camera", {sim.table[0], sim.table[1], sim.table[2], sim.table[3]}}};
-    core::write_file_atomic(tmp / "truth.json", truth.dump(1) + "\n");
-  });
+  write_simulated_view(ctx, mesh, a.lib.empty() ? a.object : a.lib + "/" + a.id, a.scene, a.out);
   spdlog::info("wrote {} (rgb.png, depth.png, intrinsics.yaml, truth.json)", a.out);
+}
+
+struct FigureArgs {
+  std::string lib, id, part = "handle", out;
+  double roll_deg = 30, offset = -0.01;
+};
+
+// g at the centre of a part's faces (its nearest surface point), drawn with the gripper.
+void gripper_figure(const FigureArgs& a) {
+  if (fs::path(a.out).extension() != ".png") throw InputError("--out", a.out, "a .png file");
+  const auto lib = objects::Library::open(a.lib);
+  std::optional<geometry::Mesh> mesh;
+  for (const auto& e : lib.entries())
+    if (e.id == a.id) mesh = lib.load(e).mesh;
+  if (!mesh) throw InputError(a.lib, "--id " + a.id, "an object of the library");
+  const auto it = std::find(mesh->part_names.begin(), mesh->part_names.end(), a.part);
+  if (it == mesh->part_names.end())
+    throw InputError(a.lib + "/" + a.id, "--part " + a.part, "a part of the object");
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double area = 0;
+  for (std::size_t f = 0; f < mesh->faces.size(); ++f) {
+    if (mesh->face_parts[f] != it - mesh->part_names.begin()) continue;
+    const auto& t = mesh->faces[f];
+    const double w = geometry::face_area(*mesh, f);
+    centre += w * (mesh->vertices[t[0]] + mesh->vertices[t[1]] + mesh->vertices[t[2]]) / 3;
+    area += w;
+  }
+  std::size_t face = 0;
+  grasp::SurfaceGrasp g;
+  g.point = geometry::nearest_surface_point(*mesh, centre / area, &face);
+  g.normal = geometry::face_normal(*mesh, face);
+  g.roll = a.roll_deg * M_PI / 180, g.offset = a.offset;
+  core::write_png(a.out, robot::gripper_figure(*mesh, g, grasp::Gripper::builtin()));
+  spdlog::info("wrote {}", a.out);
 }
 
 }  // namespace
@@ -206,6 +246,15 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
   sim->add_option("--noise", s.scene.depth_noise, "Depth noise std, m")
       ->check(CLI::NonNegativeNumber);
   sim->callback([&ctx] { ctx.action = [&ctx] { simulate(ctx, s); }; });
+  static FigureArgs f;
+  auto* fig = v->add_subcommand("gripper", "Picture of g = (n, roll, s) and its gripper pose");
+  fig->add_option("--lib", f.lib, "Library")->required();
+  fig->add_option("--id", f.id, "Object id")->required();
+  fig->add_option("--part", f.part, "Part whose centre holds p");
+  fig->add_option("--roll", f.roll_deg, "Roll omega, degrees");
+  fig->add_option("--offset", f.offset, "Offset s, m");
+  fig->add_option("--out", f.out, "Output .png")->required();
+  fig->callback([&ctx] { ctx.action = [] { gripper_figure(f); }; });
 }
 
 }  // namespace tograsp::cli

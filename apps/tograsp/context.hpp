@@ -13,6 +13,7 @@
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/robot/select.hpp"
+#include "tograsp/robot/simulate.hpp"
 
 namespace tograsp::cli {
 
@@ -122,6 +123,10 @@ struct GraspArgs {
 // The robot side on one view: writes grasps.json and the pictures to args.out (as a whole);
 // returns the Markdown summary.
 std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& args);
+// A simulated view of `mesh` (canonical frame) beside a tag: rgb.png, depth.png,
+// intrinsics.yaml and truth.json in `out`, written as a whole.
+void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const std::string& name,
+                          const robot::SceneOptions& scene, const std::filesystem::path& out);
 
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);

@@ -9,6 +9,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/geometry/shapes.hpp"
 #include "tograsp/mine/distribution.hpp"
 #include "tograsp/render/overlay.hpp"
 
@@ -36,6 +37,73 @@ void draw_gripper(cv::Mat& image, const render::Camera& camera, const geometry::
       for (const int bit : {1, 2, 4})
         if (!(a & bit)) cv::line(image, px[a], px[a | bit], colour, thickness, cv::LINE_AA);
   }
+}
+
+cv::Mat gripper_figure(const geometry::Mesh& mesh, const grasp::SurfaceGrasp& g,
+                       const grasp::Gripper& gripper, int size) {
+  const geometry::Pose T = grasp::gripper_pose(g);
+  geometry::Mesh hand;
+  for (const auto& b : gripper.boxes(gripper.max_opening))
+    geometry::append(hand, geometry::box_mesh(b.centre, b.half), 0);
+  hand.part_names = {"gripper"};
+  render::Scene scene;
+  const std::vector<Eigen::Vector3f> parts = {
+      {0.55f, 0.7f, 0.9f}, {0.9f, 0.75f, 0.5f}, {0.6f, 0.85f, 0.6f}, {0.85f, 0.6f, 0.8f}};
+  scene.add_instance(scene.add_mesh(mesh, {parts}), geometry::Pose::Identity(), 1);
+  scene.add_instance(scene.add_mesh(hand, {{{0.45f, 0.45f, 0.5f}}}), T, 2);
+  scene.commit();
+  Eigen::AlignedBox3d box = geometry::bounds(mesh);
+  for (const auto& b : gripper.boxes(gripper.max_opening)) {
+    box.extend(T * (b.centre + b.half)), box.extend(T * (b.centre - b.half));
+  }
+  const Vector3d centre = box.center(), x = T.linear().col(0), y = T.linear().col(1),
+                 z = T.linear().col(2);
+  std::vector<cv::Mat> tiles;
+  // From the gripper's side (its y axis), then from three-quarters above and behind it.
+  for (const Vector3d& towards : {Vector3d(y), Vector3d((y - z + 0.6 * x).normalized())}) {
+    render::Camera cam = render::Camera::with_fov(size, size, 40 * M_PI / 180);
+    const double distance = box.sizes().norm() / (2 * std::tan(20 * M_PI / 180)) * 0.8;
+    const Vector3d eye = centre + distance * towards, fwd = (centre - eye).normalized();
+    Vector3d right = fwd.cross(-z);
+    if (right.norm() < 1e-6) right = fwd.unitOrthogonal();
+    right.normalize();
+    cam.T_world_camera.linear() << right, fwd.cross(right), fwd;
+    cam.T_world_camera.translation() = eye;
+    render::RenderOptions opt;
+    opt.lights = {{-fwd + 0.3 * right, 0.7f}};
+    cv::Mat img = scene.render(cam, opt).rgb;
+    const auto px = [&](const Vector3d& w) {
+      const auto uv = cam.project(w);
+      return cv::Point(cvRound(uv.x()), cvRound(uv.y()));
+    };
+    const double len = 0.04;
+    const auto arrow = [&](const Vector3d& from, const Vector3d& dir, const cv::Scalar& c,
+                           const std::string& label) {
+      cv::arrowedLine(img, px(from), px(from + len * dir), c, 2, cv::LINE_AA, 0, 0.15);
+      cv::putText(img, label, px(from + 1.15 * len * dir) + cv::Point(4, 4),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.55, c, 2, cv::LINE_AA);
+    };
+    const Vector3d tcp = T.translation();
+    arrow(g.point, g.normal, {0, 0, 220}, "n");
+    arrow(tcp, grasp::roll_reference(g.normal), {120, 120, 120}, "r");
+    arrow(tcp, x, {0, 150, 0}, "x");
+    arrow(tcp, z, {220, 80, 0}, "z = -n");
+    cv::circle(img, px(g.point), 5, {0, 0, 220}, -1, cv::LINE_AA);
+    cv::putText(img, "p", px(g.point) + cv::Point(-18, -6), cv::FONT_HERSHEY_SIMPLEX, 0.55,
+                {0, 0, 220}, 2, cv::LINE_AA);
+    cv::drawMarker(img, px(tcp), {0, 0, 0}, cv::MARKER_CROSS, 14, 2, cv::LINE_AA);
+    tiles.push_back(img);
+  }
+  cv::Mat out;
+  cv::hconcat(tiles, out);
+  cv::Mat caption(40, out.cols, CV_8UC3, cv::Scalar::all(255));
+  cv::putText(caption,
+              fmt::format("z = -n; x = r turned by w = {:.0f} deg about z; TCP = p + s n, s = "
+                          "{:.0f} mm; left: along y",
+                          g.roll * 180 / M_PI, 1000 * g.offset),
+              {10, 26}, cv::FONT_HERSHEY_SIMPLEX, 0.5, {0, 0, 0}, 1, cv::LINE_AA);
+  cv::vconcat(out, caption, out);
+  return out;
 }
 
 namespace {
@@ -89,25 +157,43 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
                             const GraspRun& run) {
   fs::create_directories(dir);
   const auto& cam = view.camera;
-  // grasps.png: the segmented object tinted, the tag's axes, the grasps (best drawn last).
-  cv::Mat pic = view.rgb.clone(), tint = view.rgb.clone();
+  // grasps.png: the segmented object tinted, the tag's axes, the grasps (best drawn last); and
+  // beside the view, the object and its grasps enlarged to the view's height.
+  cv::Mat base = view.rgb.clone(), tint = view.rgb.clone();
   for (const int p : seg.pixels) tint.at<cv::Vec3b>(p / cam.width, p % cam.width) = {60, 200, 60};
-  cv::addWeighted(pic, 0.6, tint, 0.4, 0, pic);
-  if (run.tag) render::draw_axes(pic, cam, run.tag->T_camera_tag, 0.05);
-  render::draw_axes(pic, cam, seg.T_camera_object, 0.03);
-  for (std::size_t k = s.top.size(); k-- > 0;) {
-    const auto& g = s.top[k];
-    draw_gripper(pic, cam, g.T_camera_gripper, gripper, g.opening,
-                 k == 0 ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 160, 255), k == 0 ? 2 : 1);
-    const auto uv = cam.project(g.T_camera_gripper.translation());
-    if (uv.allFinite())
-      cv::putText(pic, std::to_string(k + 1), {cvRound(uv.x()) + 4, cvRound(uv.y()) - 4},
-                  cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
-  }
+  cv::addWeighted(base, 0.6, tint, 0.4, 0, base);
+  const auto annotate = [&](cv::Mat& img, const render::Camera& c) {
+    if (run.tag) render::draw_axes(img, c, run.tag->T_camera_tag, 0.05);
+    render::draw_axes(img, c, seg.T_camera_object, 0.03);
+    for (std::size_t k = s.top.size(); k-- > 0;) {
+      const auto& g = s.top[k];
+      draw_gripper(img, c, g.T_camera_gripper, gripper, g.opening,
+                   k == 0 ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 160, 255), k == 0 ? 2 : 1);
+      const auto uv = c.project(g.T_camera_gripper.translation());
+      if (uv.allFinite())
+        cv::putText(img, std::to_string(k + 1), {cvRound(uv.x()) + 4, cvRound(uv.y()) - 4},
+                    cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
+    }
+  };
+  cv::Rect box;
+  for (const int p : seg.pixels) box |= cv::Rect(p % cam.width, p / cam.width, 1, 1);
+  const int side = std::max(box.width, box.height) * 5 / 4 + 40;
+  cv::Rect crop(box.x + box.width / 2 - side / 2, box.y + box.height / 2 - side / 2, side, side);
+  crop &= cv::Rect(0, 0, cam.width, cam.height);
+  const double k = static_cast<double>(cam.height) / crop.height;
+  cv::Mat zoom;
+  cv::resize(base(crop), zoom, {cvRound(crop.width * k), cam.height}, 0, 0, cv::INTER_LINEAR);
+  render::Camera zcam = cam;
+  zcam.fx *= k, zcam.fy *= k, zcam.cx = (cam.cx - crop.x) * k, zcam.cy = (cam.cy - crop.y) * k;
+  zcam.width = zoom.cols, zcam.height = zoom.rows;
+  cv::Mat pic = base.clone();
+  annotate(pic, cam);
+  annotate(zoom, zcam);
   cv::putText(pic,
               fmt::format("{} / {}: {} valid of {} candidates", run.category, run.task,
                           s.counts.valid, s.counts.candidates),
               {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 2, cv::LINE_AA);
+  cv::hconcat(pic, zoom, pic);
   core::write_png(dir / "grasps.png", pic);
 
   const auto task = point_values(s, s.task), stable = point_values(s, s.stability);
@@ -159,10 +245,12 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   std::string md = fmt::format(
       "Grasps for `{}` on a {}: {} candidates; removed: {} unstable, {} not suitable, {} in "
       "collision, {} outside the approach cone, {} outside the workspace, {} without IK; {} "
-      "valid.\n\n| rank | task | stability | score | opening (mm) | TCP in camera (m) |\n"
-      "|---|---|---|---|---|---|\n",
+      "valid.\n\n{}",
       run.task, run.category, c.candidates, c.unstable, c.unsuitable, c.collision, c.outside_cone,
-      c.outside_workspace, c.no_ik, c.valid);
+      c.outside_workspace, c.no_ik, c.valid,
+      s.top.empty() ? "No grasp passed every filter.\n"
+                    : "| rank | task | stability | score | opening (mm) | TCP in camera (m) |\n"
+                      "|---|---|---|---|---|---|\n");
   for (std::size_t k = 0; k < s.top.size(); ++k) {
     const auto& g = s.top[k];
     nlohmann::json e = {{"rank", k + 1},
