@@ -20,12 +20,13 @@ file(READ ${PROJECT_SOURCE_DIR}/configs/demo.yaml TOGRASP_DEMO_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/rules.yaml TOGRASP_RULES_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/hand.yaml TOGRASP_HAND_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/gripper.yaml TOGRASP_GRIPPER_YAML)
+file(READ ${PROJECT_SOURCE_DIR}/configs/ycb.yaml TOGRASP_YCB_YAML)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/builtin_configs.hpp.in
                ${TOGRASP_GENERATED}/tograsp_builtin_configs.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/configs/categories.yaml ${PROJECT_SOURCE_DIR}/configs/demo.yaml
              ${PROJECT_SOURCE_DIR}/configs/rules.yaml ${PROJECT_SOURCE_DIR}/configs/hand.yaml
-             ${PROJECT_SOURCE_DIR}/configs/gripper.yaml)
+             ${PROJECT_SOURCE_DIR}/configs/gripper.yaml ${PROJECT_SOURCE_DIR}/configs/ycb.yaml)
 
 tograsp_module(objects
   SOURCES objects/category.cpp objects/generators.cpp objects/library.cpp objects/import.cpp
@@ -85,3 +86,8 @@ tograsp_module(robot
 target_include_directories(tograsp_robot SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
                            ${TOGRASP_KDL_PARSER_INCLUDE} ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(tograsp_robot PRIVATE ${PCL_DEFINITIONS})
+
+tograsp_module(eval
+  SOURCES eval/execution.cpp
+  PUBLIC_DEPS tograsp::robot tograsp::grasp
+  PRIVATE_DEPS tograsp::sim)

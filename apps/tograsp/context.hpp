@@ -139,6 +139,7 @@ void add_stability_commands(CLI::App& app, Context& ctx);
 void add_tog_commands(CLI::App& app, Context& ctx);
 void add_regions_command(CLI::App& app, Context& ctx);
 void add_grasp_commands(CLI::App& app, Context& ctx);
+void add_bench_commands(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   cli::add_tog_commands(app, ctx);
   cli::add_regions_command(app, ctx);
   cli::add_grasp_commands(app, ctx);
+  cli::add_bench_commands(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

@@ -67,6 +67,7 @@ printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\n
 head -c 500 /dev/urandom > "$IN/garbage.pcd"
 printf 'fx: -1\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n' > "$IN/badk.yaml"
 printf 'fx: 250\nfy: 250\ncx: 160\ncy: 120\nwidth: 320\nheight: 240\n' > "$IN/smallk.yaml"
+printf 'objects:\n  mug: {file: box.obj, category: cup, rest: body, parts: {}}\n' > "$IN/badparts.yaml"
 printf 'T_base_camera: [1, 0, 0, 0,  0, 2, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n' > "$IN/badrobot.yaml"
 if [[ "$args" == *IN/view/* ]]; then
   "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/viewlib"

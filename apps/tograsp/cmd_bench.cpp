@@ -1,0 +1,130 @@
+// tograsp bench tog: the simulated task-oriented grasping benchmark (docs/results.md).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "context.hpp"
+#include "tograsp/core/config.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/eval/execution.hpp"
+#include "tograsp/objects/import.hpp"
+#include "tograsp/objects/library.hpp"
+#include "tograsp/render/renderer.hpp"
+#include "tograsp_builtin_configs.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+// The YCB meshes named in `parts_file`, imported and labelled by its part boxes.
+std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
+                                           const fs::path& dir, const core::Config& cfg) {
+  cfg.check_keys({"objects"});
+  const auto list = cfg.section("objects");
+  std::vector<eval::BenchObject> out;
+  for (const auto& name : list.keys()) {
+    const auto o = list.section(name);
+    o.check_keys({"file", "category", "rest", "parts"});
+    const auto& cat = reg.get(o.get<std::string>("category"), list.where(name) + ".category");
+    std::vector<eval::PartBox> boxes;
+    const auto parts = o.section("parts");
+    for (const auto& part : parts.keys()) {
+      const auto b = parts.section(part);
+      b.check_keys({"axis", "from", "to"});
+      const std::string axis = b.get<std::string>("axis");
+      if (axis != "x" && axis != "y" && axis != "z")
+        throw InputError(b.where("axis"), axis, "x, y or z");
+      boxes.push_back({part, axis[0] - 'x', b.get<double>("from"), b.get<double>("to")});
+    }
+    const fs::path file = dir / o.get<std::string>("file");
+    // Scans carry a few zero-area faces: dropped, as `objects import --repair` does.
+    auto mesh = objects::import_mesh(file, cat, {1.0, true}).mesh;
+    eval::label_parts(mesh, cat, boxes, o.get<std::string>("rest"), list.where(name));
+    out.push_back({"ycb_" + name, cat.name, "ycb", std::move(mesh)});
+  }
+  return out;
+}
+
+struct BenchArgs {
+  std::string lib, models, out, split = "test", ycb, ycb_parts;
+  int max_per_category = 0;
+  eval::ExecutionOptions options;
+};
+
+void bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
+  const auto reg = ctx.categories();
+  const auto rules = grasp::Rules::builtin(reg);
+  std::vector<eval::BenchObject> objects;
+  const auto lib = objects::Library::open(a.lib);
+  for (const auto& c : reg.names()) {
+    int n = 0;
+    for (const auto& e : lib.entries(c, a.split)) {
+      if (a.max_per_category > 0 && n++ >= a.max_per_category) break;
+      objects.push_back({e.id, e.category, "procedural", lib.load(e).mesh});
+    }
+  }
+  if (!a.ycb.empty()) {
+    const auto parts = a.ycb_parts.empty()
+                           ? core::Config::parse(builtin_configs::kYcb, "<builtin>/ycb.yaml")
+                           : core::Config::load(a.ycb_parts);
+    for (auto& o : ycb_objects(reg, a.ycb, parts)) objects.push_back(std::move(o));
+  }
+  if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
+  a.options.seed = ctx.seed;
+  const auto trials = eval::run_execution(objects, reg, rules, a.models, a.options);
+  const std::string md = eval::execution_markdown(trials);
+  core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
+    std::string jsonl;
+    for (const auto& t : trials)
+      jsonl += nlohmann::json{{"object", t.object},         {"category", t.category},
+                              {"source", t.source},         {"task", t.task},
+                              {"method", t.method},         {"view", t.view},
+                              {"selected", t.selected},     {"held", t.held},
+                              {"on_task", t.on_task},       {"outcome", t.outcome},
+                              {"task_score", t.task_score}, {"stability", t.stability}}
+                   .dump() +
+               "\n";
+    core::write_file_atomic(tmp / "trials.jsonl", jsonl);
+    core::write_file_atomic(tmp / "execution.md", "# Simulated execution benchmark\n\n" + md);
+    std::vector<cv::Mat> tiles;
+    const std::vector<Eigen::Vector3f> colours = {
+        {0.3f, 0.5f, 0.85f}, {0.9f, 0.6f, 0.2f}, {0.35f, 0.75f, 0.4f}, {0.8f, 0.35f, 0.6f}};
+    Eigen::Matrix3d view;
+    view << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // from -y, z up
+    for (const auto& o : objects)
+      if (o.source == "ycb") tiles.push_back(render::render_preview(o.mesh, colours, view, 256));
+    if (!tiles.empty())
+      core::write_png(tmp / "ycb-parts.png",
+                      core::tile_grid(tiles, static_cast<int>(tiles.size())));
+    ctx.save_settings(cmd, tmp / "settings-bench.json");
+  });
+  std::cout << md;
+}
+
+}  // namespace
+
+void add_bench_commands(CLI::App& app, Context& ctx) {
+  auto* bench = app.add_subcommand("bench", "Benchmarks that need the whole pipeline");
+  bench->require_subcommand(1);
+  static BenchArgs a;
+  auto* tog = bench->add_subcommand(
+      "tog", "Simulated task-oriented grasping: view, robot side, MuJoCo execution, per method");
+  tog->add_option("--lib", a.lib, "Library (its --split objects are the novel ones)")->required();
+  tog->add_option("--models", a.models, "Folder with togt/ and togs/")->required();
+  tog->add_option("--out", a.out, "Output directory")->required();
+  tog->add_option("--split", a.split, "Library split");
+  tog->add_option("--max-per-category", a.max_per_category, "Objects per category (0: all)");
+  tog->add_option("--views", a.options.views, "Views per object and task")
+      ->check(CLI::Range(1, 100));
+  tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");
+  tog->add_option("--ycb-parts", a.ycb_parts, "Part boxes of the YCB meshes (configs/ycb.yaml)");
+  tog->callback([&ctx, tog] { ctx.action = [&ctx, tog] { bench_tog(*tog, ctx, a); }; });
+}
+
+}  // namespace tograsp::cli
