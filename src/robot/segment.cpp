@@ -181,20 +181,32 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
     s.normals.push_back(n.normalized());
   }
 
+  // The principal axis of the points in the table plane (z = the tag's face or the table).
+  Vector3d mean = Vector3d::Zero();
+  for (const auto& p : s.points) mean += p;
+  mean /= static_cast<double>(s.points.size());
+  const Vector3d z = T_camera_tag ? Vector3d(T_camera_tag->linear().col(2))
+                     : s.has_table ? Vector3d(s.table.head<3>())
+                                   : Vector3d(-mean.normalized());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : s.points) {
+    const Vector3d q = (p - mean) - (p - mean).dot(z) * z;
+    cov += q * q.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(cov);
+  Vector3d x = pca.eigenvectors().col(2);
+  x = (x - x.dot(z) * z).normalized();
   if (T_camera_tag) {
+    // The object stands in its canonical orientation beside the tag, give or take the placing:
+    // an elongated footprint's axis corrects the yaw, the sign nearest the tag's x.
     s.T_camera_object = *T_camera_tag;
-  } else {
-    Vector3d mean = Vector3d::Zero();
-    for (const auto& p : s.points) mean += p;
-    mean /= static_cast<double>(s.points.size());
-    const Vector3d z = s.has_table ? Vector3d(s.table.head<3>()) : Vector3d(-mean.normalized());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& p : s.points) {
-      const Vector3d q = (p - mean) - (p - mean).dot(z) * z;
-      cov += q * q.transpose();
+    const Vector3d tag_x = T_camera_tag->linear().col(0);
+    if (pca.eigenvalues()(2) > o.elongated * pca.eigenvalues()(1) &&
+        std::abs(x.dot(tag_x)) > std::cos(o.max_yaw_deg * M_PI / 180)) {
+      if (x.dot(tag_x) < 0) x = -x;
+      s.T_camera_object.linear() << x, z.cross(x), z;
     }
-    Vector3d x = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(2);
-    x = (x - x.dot(z) * z).normalized();
+  } else {
     s.T_camera_object.linear() << x, z.cross(x), z;
     s.T_camera_object.translation() = mean;
   }

@@ -92,6 +92,17 @@ TEST(Segment, KeepsTheObjectAndDropsTableAndTag) {
   }
 }
 
+TEST(Segment, TheYawOfAnElongatedObjectComesFromItsPoints) {
+  for (const double yaw : {-30.0, 0.0, 25.0}) {
+    robot::SceneOptions o;
+    o.yaw_deg = yaw, o.depth_noise = 0.001;
+    const auto sim = robot::simulate_view(make("knife"), o, 2);
+    const auto seg = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, {}, "sim");
+    // The object frame's x against the mesh's (handle to tip); z stays the tag's.
+    EXPECT_LT(angle_deg(seg.T_camera_object.linear(), sim.T_camera_object.linear()), 5.0) << yaw;
+  }
+}
+
 TEST(Segment, NoPointsInTheBoxIsAnError) {
   robot::SceneOptions o;
   const auto sim = robot::simulate_view(make("knife"), o, 2);
@@ -127,10 +138,10 @@ TEST(ObjectGrid, CompletedViewOverlapsTheSolid) {
     const auto sim = robot::simulate_view(mesh, o, 4);
     const auto seg = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, {}, "sim");
     const auto obj = robot::object_grid(seg);
-    geometry::Mesh in_tag = mesh;
-    geometry::transform(in_tag, sim.T_camera_tag.inverse() * sim.T_camera_object);
+    geometry::Mesh in_object = mesh;  // the truth in the segmentation's object frame
+    geometry::transform(in_object, seg.T_camera_object.inverse() * sim.T_camera_object);
     const auto truth =
-        geometry::voxelize_solid(in_tag, geometry::fit_frame(geometry::bounds(in_tag)));
+        geometry::voxelize_solid(in_object, geometry::fit_frame(geometry::bounds(in_object)));
     const auto [precision, recall] = overlap(obj.grid, truth);
     EXPECT_GT(precision, 0.7) << category;
     EXPECT_GT(recall, 0.6) << category;

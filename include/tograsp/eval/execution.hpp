@@ -37,7 +37,7 @@ struct Trial {
 
 struct ExecutionOptions {
   int views = 1;            // per object and task, each with its own yaw
-  double max_yaw_deg = 40;  // yaw uniform in [-max, max]
+  double max_yaw_deg = 30;  // placing error: yaw uniform in [-max, max]
   robot::CandidateOptions candidates;
   std::uint64_t seed = 1;
 };

@@ -31,6 +31,9 @@ struct SegmentOptions {
   double cluster_tolerance = 0.012;  // Euclidean clustering distance, m
   int min_points = 50;               // fewer object points than this is an error
   int normal_neighbours = 24;
+  // With a tag, an object whose footprint's principal variance exceeds `elongated` times the
+  // second has its yaw taken from that axis, when within max_yaw_deg of the tag's x.
+  double elongated = 4, max_yaw_deg = 45;
 };
 
 struct Segmentation {
@@ -39,8 +42,9 @@ struct Segmentation {
   Eigen::Vector4d table = Eigen::Vector4d::Zero();  // n.x + d = 0 (camera), n towards the camera
   bool has_table = false;
   // The object's canonical frame: the tag's when there is one (the object stands in canonical
-  // orientation beside it), else z = the table's normal and x the points' principal axis in the
-  // table plane, origin at the centroid.
+  // orientation beside it; the yaw of an elongated object is corrected from its points), else
+  // z = the table's normal and x the points' principal axis in the table plane, origin at the
+  // centroid.
   geometry::Pose T_camera_object = geometry::Pose::Identity();
   struct Counts {
     int valid = 0, cropped = 0, table = 0, outliers = 0, other_clusters = 0, object = 0;
