@@ -218,12 +218,15 @@ std::string execution_markdown(const std::vector<Trial>& trials) {
     }
   std::string md =
       "| objects | category | task | method | trials | grasp chosen | held | fingers on the task's "
-      "parts | success | 95 % interval |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "parts | success | 95 % interval | success when chosen |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [k, r] : rows) {
     const auto [lo, hi] = wilson(r.success, r.n);
-    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.0f} % | {:.0f}–{:.0f} % |\n",
-                      k[0], k[1], k[2], k[3], r.n, r.selected, r.held, r.on_task,
-                      100.0 * r.success / std::max(1, r.n), 100 * lo, 100 * hi);
+    md +=
+        fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.0f} % | {:.0f}–{:.0f} % | {} |\n",
+                    k[0], k[1], k[2], k[3], r.n, r.selected, r.held, r.on_task,
+                    100.0 * r.success / std::max(1, r.n), 100 * lo, 100 * hi,
+                    r.selected ? fmt::format("{:.0f} %", 100.0 * r.success / r.selected) : "–");
   }
   return md;
 }

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
 
 #include "tograsp/core/config.hpp"
@@ -244,11 +245,48 @@ Scorer tog_scorer(const fs::path& models, const std::string& category, const std
   return [togt, togs, t](const geometry::VoxelGrid& grid,
                          const std::vector<grasp::SurfaceGrasp>& grasps, std::vector<float>& task,
                          std::vector<float>& stability) {
+    // The gripper turned by pi about its approach is the same gripper; the networks see two
+    // rolls. TOG-S: the mean of both.
     std::vector<nets::GraspFeatures> g;
-    g.reserve(grasps.size());
-    for (const auto& s : grasps) g.push_back(nets::grasp_features(s, grid.frame));
-    task = togt->score(togt->encode(grid), g, t);
-    stability = togs->score(togs->encode(grid), g, -1);
+    g.reserve(2 * grasps.size());
+    for (auto s : grasps) {
+      g.push_back(nets::grasp_features(s, grid.frame));
+      s.roll += M_PI;
+      g.push_back(nets::grasp_features(s, grid.frame));
+    }
+    const auto both = togs->score(togs->encode(grid), g, -1);
+    stability.resize(grasps.size());
+    for (std::size_t i = 0; i < grasps.size(); ++i)
+      stability[i] = (both[2 * i] + both[2 * i + 1]) / 2;
+    // TOG-T learned g from human grasps, whose s is the palm's offset, a few centimetres
+    // outside the surface, not a TCP's inside it, and whose roll tells the thumb's side. It
+    // judges where and how the gripper closes: each (p, n, omega) at the palm offsets below and
+    // both rolls, the best of them (as the regions do).
+    const std::vector<double> palm_offsets = {-0.02, 0.0, 0.02};
+    const std::size_t per = 2 * palm_offsets.size();
+    std::map<std::array<double, 7>, std::size_t> unique;
+    std::vector<std::size_t> of(grasps.size());
+    std::vector<nets::GraspFeatures> h;
+    for (std::size_t i = 0; i < grasps.size(); ++i) {
+      const auto& s = grasps[i];
+      const std::array<double, 7> key = {s.point.x(),  s.point.y(),  s.point.z(), s.normal.x(),
+                                         s.normal.y(), s.normal.z(), s.roll};
+      const auto [it, fresh] = unique.emplace(key, unique.size());
+      of[i] = it->second;
+      if (!fresh) continue;
+      grasp::SurfaceGrasp palm = s;
+      for (const double turn : {0.0, M_PI})
+        for (const double o : palm_offsets) {
+          palm.roll = s.roll + turn, palm.offset = o;
+          h.push_back(nets::grasp_features(palm, grid.frame));
+        }
+    }
+    const auto p = togt->score(togt->encode(grid), h, t);
+    task.resize(grasps.size());
+    for (std::size_t i = 0; i < grasps.size(); ++i) {
+      const auto first = p.begin() + static_cast<std::ptrdiff_t>(of[i] * per);
+      task[i] = *std::max_element(first, first + static_cast<std::ptrdiff_t>(per));
+    }
   };
 }
 
@@ -273,7 +311,8 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
         grasp::SurfaceGrasp g;
         g.point = s.object.points[i];
         g.normal = s.object.normals[i];
-        g.roll = -M_PI + 2 * M_PI * (r + 0.5) / opt.rolls;
+        // Half a turn: the gripper is the same turned by pi about its approach.
+        g.roll = -M_PI / 2 + M_PI * r / opt.rolls;
         g.offset = off;
         s.candidates.push_back(g);
         s.candidate_point.push_back(i);
@@ -295,7 +334,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
       const auto& q = view.points.at<cv::Vec3f>(r, c);
       const Vector3d p(q[0], q[1], q[2]);
       if (!p.allFinite() || !near.contains(p)) continue;
-      if (seg.has_table && seg.table.head<3>().dot(p) + seg.table[3] < 0.01) continue;
+      if (seg.has_table && seg.table.head<3>().dot(p) + seg.table[3] < opt.table_points) continue;
       scene.push_back(p);
     }
   const auto boxes = gripper.boxes(gripper.max_opening);

@@ -67,18 +67,22 @@ using Scorer = std::function<void(const geometry::VoxelGrid& grid,
                                   const std::vector<grasp::SurfaceGrasp>& grasps,
                                   std::vector<float>& task, std::vector<float>& stability)>;
 // TOG-T for `task` on a `category` object and TOG-S, from <models>/togt and <models>/togs:
-// the grid encoded once, the grasps in batches. Throws InputError for missing models or a task
-// the category does not have.
+// the grid encoded once, the grasps in batches. The gripper is symmetric under a turn by pi:
+// TOG-S is the mean over omega and omega + pi; TOG-T, trained on human grasps (s the palm's
+// offset, the roll the thumb's side), the best over both rolls at palm offsets -2, 0, 2 cm. Throws
+// InputError for missing models or a task the category does not have.
 Scorer tog_scorer(const std::filesystem::path& models, const std::string& category,
                   const std::string& task);
 
 struct CandidateOptions {
-  int points = 400;  // surface points drawn from the visible points
-  int rolls = 8;
-  // TCP offsets s along n: within the range TOG-S's physics labels cover ([-35, 0] mm).
-  std::vector<double> offsets = {-0.03, -0.015, 0.0};
+  int points = 300;  // surface points drawn from the visible points
+  int rolls = 8;     // over half a turn, from -90 degrees (the gripper is symmetric)
+  // TCP offsets s along n, inside the surface: within the range TOG-S's physics labels cover
+  // ([-35, 0] mm), fine near the surface where objects lying on a table must be held.
+  std::vector<double> offsets = {-0.025, -0.015, -0.008, -0.003};
   double min_task = 0.5, min_stability = 0.5;  // valid: both scores at least these (paper: 0.5)
-  double clearance = 0.003;  // the open gripper's lowest corner above the table, m
+  double clearance = 0.001;     // the open gripper's lowest corner above the table, m
+  double table_points = 0.004;  // scene points lower than this are the table's, not obstacles
   int top_k = 5;
   std::uint64_t seed = 1;
 };
