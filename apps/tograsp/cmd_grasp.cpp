@@ -151,10 +151,7 @@ void simulate(const Context& ctx, const SimulateArgs& a) {
   geometry::Mesh mesh;
   if (!a.lib.empty()) {
     const auto lib = objects::Library::open(a.lib);
-    bool found = false;
-    for (const auto& e : lib.entries())
-      if (e.id == a.id) mesh = lib.load(e).mesh, found = true;
-    if (!found) throw InputError(a.lib, "--id " + a.id, "an object of the library");
+    mesh = lib.load(lib.entry(a.id)).mesh;
   } else {
     mesh = geometry::load_mesh(a.object);
   }
@@ -171,28 +168,25 @@ struct FigureArgs {
 void gripper_figure(const FigureArgs& a) {
   if (fs::path(a.out).extension() != ".png") throw InputError("--out", a.out, "a .png file");
   const auto lib = objects::Library::open(a.lib);
-  std::optional<geometry::Mesh> mesh;
-  for (const auto& e : lib.entries())
-    if (e.id == a.id) mesh = lib.load(e).mesh;
-  if (!mesh) throw InputError(a.lib, "--id " + a.id, "an object of the library");
-  const auto it = std::find(mesh->part_names.begin(), mesh->part_names.end(), a.part);
-  if (it == mesh->part_names.end())
+  const geometry::Mesh mesh = lib.load(lib.entry(a.id)).mesh;
+  const auto it = std::find(mesh.part_names.begin(), mesh.part_names.end(), a.part);
+  if (it == mesh.part_names.end())
     throw InputError(a.lib + "/" + a.id, "--part " + a.part, "a part of the object");
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double area = 0;
-  for (std::size_t f = 0; f < mesh->faces.size(); ++f) {
-    if (mesh->face_parts[f] != it - mesh->part_names.begin()) continue;
-    const auto& t = mesh->faces[f];
-    const double w = geometry::face_area(*mesh, f);
-    centre += w * (mesh->vertices[t[0]] + mesh->vertices[t[1]] + mesh->vertices[t[2]]) / 3;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    if (mesh.face_parts[f] != it - mesh.part_names.begin()) continue;
+    const auto& t = mesh.faces[f];
+    const double w = geometry::face_area(mesh, f);
+    centre += w * (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]) / 3;
     area += w;
   }
   std::size_t face = 0;
   grasp::SurfaceGrasp g;
-  g.point = geometry::nearest_surface_point(*mesh, centre / area, &face);
-  g.normal = geometry::face_normal(*mesh, face);
+  g.point = geometry::nearest_surface_point(mesh, centre / area, &face);
+  g.normal = geometry::face_normal(mesh, face);
   g.roll = a.roll_deg * M_PI / 180, g.offset = a.offset;
-  core::write_png(a.out, robot::gripper_figure(*mesh, g, grasp::Gripper::builtin()));
+  core::write_png(a.out, robot::gripper_figure(mesh, g, grasp::Gripper::builtin()));
   spdlog::info("wrote {}", a.out);
 }
 

@@ -45,12 +45,8 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
   geometry::VoxelGrid grid;
   if (!a.lib.empty()) {
     const auto lib = objects::Library::open(a.lib);
-    bool found = false;
-    for (const auto& e : lib.entries(a.category)) {
-      if (e.id != a.id) continue;
-      mesh = lib.load(e).mesh, grid = lib.load_voxels(e), category = e.category, found = true;
-    }
-    if (!found) throw InputError(a.lib, "--id " + a.id, "an object of the library");
+    const auto& e = lib.entry(a.id);
+    mesh = lib.load(e).mesh, grid = lib.load_voxels(e), category = e.category;
   } else {
     reg.get(category, "--category");
     mesh = geometry::load_mesh(a.object);

@@ -86,6 +86,14 @@ bool Library::contains(const std::string& category, const std::string& id) const
                      [&](const ObjectEntry& e) { return e.category == category && e.id == id; });
 }
 
+const ObjectEntry& Library::entry(const std::string& id) const {
+  const auto it = std::find_if(entries_.begin(), entries_.end(),
+                               [&](const ObjectEntry& e) { return e.id == id; });
+  if (it == entries_.end())
+    throw InputError(dir_.string(), "--id " + id, "an object of the library");
+  return *it;
+}
+
 ObjectEntry Library::add(const Category& category, const std::string& id, const std::string& split,
                          const geometry::Mesh& mesh, nlohmann::json meta) const {
   if (id.empty() || id.find('/') != std::string::npos || id[0] == '.') {

@@ -53,6 +53,8 @@ class Library {
   std::vector<ObjectEntry> entries(const std::string& category = "",
                                    const std::string& split = "") const;
   bool contains(const std::string& category, const std::string& id) const;
+  // The object `id` (of any category); throws InputError naming the library and the id.
+  const ObjectEntry& entry(const std::string& id) const;
 
   // Validates the mesh, computes its voxels and writes the object atomically, replacing an
   // object with the same id; `meta` gets id, category, split, format and sizes added. Safe to
