@@ -185,7 +185,7 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   Vector3d mean = Vector3d::Zero();
   for (const auto& p : s.points) mean += p;
   mean /= static_cast<double>(s.points.size());
-  const Vector3d z = T_camera_tag ? Vector3d(T_camera_tag->linear().col(2))
+  const Vector3d z = T_camera_tag  ? Vector3d(T_camera_tag->linear().col(2))
                      : s.has_table ? Vector3d(s.table.head<3>())
                                    : Vector3d(-mean.normalized());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
