@@ -51,13 +51,9 @@ std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
   return out;
 }
 
-struct BenchArgs {
-  std::string lib, models, out, split = "test", ycb, ycb_parts;
-  int max_per_category = 0;
-  eval::ExecutionOptions options;
-};
+}  // namespace
 
-void bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
+std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   const auto reg = ctx.categories();
   const auto rules = grasp::Rules::builtin(reg);
   std::vector<eval::BenchObject> objects;
@@ -104,10 +100,8 @@ void bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
                       core::tile_grid(tiles, static_cast<int>(tiles.size())));
     ctx.save_settings(cmd, tmp / "settings-bench.json");
   });
-  std::cout << md;
+  return md;
 }
-
-}  // namespace
 
 void add_bench_commands(CLI::App& app, Context& ctx) {
   auto* bench = app.add_subcommand("bench", "Benchmarks that need the whole pipeline");
@@ -124,7 +118,8 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(1, 100));
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");
   tog->add_option("--ycb-parts", a.ycb_parts, "Part boxes of the YCB meshes (configs/ycb.yaml)");
-  tog->callback([&ctx, tog] { ctx.action = [&ctx, tog] { bench_tog(*tog, ctx, a); }; });
+  tog->callback(
+      [&ctx, tog] { ctx.action = [&ctx, tog] { std::cout << bench_tog(*tog, ctx, a); }; });
 }
 
 }  // namespace tograsp::cli

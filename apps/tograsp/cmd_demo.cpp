@@ -272,6 +272,18 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   rows += fmt::format(
       "| robot side: simulated views of novel objects, grasps per task | `robot/` | {:.1f} s |\n",
       seconds_since(t));
+  // The execution benchmark on the same novel objects, one view per object and task.
+  t = clock::now();
+  std::string bench_md = "TOG-T was not trained, so the benchmark did not run.\n";
+  if (fs::exists(out / "togt" / "tog.pt")) {
+    BenchArgs ba;
+    ba.lib = lib.string(), ba.models = out.string(), ba.out = (out / "bench-tog").string();
+    bench_md = bench_tog(cmd, ctx, ba);
+  }
+  rows += fmt::format(
+      "| simulated execution benchmark (MuJoCo), ours vs TOG-S alone vs random | `bench-tog/` | "
+      "{:.1f} s |\n",
+      seconds_since(t));
 
   std::string report = "# tograsp demo\n\nSeed " + std::to_string(ctx.seed) +
                        ". Settings: `settings.json`.\n\n## Stages\n\n| stage | output | time |\n"
@@ -314,9 +326,12 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   if (fs::exists(mo.out / "overlays.png"))
     report +=
         "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mined/overlays.png)\n";
-  report += "\n## Stability, TOG-S and TOG-T (smoke runs)\n\n" + stability_md + "\n" + tog_md +
-            "\n### Regions (suitable, stability, valid)\n\n" + regions_md +
-            "\n## Robot side (simulated views of novel objects)\n\n" + robot_md;
+  report +=
+      "\n## Stability, TOG-S and TOG-T (smoke runs)\n\n" + stability_md + "\n" + tog_md +
+      "\n### Regions (suitable, stability, valid)\n\n" + regions_md +
+      "\n## Robot side (simulated views of novel objects)\n\n" + robot_md +
+      "\n## Simulated execution benchmark (one view per object and task; docs/results.md)\n\n" +
+      bench_md;
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "tograsp/dataset/synth.hpp"
+#include "tograsp/eval/execution.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/mine/mining.hpp"
 #include "tograsp/nets/tog.hpp"
@@ -127,6 +128,15 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
 // intrinsics.yaml and truth.json in `out`, written as a whole.
 void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const std::string& name,
                           const robot::SceneOptions& scene, const std::filesystem::path& out);
+
+struct BenchArgs {
+  std::string lib, models, out, split = "test", ycb, ycb_parts;
+  int max_per_category = 0;
+  eval::ExecutionOptions options;
+};
+// The simulated execution benchmark: execution.md, trials.jsonl (and ycb-parts.png) in
+// args.out, written as a whole; returns the Markdown table.
+std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs args);
 
 void add_objects_commands(CLI::App& app, Context& ctx);
 void add_hand_commands(CLI::App& app, Context& ctx);
