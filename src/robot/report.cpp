@@ -25,9 +25,7 @@ void draw_gripper(cv::Mat& image, const render::Camera& camera, const geometry::
     std::array<cv::Point, 8> px;
     bool seen = true;
     for (int k = 0; k < 8; ++k) {
-      const Vector3d c = T * (b.centre + Vector3d(k & 1 ? b.half.x() : -b.half.x(),
-                                                  k & 2 ? b.half.y() : -b.half.y(),
-                                                  k & 4 ? b.half.z() : -b.half.z()));
+      const Vector3d c = T * b.corner(k);
       const auto uv = camera.project(c);
       seen &= uv.allFinite();
       if (seen) px[k] = cv::Point(cvRound(uv.x()), cvRound(uv.y()));

@@ -356,10 +356,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
     if (seg.has_table)
       for (const auto& b : boxes)
         for (int k = 0; k < 8; ++k) {
-          const Vector3d corner =
-              g.T_camera_gripper * (b.centre + Vector3d(k & 1 ? b.half.x() : -b.half.x(),
-                                                        k & 2 ? b.half.y() : -b.half.y(),
-                                                        k & 4 ? b.half.z() : -b.half.z()));
+          const Vector3d corner = g.T_camera_gripper * b.corner(k);
           if (seg.table.head<3>().dot(corner) + seg.table[3] < opt.clearance)
             return void(v = kCollision);
         }

@@ -188,9 +188,7 @@ TEST(Select, KnifeCutGraspsLieOnTheHandleAndClearTheTable) {
     EXPECT_EQ(mesh.face_parts[face], handle);
     for (const auto& b : gripper.boxes(gripper.max_opening))
       for (int k = 0; k < 8; ++k) {
-        const Vector3d c =
-            g.T_camera_gripper * (b.centre + b.half.cwiseProduct(Vector3d(
-                                                 k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1)));
+        const Vector3d c = g.T_camera_gripper * b.corner(k);
         EXPECT_GT(sim.table.head<3>().dot(c) + sim.table[3], 0.0);  // above the true table
       }
   }

@@ -28,6 +28,11 @@ struct Gripper {
   // the two fingers. Each box: centre and half extents, axis-aligned in the gripper frame.
   struct Box {
     Eigen::Vector3d centre, half;
+    // Corner k in [0, 8): bit 0 picks +x, bit 1 +y, bit 2 +z.
+    Eigen::Vector3d corner(int k) const {
+      return centre + Eigen::Vector3d(k & 1 ? half.x() : -half.x(), k & 2 ? half.y() : -half.y(),
+                                      k & 4 ? half.z() : -half.z());
+    }
   };
   std::vector<Box> boxes(double opening) const;
 };
