@@ -22,6 +22,7 @@ PACKAGES=(
   liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev  # robot side: URDF inverse kinematics
   libtorch-dev             # networks (CPU)
   libopenblas0-openmp      # without it LibTorch uses the reference BLAS, 20-40x slower
+  libgloo-dev              # headers of the c10d Gloo process group (data-parallel training)
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

@@ -62,7 +62,7 @@ tograsp_module(dataset
 tograsp_module(nets
   SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp nets/hops_eval.cpp
     nets/hops_predict.cpp nets/seg.cpp nets/checkpoint.cpp
-    nets/tog.cpp nets/tog_data.cpp
+    nets/tog.cpp nets/tog_data.cpp nets/distributed.cpp
   PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 

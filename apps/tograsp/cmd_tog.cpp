@@ -63,6 +63,7 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   const auto lib = objects::Library::open(a.lib);
   a.train.out = a.out;
   a.train.seed = ctx.seed;
+  a.train.dist.check();
   const bool task = kind == nets::TogKind::kTask;
   if (task && !a.grasps.empty() && !a.mined.empty())
     throw InputError("togt train", "--grasps, --mined", "one of them");
@@ -84,6 +85,12 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   const auto s = nets::train_tog(kind, data, val ? &*val : nullptr,
                                  task ? nets::all_tasks(reg) : std::vector<std::string>{},
                                  category_tasks(reg), a.train);
+  if (a.train.dist.rank != 0) {  // rank 0 writes and validates
+    spdlog::info("rank {} of {}: {} epochs, last train loss {:.4f}, {:.0f} samples/s",
+                 a.train.dist.rank, a.train.dist.world, s.epochs_run, s.last_train_loss,
+                 s.samples_per_second);
+    return;
+  }
   ctx.save_settings(cmd, fs::path(a.out) / "settings.json");
   spdlog::info("{} epochs, last train loss {:.4f}, validation {:.4f}, {:.0f} samples/s",
                s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);
@@ -163,9 +170,15 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   static std::map<std::string, bool> unbalanced;
   tr->add_flag("--no-balance", unbalanced[name],
                "Plain cross-entropy (default: positives weighted by negatives / positives)");
+  tr->add_option("--dist-world", a.train.dist.world,
+                 "Data-parallel processes (default: WORLD_SIZE, else 1)");
+  tr->add_option("--dist-rank", a.train.dist.rank, "This process's rank (default: RANK)");
+  tr->add_option("--dist-store", a.train.dist.store,
+                 "host:port of rank 0's store (default: MASTER_ADDR:MASTER_PORT)");
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {
       a.train.balance = !unbalanced[name];
+      if (tr->count("--dist-world") == 0) a.train.dist = nets::DistOptions::from_env();
       tog_train(*tr, ctx, a, kind);
     };
   });

@@ -5,10 +5,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
 
 #include "checkpoint.hpp"
+#include "distributed.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
@@ -127,6 +129,7 @@ TogTrainSummary train_tog(
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
   if (!(o.voxel_dropout >= 0 && o.voxel_dropout < 1))
     throw InputError("--voxel-dropout", std::to_string(o.voxel_dropout), "0 <= rate < 1");
+  o.dist.check();
   nlohmann::json cats = nlohmann::json::object();
   for (const auto& [c, t] : category_tasks) cats[c] = t;
   const nlohmann::json meta_base = {{"format", kTogFormat},
@@ -136,8 +139,15 @@ TogTrainSummary train_tog(
                                     {"balance", o.balance}};
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  torch::manual_seed(o.seed);
-  TogNet net(kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
+  // LibTorch's generator is global: seeding and drawing the weights happen under one lock, so
+  // that runs in parallel threads (ranks, or separate models) start from their seed's weights.
+  TogNet net{nullptr};
+  {
+    static std::mutex init;
+    const std::lock_guard<std::mutex> hold(init);
+    torch::manual_seed(o.seed);
+    net = TogNet(kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
+  }
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   int start = 0;
   std::string log;
@@ -180,32 +190,56 @@ TogTrainSummary train_tog(
         torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(
             torch::tensor({static_cast<float>(weight)})));
   };
+  std::unique_ptr<ProcessGroup> group;
+  if (o.dist.enabled()) {
+    group = std::make_unique<ProcessGroup>(o.dist);
+    group->broadcast(net->parameters());
+  }
+  const bool lead = o.dist.rank == 0;
   TogTrainSummary summary;
   double seconds = 0;
   std::size_t seen = 0;
   for (int epoch = start; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
-    torch::manual_seed(core::stable_hash("tog/epoch/" + std::to_string(epoch)) ^ o.seed);
-    const auto perm = torch::randperm(static_cast<int64_t>(train.samples.size()), torch::kLong);
-    const std::vector<int64_t> order(perm.data_ptr<int64_t>(),
-                                     perm.data_ptr<int64_t>() + perm.numel());
+    // The same order on every rank, from the seed alone (not LibTorch's global generator).
+    core::Rng shuffle = core::Rng(o.seed).derive("tog/epoch/" + std::to_string(epoch));
+    std::vector<int64_t> order(train.samples.size());
+    std::iota(order.begin(), order.end(), 0);
+    for (std::size_t i = order.size(); i-- > 1;)
+      std::swap(order[i],
+                order[static_cast<std::size_t>(shuffle.uniform_int(0, static_cast<int>(i)))]);
     double sum = 0;
     int batches = 0;
     for (std::size_t first = 0; first < order.size(); first += o.batch_size) {
-      const auto b = make_batch(train, train_grids, order, first,
-                                std::min(order.size(), first + o.batch_size));
-      const auto loss = loss_of(b, true);
+      // This rank's share of the global batch [first, last); the loss is scaled so that the
+      // gradients summed over ranks are those of the whole batch's mean.
+      const std::size_t last = std::min(order.size(), first + o.batch_size), n = last - first;
+      const std::size_t w = static_cast<std::size_t>(o.dist.world),
+                        r = static_cast<std::size_t>(o.dist.rank);
+      const std::size_t lo = first + n * r / w, hi = first + n * (r + 1) / w;
       adam.zero_grad();
+      torch::Tensor loss;
+      if (hi > lo) {
+        loss = loss_of(make_batch(train, train_grids, order, lo, hi), true) *
+               (static_cast<double>(hi - lo) / static_cast<double>(n));
+      } else {  // a share of nothing still takes part in the sum
+        loss = torch::zeros({});
+        for (const auto& p : net->parameters()) loss = loss + 0 * p.sum();
+      }
       loss.backward();
+      if (group) group->sum_gradients(net->parameters());
       adam.step();
-      sum += loss.item<double>();
+      sum += group ? group->sum(loss.item<double>()) : loss.item<double>();
       ++batches;
-      seen += static_cast<std::size_t>(b.label.size(0));
+      seen += n;
     }
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double train_loss = sum / std::max(1, batches);
     double val_loss = train_loss;
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    if (!lead) continue;  // rank 0 evaluates and writes
     if (val && !val->samples.empty()) {
       torch::NoGradGuard no_grad;
       net->eval();
@@ -225,8 +259,6 @@ TogTrainSummary train_tog(
         o.out, ckpt, opt_file, meta, epoch, train_loss, val_loss, log, train_curve, val_curve,
         [&](const fs::path& tmp) { torch::save(net, tmp.string()); },
         [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
-    summary.epochs_run++;
-    summary.last_train_loss = train_loss;
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? seen / seconds : 0;

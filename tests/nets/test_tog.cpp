@@ -1,4 +1,10 @@
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <thread>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
@@ -90,6 +96,61 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
   EXPECT_EQ(metrics.positives, 6);
   EXPECT_GE(metrics.auc, 0.0);
   EXPECT_LE(metrics.auc, 1.0);
+}
+
+// A free TCP port on localhost (bound and released; the store binds it again at once).
+int free_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a);
+  socklen_t len = sizeof a;
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+TEST(Tog, TwoRanksTrainAsOneOnTheSameGlobalBatch) {
+  testing::TempDir dir;
+  TogData d;
+  d.grids = {cube_grid()};
+  d.objects = {"knife/k"}, d.categories = {"knife"};
+  for (int i = 0; i < 20; ++i) {  // 3 batches of 8, 8 and 4
+    grasp::SurfaceGrasp g;
+    g.point = Vector3d(0.004 * i - 0.04, 0, 0.02);
+    g.roll = 0.3 * i;
+    d.samples.push_back({0, grasp_features(g, d.grids[0].frame), -1, i % 3 == 0 ? 1.f : 0.f});
+  }
+  TogTrainOptions o;
+  o.epochs = 2, o.batch_size = 8, o.voxel_dropout = 0;
+  o.out = dir / "one";
+  train_tog(TogKind::kStability, d, nullptr, {}, {{"knife", {"cut"}}}, o);
+  const std::string store = "127.0.0.1:" + std::to_string(free_port());
+  std::vector<std::thread> ranks;
+  std::vector<std::string> errors(2);
+  for (int r = 0; r < 2; ++r)
+    ranks.emplace_back([&, r] {
+      TogTrainOptions p = o;
+      p.out = dir / (r == 0 ? "two" : "rank1");
+      p.dist = {2, r, store};
+      try {
+        train_tog(TogKind::kStability, d, nullptr, {}, {{"knife", {"cut"}}}, p);
+      } catch (const std::exception& e) {
+        errors[r] = e.what();
+      }
+    });
+  for (auto& t : ranks) t.join();
+  ASSERT_EQ(errors[0], "");
+  ASSERT_EQ(errors[1], "");
+  EXPECT_FALSE(std::filesystem::exists(dir / "rank1" / "tog.pt"));  // rank 0 alone writes
+  const TogModel one(dir / "one"), two(dir / "two");
+  std::vector<GraspFeatures> g;
+  for (const auto& s : d.samples) g.push_back(s.g);
+  const auto a = one.forward(d.grids[0], g, -1), b = two.forward(d.grids[0], g, -1);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-4) << i;
+  EXPECT_THROW((DistOptions{2, 2, store}).check(), core::InputError);
+  EXPECT_THROW((DistOptions{2, 0, "nohost"}).check(), core::InputError);
 }
 
 }  // namespace

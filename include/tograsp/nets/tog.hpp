@@ -14,6 +14,7 @@
 
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/grasp/representation.hpp"
+#include "tograsp/nets/distributed.hpp"
 
 namespace tograsp::nets {
 
@@ -49,6 +50,10 @@ struct TogTrainOptions {
   bool balance = true;         // weight positives by negatives / positives (at most 20) in the loss
   bool resume = false;
   std::uint64_t seed = 1;
+  // Several processes: each takes its share of every batch; rank 0 writes the checkpoint. The
+  // result equals one process's up to float rounding when voxel_dropout is 0 (each rank draws
+  // its own dropout masks otherwise).
+  DistOptions dist;
 };
 
 struct TogTrainSummary {

@@ -1,0 +1,32 @@
+#pragma once
+// Internal: the process group behind DistOptions (LibTorch inside).
+#include <torch/torch.h>
+
+#include <memory>
+
+#include "tograsp/nets/distributed.hpp"
+
+namespace tograsp::nets {
+
+class ProcessGroup {
+ public:
+  // Connects to (rank 0: starts) the TCPStore and joins the Gloo group; blocks until every rank
+  // has joined. Throws IoError when the store cannot be reached.
+  explicit ProcessGroup(const DistOptions& options);
+  ~ProcessGroup();
+  int rank() const { return rank_; }
+  int world() const { return world_; }
+  // Rank 0's values of every tensor, copied into the others' (the starting weights).
+  void broadcast(const std::vector<torch::Tensor>& tensors);
+  // Sums each parameter's gradient across ranks, in place.
+  void sum_gradients(const std::vector<torch::Tensor>& parameters);
+  // The sum of a scalar across ranks.
+  double sum(double value);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int rank_ = 0, world_ = 1;
+};
+
+}  // namespace tograsp::nets
