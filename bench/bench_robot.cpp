@@ -5,10 +5,10 @@
 #include <benchmark/benchmark.h>
 
 #include <spdlog/spdlog.h>
-#include <chrono>
 #include <filesystem>
 
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/nets/runtime.hpp"
 #include "tograsp/nets/tog.hpp"
@@ -21,7 +21,6 @@ namespace {
 
 using namespace tograsp;
 namespace fs = std::filesystem;
-using clock_type = std::chrono::steady_clock;
 
 struct Models {
   Models() {
@@ -57,9 +56,19 @@ Models& models() {
   return m;
 }
 
-double seconds_since(clock_type::time_point t) {
-  return std::chrono::duration<double>(clock_type::now() - t).count();
-}
+// Seconds per stage, summed over the iterations and reported as their means.
+struct Split {
+  std::map<std::string, double> sum;
+  void add(const std::vector<std::pair<std::string, double>>& laps,
+           const std::vector<std::pair<std::string, double>>& more) {
+    for (const auto& list : {laps, more})
+      for (const auto& [stage, s] : list) sum[stage] += s;
+  }
+  void report(benchmark::State& state) const {
+    for (const auto& [stage, s] : sum)
+      state.counters[stage] = s / static_cast<double>(state.iterations());
+  }
+};
 
 void BM_SimulatedView(benchmark::State& state, const std::string& category,
                       const std::string& task) {
@@ -72,23 +81,22 @@ void BM_SimulatedView(benchmark::State& state, const std::string& category,
   const auto sim = robot::simulate_view(mesh, so, 1);
   const auto scorer = robot::tog_scorer(m.dir, category, task);
   const auto gripper = grasp::Gripper::builtin();
-  std::map<std::string, double> split;
+  Split split;
   int candidates = 0;
   for (auto _ : state) {
-    auto t = clock_type::now();
+    std::vector<std::pair<std::string, double>> laps;
+    core::LapTimer timer(laps);
     auto tags = robot::detect_tags(sim.view.rgb, sim.view.camera, so.family, so.tag_size);
     robot::refine_tag_pose(tags.at(0), sim.view);
-    split["tag"] += seconds_since(t);
-    t = clock_type::now();
+    timer.lap("tag");
     const auto seg =
         robot::segment_object(sim.view, tags[0].T_camera_tag, std::nullopt, {}, "bench");
-    split["segment"] += seconds_since(t);
+    timer.lap("segment");
     const auto sel = robot::select_grasps(sim.view, seg, scorer, gripper, {}, nullptr, {});
-    for (const auto& [stage, s] : sel.seconds) split[stage] += s;
+    split.add(laps, sel.seconds);
     candidates = sel.counts.candidates;
   }
-  for (const auto& [stage, s] : split)
-    state.counters[stage] = s / static_cast<double>(state.iterations());
+  split.report(state);
   state.counters["candidates"] = candidates;
 }
 
@@ -101,19 +109,18 @@ void BM_RealCloud(benchmark::State& state) {
   const auto scorer = robot::tog_scorer(m.dir, "bottle", "pour");
   const auto gripper = grasp::Gripper::builtin();
   const auto roi = robot::parse_box("0.1,-0.5,0.6,0.45,0.2,1.3", "roi");
-  std::map<std::string, double> split;
+  Split split;
   for (auto _ : state) {
-    auto t = clock_type::now();
+    std::vector<std::pair<std::string, double>> laps;
+    core::LapTimer timer(laps);
     const auto view = robot::load_cloud(pcd, nullptr);
-    split["load"] += seconds_since(t);
-    t = clock_type::now();
+    timer.lap("load");
     const auto seg = robot::segment_object(view, std::nullopt, roi, {}, "bench");
-    split["segment"] += seconds_since(t);
+    timer.lap("segment");
     const auto sel = robot::select_grasps(view, seg, scorer, gripper, {}, nullptr, {});
-    for (const auto& [stage, s] : sel.seconds) split[stage] += s;
+    split.add(laps, sel.seconds);
   }
-  for (const auto& [stage, s] : split)
-    state.counters[stage] = s / static_cast<double>(state.iterations());
+  split.report(state);
 }
 
 BENCHMARK_CAPTURE(BM_SimulatedView, knife_cut, "knife", "cut")

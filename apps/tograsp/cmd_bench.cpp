@@ -12,6 +12,7 @@
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/renderer.hpp"
 #include "tograsp_builtin_configs.hpp"
 
@@ -89,12 +90,10 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
     core::write_file_atomic(tmp / "trials.jsonl", jsonl);
     core::write_file_atomic(tmp / "execution.md", "# Simulated execution benchmark\n\n" + md);
     std::vector<cv::Mat> tiles;
-    const std::vector<Eigen::Vector3f> colours = {
-        {0.3f, 0.5f, 0.85f}, {0.9f, 0.6f, 0.2f}, {0.35f, 0.75f, 0.4f}, {0.8f, 0.35f, 0.6f}};
-    Eigen::Matrix3d view;
-    view << 1, 0, 0, 0, 0, 1, 0, -1, 0;  // from -y, z up
     for (const auto& o : objects)
-      if (o.source == "ycb") tiles.push_back(render::render_preview(o.mesh, colours, view, 256));
+      if (o.source == "ycb")
+        tiles.push_back(render::render_preview(o.mesh, objects::sheet_part_colours(o.mesh),
+                                               objects::sheet_view(o.category), 256));
     if (!tiles.empty())
       core::write_png(tmp / "ycb-parts.png",
                       core::tile_grid(tiles, static_cast<int>(tiles.size())));

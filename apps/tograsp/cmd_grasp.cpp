@@ -3,13 +3,13 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <iostream>
 
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/core/progress.hpp"
 #include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/objects/library.hpp"
@@ -47,8 +47,8 @@ std::string task_category(const objects::CategoryRegistry& reg, const std::strin
 }  // namespace
 
 std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& a) {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
+  std::vector<std::pair<std::string, double>> seconds;
+  core::LapTimer timer(seconds);
   const auto reg = ctx.categories();
   const std::string category = task_category(reg, a.task, a.category);
   if (a.cloud.empty() == (a.depth.empty() && a.rgb.empty()))
@@ -71,7 +71,7 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
                        "the chain's links (in --robot)");
     ik = std::make_unique<robot::ArmIk>(robot.urdf, robot.base_link, robot.tip_link);
   }
-  const auto t1 = clock::now();
+  timer.lap("load view");
 
   robot::GraspRun run{category, a.task, source, std::nullopt};
   std::optional<robot::Box> roi;
@@ -87,23 +87,19 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
     run.tag = tags[0];
     tag_pose = tags[0].T_camera_tag;
   }
-  const auto t2 = clock::now();
+  timer.lap("tag");
   robot::SegmentOptions so;
   if (!a.tag_box.empty()) so.tag_box = robot::parse_box(a.tag_box, "--tag-box");
   const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
-  const auto t3 = clock::now();
+  timer.lap("segment");
   // The networks last: every input is checked before the slowest load.
   const auto scorer = robot::tog_scorer(a.models, category, a.task);
   const auto gripper = grasp::Gripper::builtin();
   robot::CandidateOptions co = a.candidates;
   co.seed = ctx.seed;
-  const auto t4 = clock::now();
+  timer.lap("load models");
   auto sel = robot::select_grasps(view, seg, scorer, gripper, robot, ik.get(), co);
-  const auto sec = [](auto d) { return std::chrono::duration<double>(d).count(); };
-  sel.seconds.insert(sel.seconds.begin(), {{"load view", sec(t1 - t0)},
-                                           {"tag", sec(t2 - t1)},
-                                           {"segment", sec(t3 - t2)},
-                                           {"load models", sec(t4 - t3)}});
+  sel.seconds.insert(sel.seconds.begin(), seconds.begin(), seconds.end());
   std::string md;
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     md = robot::write_selection(tmp, view, seg, sel, gripper, run);

@@ -219,11 +219,8 @@ void sheet(const fs::path& lib_dir, const std::string& category, int max_per_cat
   // Ray-cast tiles, coloured like the legend.
   objects::write_contact_sheet(items, png, columns, 180, [&](std::size_t i, cv::Mat& tile) {
     const geometry::Mesh& m = *items[i].mesh;
-    std::vector<Eigen::Vector3f> colours;
-    for (std::size_t p = 0; p < std::max<std::size_t>(1, m.part_names.size()); ++p) {
-      colours.push_back(objects::sheet_part_colour(m.has_parts() ? static_cast<int>(p) : -1));
-    }
-    render::render_preview(m, colours, objects::sheet_view(items[i].category), tile.cols)
+    render::render_preview(m, objects::sheet_part_colours(m),
+                           objects::sheet_view(items[i].category), tile.cols)
         .copyTo(tile);
   });
   spdlog::info("wrote {} ({} objects)", png.string(), objs.size());

@@ -58,9 +58,6 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
   const int task = togt.task_index(category, a.task);
   const auto suit = nets::face_scores(togt, mesh, grid, task, a.rolls);
   const auto stable = nets::face_scores(togs, mesh, grid, -1, a.rolls);
-  const auto green = [](double t) {
-    return t >= 0.5 ? Eigen::Vector3f(0.2f, 0.75f, 0.25f) : Eigen::Vector3f(0.8f, 0.8f, 0.8f);
-  };
   std::vector<float> valid(suit.size());
   double area = 0, suit_area = 0, valid_area = 0;
   for (std::size_t f = 0; f < suit.size(); ++f) {
@@ -73,15 +70,16 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
   cv::Mat pic;
   cv::vconcat(
       std::vector<cv::Mat>{
-          mine::face_value_picture(mesh, suit, green, category,
+          mine::face_value_picture(mesh, suit, mine::suitable_colour, category,
                                    fmt::format("TOG-T {}: suitable (green)", a.task)),
           mine::face_value_picture(mesh, stable, mine::heat_colour, category,
                                    "TOG-S: stability (grey 0 to red 1)"),
-          mine::face_value_picture(mesh, valid, green, category,
+          mine::face_value_picture(mesh, valid, mine::suitable_colour, category,
                                    "valid: suitable and stable (green)")},
       pic);
   core::write_png(out / "regions.png", pic);
-  geometry::save_mesh(mesh, out / "suitable.ply", vertex_colours(mesh, suit, green));
+  geometry::save_mesh(mesh, out / "suitable.ply",
+                      vertex_colours(mesh, suit, mine::suitable_colour));
   geometry::save_mesh(mesh, out / "stability.ply", vertex_colours(mesh, stable, mine::heat_colour));
   nlohmann::json j = {{"category", category},
                       {"task", a.task},

@@ -41,11 +41,11 @@ bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
 
 // Candidates whose closing region holds at least 3 visible points with a normal within the
 // friction cone (mu = 0.5) of the closing axis: a GPD-like antipodal look on one view.
-std::vector<bool> antipodal_looking(const robot::ObjectGrid& obj,
+// vector<char>, not vector<bool>: the threads write neighbouring entries.
+std::vector<char> antipodal_looking(const robot::ObjectGrid& obj,
                                     const std::vector<grasp::SurfaceGrasp>& grasps,
                                     const grasp::Gripper& gripper) {
   const double cos_cone = std::cos(std::atan(0.5));
-  std::vector<bool> out(grasps.size());
   std::vector<char> ok(grasps.size(), 0);
   core::parallel_for(grasps.size(), [&](std::size_t i) {
     const geometry::Pose Ti = grasp::gripper_pose(grasps[i]).inverse();
@@ -59,8 +59,7 @@ std::vector<bool> antipodal_looking(const robot::ObjectGrid& obj,
     }
     ok[i] = n >= 3;
   });
-  for (std::size_t i = 0; i < ok.size(); ++i) out[i] = ok[i] != 0;
-  return out;
+  return ok;
 }
 
 }  // namespace

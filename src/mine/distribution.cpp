@@ -36,6 +36,10 @@ Eigen::Vector3f heat_colour(double t) {
                  : yellow + (red - yellow) * static_cast<float>(2 * t - 1);
 }
 
+Eigen::Vector3f suitable_colour(double t) {
+  return t >= 0.5 ? Eigen::Vector3f(0.2f, 0.75f, 0.25f) : Eigen::Vector3f(0.8f, 0.8f, 0.8f);
+}
+
 cv::Mat face_value_picture(const geometry::Mesh& mesh, const std::vector<float>& values,
                            const std::function<Eigen::Vector3f(double)>& colour,
                            const std::string& category, const std::string& title) {

@@ -203,12 +203,10 @@ TogTrainSummary train_tog(
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
     // The same order on every rank, from the seed alone (not LibTorch's global generator).
-    core::Rng shuffle = core::Rng(o.seed).derive("tog/epoch/" + std::to_string(epoch));
+    core::Rng rng = core::Rng(o.seed).derive("tog/epoch/" + std::to_string(epoch));
     std::vector<int64_t> order(train.samples.size());
     std::iota(order.begin(), order.end(), 0);
-    for (std::size_t i = order.size(); i-- > 1;)
-      std::swap(order[i],
-                order[static_cast<std::size_t>(shuffle.uniform_int(0, static_cast<int>(i)))]);
+    rng.shuffle(order);
     double sum = 0;
     int batches = 0;
     for (std::size_t first = 0; first < order.size(); first += o.batch_size) {

@@ -106,6 +106,13 @@ Eigen::Vector3f sheet_part_colour(int part) {
                          static_cast<float>(c[0] / 255));
 }
 
+std::vector<Eigen::Vector3f> sheet_part_colours(const geometry::Mesh& mesh) {
+  std::vector<Eigen::Vector3f> colours;
+  for (std::size_t p = 0; p < std::max<std::size_t>(1, mesh.part_names.size()); ++p)
+    colours.push_back(sheet_part_colour(mesh.has_parts() ? static_cast<int>(p) : -1));
+  return colours;
+}
+
 void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesystem::path& png,
                          int columns, int tile, const TileDrawer& draw) {
   if (items.empty()) throw core::InputError(png.string(), "objects", "at least one to draw");

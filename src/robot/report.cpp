@@ -11,6 +11,7 @@
 #include "tograsp/core/image.hpp"
 #include "tograsp/geometry/shapes.hpp"
 #include "tograsp/mine/distribution.hpp"
+#include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/overlay.hpp"
 
 namespace tograsp::robot {
@@ -45,9 +46,8 @@ cv::Mat gripper_figure(const geometry::Mesh& mesh, const grasp::SurfaceGrasp& g,
     geometry::append(hand, geometry::box_mesh(b.centre, b.half), 0);
   hand.part_names = {"gripper"};
   render::Scene scene;
-  const std::vector<Eigen::Vector3f> parts = {
-      {0.55f, 0.7f, 0.9f}, {0.9f, 0.75f, 0.5f}, {0.6f, 0.85f, 0.6f}, {0.85f, 0.6f, 0.8f}};
-  scene.add_instance(scene.add_mesh(mesh, {parts}), geometry::Pose::Identity(), 1);
+  scene.add_instance(scene.add_mesh(mesh, {objects::sheet_part_colours(mesh)}),
+                     geometry::Pose::Identity(), 1);
   scene.add_instance(scene.add_mesh(hand, {{{0.45f, 0.45f, 0.5f}}}), T, 2);
   scene.commit();
   Eigen::AlignedBox3d box = geometry::bounds(mesh);
@@ -106,24 +106,34 @@ cv::Mat gripper_figure(const geometry::Mesh& mesh, const grasp::SurfaceGrasp& g,
 
 namespace {
 
+// For each visible point, the nearest point candidates were drawn at (an index into
+// object.points); one search serves every score.
+std::vector<std::size_t> nearest_sampled(const Selection& s) {
+  std::vector<char> drawn(s.object.points.size(), 0);
+  for (const int i : s.candidate_point) drawn[static_cast<std::size_t>(i)] = 1;
+  std::vector<std::size_t> sampled, nearest(drawn.size(), 0);
+  for (std::size_t i = 0; i < drawn.size(); ++i)
+    if (drawn[i]) sampled.push_back(i);
+  for (std::size_t i = 0; i < drawn.size(); ++i) {
+    double d = 1e18;
+    for (const std::size_t j : sampled) {
+      const double e = (s.object.points[i] - s.object.points[j]).squaredNorm();
+      if (e < d) d = e, nearest[i] = j;
+    }
+  }
+  return nearest;
+}
+
 // Per visible point, the best score of the candidates at its nearest sampled point.
-std::vector<float> point_values(const Selection& s, const std::vector<float>& score) {
-  std::vector<float> best(s.object.points.size(), -1.f);
+std::vector<float> point_values(const Selection& s, const std::vector<float>& score,
+                                const std::vector<std::size_t>& nearest) {
+  std::vector<float> best(s.object.points.size(), 0.f);
   for (std::size_t c = 0; c < score.size(); ++c) {
     float& b = best[static_cast<std::size_t>(s.candidate_point[c])];
     b = std::max(b, score[c]);
   }
-  std::vector<std::size_t> sampled;
-  for (std::size_t i = 0; i < best.size(); ++i)
-    if (best[i] >= 0) sampled.push_back(i);
-  std::vector<float> out(best.size(), 0.f);
-  for (std::size_t i = 0; i < best.size(); ++i) {
-    double d = 1e18;
-    for (const std::size_t j : sampled) {
-      const double e = (s.object.points[i] - s.object.points[j]).squaredNorm();
-      if (e < d) d = e, out[i] = best[j];
-    }
-  }
+  std::vector<float> out(nearest.size());
+  for (std::size_t i = 0; i < nearest.size(); ++i) out[i] = best[nearest[i]];
   return out;
 }
 
@@ -142,10 +152,6 @@ cv::Mat value_panel(const View& view, const Segmentation& seg, const std::vector
   }
   cv::putText(out, title, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 2, cv::LINE_AA);
   return out;
-}
-
-Eigen::Vector3f suitable_colour(double t) {
-  return t >= 0.5 ? Eigen::Vector3f(0.2f, 0.75f, 0.25f) : Eigen::Vector3f(0.8f, 0.8f, 0.8f);
 }
 
 }  // namespace
@@ -194,9 +200,11 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   cv::hconcat(pic, zoom, pic);
   core::write_png(dir / "grasps.png", pic);
 
-  const auto task = point_values(s, s.task), stable = point_values(s, s.stability);
+  const auto nearest = nearest_sampled(s);
+  const auto task = point_values(s, s.task, nearest),
+             stable = point_values(s, s.stability, nearest);
   cv::Mat regions;
-  cv::hconcat(value_panel(view, seg, task, suitable_colour,
+  cv::hconcat(value_panel(view, seg, task, mine::suitable_colour,
                           fmt::format("TOG-T {}: suitable (green)", run.task)),
               value_panel(view, seg, stable, mine::heat_colour, "TOG-S: stability (grey 0, red 1)"),
               regions);
@@ -204,7 +212,7 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
 
   pcl::PointCloud<pcl::PointXYZRGB> ply;
   for (std::size_t i = 0; i < seg.points.size(); ++i) {
-    const Eigen::Vector3f c = suitable_colour(task[i]) * 255.f;
+    const Eigen::Vector3f c = mine::suitable_colour(task[i]) * 255.f;
     pcl::PointXYZRGB p(static_cast<std::uint8_t>(c.x()), static_cast<std::uint8_t>(c.y()),
                        static_cast<std::uint8_t>(c.z()));
     p.x = static_cast<float>(seg.points[i].x()), p.y = static_cast<float>(seg.points[i].y());

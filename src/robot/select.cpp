@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -20,6 +19,7 @@
 #include "tograsp/core/config.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/nets/tog.hpp"
 
@@ -41,20 +41,6 @@ geometry::Pose pose_of(const std::vector<double>& v, const std::string& where) {
     throw InputError(where, "", "a rigid transform (orthonormal rotation, last row 0 0 0 1)");
   return geometry::Pose(m);
 }
-
-class Timer {
- public:
-  explicit Timer(std::vector<std::pair<std::string, double>>& out) : out_(out) {}
-  void lap(const std::string& stage) {
-    const auto now = std::chrono::steady_clock::now();
-    out_.emplace_back(stage, std::chrono::duration<double>(now - last_).count());
-    last_ = now;
-  }
-
- private:
-  std::vector<std::pair<std::string, double>>& out_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 }  // namespace
 
@@ -294,7 +280,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
                         const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
                         const CandidateOptions& opt) {
   Selection s;
-  Timer timer(s.seconds);
+  core::LapTimer timer(s.seconds);
   s.object = object_grid(seg);
   timer.lap("grid");
 
@@ -303,7 +289,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
   const int n = static_cast<int>(s.object.points.size());
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
-  for (int i = n - 1; i > 0; --i) std::swap(order[i], order[rng.uniform_int(0, i)]);
+  rng.shuffle(order);
   order.resize(static_cast<std::size_t>(std::min(n, opt.points)));
   for (const int i : order)
     for (int r = 0; r < opt.rolls; ++r)

@@ -5,6 +5,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/shapes.hpp"
+#include "tograsp/objects/sheet.hpp"
 #include "tograsp/robot/tag.hpp"
 
 namespace tograsp::robot {
@@ -31,9 +32,7 @@ SimulatedView simulate_view(const geometry::Mesh& object, const SceneOptions& o,
                      {{{0.72f, 0.6f, 0.45f}}, 0.12f, seed});
   const auto tag = scene.add_mesh(tag_mesh(o.family, o.tag_id, o.tag_size),
                                   {{{0.05f, 0.05f, 0.05f}, {0.95f, 0.95f, 0.95f}}, 0.f, 0});
-  std::vector<Eigen::Vector3f> colours = {
-      {0.25f, 0.45f, 0.75f}, {0.8f, 0.45f, 0.2f}, {0.3f, 0.65f, 0.35f}, {0.7f, 0.3f, 0.5f}};
-  const auto obj = scene.add_mesh(object, {colours, 0.f, 0});
+  const auto obj = scene.add_mesh(object, {objects::sheet_part_colours(object), 0.f, 0});
   scene.add_instance(table, geometry::Pose::Identity(), kTableLabel);
   geometry::Pose T_world_tag = geometry::Pose::Identity();
   T_world_tag.translation().z() = 5e-4;  // printed on a sheet, just above the table

@@ -78,6 +78,21 @@ void check_cloud_header(const fs::path& file, const std::string& ext) {
                        std::string("a PCD header with a ") + key + " line");
 }
 
+// Each pixel with a positive, finite depth (CV_64F, metres) back-projected through `camera`.
+View view_of_depth(const cv::Mat& depth, const cv::Mat& rgb, const render::Camera& camera) {
+  View v = empty_view(camera);
+  v.rgb = rgb;
+  for (int r = 0; r < depth.rows; ++r)
+    for (int c = 0; c < depth.cols; ++c) {
+      const double z = depth.at<double>(r, c);
+      if (!std::isfinite(z) || z <= 0) continue;
+      v.points.at<cv::Vec3f>(r, c) =
+          cv::Vec3f(static_cast<float>((c - camera.cx) / camera.fx * z),
+                    static_cast<float>((r - camera.cy) / camera.fy * z), static_cast<float>(z));
+    }
+  return v;
+}
+
 }  // namespace
 
 int View::valid_points() const {
@@ -204,17 +219,9 @@ View load_depth(const fs::path& depth, const fs::path& rgb, const Intrinsics& k)
       throw InputError(f.string(), "size",
                        fmt::format("{} x {} as in the intrinsics (it is {} x {})", cam.width,
                                    cam.height, m.cols, m.rows));
-  View v = empty_view(cam);
-  v.rgb = colour;
-  for (int r = 0; r < d.rows; ++r)
-    for (int c = 0; c < d.cols; ++c) {
-      const double z = d.depth() == CV_16U ? d.at<std::uint16_t>(r, c) * k.depth_scale
-                                           : static_cast<double>(d.at<float>(r, c));
-      if (!std::isfinite(z) || z <= 0) continue;
-      v.points.at<cv::Vec3f>(r, c) =
-          cv::Vec3f(static_cast<float>((c - cam.cx) / cam.fx * z),
-                    static_cast<float>((r - cam.cy) / cam.fy * z), static_cast<float>(z));
-    }
+  cv::Mat metres;
+  d.convertTo(metres, CV_64F, d.depth() == CV_16U ? k.depth_scale : 1.0);
+  View v = view_of_depth(metres, colour, cam);
   if (v.valid_points() == 0) throw InputError(depth.string(), "depth", "at least one pixel > 0");
   return v;
 }
@@ -224,16 +231,9 @@ View view_of_frame(const render::Frame& frame, const render::Camera& camera) {
   render::Camera cam = camera;
   cam.cx -= 0.5, cam.cy -= 0.5;
   cam.T_world_camera = geometry::Pose::Identity();
-  View v = empty_view(cam);
-  v.rgb = frame.rgb.clone();
-  for (int r = 0; r < frame.depth.rows; ++r)
-    for (int c = 0; c < frame.depth.cols; ++c) {
-      const float z = frame.depth.at<float>(r, c);
-      if (z <= 0) continue;
-      v.points.at<cv::Vec3f>(r, c) = cv::Vec3f(static_cast<float>((c - cam.cx) / cam.fx * z),
-                                               static_cast<float>((r - cam.cy) / cam.fy * z), z);
-    }
-  return v;
+  cv::Mat metres;
+  frame.depth.convertTo(metres, CV_64F);
+  return view_of_depth(metres, frame.rgb.clone(), cam);
 }
 
 void save_depth_png(const View& view, const fs::path& png) {

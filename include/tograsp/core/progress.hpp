@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <mutex>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace tograsp::core {
 
@@ -30,6 +32,22 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_print_;
   std::mutex mutex_;
   bool finished_ = false;
+};
+
+// Seconds per stage of a pipeline: each lap() appends (stage, time since the last lap, or since
+// construction) to `out`.
+class LapTimer {
+ public:
+  explicit LapTimer(std::vector<std::pair<std::string, double>>& out) : out_(out) {}
+  void lap(const std::string& stage) {
+    const auto now = std::chrono::steady_clock::now();
+    out_.emplace_back(stage, std::chrono::duration<double>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  std::vector<std::pair<std::string, double>>& out_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace tograsp::core

@@ -5,6 +5,8 @@
 // standard libraries.
 #include <cstdint>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace tograsp::core {
 
@@ -21,6 +23,12 @@ class Rng {
   int uniform_int(int lo, int hi);       // [lo, hi], inclusive
   double normal(double mean = 0.0, double stddev = 1.0);
   bool bernoulli(double p);
+  // Fisher-Yates: a uniformly random order of `items`, the same for the same stream state.
+  template <class T>
+  void shuffle(std::vector<T>& items) {
+    for (std::size_t i = items.size(); i-- > 1;)
+      std::swap(items[i], items[static_cast<std::size_t>(uniform_int(0, static_cast<int>(i)))]);
+  }
 
  private:
   std::uint64_t seed_;

@@ -26,6 +26,8 @@ std::vector<double> contact_density(const geometry::Mesh& mesh,
 
 // Light grey (0) through yellow to red (1); RGB in [0, 1].
 Eigen::Vector3f heat_colour(double t);
+// Green at 0.5 and above (suitable, valid), light grey below; RGB in [0, 1].
+Eigen::Vector3f suitable_colour(double t);
 
 // Two opposite views of `mesh` (objects::sheet_view of the category and its back), faces
 // coloured by colour(values[f]), with `title` on top: 512 x 256 BGR.
