@@ -1,10 +1,11 @@
 tograsp_module(core
   SOURCES core/error.cpp core/log.cpp core/rng.cpp core/files.cpp core/progress.cpp
-          core/parallel.cpp core/config.cpp core/image.cpp
+          core/parallel.cpp core/config.cpp core/image.cpp core/parts.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog opencv_core
   PRIVATE_DEPS yaml-cpp opencv_imgcodecs opencv_imgproc)
 find_package(Threads REQUIRED)
 target_link_libraries(tograsp_core PUBLIC Threads::Threads)
+target_compile_definitions(tograsp_core PRIVATE TOGRASP_VERSION="${PROJECT_VERSION}")
 
 tograsp_module(geometry
   SOURCES geometry/transform.cpp geometry/symmetry.cpp geometry/mesh.cpp geometry/mesh_io.cpp

@@ -13,6 +13,7 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/objects/library.hpp"
@@ -40,6 +41,10 @@ Shard parse_shard(const std::string& text) {
   return s;
 }
 
+bool Shard::has(const std::string& stable_id) const {
+  return static_cast<int>(core::stable_hash(stable_id) % count) == index;
+}
+
 void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
   const auto reg = ctx.categories();
   const auto rules = grasp::Rules::builtin(reg);
@@ -52,6 +57,7 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
   if (!args.category.empty()) reg.get(args.category);
   // With a task, only the categories that have it; an unknown task is an error.
   std::vector<objects::ObjectEntry> todo;
+  std::vector<std::string> all_ids;
   bool task_known = args.task.empty();
   for (const auto& e : lib.entries(args.category, args.split)) {
     const auto& cat = reg.get(e.category, (fs::path(args.lib) / e.category).string());
@@ -59,9 +65,8 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
         std::find(cat.tasks.begin(), cat.tasks.end(), args.task) == cat.tasks.end())
       continue;
     task_known = true;
-    if (static_cast<int>(core::stable_hash(e.category + "/" + e.id) % shard.count) != shard.index)
-      continue;
-    todo.push_back(e);
+    all_ids.push_back(e.category + "/" + e.id);
+    if (shard.has(all_ids.back())) todo.push_back(e);
   }
   if (!task_known) {
     if (!args.category.empty()) rules.get(reg.get(args.category), args.task);
@@ -96,7 +101,8 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
                        "a labelled object (the " + rule.name + " rule restricts parts)");
     }
   }
-  ctx.save_settings(cmd, out / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  const std::string settings = fmt::format("settings-shard{}of{}.json", shard.index, shard.count);
+  ctx.save_settings(cmd, out / settings);
   spdlog::info("planning {} grasps per object for {} objects ({} rule, {} done before)",
                args.options.per_object, jobs.size(), rule_name, todo.size() - jobs.size());
   const core::Rng root(ctx.seed);
@@ -144,6 +150,14 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
     }
     progress.tick();
   });
+  std::vector<std::string> ids, files, logs{settings};
+  for (const auto& e : todo) {
+    ids.push_back(e.category + "/" + e.id);
+    files.push_back(ids.back() + ".jsonl");
+    logs.push_back(ids.back() + ".stats.json");
+  }
+  core::write_part(out, "grasps-plan", shard.index, shard.count, ctx.shard_identity(cmd), all_ids,
+                   ids, files, {}, logs);
 }
 
 namespace {

@@ -12,6 +12,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/objects/library.hpp"
@@ -41,9 +42,10 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   const auto lib = objects::Library::open(a.lib);
   const fs::path out = fs::path(a.lib) / "stability";
   std::vector<objects::ObjectEntry> todo, all;
+  std::vector<std::string> all_ids;
   for (const auto& e : lib.entries(a.category, a.split)) {
-    if (static_cast<int>(core::stable_hash(e.category + "/" + e.id) % shard.count) != shard.index)
-      continue;
+    all_ids.push_back(e.category + "/" + e.id);
+    if (!shard.has(all_ids.back())) continue;
     all.push_back(e);
     const fs::path f = out / e.category / (e.id + ".jsonl");
     if (fs::exists(f)) {
@@ -53,8 +55,10 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     }
     todo.push_back(e);
   }
-  if (all.empty()) throw InputError(a.lib, "", "a library with objects to label");
-  ctx.save_settings(cmd, out / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  if (all_ids.empty()) throw InputError(a.lib, "", "a library with objects to label");
+  const std::string settings = fmt::format("settings-shard{}of{}.json", shard.index, shard.count),
+                    summary = fmt::format("summary-shard{}of{}.md", shard.index, shard.count);
+  ctx.save_settings(cmd, out / settings);
   const auto gripper = grasp::Gripper::builtin();
   core::Progress progress("stability label", todo.size());
   const auto t0 = std::chrono::steady_clock::now();
@@ -100,8 +104,14 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     md += fmt::format("\n{} labels in {:.1f} s: {:.1f} labels/s on {} threads\n",
                       todo.size() * a.per_object, seconds, todo.size() * a.per_object / seconds,
                       core::resolve_threads(0));
-  core::write_file_atomic(out / fmt::format("summary-shard{}of{}.md", shard.index, shard.count),
-                          md);
+  core::write_file_atomic(out / summary, md);
+  std::vector<std::string> ids, files;
+  for (const auto& e : all) {
+    ids.push_back(e.category + "/" + e.id);
+    files.push_back(ids.back() + ".jsonl");
+  }
+  core::write_part(out, "stability-label", shard.index, shard.count, ctx.shard_identity(cmd),
+                   all_ids, ids, files, {}, {settings, summary});
   return md;
 }
 

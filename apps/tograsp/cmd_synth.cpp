@@ -10,6 +10,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/core/parts.hpp"
 #include "tograsp/dataset/fhb.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
@@ -60,8 +61,18 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   const nlohmann::json sources = {{"library", fs::absolute(args.lib).string()},
                                   {"grasps", fs::absolute(args.grasps).string()}};
   const auto stats = dataset::write_dataset(sets, hand, args.config, ctx.seed, job, sources);
-  ctx.save_settings(
-      cmd, fs::path(args.out) / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  const std::string settings = fmt::format("settings-shard{}of{}.json", shard.index, shard.count);
+  ctx.save_settings(cmd, job.out / settings);
+  const int shards = dataset::read_manifest(job.out).at("shards").get<int>();
+  std::vector<std::string> all, own, files;
+  for (int s = 0; s < shards; ++s) {
+    all.push_back(fmt::format("{:05d}", s));
+    if (s % shard.count != shard.index) continue;
+    own.push_back(all.back());
+    files.push_back("shards/" + all.back());
+  }
+  core::write_part(job.out, "synth-generate", shard.index, shard.count, ctx.shard_identity(cmd),
+                   all, own, files, {"manifest.json"}, {settings});
   spdlog::info("wrote {} shards ({} samples), {} already there", stats.shards_written,
                stats.samples_written, stats.shards_skipped);
 }

@@ -26,6 +26,12 @@ struct Context {
   std::function<void()> action;
 
   objects::CategoryRegistry categories() const;
+  // The settings of `command`: global options and every option of the subcommand (given or
+  // default).
+  nlohmann::json settings(const CLI::App& command) const;
+  // What every shard of one run of `command` shares: its settings without the options that
+  // differ between shards (--shard, --resume, --out, --lib, threads).
+  nlohmann::json shard_identity(const CLI::App& command) const;
   // Logs the settings of `command` at debug level and writes them (atomically) to `file`:
   // global options, every option of the subcommand (given or default), plus `extra`.
   void save_settings(const CLI::App& command, const std::filesystem::path& file,
@@ -41,6 +47,7 @@ void sheet(const std::filesystem::path& lib, const std::string& category, int ma
 // --shard i/N; throws InputError unless 0 <= i < N.
 struct Shard {
   int index = 0, count = 1;
+  bool has(const std::string& stable_id) const;  // the id's hash falls in this shard
 };
 Shard parse_shard(const std::string& text);
 
@@ -150,6 +157,7 @@ void add_tog_commands(CLI::App& app, Context& ctx);
 void add_regions_command(CLI::App& app, Context& ctx);
 void add_grasp_commands(CLI::App& app, Context& ctx);
 void add_bench_commands(CLI::App& app, Context& ctx);
+void add_merge_command(CLI::App& app, Context& ctx);
 void add_demo_command(CLI::App& app, Context& ctx);
 
 }  // namespace tograsp::cli

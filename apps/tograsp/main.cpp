@@ -18,20 +18,33 @@ objects::CategoryRegistry Context::categories() const {
                                  : objects::CategoryRegistry::load(categories_file);
 }
 
-void Context::save_settings(const CLI::App& command, const std::filesystem::path& file,
-                            const nlohmann::json& extra) const {
+nlohmann::json Context::settings(const CLI::App& command) const {
   nlohmann::json options = nlohmann::json::object();
   for (const CLI::Option* opt : command.get_options()) {
     if (opt->get_lnames().empty() || opt->get_lnames()[0] == "help") continue;
     const auto& results = opt->results();
-    options[opt->get_lnames()[0]] =
-        results.empty() ? nlohmann::json(opt->get_default_str()) : nlohmann::json(results);
+    // One value is stored as a string whether given or default, so that shards compare alike.
+    options[opt->get_lnames()[0]] = results.empty()       ? nlohmann::json(opt->get_default_str())
+                                    : results.size() == 1 ? nlohmann::json(results.front())
+                                                          : nlohmann::json(results);
   }
-  nlohmann::json s = {{"command", command.get_name()},
-                      {"seed", seed},
-                      {"threads", core::default_threads()},
-                      {"categories", categories_file.empty() ? "<builtin>" : categories_file},
-                      {"options", options}};
+  return {{"command", command.get_name()},
+          {"seed", seed},
+          {"threads", core::default_threads()},
+          {"categories", categories_file.empty() ? "<builtin>" : categories_file},
+          {"options", options}};
+}
+
+nlohmann::json Context::shard_identity(const CLI::App& command) const {
+  nlohmann::json s = settings(command);
+  s.erase("threads");
+  for (const char* key : {"shard", "resume", "out", "lib", "threads"}) s["options"].erase(key);
+  return s;
+}
+
+void Context::save_settings(const CLI::App& command, const std::filesystem::path& file,
+                            const nlohmann::json& extra) const {
+  nlohmann::json s = settings(command);
   s.update(extra);
   const std::string text = s.dump(2);
   spdlog::debug("settings of '{}': {}", command.get_name(), text);
@@ -44,7 +57,7 @@ int main(int argc, char** argv) {
   using namespace tograsp;
   cli::Context ctx;
   CLI::App app{"tograsp: task-oriented grasping learned from human activity images"};
-  app.set_version_flag("--version", "tograsp 0.1.0");
+  app.set_version_flag("--version", "tograsp " TOGRASP_VERSION);
   app.require_subcommand(1);
   app.fallthrough();
   app.option_defaults()->always_capture_default();
@@ -66,6 +79,7 @@ int main(int argc, char** argv) {
   cli::add_regions_command(app, ctx);
   cli::add_grasp_commands(app, ctx);
   cli::add_bench_commands(app, ctx);
+  cli::add_merge_command(app, ctx);
   cli::add_demo_command(app, ctx);
   try {
     app.parse(argc, argv);

@@ -207,19 +207,23 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
         progress.tick();
       },
       workers);
-  if (job.activity) {
-    // Once every shard is there, the single label file and ground-truth file of the layout.
-    std::string labels, truth;
-    for (int sh = 0; sh < shards; ++sh) {
-      const fs::path dir = job.out / "shards" / fmt::format("{:05d}", sh);
-      if (!fs::exists(dir / "labels.txt", ec)) return stats;
-      labels += core::read_file(dir / "labels.txt");
-      truth += core::read_file(dir / "ground_truth.jsonl");
-    }
-    core::write_file_atomic(job.out / "labels.txt", labels);
-    core::write_file_atomic(job.out / "ground_truth.jsonl", truth);
-  }
+  if (job.activity) finish_activity(job.out);
   return stats;
+}
+
+bool finish_activity(const fs::path& dataset) {
+  const int shards = read_manifest(dataset).at("shards").get<int>();
+  std::string labels, truth;
+  std::error_code ec;
+  for (int sh = 0; sh < shards; ++sh) {
+    const fs::path dir = dataset / "shards" / fmt::format("{:05d}", sh);
+    if (!fs::exists(dir / "labels.txt", ec)) return false;
+    labels += core::read_file(dir / "labels.txt");
+    truth += core::read_file(dir / "ground_truth.jsonl");
+  }
+  core::write_file_atomic(dataset / "labels.txt", labels);
+  core::write_file_atomic(dataset / "ground_truth.jsonl", truth);
+  return true;
 }
 
 }  // namespace tograsp::dataset

@@ -12,6 +12,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/activity.hpp"
@@ -31,7 +32,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr int kMineFormat = 1;
+constexpr int kMineFormat = 2;
 
 std::string chunk_file(int k) {
   return fmt::format("{:05d}.jsonl", k);
@@ -47,6 +48,7 @@ json run_description(const MineOptions& o) {
   const std::string ckpt = (o.hops_model / "last.pt.json").string();
   return {{"format", kMineFormat},
           {"images", fs::absolute(o.images).lexically_normal().string()},
+          {"labels", fs::absolute(o.labels).lexically_normal().string()},
           {"labels_hash", fmt::format("{:016x}", core::stable_hash(core::read_file(o.labels)))},
           {"hops_model", fs::absolute(o.hops_model).lexically_normal().string()},
           {"hops_checkpoint_hash",
@@ -469,19 +471,46 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
     }
     miner.log_timings(static_cast<int>(total));
   }
-  std::vector<json> records;
+  std::vector<std::string> all, own, files, logs;
   for (int k = 0; k < s.chunks; ++k) {
-    const fs::path f = chunks / chunk_file(k);
-    if (!fs::exists(f)) {
+    all.push_back(chunk_file(k));
+    if (k % o.shard_count != o.shard_index) continue;
+    own.push_back(all.back());
+    files.push_back("chunks/" + all.back());
+    for (int i = k * o.chunk; i < std::min(s.images, (k + 1) * o.chunk); ++i)
+      logs.push_back(fmt::format("overlays/{:06d}.png", images[i].line));
+  }
+  core::write_part(o.out, "mine", o.shard_index, o.shard_count, description, all, own, files,
+                   {"mine.json"}, logs);
+  for (int k = 0; k < s.chunks; ++k) {
+    if (!fs::exists(chunks / chunk_file(k))) {
       spdlog::info("mine: shard {}/{} done; chunk {} of {} is still missing, outputs wait for it",
                    o.shard_index, o.shard_count, k, s.chunks);
       return s;
     }
-    for (auto& r : core::read_jsonl(f)) records.push_back(std::move(r));
   }
-  const MineStats out = write_outputs(o, records, reg);
+  const MineStats out = finish(o.out, s.chunks, reg);
   s.mined = out.mined, s.rejected = out.rejected, s.complete = true;
   return s;
+}
+
+MineStats finish(const fs::path& out, int chunks, const objects::CategoryRegistry& reg) {
+  const fs::path run_file = out / "mine.json";
+  MineOptions o;
+  o.out = out;
+  try {
+    const json d = json::parse(core::read_file(run_file));
+    o.labels = d.at("labels").get<std::string>();
+    o.library = d.at("library").get<std::string>();
+  } catch (const json::exception&) {
+    throw InputError(run_file.string(), "",
+                     "a mining run description of format " + std::to_string(kMineFormat));
+  }
+  std::vector<json> records;
+  for (int k = 0; k < chunks; ++k)
+    for (auto& r : core::read_jsonl(out / "chunks" / chunk_file(k)))
+      records.push_back(std::move(r));
+  return write_outputs(o, records, reg);
 }
 
 }  // namespace tograsp::mine

@@ -1,8 +1,10 @@
 # One CTest case per line of cases.txt: bad inputs must fail cleanly (see run_case.sh).
-file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt lines REGEX "^[a-z_]+ \\|")
+# Only the names are taken into a CMake list: the patterns' brackets would break its splitting.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt cases)
+string(REGEX MATCHALL "\n[a-z_]+ \\|" heads "\n${cases}")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt)
-foreach(line IN LISTS lines)
-  string(REGEX MATCH "^[a-z_]+" name "${line}")
+foreach(head IN LISTS heads)
+  string(REGEX MATCH "[a-z_]+" name "${head}")
   add_test(NAME cli.${name}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_case.sh $<TARGET_FILE:tograsp>
                    ${CMAKE_CURRENT_SOURCE_DIR}/cases.txt ${name})
@@ -11,6 +13,7 @@ endforeach()
 add_test(NAME cli.reproducible
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/reproducible.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.hops COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hops.sh $<TARGET_FILE:tograsp>)
+add_test(NAME cli.shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.mine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mine.sh $<TARGET_FILE:tograsp>)
 # The CLI links Ceres, whose Debian package drags in ATLAS: LibTorch must still get OpenBLAS.
 add_test(NAME cli.fast_blas

@@ -66,6 +66,11 @@ same() {  # the outputs of two runs, byte for byte
 [[ ! -e "$work/two/summary.md" ]] || { echo "FAIL: outputs before every shard was done"; exit 1; }
 "$tograsp" $q $m --out "$work/two" --shard 0/2
 same "$work/two"
+"$tograsp" $q merge "$work/two" > /dev/null
+# Shards on machines without a shared folder, merged afterwards.
+for i in 0 1; do "$tograsp" $q $m --out "$work/part$i" --shard $i/2; done
+"$tograsp" $q merge "$work/part0" "$work/part1" --out "$work/merged" > /dev/null
+same "$work/merged"
 
 # Killed once some chunks are written, then resumed.
 "$tograsp" $q $m --out "$work/killed" &
@@ -88,5 +93,5 @@ for x, y in zip(a, b):
     assert x == y, (x, y)
 P
 done
-echo "ok: records for every image, no_hand for a blank one, refuse, shards = one run," \
-  "resume after a kill with $done_chunks chunks written = one run"
+echo "ok: records for every image, no_hand for a blank one, refuse, shards = one run" \
+  "(shared or merged folders), resume after a kill with $done_chunks chunks written = one run"

@@ -54,6 +54,20 @@ fi
 if [[ "$args" == *IN/lib1/grasps* ]]; then
   "$tograsp" --log-level off grasps plan --lib "$IN/lib1" --per-object 1
 fi
+# Shards of a grasps plan run: both parts, a part of another run, a copy with a cut output, and
+# a corrupt record.
+if [[ "$args" == *IN/pg* ]]; then
+  "$tograsp" --log-level off objects generate --category knife --count 2 --out "$IN/pglib"
+  for i in 0 1; do
+    "$tograsp" --log-level off grasps plan --lib "$IN/pglib" --per-object 1 --shard $i/2 --out "$IN/pg$i"
+    cp -r "$IN/pg$i" "$IN/pgt$i"
+  done
+  "$tograsp" --log-level off grasps plan --lib "$IN/pglib" --per-object 2 --shard 1/2 --out "$IN/pgx1"
+  f=$(find "$IN"/pgt? -name '*_000?.jsonl' | head -1)
+  truncate -s 10 "$f"
+fi
+mkdir -p "$IN/badpart/parts"
+printf '{"format": 1, "stage": ' > "$IN/badpart/parts/mine-0of1.json"
 # Robot-side inputs: an organised 32 x 24 cloud of a plane (no tag in its grey image), an
 # all-NaN cloud, bad intrinsics and robot files, and a simulated view.
 {

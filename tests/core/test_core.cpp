@@ -10,6 +10,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/parts.hpp"
 #include "tograsp/core/rng.hpp"
 
 namespace tograsp::core {
@@ -133,6 +134,72 @@ TEST(Config, RejectsWrongTypesUnknownKeysAndBadYaml) {
   EXPECT_THROW(Config::parse("a: [1, 2\n", "bad.yaml"), InputError);
   EXPECT_THROW(Config::parse("- 1\n- 2\n", "list.yaml"), InputError);
   EXPECT_THROW(cfg.section("count"), InputError);
+}
+
+// The message of the InputError `f` throws, or "" if it throws none.
+template <class F>
+std::string input_error(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Parts, MergeCopiesCompleteShardsAndRefusesOverlapsAndGaps) {
+  TempDir tmp;
+  const std::vector<std::string> all{"a", "b", "c"};
+  const nlohmann::json id = {{"config", 1}};
+  // write_part(dir, ...items): one output file per item, under dir/out/.
+  auto part = [&](const std::string& dir, int index, std::vector<std::string> items,
+                  nlohmann::json identity) {
+    std::vector<std::string> files;
+    for (const auto& i : items) {
+      write_file_atomic(tmp / dir / "out" / i, "data of " + i);
+      files.push_back("out/" + i);
+    }
+    write_file_atomic(tmp / dir / "common.txt", "same");
+    write_part(tmp / dir, "stage", index, 2, identity, all, items, files, {"common.txt"}, {});
+  };
+  part("p0", 0, {"a", "c"}, id);
+  part("p1", 1, {"b"}, id);
+  int finished = 0;
+  const auto r = merge_parts({tmp / "p0", tmp / "p1"}, tmp / "m",
+                             [&](const fs::path& dir, const std::string& stage, std::size_t n) {
+                               EXPECT_TRUE(fs::exists(dir / "out" / "b"));
+                               EXPECT_EQ(stage, "stage");
+                               EXPECT_EQ(n, 3u);
+                               ++finished;
+                             });
+  EXPECT_EQ(finished, 1);
+  EXPECT_FALSE(r.in_place);
+  EXPECT_EQ(r.count, 2);
+  EXPECT_EQ(read_file(tmp / "m" / "out" / "c"), "data of c");
+  EXPECT_EQ(read_file(tmp / "m" / "common.txt"), "same");
+  EXPECT_TRUE(fs::exists(tmp / "m" / "parts" / "stage-merged.json"));
+
+  // An item in two shards; an item in none; another configuration; a common file that differs.
+  part("q1", 1, {"b", "c"}, id);
+  EXPECT_NE(input_error([&] {
+              check_parts({tmp / "p0", tmp / "q1"});
+            }).find("items: expected 'c' in one shard only"),
+            std::string::npos);
+  part("r1", 1, {}, id);
+  EXPECT_NE(input_error([&] {
+              check_parts({tmp / "p0", tmp / "r1"});
+            }).find("total: expected 3 items over the shards, found 2"),
+            std::string::npos);
+  part("s1", 1, {"b"}, {{"config", 2}});
+  EXPECT_NE(input_error([&] {
+              check_parts({tmp / "p0", tmp / "s1"});
+            }).find("identity.config"),
+            std::string::npos);
+  write_file_atomic(tmp / "p1" / "common.txt", "not the same");
+  EXPECT_NE(input_error([&] {
+              check_parts({tmp / "p0", tmp / "p1"});
+            }).find("common.txt: expected the content its shard record names"),
+            std::string::npos);
 }
 
 TEST(Parallel, VisitsEveryIndexOnceAndRethrows) {

@@ -51,4 +51,9 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
                          const SynthConfig& config, std::uint64_t seed, const WriteJob& job,
                          const nlohmann::json& sources);
 
+// Of an activity set whose shards are all there: writes the root's labels.txt and
+// ground_truth.jsonl, the shards' in order, and returns true; false while a shard is missing.
+// Throws InputError for a bad manifest.
+bool finish_activity(const std::filesystem::path& dataset);
+
 }  // namespace tograsp::dataset

@@ -45,6 +45,11 @@ struct MineStats {
 // chunks but no --resume.
 MineStats mine(const MineOptions& options, const objects::CategoryRegistry& categories);
 
+// The outputs of a run whose `chunks` chunks are all in `out` (for instance merged from shards
+// on several machines), from its mine.json. Throws InputError if that or a chunk is missing.
+MineStats finish(const std::filesystem::path& out, int chunks,
+                 const objects::CategoryRegistry& categories);
+
 // The hand pose in the object frame from camera-frame poses: T_camera_object^-1 T_camera_hand.
 geometry::Pose object_frame(const geometry::Pose& T_camera_object,
                             const geometry::Pose& T_camera_hand);
