@@ -23,6 +23,7 @@ PACKAGES=(
   libtorch-dev             # networks (CPU)
   libopenblas0-openmp      # without it LibTorch uses the reference BLAS, 20-40x slower
   libgloo-dev              # headers of the c10d Gloo process group (data-parallel training)
+  slurmctld slurmd slurm-client munge  # the Slurm job arrays' test (a cluster on localhost)
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 

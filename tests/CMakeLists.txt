@@ -19,3 +19,7 @@ add_subdirectory(cli)
 tograsp_test(robot SOURCES robot/test_robot.cpp DEPS tograsp::objects)
 target_compile_definitions(test_robot PRIVATE TOGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tograsp_test(eval SOURCES eval/test_eval.cpp DEPS tograsp::objects)
+
+# scripts/slurm on a single-node Slurm this test starts (skipped without Slurm or root).
+add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm.sh $<TARGET_FILE:tograsp>)
+set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
