@@ -332,6 +332,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
                "Ablation (Fig. 7): no object-informed hand refinement");
   tr->add_flag("--hand-joints", joints,
                "Ablation (Fig. 8): H-JP, joint positions as the hand input");
+  add_dist_options(tr, t.dist);
   tr->callback([&ctx, tr] {
     ctx.action = [&ctx, tr] {
       t.data = data;
@@ -341,7 +342,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       t.network.object_uses_hand = !no_hand;
       t.network.hand_refinement = !no_refine;
       t.network.hand_as_joints = joints;
+      resolve_dist(*tr, t.dist);
       const auto s = nets::train_hops(t);
+      if (t.dist.rank != 0) return;  // rank 0 writes
       ctx.save_settings(*tr, std::filesystem::path(out) / "settings.json");
       spdlog::info("{} epochs, last train loss {:.4f}, validation {:.4f}, {:.1f} samples/s",
                    s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);

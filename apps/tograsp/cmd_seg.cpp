@@ -80,11 +80,14 @@ void add_seg_commands(CLI::App& app, Context& ctx) {
   tr->add_flag("--resume", t.resume, "Continue from the last checkpoint in --out");
   static bool no_augment = false;
   tr->add_flag("--no-augment", no_augment, "No colour jitter or flips");
+  add_dist_options(tr, t.dist);
   tr->callback([&ctx, tr] {
     ctx.action = [&ctx, tr] {
       t.seed = ctx.seed;
       t.augment = !no_augment;
+      resolve_dist(*tr, t.dist);
       const auto s = nets::train_seg(t);
+      if (t.dist.rank != 0) return;  // rank 0 writes
       ctx.save_settings(*tr, t.out / "settings.json");
       spdlog::info("{} epochs, last train loss {:.4f}, validation {:.4f}, {:.1f} samples/s",
                    s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);

@@ -63,7 +63,6 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   const auto lib = objects::Library::open(a.lib);
   a.train.out = a.out;
   a.train.seed = ctx.seed;
-  a.train.dist.check();
   const bool task = kind == nets::TogKind::kTask;
   if (task && !a.grasps.empty() && !a.mined.empty())
     throw InputError("togt train", "--grasps, --mined", "one of them");
@@ -170,15 +169,11 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   static std::map<std::string, bool> unbalanced;
   tr->add_flag("--no-balance", unbalanced[name],
                "Plain cross-entropy (default: positives weighted by negatives / positives)");
-  tr->add_option("--dist-world", a.train.dist.world,
-                 "Data-parallel processes (default: WORLD_SIZE, else 1)");
-  tr->add_option("--dist-rank", a.train.dist.rank, "This process's rank (default: RANK)");
-  tr->add_option("--dist-store", a.train.dist.store,
-                 "host:port of rank 0's store (default: MASTER_ADDR:MASTER_PORT)");
+  add_dist_options(tr, a.train.dist);
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {
       a.train.balance = !unbalanced[name];
-      if (tr->count("--dist-world") == 0) a.train.dist = nets::DistOptions::from_env();
+      resolve_dist(*tr, a.train.dist);
       tog_train(*tr, ctx, a, kind);
     };
   });

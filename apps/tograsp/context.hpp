@@ -44,6 +44,12 @@ void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::st
 void sheet(const std::filesystem::path& lib, const std::string& category, int max_per_category,
            int columns, bool voxels, const std::filesystem::path& png);
 
+// --dist-world, --dist-rank, --dist-store and --accumulate on a training command.
+void add_dist_options(CLI::App* command, nets::DistOptions& dist);
+// The options as given, else WORLD_SIZE, RANK, MASTER_ADDR and MASTER_PORT (accumulate kept).
+// Throws InputError for malformed values.
+void resolve_dist(const CLI::App& command, nets::DistOptions& dist);
+
 // --shard i/N; throws InputError unless 0 <= i < N.
 struct Shard {
   int index = 0, count = 1;

@@ -35,6 +35,26 @@ nlohmann::json Context::settings(const CLI::App& command) const {
           {"options", options}};
 }
 
+void add_dist_options(CLI::App* command, nets::DistOptions& dist) {
+  command->add_option("--dist-world", dist.world,
+                      "Data-parallel processes (default: WORLD_SIZE, else 1)");
+  command->add_option("--dist-rank", dist.rank, "This process's rank (default: RANK)");
+  command->add_option("--dist-store", dist.store,
+                      "host:port of rank 0's store (default: MASTER_ADDR:MASTER_PORT)");
+  command->add_option("--accumulate", dist.accumulate,
+                      "Shares per rank of each batch, gradients summed (the memory of a smaller "
+                      "batch; 2 ranks = 1 process with --accumulate 2)");
+}
+
+void resolve_dist(const CLI::App& command, nets::DistOptions& dist) {
+  if (command.count("--dist-world") == 0) {
+    const int accumulate = dist.accumulate;
+    dist = nets::DistOptions::from_env();
+    dist.accumulate = accumulate;
+  }
+  dist.check();
+}
+
 nlohmann::json Context::shard_identity(const CLI::App& command) const {
   nlohmann::json s = settings(command);
   s.erase("threads");

@@ -9,5 +9,6 @@ set -euo pipefail
 MASTER_ADDR=$(scontrol show hostnames "$SLURM_JOB_NODELIST" | head -n 1)
 export MASTER_ADDR MASTER_PORT=${MASTER_PORT:-29500} WORLD_SIZE=$SLURM_NTASKS
 threads=()
-[[ -n ${SLURM_CPUS_PER_TASK:-} ]] && threads=(--threads "$SLURM_CPUS_PER_TASK")
+[[ -n ${SLURM_CPUS_PER_TASK:-} && " $* " != *" --threads "* ]] &&
+  threads=(--threads "$SLURM_CPUS_PER_TASK")
 exec srun bash -c 'RANK=$SLURM_PROCID exec "$0" "$@"' "${TOGRASP:-tograsp}" "${threads[@]}" "$@"

@@ -53,4 +53,8 @@ void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body, i
   if (error) std::rethrow_exception(error);
 }
 
+std::pair<std::size_t, std::size_t> share(std::size_t n, std::size_t parts, std::size_t k) {
+  return {n * k / parts, n * (k + 1) / parts};
+}
+
 }  // namespace tograsp::core

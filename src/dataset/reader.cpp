@@ -8,6 +8,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/parallel.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/synth.hpp"
 #include "tograsp/dataset/writer.hpp"
@@ -96,20 +97,21 @@ void Reader::produce(int epoch) {
     std::iota(order.begin(), order.end(), 0);
     if (options_.shuffle) {
       core::Rng rng = core::Rng(options_.seed).derive("epoch/" + std::to_string(epoch));
-      for (std::size_t i = order.size(); i > 1; --i)
-        std::swap(order[i - 1], order[rng.next_u64() % i]);
+      rng.shuffle(order);
     }
     for (std::size_t start = 0; start < order.size(); start += options_.batch_size) {
-      const std::vector<std::size_t> items(
-          order.begin() + start,
-          order.begin() + std::min(order.size(), start + options_.batch_size));
-      Batch b = make_batch(items, epoch);
-      std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(
-          lock, [&] { return stopping_ || static_cast<int>(queue_.size()) < options_.prefetch; });
-      if (stopping_) return;
-      queue_.push_back(std::move(b));
-      changed_.notify_all();
+      const std::size_t n = std::min(order.size() - start, std::size_t(options_.batch_size));
+      for (int k = options_.share_first; k < options_.share_first + options_.share_count; ++k) {
+        const auto [lo, hi] = core::share(n, options_.shares, k);
+        Batch b = make_batch({order.begin() + start + lo, order.begin() + start + hi}, epoch);
+        b.global_size = static_cast<int>(n);
+        std::unique_lock<std::mutex> lock(mutex_);
+        changed_.wait(
+            lock, [&] { return stopping_ || static_cast<int>(queue_.size()) < options_.prefetch; });
+        if (stopping_) return;
+        queue_.push_back(std::move(b));
+        changed_.notify_all();
+      }
     }
   } catch (...) {
     std::lock_guard<std::mutex> lock(mutex_);

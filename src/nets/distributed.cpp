@@ -7,6 +7,7 @@
 #include <cstdlib>
 
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/parallel.hpp"
 
 namespace tograsp::nets {
 
@@ -51,8 +52,22 @@ DistOptions DistOptions::from_env() {
   return d;
 }
 
+std::vector<std::pair<std::size_t, std::size_t>> DistOptions::shares(std::size_t n) const {
+  std::vector<std::pair<std::size_t, std::size_t>> out;
+  const auto parts = static_cast<std::size_t>(world) * static_cast<std::size_t>(accumulate);
+  for (int k = 0; k < accumulate; ++k)
+    out.push_back(core::share(n, parts, static_cast<std::size_t>(rank * accumulate + k)));
+  return out;
+}
+
+std::mutex& init_mutex() {
+  static std::mutex m;
+  return m;
+}
+
 void DistOptions::check() const {
   if (world < 1) throw InputError("--dist-world", std::to_string(world), "at least 1");
+  if (accumulate < 1) throw InputError("--accumulate", std::to_string(accumulate), "at least 1");
   if (rank < 0 || rank >= world)
     throw InputError("--dist-rank", std::to_string(rank), "a rank in [0, world)");
   if (enabled()) host_port(store, "--dist-store");
@@ -71,12 +86,12 @@ ProcessGroup::ProcessGroup(const DistOptions& o)
   so.port = static_cast<std::uint16_t>(port);
   so.isServer = o.rank == 0;
   so.numWorkers = o.world;
-  so.timeout = std::chrono::seconds(120);
+  so.timeout = std::chrono::minutes(10);  // the ranks of a Slurm job start within this
   try {
     impl_->store = c10::make_intrusive<c10d::TCPStore>(host, so);
     auto go = c10d::ProcessGroupGloo::Options::create();
     go->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(host));
-    go->timeout = std::chrono::seconds(120);
+    go->timeout = std::chrono::minutes(30);  // the others wait while rank 0 validates
     impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, o.rank, o.world, go);
   } catch (const std::exception& e) {
     throw core::IoError("--dist-store " + o.store + ": cannot join the process group (" + e.what() +
@@ -87,21 +102,27 @@ ProcessGroup::ProcessGroup(const DistOptions& o)
 ProcessGroup::~ProcessGroup() = default;
 
 void ProcessGroup::sum_gradients(const std::vector<torch::Tensor>& parameters) {
-  std::vector<torch::Tensor> grads;
+  // One flat buffer, one collective per step: every gradient (zeros where this rank has none)
+  // and a flag per parameter, so that a gradient no rank has stays undefined, as in one process.
+  std::vector<torch::Tensor> parts;
   for (const auto& p : parameters)
-    if (p.grad().defined()) grads.push_back(p.grad());
-  // One flat buffer: one collective per step instead of one per tensor.
-  auto flat = torch::cat([&] {
-    std::vector<torch::Tensor> v;
-    for (const auto& g : grads) v.push_back(g.reshape({-1}));
-    return v;
-  }());
-  std::vector<torch::Tensor> io = {flat};
+    parts.push_back(p.grad().defined() ? p.grad().reshape({-1}) : torch::zeros({p.numel()}));
+  std::vector<float> flags;
+  for (const auto& p : parameters) flags.push_back(p.grad().defined() ? 1.f : 0.f);
+  parts.push_back(torch::tensor(flags));
+  std::vector<torch::Tensor> io = {torch::cat(parts)};
   impl_->group->allreduce(io)->wait();
+  const auto& flat = io.front();
+  const float* any =
+      flat.data_ptr<float>() + (flat.numel() - static_cast<int64_t>(parameters.size()));
   int64_t at = 0;
-  for (auto& g : grads) {
-    const int64_t n = g.numel();
-    g.copy_(flat.slice(0, at, at + n).view_as(g));
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    auto p = parameters[i];
+    const int64_t n = p.numel();
+    if (any[i] > 0)
+      p.mutable_grad() = flat.slice(0, at, at + n).view_as(p).clone();
+    else
+      p.mutable_grad() = torch::Tensor();
     at += n;
   }
 }

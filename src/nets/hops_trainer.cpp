@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -20,6 +21,7 @@
 #include "tograsp/objects/library.hpp"
 
 #include "checkpoint.hpp"
+#include "distributed.hpp"
 
 namespace tograsp::nets {
 
@@ -84,8 +86,13 @@ TrainSummary train_hops(const TrainOptions& o) {
   const std::vector<std::string> categories = reg.names();
   VoxelCache voxels(manifest);
 
-  torch::manual_seed(o.seed);
-  HopsNet net(net_options);
+  o.dist.check();
+  HopsNet net{nullptr};
+  {
+    const std::lock_guard<std::mutex> hold(init_mutex());
+    torch::manual_seed(o.seed);
+    net = HopsNet(net_options);
+  }
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   const fs::path ckpt = o.out / "last.pt", opt_file = o.out / "last.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
@@ -104,7 +111,12 @@ TrainSummary train_hops(const TrainOptions& o) {
   ro.batch_size = o.batch_size;
   ro.seed = o.seed;
   ro.augment = o.augment;
+  ro.shares = o.dist.world * o.dist.accumulate;
+  ro.share_first = o.dist.rank * o.dist.accumulate;
+  ro.share_count = o.dist.accumulate;
   dataset::Reader train(o.data, ro);
+  ro.shares = ro.share_count = 1;
+  ro.share_first = 0;
   ro.split = "val";
   ro.augment = false;
   ro.shuffle = false;
@@ -114,6 +126,16 @@ TrainSummary train_hops(const TrainOptions& o) {
   } catch (const InputError&) {
     spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
   }
+  std::unique_ptr<ProcessGroup> group;
+  if (o.dist.enabled()) {
+    group = std::make_unique<ProcessGroup>(o.dist);
+    group->broadcast(net->parameters());
+  }
+  const bool lead = o.dist.rank == 0;
+  const auto step = [&] {
+    if (group) group->sum_gradients(net->parameters());
+    adam.step();
+  };
   auto sym = [&](const std::string& c) { return symmetry_for(reg, c); };
   const hand::HandModel hand_model(grasp::builtin_hand_config().hand_length);
   const auto keypoints_of = [&](const torch::Tensor& p, const torch::Tensor& w,
@@ -132,17 +154,27 @@ TrainSummary train_hops(const TrainOptions& o) {
     net->train(learn);
     std::optional<torch::NoGradGuard> no_grad;
     if (!learn) no_grad.emplace();
-    double sum = 0;
+    double sum = 0, seen = 0;
     int batches = 0;
     reader.start_epoch(epoch);
     dataset::Batch b;
-    core::Rng rng = core::Rng(o.seed).derive("hand-noise/" + std::to_string(epoch));
-    while (reader.next(b)) {
+    // One step per global batch: this rank's shares (one batch each), their gradients summed
+    // over shares and ranks; each loss is weighted by its share of the global batch.
+    const int shares = learn ? o.dist.accumulate : 1;
+    for (int k = 0; reader.next(b); k = (k + 1) % shares) {
+      if (learn && k == 0) adam.zero_grad();
+      if (b.size == 0) {
+        if (learn && k == shares - 1) step();
+        continue;
+      }
       HopsInput in = to_input(b);
       const HopsTargets t = to_targets(b);
       if (learn) {
         std::vector<float> noise(static_cast<std::size_t>(9 * b.size));
         for (int i = 0; i < b.size; ++i) {
+          // Per sample, so that ranks and shares draw what one process draws.
+          core::Rng rng =
+              core::Rng(o.seed).derive(fmt::format("hand-noise/{}/{}", epoch, b.index[i]));
           const double k = o.hand_noise_deg * M_PI / 180;
           const Eigen::Matrix3f r =
               geometry::rotation_from_euler(
@@ -182,9 +214,9 @@ TrainSummary train_hops(const TrainOptions& o) {
         total = total + torch::binary_cross_entropy_with_logits(net->match_logits(shape, dm), same);
       }
       if (learn) {
-        adam.zero_grad();
+        total = total * (static_cast<double>(b.size) / b.global_size);
         total.backward();
-        adam.step();
+        if (k == shares - 1) step();
       }
       if (metrics) {
         metrics->hand_mm +=
@@ -203,9 +235,14 @@ TrainSummary train_hops(const TrainOptions& o) {
         }
       }
       sum += total.item<double>();
-      ++batches;
-      if (samples) *samples += static_cast<std::size_t>(b.size);
+      batches += learn ? 0 : 1;
+      seen += b.size;
     }
+    if (learn) {  // the losses and samples of every rank
+      batches = reader.batches_per_epoch();
+      if (group) sum = group->sum(sum), seen = group->sum(seen);
+    }
+    if (samples) *samples += static_cast<std::size_t>(seen);
     return batches ? sum / batches : 0.0;
   };
   TrainSummary summary;
@@ -215,6 +252,9 @@ TrainSummary train_hops(const TrainOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     const double train_loss = run(train, epoch, true, &samples, nullptr);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    if (!lead) continue;  // rank 0 validates and writes
     Validation v;
     const double val_loss = val ? run(*val, 0, false, nullptr, &v) : train_loss;
     train_curve.push_back(train_loss);
@@ -233,8 +273,6 @@ TrainSummary train_hops(const TrainOptions& o) {
     core::write_curves_png(o.out / "training.png", train_curve, val_curve);
     spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f} ({})", epoch, train_loss,
                  val_loss, entry.dump());
-    summary.epochs_run++;
-    summary.last_train_loss = train_loss;
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

@@ -1,9 +1,11 @@
 #include "tograsp/nets/seg.hpp"
 
+#include <ATen/CPUGeneratorImpl.h>
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
 #include <chrono>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,6 +21,7 @@
 #include "tograsp/objects/category.hpp"
 
 #include "checkpoint.hpp"
+#include "distributed.hpp"
 
 namespace tograsp::nets {
 
@@ -169,8 +172,13 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   const auto classes = seg_classes(objects::CategoryRegistry::builtin().names());
   const fs::path ckpt = o.out / "seg.pt", opt_file = o.out / "seg.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  torch::manual_seed(o.seed);
-  SegNet net(o.width, static_cast<int>(classes.size()));
+  o.dist.check();
+  SegNet net{nullptr};
+  {
+    const std::lock_guard<std::mutex> hold(init_mutex());
+    torch::manual_seed(o.seed);
+    net = SegNet(o.width, static_cast<int>(classes.size()));
+  }
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   int start = 0;
   std::string log;
@@ -191,7 +199,8 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     log = read_metrics_log(log_file, train_curve, val_curve);
     spdlog::info("resuming after epoch {}", start - 1);
   }
-  fs::create_directories(o.out);
+  const bool lead = o.dist.rank == 0;
+  if (lead) fs::create_directories(o.out);
   const SegData train = load_split(o.data, "train", o.input_size, o.limit, classes);
   std::optional<SegData> val;
   try {
@@ -208,6 +217,11 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     return torch::nn::functional::cross_entropy(
         logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(weights));
   };
+  std::unique_ptr<ProcessGroup> group;
+  if (o.dist.enabled()) {
+    group = std::make_unique<ProcessGroup>(o.dist);
+    group->broadcast(net->parameters());
+  }
   SegTrainSummary summary;
   double seconds = 0;
   std::size_t samples = 0;
@@ -215,32 +229,48 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   for (int epoch = start; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
-    torch::manual_seed(core::stable_hash("seg/epoch/" + std::to_string(epoch)) ^ o.seed);
-    const auto order = torch::randperm(n, torch::kLong);
+    // The epoch's order and augmentation from its own generator, the same on every rank.
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(
+        core::stable_hash("seg/epoch/" + std::to_string(epoch)) ^ o.seed);
+    const auto order = torch::randperm(n, gen, torch::kLong);
     double sum = 0;
     int batches = 0;
     for (int64_t first = 0; first < n; first += bs) {
       const auto idx = order.slice(0, first, std::min(n, first + bs));
+      const int64_t b = idx.size(0);
       auto x = normalise(train.x.index_select(0, idx));
       auto y = train.y.index_select(0, idx);
       if (o.augment) {
-        const int64_t b = x.size(0);
-        const auto contrast = torch::empty({b, 1, 1, 1}).uniform_(0.8, 1.2);
-        const auto brightness = torch::empty({b, 1, 1, 1}).uniform_(-0.2, 0.2);
-        const auto tint = torch::empty({b, 3, 1, 1}).uniform_(-0.1, 0.1);
+        const auto contrast = torch::empty({b, 1, 1, 1}).uniform_(0.8, 1.2, gen);
+        const auto brightness = torch::empty({b, 1, 1, 1}).uniform_(-0.2, 0.2, gen);
+        const auto tint = torch::empty({b, 3, 1, 1}).uniform_(-0.1, 0.1, gen);
         x = (x * contrast + brightness + tint).clamp(-1, 1);
-        if (torch::rand({1}).item<float>() < 0.5f) x = x.flip({3}), y = y.flip({2});
+        if (torch::rand({1}, gen).item<float>() < 0.5f) x = x.flip({3}), y = y.flip({2});
       }
-      const auto loss = loss_of(net->forward(x), y);
+      // This rank's shares; losses weighted by their share of the batch, gradients summed.
       adam.zero_grad();
-      loss.backward();
+      double step = 0;
+      for (const auto& [lo, hi] : o.dist.shares(static_cast<std::size_t>(b))) {
+        if (hi == lo) continue;
+        const auto rows = [&](const torch::Tensor& t) {
+          return t.slice(0, static_cast<int64_t>(lo), static_cast<int64_t>(hi));
+        };
+        const auto loss = loss_of(net->forward(rows(x)), rows(y)) *
+                          (static_cast<double>(hi - lo) / static_cast<double>(b));
+        loss.backward();
+        step += loss.item<double>();
+      }
+      if (group) group->sum_gradients(net->parameters());
       adam.step();
-      sum += loss.item<double>();
+      sum += group ? group->sum(step) : step;
       ++batches;
-      samples += static_cast<std::size_t>(idx.size(0));
+      samples += static_cast<std::size_t>(b);
     }
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double train_loss = sum / std::max(1, batches);
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    if (!lead) continue;  // rank 0 validates and writes
     double val_loss = train_loss;
     if (val) {
       torch::NoGradGuard no_grad;
@@ -260,8 +290,6 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
         val_loss, log, train_curve, val_curve,
         [&](const fs::path& tmp) { torch::save(net, tmp.string()); },
         [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
-    summary.epochs_run++;
-    summary.last_train_loss = train_loss;
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

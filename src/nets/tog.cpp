@@ -139,12 +139,9 @@ TogTrainSummary train_tog(
                                     {"balance", o.balance}};
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  // LibTorch's generator is global: seeding and drawing the weights happen under one lock, so
-  // that runs in parallel threads (ranks, or separate models) start from their seed's weights.
   TogNet net{nullptr};
   {
-    static std::mutex init;
-    const std::lock_guard<std::mutex> hold(init);
+    const std::lock_guard<std::mutex> hold(init_mutex());
     torch::manual_seed(o.seed);
     net = TogNet(kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
   }
@@ -210,25 +207,22 @@ TogTrainSummary train_tog(
     double sum = 0;
     int batches = 0;
     for (std::size_t first = 0; first < order.size(); first += o.batch_size) {
-      // This rank's share of the global batch [first, last); the loss is scaled so that the
-      // gradients summed over ranks are those of the whole batch's mean.
-      const std::size_t last = std::min(order.size(), first + o.batch_size), n = last - first;
-      const std::size_t w = static_cast<std::size_t>(o.dist.world),
-                        r = static_cast<std::size_t>(o.dist.rank);
-      const std::size_t lo = first + n * r / w, hi = first + n * (r + 1) / w;
+      // This rank's shares of the global batch; each loss is scaled by its share of the batch,
+      // so that the gradients summed over shares and ranks are those of the batch's mean loss.
+      const std::size_t n = std::min(order.size() - first, static_cast<std::size_t>(o.batch_size));
       adam.zero_grad();
-      torch::Tensor loss;
-      if (hi > lo) {
-        loss = loss_of(make_batch(train, train_grids, order, lo, hi), true) *
-               (static_cast<double>(hi - lo) / static_cast<double>(n));
-      } else {  // a share of nothing still takes part in the sum
-        loss = torch::zeros({});
-        for (const auto& p : net->parameters()) loss = loss + 0 * p.sum();
+      double step = 0;
+      for (const auto& [lo, hi] : o.dist.shares(n)) {
+        if (hi == lo) continue;
+        const auto loss =
+            loss_of(make_batch(train, train_grids, order, first + lo, first + hi), true) *
+            (static_cast<double>(hi - lo) / static_cast<double>(n));
+        loss.backward();
+        step += loss.item<double>();
       }
-      loss.backward();
       if (group) group->sum_gradients(net->parameters());
       adam.step();
-      sum += group ? group->sum(loss.item<double>()) : loss.item<double>();
+      sum += group ? group->sum(step) : step;
       ++batches;
       seen += n;
     }

@@ -62,4 +62,30 @@ import json, sys
 p = json.load(open(sys.argv[1]))["predictions"][0]
 assert p["camera"]["width"] == 32 and p["object"]["mesh_id"].startswith("knife_"), p["camera"]
 P
-echo "ok: train, refuse, resume = one run, eval of two models, predict a sample and an image"
+
+# Data-parallel (docs/scale.md): two processes, each with half of every batch, train as one
+# process that takes each batch in two shares; rank 1 writes nothing.
+same_losses() {
+  python3 - "$1" "$2" <<'P'
+import json, sys
+a, b = ([json.loads(l)["train_loss"] for l in open(f)] for f in sys.argv[1:])
+assert len(a) == len(b) == 2, (a, b)
+for x, y in zip(a, b):
+    assert abs(x - y) <= 1e-4 * max(1.0, abs(x)), f"FAIL: {sys.argv[2]}: train loss {y} != {x}"
+P
+}
+port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+for net in hops seg; do
+  t="$net train --data $work/data --batch 8 --epochs 2"
+  [[ $net == seg ]] && t="$t --size 32 --width 8"
+  "$tograsp" $q $t --accumulate 2 --out "$work/$net-acc"
+  d="--dist-world 2 --dist-store 127.0.0.1:$(port)"
+  "$tograsp" ${q/--threads 2/--threads 1} $t $d --dist-rank 1 --out "$work/$net-rank1" &
+  pid=$!
+  "$tograsp" ${q/--threads 2/--threads 1} $t $d --dist-rank 0 --out "$work/$net-two"
+  wait $pid
+  [[ ! -e "$work/$net-rank1" ]] || { echo "FAIL: $net: rank 1 wrote its --out"; exit 1; }
+  same_losses "$work/$net-acc/metrics.jsonl" "$work/$net-two/metrics.jsonl"
+done
+echo "ok: train, refuse, resume = one run, eval of two models, predict a sample and an image;" \
+  "2 ranks of hops / seg train = 1 process with --accumulate 2"

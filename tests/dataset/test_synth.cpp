@@ -214,6 +214,26 @@ TEST_F(Synth, ReaderBatchesEverySampleOnceDeterministically) {
   EXPECT_NE(e0.first, e1.first);
   Reader again(job.out, opt);
   EXPECT_EQ(epoch(again, 0), e0);
+  // Ranks: two readers of one share each of three cover each batch of four in order, the last
+  // batch (one sample) leaving one share empty.
+  std::vector<int> shared;
+  std::vector<int> sizes;
+  opt.shares = 3, opt.share_count = 1;
+  Reader r0(job.out, opt);
+  opt.share_first = 1, opt.share_count = 2;
+  Reader r12(job.out, opt);
+  r0.start_epoch(0), r12.start_epoch(0);
+  for (Batch b0, b1, b2; r0.next(b0);) {
+    ASSERT_TRUE(r12.next(b1) && r12.next(b2));
+    EXPECT_EQ(b0.global_size, b0.size + b1.size + b2.size);
+    for (const Batch* b : {&b0, &b1, &b2}) {
+      shared.insert(shared.end(), b->index.begin(), b->index.end());
+      sizes.push_back(b->size);
+    }
+  }
+  EXPECT_EQ(shared, e0.first);
+  EXPECT_EQ(sizes, (std::vector<int>{1, 1, 2, 1, 1, 2, 1, 1, 2, 0, 0, 1}));
+  opt.shares = 1, opt.share_first = 0, opt.share_count = 1;
   // Augmentation changes the pixels, deterministically.
   opt.augment = true;
   Reader aug(job.out, opt), aug2(job.out, opt);

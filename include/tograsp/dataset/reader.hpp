@@ -24,6 +24,10 @@ struct ReaderOptions {
   double box_jitter = 0.1;     // crop centre and size moved by up to this fraction of the side
   std::uint64_t seed = 0;
   int prefetch = 2;  // batches decoded ahead
+  // Data-parallel shares (nets::DistOptions): each global batch of batch_size is cut into
+  // `shares` and only shares share_first .. share_first + share_count - 1 are read, each as a
+  // batch of its own (possibly empty), in order.
+  int shares = 1, share_first = 0, share_count = 1;
 };
 
 struct Batch {
@@ -35,6 +39,7 @@ struct Batch {
   std::vector<float> p_hand, w_hand, beta, keypoints, p_object, w_object;
   std::vector<std::string> category, mesh_id;  // "" for hand-only samples (FHB)
   std::vector<int> index;                      // sample indices
+  int global_size = 0;                         // samples of the global batch this is a share of
 };
 
 // Appends one sample's images (BGR, X and X_O at the batch's image size, the crops at its crop
@@ -55,7 +60,7 @@ class Reader {
   int batches_per_epoch() const;
   // Starts producing the batches of `epoch` (its own order when shuffling) in the background.
   void start_epoch(int epoch);
-  // The next batch of the epoch; false when the epoch is over. Rethrows decoding errors.
+  // The next batch (share) of the epoch; false when the epoch is over. Rethrows decoding errors.
   bool next(Batch& batch);
 
  private:

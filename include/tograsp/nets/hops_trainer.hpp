@@ -7,6 +7,7 @@
 
 #include <cstdint>
 
+#include "tograsp/nets/distributed.hpp"
 #include "tograsp/nets/hops_options.hpp"
 
 namespace tograsp::nets {
@@ -21,6 +22,7 @@ struct TrainOptions {
   bool resume = false;
   std::uint64_t seed = 1;
   HopsOptions network;
+  DistOptions dist;  // ranks and shares of each batch (nets/distributed.hpp)
 };
 
 struct TrainSummary {
@@ -30,7 +32,8 @@ struct TrainSummary {
 };
 
 // Throws InputError for a missing or foreign dataset, a library the dataset names that is
-// gone, or a checkpoint that does not match (with --resume).
+// gone, or a checkpoint that does not match (with --resume); IoError when a rank cannot join.
+// With several shares the Siamese loss pairs images within a share only.
 TrainSummary train_hops(const TrainOptions& options);
 
 }  // namespace tograsp::nets

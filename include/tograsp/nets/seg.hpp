@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "tograsp/nets/distributed.hpp"
+
 namespace tograsp::nets {
 
 struct SegTrainOptions {
@@ -23,6 +25,7 @@ struct SegTrainOptions {
   bool resume = false;
   int limit = 0;  // at most this many training samples (0: all)
   std::uint64_t seed = 1;
+  DistOptions dist;  // ranks and shares of each batch (nets/distributed.hpp)
 };
 
 struct SegTrainSummary {
