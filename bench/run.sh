@@ -52,3 +52,7 @@ echo "## TOG-T scoring with a cached grid encoding (2 threads)"
 echo
 echo "## Robot side: one 640 x 480 view to ranked grasps, seconds per stage (2 threads)"
 "$build/bench/bench_robot" --benchmark_counters_tabular=true
+
+echo
+echo "## Scale-out: 1 process against 2 shards / 2 ranks"
+bench/bench_scale.sh "$build"
