@@ -13,16 +13,24 @@ if [[ $action == stop ]]; then
   done
   exit 0
 fi
-for b in munged slurmctld slurmd sbatch squeue; do
-  command -v $b > /dev/null || { echo "skip: no $b (apt-get install slurmctld slurmd slurm-client munge)"; exit 77; }
+for b in munged slurmctld slurmd sbatch sinfo srun scontrol; do
+  command -v $b > /dev/null ||
+    { echo "skip: no $b (apt-get install slurmctld slurmd slurm-client munge)" >&2; exit 77; }
 done
-[[ $(id -u) == 0 ]] || { echo "skip: starting slurmd needs root"; exit 77; }
+[[ $(id -u) == 0 ]] || { echo "skip: starting slurmd needs root" >&2; exit 77; }
 mkdir -p "$dir"/{state,spool,log}
 chmod 700 "$dir"
 head -c 1024 /dev/urandom > "$dir/munge.key"
 chmod 400 "$dir/munge.key"
+skip() {
+  echo "skip: $1 did not start here (logs in $dir/log):" >&2
+  tail -n 3 "$dir"/log/*.log >&2 || true
+  "$0" stop "$dir"
+  exit 77
+}
 munged --force --key-file="$dir/munge.key" --socket="$dir/munge.sock" \
-  --pid-file="$dir/munged.pid" --log-file="$dir/log/munged.log" --seed-file="$dir/munge.seed"
+  --pid-file="$dir/munged.pid" --log-file="$dir/log/munged.log" --seed-file="$dir/munge.seed" ||
+  skip munged
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 host=$(hostname -s)
 cpus=$(nproc)
@@ -56,13 +64,10 @@ NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
 export SLURM_CONF=$dir/slurm.conf
-slurmctld -i
-slurmd
+slurmctld -i || skip slurmctld
+slurmd || skip slurmd
 for _ in $(seq 100); do
   sinfo -h -o %t 2> /dev/null | grep -qE '^idle' && { echo "$SLURM_CONF"; exit 0; }
   sleep 0.2
 done
-echo "skip: the local Slurm did not come up (logs in $dir/log):" >&2
-tail -3 "$dir"/log/*.log >&2 || true
-"$0" stop "$dir"
-exit 77
+skip "the node"
