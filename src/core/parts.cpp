@@ -54,10 +54,18 @@ std::string first_difference(const json& a, const json& b) {
   return "";
 }
 
+// Hard links where the file system allows (a merged million-sample set takes no second copy;
+// every writer replaces files by renaming, so the parts and the merge never change each other),
+// copies elsewhere.
 void copy_into(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::create_directories(to.parent_path(), ec);
-  fs::copy(from, to, fs::copy_options::recursive | fs::copy_options::overwrite_existing, ec);
+  const auto opts = fs::copy_options::recursive | fs::copy_options::overwrite_existing;
+  fs::copy(from, to, opts | fs::copy_options::create_hard_links, ec);
+  if (ec) {
+    ec.clear();
+    fs::copy(from, to, opts, ec);
+  }
   if (ec) throw IoError(to.string() + ": cannot copy " + from.string() + ": " + ec.message());
 }
 

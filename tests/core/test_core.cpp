@@ -176,6 +176,7 @@ TEST(Parts, MergeCopiesCompleteShardsAndRefusesOverlapsAndGaps) {
   EXPECT_FALSE(r.in_place);
   EXPECT_EQ(r.count, 2);
   EXPECT_EQ(read_file(tmp / "m" / "out" / "c"), "data of c");
+  EXPECT_EQ(fs::hard_link_count(tmp / "m" / "out" / "c"), 2u);  // linked, not copied
   EXPECT_EQ(read_file(tmp / "m" / "common.txt"), "same");
   EXPECT_TRUE(fs::exists(tmp / "m" / "parts" / "stage-merged.json"));
 

@@ -52,7 +52,8 @@ struct MergeResult {
 };
 
 // Checks the parts (check_parts), then, unless every dir is `out` (shards on a shared file
-// system), copies their outputs, common files, logs and records into the new folder `out`,
+// system), copies (hard-links where possible) their outputs, common files, logs and records
+// into the new folder `out`,
 // which appears whole. `finish(folder, stage, items)` then writes what needs every part (for
 // instance a concatenated label file), and parts/<stage>-merged.json records the merge. Throws
 // InputError if the parts do not fit or `out` exists and is not the parts' own folder.
