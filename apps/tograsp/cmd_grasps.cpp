@@ -45,6 +45,10 @@ bool Shard::has(const std::string& stable_id) const {
   return static_cast<int>(core::stable_hash(stable_id) % count) == index;
 }
 
+std::string Shard::file(const std::string& stem, const std::string& ext) const {
+  return fmt::format("{}-shard{}of{}{}", stem, index, count, ext);
+}
+
 void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
   const auto reg = ctx.categories();
   const auto rules = grasp::Rules::builtin(reg);
@@ -57,7 +61,7 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
   if (!args.category.empty()) reg.get(args.category);
   // With a task, only the categories that have it; an unknown task is an error.
   std::vector<objects::ObjectEntry> todo;
-  std::vector<std::string> all_ids;
+  std::vector<std::string> all_ids, ids;
   bool task_known = args.task.empty();
   for (const auto& e : lib.entries(args.category, args.split)) {
     const auto& cat = reg.get(e.category, (fs::path(args.lib) / e.category).string());
@@ -66,7 +70,7 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
       continue;
     task_known = true;
     all_ids.push_back(e.category + "/" + e.id);
-    if (shard.has(all_ids.back())) todo.push_back(e);
+    if (shard.has(all_ids.back())) todo.push_back(e), ids.push_back(all_ids.back());
   }
   if (!task_known) {
     if (!args.category.empty()) rules.get(reg.get(args.category), args.task);
@@ -101,7 +105,7 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
                        "a labelled object (the " + rule.name + " rule restricts parts)");
     }
   }
-  const std::string settings = fmt::format("settings-shard{}of{}.json", shard.index, shard.count);
+  const std::string settings = shard.file("settings", ".json");
   ctx.save_settings(cmd, out / settings);
   spdlog::info("planning {} grasps per object for {} objects ({} rule, {} done before)",
                args.options.per_object, jobs.size(), rule_name, todo.size() - jobs.size());
@@ -150,12 +154,8 @@ void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) 
     }
     progress.tick();
   });
-  std::vector<std::string> ids, files, logs{settings};
-  for (const auto& e : todo) {
-    ids.push_back(e.category + "/" + e.id);
-    files.push_back(ids.back() + ".jsonl");
-    logs.push_back(ids.back() + ".stats.json");
-  }
+  std::vector<std::string> files, logs{settings};
+  for (const auto& id : ids) files.push_back(id + ".jsonl"), logs.push_back(id + ".stats.json");
   core::write_part(out, "grasps-plan", shard.index, shard.count, ctx.shard_identity(cmd), all_ids,
                    ids, files, {}, logs);
 }

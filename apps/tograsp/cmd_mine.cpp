@@ -30,8 +30,7 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
     throw InputError(o.library.string(), "--lib", "a mesh library (or <models>/library)");
   const auto reg = ctx.categories();
   const auto s = mine::mine(o, reg);
-  ctx.save_settings(cmd,
-                    o.out / fmt::format("settings-shard{}of{}.json", shard.index, shard.count));
+  ctx.save_settings(cmd, o.out / shard.file("settings", ".json"));
   spdlog::info("mine: {} images in {} chunks; {} written, {} kept from earlier runs", s.images,
                s.chunks, s.chunks_written, s.chunks_skipped);
   if (!s.complete) return;

@@ -42,11 +42,12 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   const auto lib = objects::Library::open(a.lib);
   const fs::path out = fs::path(a.lib) / "stability";
   std::vector<objects::ObjectEntry> todo, all;
-  std::vector<std::string> all_ids;
+  std::vector<std::string> all_ids, ids;
   for (const auto& e : lib.entries(a.category, a.split)) {
     all_ids.push_back(e.category + "/" + e.id);
     if (!shard.has(all_ids.back())) continue;
     all.push_back(e);
+    ids.push_back(all_ids.back());
     const fs::path f = out / e.category / (e.id + ".jsonl");
     if (fs::exists(f)) {
       if (!a.resume)
@@ -56,8 +57,8 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     todo.push_back(e);
   }
   if (all_ids.empty()) throw InputError(a.lib, "", "a library with objects to label");
-  const std::string settings = fmt::format("settings-shard{}of{}.json", shard.index, shard.count),
-                    summary = fmt::format("summary-shard{}of{}.md", shard.index, shard.count);
+  const std::string settings = shard.file("settings", ".json"),
+                    summary = shard.file("summary", ".md");
   ctx.save_settings(cmd, out / settings);
   const auto gripper = grasp::Gripper::builtin();
   core::Progress progress("stability label", todo.size());
@@ -105,11 +106,8 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
                       todo.size() * a.per_object, seconds, todo.size() * a.per_object / seconds,
                       core::resolve_threads(0));
   core::write_file_atomic(out / summary, md);
-  std::vector<std::string> ids, files;
-  for (const auto& e : all) {
-    ids.push_back(e.category + "/" + e.id);
-    files.push_back(ids.back() + ".jsonl");
-  }
+  std::vector<std::string> files;
+  for (const auto& id : ids) files.push_back(id + ".jsonl");
   core::write_part(out, "stability-label", shard.index, shard.count, ctx.shard_identity(cmd),
                    all_ids, ids, files, {}, {settings, summary});
   return md;

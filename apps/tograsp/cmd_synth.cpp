@@ -61,16 +61,11 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   const nlohmann::json sources = {{"library", fs::absolute(args.lib).string()},
                                   {"grasps", fs::absolute(args.grasps).string()}};
   const auto stats = dataset::write_dataset(sets, hand, args.config, ctx.seed, job, sources);
-  const std::string settings = fmt::format("settings-shard{}of{}.json", shard.index, shard.count);
+  const std::string settings = shard.file("settings", ".json");
   ctx.save_settings(cmd, job.out / settings);
-  const int shards = dataset::read_manifest(job.out).at("shards").get<int>();
   std::vector<std::string> all, own, files;
-  for (int s = 0; s < shards; ++s) {
-    all.push_back(fmt::format("{:05d}", s));
-    if (s % shard.count != shard.index) continue;
-    own.push_back(all.back());
-    files.push_back("shards/" + all.back());
-  }
+  for (int s = 0; s < stats.shards; ++s) all.push_back(fmt::format("{:05d}", s));
+  for (const int s : stats.own) own.push_back(all[s]), files.push_back("shards/" + all[s]);
   core::write_part(job.out, "synth-generate", shard.index, shard.count, ctx.shard_identity(cmd),
                    all, own, files, {"manifest.json"}, {settings});
   spdlog::info("wrote {} shards ({} samples), {} already there", stats.shards_written,

@@ -54,6 +54,8 @@ void resolve_dist(const CLI::App& command, nets::DistOptions& dist);
 struct Shard {
   int index = 0, count = 1;
   bool has(const std::string& stable_id) const;  // the id's hash falls in this shard
+  std::string file(const std::string& stem,
+                   const std::string& ext) const;  // <stem>-shard<i>of<N><ext>
 };
 Shard parse_shard(const std::string& text);
 

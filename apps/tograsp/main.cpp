@@ -58,7 +58,7 @@ void resolve_dist(const CLI::App& command, nets::DistOptions& dist) {
 nlohmann::json Context::shard_identity(const CLI::App& command) const {
   nlohmann::json s = settings(command);
   s.erase("threads");
-  for (const char* key : {"shard", "resume", "out", "lib", "threads"}) s["options"].erase(key);
+  for (const char* key : {"shard", "resume", "out", "lib"}) s["options"].erase(key);
   return s;
 }
 

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <set>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
@@ -20,6 +19,10 @@ constexpr int kPartFormat = 1;
 
 std::string hex(std::uint64_t h) {
   return fmt::format("{:016x}", h);
+}
+
+std::string content_hash(const fs::path& file) {
+  return hex(stable_hash(read_file(file)));
 }
 
 // Bytes of a file, or of every file under a folder.
@@ -79,7 +82,7 @@ void write_part(const fs::path& dir, const std::string& stage, int index, int co
   std::sort(sorted.begin(), sorted.end());
   std::string joined;
   for (const auto& s : sorted) joined += s + "\n";
-  identity["items"] = {{"count", sorted.size()}, {"hash", hex(stable_hash(joined))}};
+  identity["items_hash"] = hex(stable_hash(joined));
   identity["tograsp"] = TOGRASP_VERSION;
   PartRecord r;
   r.stage = stage, r.index = index, r.count = count, r.identity = std::move(identity);
@@ -92,7 +95,7 @@ void write_part(const fs::path& dir, const std::string& stage, int index, int co
       throw InputError((dir / f).string(), "", "an output of this shard");
     r.files[f] = bytes_of(dir / f);
   }
-  for (const auto& f : common) r.common[f] = hex(stable_hash(read_file(dir / f)));
+  for (const auto& f : common) r.common[f] = content_hash(dir / f);
   for (const auto& f : logs)
     if (fs::exists(dir / f, ec)) r.logs.push_back(f);
   write_file_atomic(dir / "parts" / record_name(stage, index, count), to_json(r).dump(1) + "\n");
@@ -132,10 +135,9 @@ PartRecord read_part(const fs::path& file) {
   return r;
 }
 
-std::vector<std::pair<fs::path, PartRecord>> check_parts(const std::vector<fs::path>& dirs) {
+std::vector<FoundPart> check_parts(const std::vector<fs::path>& dirs) {
   if (dirs.empty()) throw InputError("merge", "parts", "at least one folder");
-  std::vector<std::pair<fs::path, PartRecord>> parts;
-  std::vector<fs::path> files;
+  std::vector<FoundPart> parts;
   std::error_code ec;
   for (const auto& d : dirs) {
     std::vector<fs::path> found;
@@ -150,22 +152,22 @@ std::vector<std::pair<fs::path, PartRecord>> check_parts(const std::vector<fs::p
     if (found.empty())
       throw InputError(d.string(), "parts/", "the completion record of a finished shard");
     std::sort(found.begin(), found.end());
-    for (const auto& f : found) parts.emplace_back(d, read_part(f)), files.push_back(f);
+    for (const auto& f : found) parts.push_back({d, f, read_part(f)});
   }
-  const PartRecord& first = parts.front().second;
-  const fs::path& first_file = files.front();
+  const PartRecord& first = parts.front().record;
+  const fs::path& first_file = parts.front().file;
   std::vector<const fs::path*> by_index(first.count, nullptr);
   std::map<std::string, const fs::path*> owner;
   std::size_t items = 0;
-  for (std::size_t k = 0; k < parts.size(); ++k) {
-    const auto& [dir, r] = parts[k];
-    const std::string where = files[k].string();
+  for (const auto& [dir, file, r] : parts) {
+    const std::string where = file.string();
     if (r.stage != first.stage)
       throw InputError(where, "stage", "'" + first.stage + "', as in " + first_file.string());
     if (r.count != first.count)
       throw InputError(where, "shard",
                        fmt::format("N = {}, as in {}", first.count, first_file.string()));
-    if (r.identity != first.identity || r.total != first.total || r.common != first.common) {
+    // The identity holds the item list's hash, so the same identity means the same total.
+    if (r.identity != first.identity || r.common != first.common) {
       const std::string key = r.common != first.common
                                   ? "common"
                                   : "identity" + first_difference(first.identity, r.identity);
@@ -177,16 +179,16 @@ std::vector<std::pair<fs::path, PartRecord>> check_parts(const std::vector<fs::p
       throw InputError(where, "shard",
                        fmt::format("shard {}/{} once (also in {})", r.index, r.count,
                                    by_index[r.index]->string()));
-    by_index[r.index] = &files[k];
+    by_index[r.index] = &file;
     for (const auto& item : r.items) {
-      const auto [it, fresh] = owner.emplace("item " + item, &files[k]);
+      const auto [it, fresh] = owner.emplace("item " + item, &file);
       if (!fresh)
         throw InputError(where, "items",
                          "'" + item + "' in one shard only (also in " + it->second->string() + ")");
     }
     items += r.items.size();
     for (const auto& [f, bytes] : r.files) {
-      const auto [it, fresh] = owner.emplace("file " + f, &files[k]);
+      const auto [it, fresh] = owner.emplace("file " + f, &file);
       if (!fresh)
         throw InputError(
             where, "files",
@@ -196,7 +198,7 @@ std::vector<std::pair<fs::path, PartRecord>> check_parts(const std::vector<fs::p
         throw InputError(p.string(), "", fmt::format("the shard's output of {} bytes", bytes));
     }
     for (const auto& [f, hash] : r.common)
-      if (hex(stable_hash(read_file(dir / f))) != hash)
+      if (content_hash(dir / f) != hash)
         throw InputError((dir / f).string(), "", "the content its shard record names");
   }
   for (int i = 0; i < first.count; ++i) {
@@ -215,10 +217,11 @@ MergeResult merge_parts(
     const std::vector<fs::path>& dirs, const fs::path& out,
     const std::function<void(const fs::path&, const std::string&, std::size_t)>& finish) {
   const auto parts = check_parts(dirs);
+  const PartRecord& first = parts.front().record;
   MergeResult res;
-  res.stage = parts.front().second.stage;
-  res.count = parts.front().second.count;
-  res.items = parts.front().second.total;
+  res.stage = first.stage;
+  res.count = first.count;
+  res.items = first.total;
   std::error_code ec;
   res.in_place = std::all_of(dirs.begin(), dirs.end(), [&](const fs::path& d) {
     return fs::exists(out, ec) && fs::equivalent(d, out, ec);
@@ -226,7 +229,7 @@ MergeResult merge_parts(
   const json merged = {{"stage", res.stage},
                        {"shards", res.count},
                        {"items", res.items},
-                       {"identity", parts.front().second.identity}};
+                       {"identity", first.identity}};
   const fs::path record = fs::path("parts") / (res.stage + "-merged.json");
   if (res.in_place) {
     finish(out, res.stage, res.items);
@@ -237,14 +240,12 @@ MergeResult merge_parts(
     throw InputError(out.string(), "--out",
                      "a new folder (or the one folder every shard wrote to)");
   write_dir_atomic(out, [&](const fs::path& tmp) {
-    for (const auto& [dir, r] : parts) {
+    for (const auto& [dir, file, r] : parts) {
       for (const auto& [f, bytes] : r.files) copy_into(dir / f, tmp / f);
       for (const auto& f : r.logs) copy_into(dir / f, tmp / f);
-      const fs::path rec = fs::path("parts") / record_name(r.stage, r.index, r.count);
-      copy_into(dir / rec, tmp / rec);
+      copy_into(file, tmp / "parts" / file.filename());
     }
-    const auto& [dir0, r0] = parts.front();
-    for (const auto& [f, hash] : r0.common) copy_into(dir0 / f, tmp / f);
+    for (const auto& [f, hash] : first.common) copy_into(parts.front().dir / f, tmp / f);
     finish(tmp, res.stage, res.items);
     write_file_atomic(tmp / record, merged.dump(1) + "\n");
   });

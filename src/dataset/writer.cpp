@@ -113,8 +113,10 @@ WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandMode
   const int shards = manifest["shards"].get<int>();
   std::vector<int> todo;
   WriteStats stats;
+  stats.shards = shards;
   for (int s = 0; s < shards; ++s) {
     if (s % job.shard_count != job.shard_index) continue;
+    stats.own.push_back(s);
     if (fs::exists(job.out / "shards" / fmt::format("{:05d}", s), ec)) {
       if (!job.resume)
         throw InputError(job.out.string(), fmt::format("shard {:05d}", s),

@@ -442,7 +442,13 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
   s.images = static_cast<int>(images.size());
   s.chunks = (s.images + o.chunk - 1) / o.chunk;
   std::vector<int> todo;
+  std::vector<std::string> all, own, files, logs;  // of the shard's completion record
+  for (int k = 0; k < s.chunks; ++k) all.push_back(chunk_file(k));
   for (int k = o.shard_index; k < s.chunks; k += o.shard_count) {
+    own.push_back(all[k]);
+    files.push_back("chunks/" + all[k]);
+    for (int i = k * o.chunk; i < std::min(s.images, (k + 1) * o.chunk); ++i)
+      logs.push_back(fmt::format("overlays/{:06d}.png", images[i].line));
     if (fs::exists(chunks / chunk_file(k))) {
       if (!o.resume)
         throw InputError(o.out.string(), "chunks/" + chunk_file(k),
@@ -470,15 +476,6 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
       progress.tick(static_cast<std::size_t>(last - first));
     }
     miner.log_timings(static_cast<int>(total));
-  }
-  std::vector<std::string> all, own, files, logs;
-  for (int k = 0; k < s.chunks; ++k) {
-    all.push_back(chunk_file(k));
-    if (k % o.shard_count != o.shard_index) continue;
-    own.push_back(all.back());
-    files.push_back("chunks/" + all.back());
-    for (int i = k * o.chunk; i < std::min(s.images, (k + 1) * o.chunk); ++i)
-      logs.push_back(fmt::format("overlays/{:06d}.png", images[i].line));
   }
   core::write_part(o.out, "mine", o.shard_index, o.shard_count, description, all, own, files,
                    {"mine.json"}, logs);

@@ -78,8 +78,7 @@ struct ProcessGroup::Impl {
   c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
 };
 
-ProcessGroup::ProcessGroup(const DistOptions& o)
-    : impl_(std::make_unique<Impl>()), rank_(o.rank), world_(o.world) {
+ProcessGroup::ProcessGroup(const DistOptions& o) : impl_(std::make_unique<Impl>()) {
   o.check();
   const auto [host, port] = host_port(o.store, "--dist-store");
   c10d::TCPStoreOptions so;
@@ -139,6 +138,37 @@ double ProcessGroup::sum(double value) {
   std::vector<torch::Tensor> io = {torch::tensor({value}, torch::kDouble)};
   impl_->group->allreduce(io)->wait();
   return io[0].item<double>();
+}
+
+DataParallel::DataParallel(const DistOptions& options, std::vector<torch::Tensor> parameters,
+                           torch::optim::Optimizer& optimizer)
+    : options_(options), parameters_(std::move(parameters)), optimizer_(optimizer) {
+  if (!options_.enabled()) return;
+  group_ = std::make_unique<ProcessGroup>(options_);
+  group_->broadcast(parameters_);
+}
+
+void DataParallel::step() {
+  if (group_) group_->sum_gradients(parameters_);
+  optimizer_.step();
+}
+
+double DataParallel::batch_step(
+    std::size_t n, const std::function<torch::Tensor(std::size_t, std::size_t)>& loss_of) {
+  optimizer_.zero_grad();
+  double loss = 0;
+  for (const auto& [lo, hi] : options_.shares(n)) {
+    if (hi == lo) continue;
+    const auto l = loss_of(lo, hi) * (static_cast<double>(hi - lo) / static_cast<double>(n));
+    l.backward();
+    loss += l.item<double>();
+  }
+  step();
+  return sum(loss);
+}
+
+double DataParallel::sum(double value) {
+  return group_ ? group_->sum(value) : value;
 }
 
 }  // namespace tograsp::nets

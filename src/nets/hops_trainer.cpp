@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <map>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -87,12 +86,7 @@ TrainSummary train_hops(const TrainOptions& o) {
   VoxelCache voxels(manifest);
 
   o.dist.check();
-  HopsNet net{nullptr};
-  {
-    const std::lock_guard<std::mutex> hold(init_mutex());
-    torch::manual_seed(o.seed);
-    net = HopsNet(net_options);
-  }
+  HopsNet net = seeded<HopsNet>(o.seed, net_options);
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   const fs::path ckpt = o.out / "last.pt", opt_file = o.out / "last.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
@@ -126,16 +120,7 @@ TrainSummary train_hops(const TrainOptions& o) {
   } catch (const InputError&) {
     spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
   }
-  std::unique_ptr<ProcessGroup> group;
-  if (o.dist.enabled()) {
-    group = std::make_unique<ProcessGroup>(o.dist);
-    group->broadcast(net->parameters());
-  }
-  const bool lead = o.dist.rank == 0;
-  const auto step = [&] {
-    if (group) group->sum_gradients(net->parameters());
-    adam.step();
-  };
+  DataParallel parallel(o.dist, net->parameters(), adam);
   auto sym = [&](const std::string& c) { return symmetry_for(reg, c); };
   const hand::HandModel hand_model(grasp::builtin_hand_config().hand_length);
   const auto keypoints_of = [&](const torch::Tensor& p, const torch::Tensor& w,
@@ -162,9 +147,12 @@ TrainSummary train_hops(const TrainOptions& o) {
     // over shares and ranks; each loss is weighted by its share of the global batch.
     const int shares = learn ? o.dist.accumulate : 1;
     for (int k = 0; reader.next(b); k = (k + 1) % shares) {
-      if (learn && k == 0) adam.zero_grad();
+      if (k == 0) {
+        ++batches;
+        if (learn) adam.zero_grad();
+      }
       if (b.size == 0) {
-        if (learn && k == shares - 1) step();
+        if (learn && k == shares - 1) parallel.step();
         continue;
       }
       HopsInput in = to_input(b);
@@ -216,7 +204,7 @@ TrainSummary train_hops(const TrainOptions& o) {
       if (learn) {
         total = total * (static_cast<double>(b.size) / b.global_size);
         total.backward();
-        if (k == shares - 1) step();
+        if (k == shares - 1) parallel.step();
       }
       if (metrics) {
         metrics->hand_mm +=
@@ -235,13 +223,9 @@ TrainSummary train_hops(const TrainOptions& o) {
         }
       }
       sum += total.item<double>();
-      batches += learn ? 0 : 1;
       seen += b.size;
     }
-    if (learn) {  // the losses and samples of every rank
-      batches = reader.batches_per_epoch();
-      if (group) sum = group->sum(sum), seen = group->sum(seen);
-    }
+    if (learn) sum = parallel.sum(sum), seen = parallel.sum(seen);  // every rank's
     if (samples) *samples += static_cast<std::size_t>(seen);
     return batches ? sum / batches : 0.0;
   };
@@ -254,7 +238,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
-    if (!lead) continue;  // rank 0 validates and writes
+    if (!parallel.lead()) continue;  // rank 0 validates and writes
     Validation v;
     const double val_loss = val ? run(*val, 0, false, nullptr, &v) : train_loss;
     train_curve.push_back(train_loss);

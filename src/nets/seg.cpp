@@ -5,7 +5,6 @@
 #include <torch/torch.h>
 
 #include <chrono>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -173,12 +172,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   const fs::path ckpt = o.out / "seg.pt", opt_file = o.out / "seg.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
   o.dist.check();
-  SegNet net{nullptr};
-  {
-    const std::lock_guard<std::mutex> hold(init_mutex());
-    torch::manual_seed(o.seed);
-    net = SegNet(o.width, static_cast<int>(classes.size()));
-  }
+  SegNet net = seeded<SegNet>(o.seed, o.width, static_cast<int>(classes.size()));
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   int start = 0;
   std::string log;
@@ -199,8 +193,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     log = read_metrics_log(log_file, train_curve, val_curve);
     spdlog::info("resuming after epoch {}", start - 1);
   }
-  const bool lead = o.dist.rank == 0;
-  if (lead) fs::create_directories(o.out);
+  if (o.dist.rank == 0) fs::create_directories(o.out);
   const SegData train = load_split(o.data, "train", o.input_size, o.limit, classes);
   std::optional<SegData> val;
   try {
@@ -217,11 +210,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     return torch::nn::functional::cross_entropy(
         logits, y, torch::nn::functional::CrossEntropyFuncOptions().weight(weights));
   };
-  std::unique_ptr<ProcessGroup> group;
-  if (o.dist.enabled()) {
-    group = std::make_unique<ProcessGroup>(o.dist);
-    group->broadcast(net->parameters());
-  }
+  DataParallel parallel(o.dist, net->parameters(), adam);
   SegTrainSummary summary;
   double seconds = 0;
   std::size_t samples = 0;
@@ -247,22 +236,12 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
         x = (x * contrast + brightness + tint).clamp(-1, 1);
         if (torch::rand({1}, gen).item<float>() < 0.5f) x = x.flip({3}), y = y.flip({2});
       }
-      // This rank's shares; losses weighted by their share of the batch, gradients summed.
-      adam.zero_grad();
-      double step = 0;
-      for (const auto& [lo, hi] : o.dist.shares(static_cast<std::size_t>(b))) {
-        if (hi == lo) continue;
+      sum += parallel.batch_step(static_cast<std::size_t>(b), [&](std::size_t lo, std::size_t hi) {
         const auto rows = [&](const torch::Tensor& t) {
           return t.slice(0, static_cast<int64_t>(lo), static_cast<int64_t>(hi));
         };
-        const auto loss = loss_of(net->forward(rows(x)), rows(y)) *
-                          (static_cast<double>(hi - lo) / static_cast<double>(b));
-        loss.backward();
-        step += loss.item<double>();
-      }
-      if (group) group->sum_gradients(net->parameters());
-      adam.step();
-      sum += group ? group->sum(step) : step;
+        return loss_of(net->forward(rows(x)), rows(y));
+      });
       ++batches;
       samples += static_cast<std::size_t>(b);
     }
@@ -270,7 +249,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     const double train_loss = sum / std::max(1, batches);
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
-    if (!lead) continue;  // rank 0 validates and writes
+    if (!parallel.lead()) continue;  // rank 0 validates and writes
     double val_loss = train_loss;
     if (val) {
       torch::NoGradGuard no_grad;

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numeric>
 
@@ -139,12 +138,7 @@ TogTrainSummary train_tog(
                                     {"balance", o.balance}};
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  TogNet net{nullptr};
-  {
-    const std::lock_guard<std::mutex> hold(init_mutex());
-    torch::manual_seed(o.seed);
-    net = TogNet(kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
-  }
+  TogNet net = seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   int start = 0;
   std::string log;
@@ -187,12 +181,7 @@ TogTrainSummary train_tog(
         torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(
             torch::tensor({static_cast<float>(weight)})));
   };
-  std::unique_ptr<ProcessGroup> group;
-  if (o.dist.enabled()) {
-    group = std::make_unique<ProcessGroup>(o.dist);
-    group->broadcast(net->parameters());
-  }
-  const bool lead = o.dist.rank == 0;
+  DataParallel parallel(o.dist, net->parameters(), adam);
   TogTrainSummary summary;
   double seconds = 0;
   std::size_t seen = 0;
@@ -207,22 +196,10 @@ TogTrainSummary train_tog(
     double sum = 0;
     int batches = 0;
     for (std::size_t first = 0; first < order.size(); first += o.batch_size) {
-      // This rank's shares of the global batch; each loss is scaled by its share of the batch,
-      // so that the gradients summed over shares and ranks are those of the batch's mean loss.
       const std::size_t n = std::min(order.size() - first, static_cast<std::size_t>(o.batch_size));
-      adam.zero_grad();
-      double step = 0;
-      for (const auto& [lo, hi] : o.dist.shares(n)) {
-        if (hi == lo) continue;
-        const auto loss =
-            loss_of(make_batch(train, train_grids, order, first + lo, first + hi), true) *
-            (static_cast<double>(hi - lo) / static_cast<double>(n));
-        loss.backward();
-        step += loss.item<double>();
-      }
-      if (group) group->sum_gradients(net->parameters());
-      adam.step();
-      sum += group ? group->sum(step) : step;
+      sum += parallel.batch_step(n, [&](std::size_t lo, std::size_t hi) {
+        return loss_of(make_batch(train, train_grids, order, first + lo, first + hi), true);
+      });
       ++batches;
       seen += n;
     }
@@ -231,7 +208,7 @@ TogTrainSummary train_tog(
     double val_loss = train_loss;
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
-    if (!lead) continue;  // rank 0 evaluates and writes
+    if (!parallel.lead()) continue;  // rank 0 evaluates and writes
     if (val && !val->samples.empty()) {
       torch::NoGradGuard no_grad;
       net->eval();

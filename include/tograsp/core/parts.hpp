@@ -25,7 +25,7 @@ struct PartRecord {
   std::vector<std::string> logs;                // copied, not checked (settings, timings)
 };
 
-// Adds the whole run's item list (as a count and a hash) and the tograsp version to `identity`,
+// Adds the hash of the whole run's item list and the tograsp version to `identity`,
 // measures `files` and `common` under `dir` (paths relative to it) and writes the record
 // atomically. Throws InputError if a listed output is missing, IoError if it cannot write.
 void write_part(const std::filesystem::path& dir, const std::string& stage, int index, int count,
@@ -37,12 +37,16 @@ void write_part(const std::filesystem::path& dir, const std::string& stage, int 
 // field when it is missing or malformed.
 PartRecord read_part(const std::filesystem::path& file);
 
+struct FoundPart {
+  std::filesystem::path dir, file;  // the folder the shard wrote, its record
+  PartRecord record;
+};
+
 // The records found in each dir's parts/ folder, checked to form one complete run: one stage,
 // one identity and N; every shard 0..N-1 exactly once; no item or output in two shards; the
 // items adding up to the run's total; every output present with its recorded size and every
 // common file alike. Throws InputError naming the folder or record at fault.
-std::vector<std::pair<std::filesystem::path, PartRecord>> check_parts(
-    const std::vector<std::filesystem::path>& dirs);
+std::vector<FoundPart> check_parts(const std::vector<std::filesystem::path>& dirs);
 
 struct MergeResult {
   std::string stage;

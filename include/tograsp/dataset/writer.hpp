@@ -10,6 +10,7 @@
 // --shard i/N writes the shards s with s % N == i, so parts merge by copying folders.
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "tograsp/dataset/synth.hpp"
 
@@ -26,6 +27,8 @@ struct WriteJob {
 
 struct WriteStats {
   int shards_written = 0, shards_skipped = 0, samples_written = 0;
+  int shards = 0;        // of the whole dataset
+  std::vector<int> own;  // this job's shards, written now or before
 };
 
 // <dataset>/manifest.json, checked to be of our format. Throws InputError naming the file when
