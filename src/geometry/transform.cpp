@@ -64,10 +64,15 @@ Pose pose_from_json(const nlohmann::json& j, const std::string& where) {
   } catch (const nlohmann::json::exception&) {
     throw core::InputError(where, "pose", "a 4 x 4 matrix of numbers");
   }
+  return rigid_pose(m, where, "pose");
+}
+
+Pose rigid_pose(const Eigen::Matrix4d& m, const std::string& where, const std::string& field) {
   const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
   if (!((R * R.transpose() - Eigen::Matrix3d::Identity()).norm() < 1e-4) || R.determinant() < 0 ||
       !m.allFinite() || !(m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(1e-9))
-    throw core::InputError(where, "pose", "a rigid transform");
+    throw core::InputError(where, field,
+                           "a rigid transform (orthonormal rotation, last row 0 0 0 1)");
   Pose T = Pose::Identity();
   T.matrix() = m;
   return T;

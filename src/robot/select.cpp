@@ -31,15 +31,12 @@ using Eigen::Vector3d;
 
 namespace {
 
-geometry::Pose pose_of(const std::vector<double>& v, const std::string& where) {
-  if (v.size() != 16) throw InputError(where, "", "16 numbers, a row-major 4 x 4 pose");
-  Eigen::Matrix4d m;
-  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = v[static_cast<std::size_t>(i)];
-  const Eigen::Matrix3d R = m.topLeftCorner<3, 3>();
-  if (!m.allFinite() || (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() > 1e-4 ||
-      R.determinant() < 0 || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
-    throw InputError(where, "", "a rigid transform (orthonormal rotation, last row 0 0 0 1)");
-  return geometry::Pose(m);
+// The pose under `key` of a robot file: 16 numbers, row-major.
+geometry::Pose pose_of(const core::Config& cfg, const std::string& file, const std::string& key) {
+  const auto v = cfg.get<std::vector<double>>(key);
+  if (v.size() != 16) throw InputError(file, key, "16 numbers, a row-major 4 x 4 pose");
+  return geometry::rigid_pose(
+      Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data()), file, key);
 }
 
 }  // namespace
@@ -50,10 +47,8 @@ RobotConfig RobotConfig::load(const fs::path& yaml) {
                   "base_link", "tip_link", "T_tip_tcp"});
   RobotConfig r;
   const std::string f = yaml.string();
-  if (cfg.has("T_base_camera"))
-    r.T_base_camera = pose_of(cfg.get<std::vector<double>>("T_base_camera"), f + ": T_base_camera");
-  if (cfg.has("T_tip_tcp"))
-    r.T_tip_tcp = pose_of(cfg.get<std::vector<double>>("T_tip_tcp"), f + ": T_tip_tcp");
+  if (cfg.has("T_base_camera")) r.T_base_camera = pose_of(cfg, f, "T_base_camera");
+  if (cfg.has("T_tip_tcp")) r.T_tip_tcp = pose_of(cfg, f, "T_tip_tcp");
   if (cfg.has("workspace")) {
     const auto w = cfg.get<std::vector<double>>("workspace");
     if (w.size() != 6)

@@ -32,6 +32,9 @@ double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b
 nlohmann::json pose_to_json(const Pose& T);
 // Throws InputError naming `where` unless `j` is a 4 x 4 rigid transform (rotation within 1e-4).
 Pose pose_from_json(const nlohmann::json& j, const std::string& where);
+// `m` as a pose. Throws InputError(where, field) unless it is finite and rigid: an orthonormal
+// rotation within 1e-4, determinant +1, last row 0 0 0 1.
+Pose rigid_pose(const Eigen::Matrix4d& m, const std::string& where, const std::string& field);
 
 // a - b wrapped to (-pi, pi].
 double angle_difference(double a, double b);
