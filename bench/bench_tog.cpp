@@ -1,6 +1,8 @@
 // TOG-T scoring on 2 threads: grasps scored per second with the grid encoded once (target
 // >= 100 000/s), and the encoding of one 50^3 grid. The weights are a one-epoch model on one
-// cube: speed does not depend on them.
+// cube: speed does not depend on them. Training: grasps per second of one epoch over 64
+// objects x 32 grasps, with 32 grasps of an object sharing its grid encoding (the default) and
+// with every grasp encoding its own grid (arg 1; the network's cost before; target >= 2 000/s).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -67,6 +69,30 @@ void BM_EncodeGrid(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(f.model->encode(f.grid));
 }
 BENCHMARK(BM_EncodeGrid)->Unit(benchmark::kMillisecond)->MinTime(1);
+
+void BM_Train(benchmark::State& state) {
+  auto& f = fixture();
+  nets::TogData d;
+  for (int o = 0; o < 64; ++o) {
+    d.grids.push_back(f.grid);
+    d.objects.push_back("knife/k" + std::to_string(o)), d.categories.push_back("knife");
+    for (int i = 0; i < 32; ++i)
+      d.samples.push_back({o, f.grasps[32 * o + i], -1, float(i % 4 == 0)});
+  }
+  nets::TogTrainOptions o;
+  o.out = f.dir / "train";
+  o.epochs = 1;
+  o.grasps_per_object = static_cast<int>(state.range(0));
+  o.batch_size = o.grasps_per_object == 1 ? 64 : 256;
+  double rate = 0;
+  for (auto _ : state) {
+    fs::remove_all(o.out);
+    rate = nets::train_tog(nets::TogKind::kStability, d, nullptr, {}, {{"knife", {"cut"}}}, o)
+               .samples_per_second;
+  }
+  state.counters["grasps/s"] = rate;
+}
+BENCHMARK(BM_Train)->Arg(32)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

@@ -10,7 +10,13 @@ tograsp_test(hand SOURCES hand/test_hand.cpp)
 tograsp_test(grasp SOURCES grasp/test_grasp.cpp)
 tograsp_test(render SOURCES render/test_render.cpp)
 tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp)
-tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp nets/test_tog.cpp DEPS tograsp::geometry)
+tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp nets/test_tog.cpp
+                           nets/test_release_models.cpp DEPS tograsp::geometry)
+target_compile_definitions(test_nets PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+# The release models' files against models/SHA256SUMS and MODELS.md (skipped without models).
+add_test(NAME release_model_sums COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release/sums.sh
+                                         ${PROJECT_SOURCE_DIR}/models)
+set_tests_properties(release_model_sums PROPERTIES SKIP_RETURN_CODE 77)
 tograsp_test(sim SOURCES sim/test_stability.cpp)
 find_package(ONNX REQUIRED)  # the protobuf classes, to write a test model
 tograsp_test(mine SOURCES mine/test_mine.cpp DEPS onnx_proto)

@@ -109,7 +109,7 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   auto* tog = bench->add_subcommand(
       "tog", "Simulated task-oriented grasping: view, robot side, MuJoCo execution, per method");
   tog->add_option("--lib", a.lib, "Library (its --split objects are the novel ones)")->required();
-  tog->add_option("--models", a.models, "Folder with togt/ and togs/")->required();
+  add_models_option(tog, a.models, "togt/ and togs/");
   tog->add_option("--out", a.out, "Output directory")->required();
   tog->add_option("--split", a.split, "Library split");
   tog->add_option("--max-per-category", a.max_per_category, "Objects per category (0: all)");

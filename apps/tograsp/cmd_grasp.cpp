@@ -199,7 +199,7 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
                 "YAML fx fy cx cy width height [depth_scale] (fitted for organised clouds)");
   g->add_option("--task", a.task, "Task")->required();
   g->add_option("--category", a.category, "Object category (default: the task's only one)");
-  g->add_option("--models", a.models, "Folder with togt/ and togs/")->required();
+  add_models_option(g, a.models, "togt/ and togs/");
   g->add_option("--out", a.out, "Output directory")->required();
   g->add_option("--tag-family", a.tag_family, "AprilTag family");
   g->add_option("--tag-size", a.tag_size, "Tag black-square edge, m")->check(CLI::PositiveNumber);

@@ -279,7 +279,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   hops->require_subcommand(1);
   static nets::TrainOptions t;
   static std::string data, out;
-  static bool no_hand = false, no_refine = false, joints = false, no_augment = false;
+  static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
+              absolute = false;
   static std::vector<std::string> models;
   static std::string split = "test", eval_out;
   static bool true_hand = false;
@@ -332,10 +333,13 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
                "Ablation (Fig. 7): no object-informed hand refinement");
   tr->add_flag("--hand-joints", joints,
                "Ablation (Fig. 8): H-JP, joint positions as the hand input");
+  tr->add_flag("--absolute-object-position", absolute,
+               "o_p regresses the object position in metres (default: relative to the hand's)");
   add_dist_options(tr, t.dist);
   tr->callback([&ctx, tr] {
     ctx.action = [&ctx, tr] {
       t.data = data;
+      t.network.object_position_relative = !absolute;
       t.out = out;
       t.seed = ctx.seed;
       t.augment = !no_augment;

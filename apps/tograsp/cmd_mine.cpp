@@ -70,10 +70,9 @@ void add_mine_command(CLI::App& app, Context& ctx) {
       ->required();
   m->add_option("--labels", a.options.labels, "Label file: '<image> <grasp type> <task>' lines")
       ->required();
-  m->add_option("--models", a.models,
-                "Models folder: hops/ (HOPS), seg/ or preprocess.yaml (pre-processing), "
-                "library/ (meshes, unless --lib)")
-      ->required();
+  add_models_option(m, a.models,
+                    "hops/ (HOPS), seg/ or preprocess.yaml (pre-processing), library/ (meshes, "
+                    "unless --lib)");
   m->add_option("--out", a.options.out, "Output directory")->required();
   m->add_option("--lib", a.lib, "Mesh library to retrieve from (default <models>/library)");
   m->add_option("--preprocess", a.preprocess,

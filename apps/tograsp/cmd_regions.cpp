@@ -121,7 +121,7 @@ void add_regions_command(CLI::App& app, Context& ctx) {
   r->add_option("--lib", a.lib, "A library (with --id): its labelled object, IoU with the parts");
   r->add_option("--id", a.id, "The object's id in --lib");
   r->add_option("--task", a.task, "Task")->required();
-  r->add_option("--models", a.models, "Folder with togt/ and togs/ models")->required();
+  add_models_option(r, a.models, "togt/ and togs/");
   r->add_option("--rolls", a.rolls, "Rolls tried per surface point")->check(CLI::Range(1, 64));
   r->add_option("--out", a.out, "Output directory")->required();
   r->callback([&ctx, r] { ctx.action = [&ctx, r] { std::cout << object_regions(*r, ctx, a); }; });

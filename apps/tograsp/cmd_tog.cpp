@@ -66,18 +66,22 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   const bool task = kind == nets::TogKind::kTask;
   if (task && !a.grasps.empty() && !a.mined.empty())
     throw InputError("togt train", "--grasps, --mined", "one of them");
-  const bool mined = task && !a.mined.empty();
-  // Mined grasps lie on retrieved meshes of any split: train on all of them, validate on none.
+  // Mined grasps lie on retrieved meshes: those of train-split meshes are trained on; the
+  // validation is against the ground-truth task grasps of the val split, whatever the training.
   const nets::TaskGrasps grasps = task ? task_grasps(a, lib, reg) : nets::TaskGrasps{};
-  const auto data = task ? task_split(a, grasps, lib, reg, mined ? "" : "train")
-                         : nets::stability_data(lib, "train");
+  const auto data =
+      task ? task_split(a, grasps, lib, reg, "train") : nets::stability_data(lib, "train");
   std::optional<nets::TogData> val;
-  if (!mined) {
-    try {
-      val = task ? task_split(a, grasps, lib, reg, "val") : nets::stability_data(lib, "val");
-    } catch (const InputError&) {
-      spdlog::warn("{}: no validation split; reporting the training loss only", a.lib);
-    }
+  try {
+    TogArgs truth = a;
+    truth.mined.clear();
+    val = task ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, "val")
+               : nets::stability_data(lib, "val");
+  } catch (const InputError&) {
+    spdlog::warn(
+        "{}: no validation data (val-split {}); the validation loss below is the "
+        "training loss",
+        a.lib, task ? "task grasps: grasps plan --task T --split val" : "stability labels");
   }
   spdlog::info("{} train: {} samples on {} objects", task ? "togt" : "togs", data.samples.size(),
                data.grids.size());
@@ -161,7 +165,10 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
     tr->add_option("--random", a.random, "Random negatives per object and task");
   }
   tr->add_option("--epochs", a.train.epochs, "Epochs");
-  tr->add_option("--batch", a.train.batch_size, "Batch size")->check(CLI::Range(1, 4096));
+  tr->add_option("--batch", a.train.batch_size, "Batch size (grasps)")->check(CLI::Range(1, 4096));
+  tr->add_option("--grasps-per-object", a.train.grasps_per_object,
+                 "Grasps of one object per batch that share its grid encoding")
+      ->check(CLI::Range(1, 4096));
   tr->add_option("--lr", a.train.learning_rate, "Adam learning rate");
   tr->add_option("--voxel-dropout", a.train.voxel_dropout,
                  "Share of occupied voxels removed per training sample");

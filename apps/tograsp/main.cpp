@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
 
 #include "context.hpp"
@@ -12,6 +13,19 @@
 #include "tograsp/nets/runtime.hpp"
 
 namespace tograsp::cli {
+
+std::filesystem::path shipped_models() {
+  const char* env = std::getenv("TOGRASP_MODELS");
+  return env && *env ? std::filesystem::path(env) : std::filesystem::path(TOGRASP_MODELS_DIR);
+}
+
+void add_models_option(CLI::App* command, std::string& models, const std::string& holds) {
+  models = shipped_models().string();
+  command
+      ->add_option("--models", models,
+                   "Models folder with " + holds + " (default: the release models)")
+      ->capture_default_str();
+}
 
 objects::CategoryRegistry Context::categories() const {
   return categories_file.empty() ? objects::CategoryRegistry::builtin()

@@ -18,11 +18,12 @@ nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std
     meta = nlohmann::json::parse(core::read_file(meta_file));
   } catch (const nlohmann::json::exception& e) {
     throw core::InputError(meta_file.string(), "",
-                           "a " + what + " checkpoint description (" + e.what() + ")");
+                           "a " + what + " checkpoint description (" + e.what() + ")" + kModelHint);
   }
   if (meta.value("format", -1) != format || meta.value("network", "") != network) {
-    throw core::InputError(meta_file.string(), "format",
-                           "a " + what + " checkpoint of format " + std::to_string(format));
+    throw core::InputError(
+        meta_file.string(), "format",
+        "a " + what + " checkpoint of format " + std::to_string(format) + kModelHint);
   }
   return meta;
 }

@@ -8,6 +8,9 @@
 
 namespace tograsp::nets {
 
+// Appended to the messages about a missing or unreadable model: where release models come from.
+inline constexpr const char* kModelHint = " (scripts/train-models.sh trains the release models)";
+
 // <file>.json, checked to describe a `network` checkpoint of `format`. Throws InputError naming
 // the file when it is missing, malformed or of another kind; `what` names the kind in messages.
 nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std::string& network,

@@ -49,6 +49,8 @@ nn::Sequential mlp(int in, int hidden, int out) {
   return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, out));
 }
 
+constexpr double kDecimetre = 10;  // metres -> decimetres: hand positions and offsets near 1
+
 torch::Tensor flat(const torch::Tensor& w) {
   return w.reshape({w.size(0), 9});
 }
@@ -101,7 +103,9 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   // The object predictor takes the given hand estimates (training) or the network's own.
   const auto fo = object_trunk->forward(in.object_only);
   const auto foc = object_crop_trunk->forward(in.object_crop);
-  torch::Tensor op_in = fo, ow_in = foc;
+  torch::Tensor op_in = fo, ow_in = foc, anchor;
+  const bool relative = options_.object_uses_hand && options_.object_position_relative;
+  const double unit = relative ? kDecimetre : 1.0;  // of the hand input and o_p's output
   if (options_.object_uses_hand) {
     torch::Tensor hp, hw;
     if (options_.hand_as_joints) {
@@ -116,10 +120,12 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
       hp = in.p_hand.defined() ? in.p_hand : out.p_hand.detach();
       hw = flat(in.w_hand.defined() ? in.w_hand : out.w_hand.detach());
     }
-    op_in = torch::cat({fo, hp}, 1);
+    anchor = options_.hand_as_joints ? hp.slice(1, 0, 3) : hp;  // p_H, or the wrist joint
+    op_in = torch::cat({fo, hp * unit}, 1);
     ow_in = torch::cat({foc, hw}, 1);
   }
-  out.p_object = o_p->forward(op_in);
+  out.p_object = o_p->forward(op_in) / unit;
+  if (relative) out.p_object = out.p_object + anchor;
   out.w_object = rotation_from_6d(o_w->forward(ow_in));
   out.shape = F::normalize(o_m->forward(foc), F::NormalizeFuncOptions().dim(1));
 

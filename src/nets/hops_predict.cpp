@@ -45,7 +45,9 @@ struct HopsPredictor::Impl {
     load_checkpoint(model / "last.pt", net, objects::CategoryRegistry::builtin().names());
     net->eval();
     torch::NoGradGuard no_grad;
+    // Held-out meshes are never retrieved: a novel object's own mesh is not a candidate.
     for (const auto& e : library.entries()) {
+      if (e.split == "test") continue;
       auto& c = candidates[e.category];
       c.ids.push_back(e.id);
       c.grids.push_back(library.load_voxels(e));

@@ -28,7 +28,8 @@ nlohmann::json options_json(const HopsOptions& o) {
           {"fov_deg", o.fov_deg},
           {"object_uses_hand", o.object_uses_hand},
           {"hand_refinement", o.hand_refinement},
-          {"hand_as_joints", o.hand_as_joints}};
+          {"hand_as_joints", o.hand_as_joints},
+          {"object_position_relative", o.object_position_relative}};
 }
 }  // namespace
 
@@ -141,6 +142,9 @@ void save_checkpoint(const fs::path& file, HopsNet& net, const std::vector<std::
 
 HopsOptions checkpoint_options(const fs::path& file) {
   const fs::path meta_file = file.string() + ".json";
+  if (!fs::exists(meta_file))
+    throw InputError(meta_file.string(), "",
+                     std::string("a HOPS checkpoint description") + kModelHint);
   try {
     const auto j = nlohmann::json::parse(core::read_file(meta_file)).at("options");
     HopsOptions o;
@@ -152,6 +156,7 @@ HopsOptions checkpoint_options(const fs::path& file) {
     o.object_uses_hand = j.at("object_uses_hand");
     o.hand_refinement = j.at("hand_refinement");
     o.hand_as_joints = j.at("hand_as_joints");
+    o.object_position_relative = j.value("object_position_relative", false);  // absent before
     return o;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(meta_file.string(), "options",
@@ -181,7 +186,8 @@ int load_checkpoint(const fs::path& file, HopsNet& net,
   try {
     torch::load(net, file.string());
   } catch (const c10::Error& e) {
-    throw InputError(file.string(), "weights", "weights that fit the network");
+    throw InputError(file.string(), "weights",
+                     std::string("weights that fit the network") + kModelHint);
   }
   return meta.value("epoch", 0);
 }

@@ -13,6 +13,7 @@
 #include "tograsp/core/image.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/writer.hpp"
+#include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/nets/hops.hpp"
@@ -129,9 +130,10 @@ TrainSummary train_hops(const TrainOptions& o) {
   };
   // One pass; with `learn`, ground-truth hand inputs (W_H with Euler noise) and Adam steps.
   // Validation metrics (paper units): position MAE of the object and the refined hand (mm),
-  // joint-angle MAE (deg); sums over samples, then means.
+  // the object's orientation error with its category's symmetry and the joint-angle MAE (deg);
+  // sums over samples, then means.
   struct Validation {
-    double object_mm = 0, hand_mm = 0, joints_deg = 0;
+    double object_mm = 0, object_deg = 0, hand_mm = 0, joints_deg = 0;
     int64_t objects = 0, hands = 0;
   };
   auto run = [&](dataset::Reader& reader, int epoch, bool learn, std::size_t* samples,
@@ -220,6 +222,14 @@ TrainSummary train_hops(const TrainOptions& o) {
                          .sum()
                          .item<double>();
           metrics->objects += static_cast<int64_t>(with.size());
+          const auto wp = out.w_object.to(torch::kFloat64).contiguous(),
+                     wt = t.w_object.to(torch::kFloat64).contiguous();
+          for (const int64_t i : with) {
+            using M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
+            metrics->object_deg += geometry::orientation_error_deg(
+                M(wp[i].data_ptr<double>()), M(wt[i].data_ptr<double>()),
+                sym(b.category[static_cast<std::size_t>(i)]));
+          }
         }
       }
       sum += total.item<double>();
@@ -248,7 +258,10 @@ TrainSummary train_hops(const TrainOptions& o) {
       entry["val_hand_position_mm"] = v.hand_mm / v.hands;
       entry["val_joint_mae_deg"] = v.joints_deg / v.hands;
     }
-    if (v.objects) entry["val_object_position_mm"] = v.object_mm / v.objects;
+    if (v.objects) {
+      entry["val_object_position_mm"] = v.object_mm / v.objects;
+      entry["val_object_orientation_deg"] = v.object_deg / v.objects;
+    }
     log += entry.dump() + "\n";
     save_checkpoint(ckpt, net, categories, epoch);
     core::write_atomic_with(opt_file,

@@ -283,7 +283,8 @@ struct SegModel::Impl {
 
 SegModel::SegModel(const fs::path& model) : impl_(std::make_unique<Impl>()) {
   const fs::path file = model / "seg.pt";
-  if (!fs::exists(file)) throw InputError(file.string(), "", "a segmentation checkpoint");
+  if (!fs::exists(file))
+    throw InputError(file.string(), "", std::string("a segmentation checkpoint") + kModelHint);
   const auto meta = read_seg_meta(file);
   try {
     impl_->classes = meta.at("classes").get<std::vector<std::string>>();

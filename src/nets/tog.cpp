@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
 
@@ -23,7 +24,8 @@ using core::InputError;
 
 namespace {
 
-constexpr int kTogFormat = 1, kGrid = 50;
+// Format 2: g carries the grid's side (kGraspFeatures 11).
+constexpr int kTogFormat = 2, kGrid = 50;
 
 // 50^3 -> conv 5 stride 2 -> 25^3 x 16 -> conv 3 stride 2 -> 13^3 x 32 -> max-pool 2 -> 6^3 x 32.
 constexpr int kFlat = 32 * 6 * 6 * 6;
@@ -73,23 +75,54 @@ const char* kind_name(TogKind k) {
   return k == TogKind::kTask ? "tog-t" : "tog-s";
 }
 
-// The batch of samples[first, last) of `order`: grids, grasps, tasks, labels.
+// The batch of samples[first, last) of `order`: each object's grid once (`grids`), the row of
+// each sample's grid (`row`), grasps, tasks, labels.
 struct Batch {
-  torch::Tensor grids, g, task, label;
+  torch::Tensor grids, row, g, task, label;
 };
 Batch make_batch(const TogData& d, const std::vector<torch::Tensor>& grids,
                  const std::vector<int64_t>& order, std::size_t first, std::size_t last) {
   const int64_t n = static_cast<int64_t>(last - first);
-  Batch b{torch::empty({n, 1, kGrid, kGrid, kGrid}), torch::empty({n, kGraspFeatures}),
+  std::map<int, int64_t> rows;
+  for (std::size_t i = first; i < last; ++i)
+    rows.emplace(d.samples[static_cast<std::size_t>(order[i])].object, 0);
+  Batch b{torch::empty({static_cast<int64_t>(rows.size()), 1, kGrid, kGrid, kGrid}),
+          torch::empty({n}, torch::kLong), torch::empty({n, kGraspFeatures}),
           torch::empty({n}, torch::kLong), torch::empty({n})};
+  int64_t next = 0;
+  for (auto& [object, row] : rows) {
+    row = next++;
+    b.grids[row].copy_(grids[static_cast<std::size_t>(object)]);
+  }
   for (int64_t i = 0; i < n; ++i) {
     const auto& s = d.samples[static_cast<std::size_t>(order[first + i])];
-    b.grids[i].copy_(grids[static_cast<std::size_t>(s.object)]);
+    b.row[i] = rows.at(s.object);
     std::copy(s.g.begin(), s.g.end(), b.g[i].data_ptr<float>());
     b.task[i] = std::max(0, s.task);
     b.label[i] = s.label;
   }
   return b;
+}
+
+// An epoch's order: each object's samples shuffled and cut into runs of `per_object`, the runs
+// shuffled, so that a batch holds few objects with many grasps each.
+std::vector<int64_t> grouped_order(const TogData& d, int per_object, core::Rng& rng) {
+  std::vector<std::vector<int64_t>> by_object(d.grids.size());
+  for (std::size_t i = 0; i < d.samples.size(); ++i)
+    by_object[static_cast<std::size_t>(d.samples[i].object)].push_back(static_cast<int64_t>(i));
+  std::vector<std::vector<int64_t>> runs;
+  for (auto& v : by_object) {
+    rng.shuffle(v);
+    for (std::size_t k = 0; k < v.size(); k += static_cast<std::size_t>(per_object))
+      runs.emplace_back(v.begin() + static_cast<std::ptrdiff_t>(k),
+                        v.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                        v.size(), k + static_cast<std::size_t>(per_object))));
+  }
+  rng.shuffle(runs);
+  std::vector<int64_t> order;
+  order.reserve(d.samples.size());
+  for (const auto& r : runs) order.insert(order.end(), r.begin(), r.end());
+  return order;
 }
 
 }  // namespace
@@ -106,7 +139,8 @@ GraspFeatures grasp_features(const grasp::SurfaceGrasp& g, const geometry::GridF
           static_cast<float>(std::cos(g.roll)),
           static_cast<float>(std::sin(g.roll)),
           static_cast<float>(g.offset / side * 2),
-          static_cast<float>(g.offset * 10)};
+          static_cast<float>(g.offset * 10),
+          static_cast<float>(side * 10)};
 }
 
 std::vector<float> drop_voxels(const std::vector<float>& occupancy, double rate,
@@ -126,6 +160,8 @@ TogTrainSummary train_tog(
   if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
   if (!(o.learning_rate > 0))
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
+  if (o.grasps_per_object < 1)
+    throw InputError("--grasps-per-object", std::to_string(o.grasps_per_object), "at least 1");
   if (!(o.voxel_dropout >= 0 && o.voxel_dropout < 1))
     throw InputError("--voxel-dropout", std::to_string(o.voxel_dropout), "0 <= rate < 1");
   o.dist.check();
@@ -177,7 +213,7 @@ TogTrainSummary train_tog(
   const auto loss_of = [&](const Batch& b, bool learn) {
     const auto grids = learn && o.voxel_dropout > 0 ? drop(b.grids, o.voxel_dropout) : b.grids;
     return torch::nn::functional::binary_cross_entropy_with_logits(
-        net->head(net->encode(grids), b.g, b.task), b.label,
+        net->head(net->encode(grids).index_select(0, b.row), b.g, b.task), b.label,
         torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(
             torch::tensor({static_cast<float>(weight)})));
   };
@@ -190,9 +226,7 @@ TogTrainSummary train_tog(
     net->train();
     // The same order on every rank, from the seed alone (not LibTorch's global generator).
     core::Rng rng = core::Rng(o.seed).derive("tog/epoch/" + std::to_string(epoch));
-    std::vector<int64_t> order(train.samples.size());
-    std::iota(order.begin(), order.end(), 0);
-    rng.shuffle(order);
+    const std::vector<int64_t> order = grouped_order(train, o.grasps_per_object, rng);
     double sum = 0;
     int batches = 0;
     for (std::size_t first = 0; first < order.size(); first += o.batch_size) {
@@ -243,7 +277,8 @@ struct TogModel::Impl {
 
 TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
   const fs::path file = dir / "tog.pt";
-  if (!fs::exists(file)) throw InputError(file.string(), "", "a TOG-T or TOG-S checkpoint");
+  if (!fs::exists(file))
+    throw InputError(file.string(), "", std::string("a TOG-T or TOG-S checkpoint") + kModelHint);
   nlohmann::json meta;
   try {
     meta = read_checkpoint_meta(file, "tog-t", kTogFormat, "TOG-T");
@@ -257,7 +292,8 @@ TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
   try {
     torch::load(impl_->net, file.string());
   } catch (const c10::Error&) {
-    throw InputError(file.string(), "weights", "weights that fit the network");
+    throw InputError(file.string(), "weights",
+                     std::string("weights that fit the network") + kModelHint);
   }
   impl_->net->eval();
 }

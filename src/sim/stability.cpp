@@ -292,6 +292,8 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
                                              const grasp::Gripper& gripper, int count,
                                              core::Rng& rng, const LiftOptions& lift,
                                              const CandidateOptions& c) {
+  if (c.offsets.empty() || c.rolls < 1)
+    throw core::InputError("stability candidates", "offsets / rolls", "at least one of each");
   const LiftTrial trial(mesh, gripper, lift);
   const auto samples = geometry::sample_surface(mesh, static_cast<std::size_t>(count), rng);
   std::vector<StabilityLabel> out;
@@ -299,8 +301,10 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
     StabilityLabel l;
     l.grasp.point = samples.points[i];
     l.grasp.normal = samples.normals[i];
-    l.grasp.roll = rng.uniform(-M_PI, M_PI);
-    l.grasp.offset = rng.uniform(c.min_offset, c.max_offset);
+    l.grasp.roll =
+        -M_PI / 2 + M_PI * rng.uniform_int(0, c.rolls - 1) / c.rolls + M_PI * rng.uniform_int(0, 1);
+    l.grasp.offset = c.offsets[static_cast<std::size_t>(
+        rng.uniform_int(0, static_cast<int>(c.offsets.size()) - 1))];
     l.T_object_gripper = grasp::gripper_pose(l.grasp);
     l.lift = trial.run(l.T_object_gripper);
     l.analytic = antipodal(mesh, l.T_object_gripper, gripper, c.friction);

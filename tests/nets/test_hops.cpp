@@ -84,6 +84,47 @@ TEST(Hops, ShapesOfEveryOutputAndTheAblations) {
   }
 }
 
+// Relative parameterisation: o_p's output is an offset (decimetres) from the hand's position,
+// so with o_p's last layer zeroed the object sits exactly at the given hand (H-PC) or wrist
+// joint (H-JP), and moving the hand moves the object by as much. The absolute one stays put.
+TEST(Hops, ObjectPositionIsAnOffsetFromTheHand) {
+  torch::manual_seed(3);
+  for (const auto& [relative, joints] :
+       {std::pair{true, false}, std::pair{true, true}, std::pair{false, false}}) {
+    HopsOptions opt;
+    opt.object_position_relative = relative;
+    opt.hand_as_joints = joints;
+    HopsNet net(opt);
+    net->eval();
+    torch::NoGradGuard no_grad;
+    for (auto& p : net->named_parameters())
+      if (p.key().rfind("o_p.2.", 0) == 0) p.value().zero_();
+    const auto p_hand = torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}});
+    const auto keypoints = torch::randn({2, 63}) * 0.05 + p_hand.repeat({1, 21});
+    HopsInput in{torch::randn({2, 3, 128, 128}),
+                 torch::randn({2, 3, 64, 64}),
+                 torch::randn({2, 3, 128, 128}),
+                 torch::randn({2, 3, 64, 64}),
+                 p_hand,
+                 torch::eye(3).expand({2, 3, 3}).contiguous(),
+                 keypoints,
+                 {}};
+    const auto anchor = joints ? keypoints.slice(1, 0, 3) : p_hand;
+    const auto at = net->forward(in).p_object;
+    if (relative) {
+      EXPECT_LT((at - anchor).abs().max().item<float>(), 1e-6);
+    } else {
+      EXPECT_LT(at.abs().max().item<float>(), 1e-6);  // zero output: the camera origin
+    }
+    // A 3 cm shift of the hand input.
+    const auto shift = torch::tensor({0.03f, 0.f, 0.f}).repeat({2, 1});
+    in.p_hand = p_hand + shift;
+    in.keypoints = keypoints + shift.repeat({1, 21});
+    const auto moved = net->forward(in).p_object - at;
+    EXPECT_NEAR(moved[0][0].item<float>(), relative ? 0.03f : 0.f, 1e-6);
+  }
+}
+
 // A few Adam steps on a fixed batch reduce the losses of every head.
 TEST(Hops, LossesFallOverAFewSteps) {
   torch::manual_seed(2);

@@ -50,6 +50,42 @@ TEST(Tog, GraspFeaturesAreRelativeToTheGrid) {
   EXPECT_NEAR(f[7], 1, 1e-6);
   EXPECT_NEAR(f[8], -0.02 / side, 1e-6);
   EXPECT_NEAR(f[9], -0.1, 1e-6);
+  EXPECT_NEAR(f[10], side * 10, 1e-6);
+}
+
+// The same occupancy at two metric scales, the same grasps in grid coordinates: only the size
+// input tells them apart. TOG-S learns "stable when small" and scores the two apart.
+TEST(Tog, StabilityKnowsTheGridsSize) {
+  testing::TempDir dir;
+  TogData d;
+  d.grids = {cube_grid(), cube_grid()};
+  d.grids[1].frame.voxel_size *= 2.5;
+  d.grids[1].frame.origin *= 2.5;
+  d.objects = {"bottle/small", "bottle/large"}, d.categories = {"bottle", "bottle"};
+  for (int object = 0; object < 2; ++object)
+    for (int i = 0; i < 32; ++i) {
+      grasp::SurfaceGrasp g;
+      g.point = Vector3d(0.002 * (i % 8) - 0.008, 0.002 * (i / 8), 0.02) * (object ? 2.5 : 1.0);
+      g.normal = Vector3d::UnitZ();
+      g.roll = 0.2 * i;
+      d.samples.push_back(
+          {object, grasp_features(g, d.grids[object].frame), -1, object ? 0.f : 1.f});
+    }
+  EXPECT_NEAR(d.samples[0].g[0], d.samples[32].g[0], 1e-5);  // same place in the grid
+  TogTrainOptions o;
+  o.out = dir / "m";
+  o.epochs = 20, o.batch_size = 16, o.grasps_per_object = 8, o.voxel_dropout = 0;
+  o.learning_rate = 5e-3;
+  train_tog(TogKind::kStability, d, nullptr, {}, {{"bottle", {"pour"}}}, o);
+  const TogModel m(dir / "m");
+  std::vector<GraspFeatures> small, large;
+  for (const auto& s : d.samples) (s.object ? large : small).push_back(s.g);
+  const auto ps = m.score(m.encode(d.grids[0]), small, -1);
+  const auto pl = m.score(m.encode(d.grids[1]), large, -1);
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    EXPECT_GT(ps[i], 0.7f) << i;
+    EXPECT_LT(pl[i], 0.3f) << i;
+  }
 }
 
 // A model trained for one epoch: its cached scoring equals the plain forward pass, and its

@@ -1,6 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "test_helpers.hpp"
+#include "tograsp/core/error.hpp"
 #include "tograsp/grasp/gripper.hpp"
 #include "tograsp/sim/stability.hpp"
 
@@ -54,6 +57,31 @@ TEST(Stability, AntipodalLabel) {
   EXPECT_EQ(diagonal.outcome, "outside cones");
   EXPECT_TRUE(antipodal(cube, across_the_cube(Vector3d::Zero(), M_PI / 4), gripper, 1.2).stable);
   EXPECT_EQ(antipodal(cube, across_the_cube(Vector3d(0, 0.07, 0)), gripper).outcome, "missed");
+}
+
+// The labelled candidates are the robot side's: its offsets, its rolls over half a turn and
+// those turned by pi, every one of them drawn over enough candidates.
+TEST(Stability, CandidatesAreTheRobotSidesGrid) {
+  const auto cube = testing::box_mesh(0.05, 0.05, 0.05);
+  core::Rng rng(4);
+  const auto labels = label_candidates(cube, grasp::Gripper::builtin(), 96, rng);
+  ASSERT_EQ(labels.size(), 96u);
+  std::set<double> offsets;
+  std::set<long> rolls;
+  for (const auto& l : labels) {
+    offsets.insert(l.grasp.offset);
+    const double step = (l.grasp.roll + M_PI / 2) / (M_PI / grasp::kCandidateRolls);
+    EXPECT_NEAR(step, std::round(step), 1e-9);
+    rolls.insert(std::lround(step));
+  }
+  EXPECT_EQ(offsets,
+            std::set<double>(grasp::kCandidateOffsets.begin(), grasp::kCandidateOffsets.end()));
+  EXPECT_EQ(rolls.size(), 2u * grasp::kCandidateRolls);
+  EXPECT_EQ(*rolls.begin(), 0);
+  sim::CandidateOptions none;
+  none.offsets.clear();
+  EXPECT_THROW(label_candidates(cube, grasp::Gripper::builtin(), 1, rng, {}, none),
+               core::InputError);
 }
 
 }  // namespace

@@ -14,6 +14,13 @@
 
 namespace tograsp::grasp {
 
+// The gripper candidates the robot side draws at each surface point, and the ones TOG-S is
+// labelled on, so that it learns where it will be asked: TCP offsets s along n inside the
+// surface (metres), fine near it, where objects lying on a table must be held; rolls over half
+// a turn from -90 degrees (the gripper is the same turned by pi about its approach).
+inline const std::vector<double> kCandidateOffsets = {-0.025, -0.015, -0.008, -0.003};
+inline constexpr int kCandidateRolls = 8;
+
 struct Gripper {
   double max_opening = 0.08, finger_length = 0.045, finger_width = 0.02, finger_thickness = 0.01;
   double pad_depth = 0.015;

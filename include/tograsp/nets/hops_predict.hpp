@@ -29,7 +29,8 @@ struct HopsPrediction {
 
 class HopsPredictor {
  public:
-  // Loads <model>/last.pt and encodes every voxel grid of `library`. Throws InputError for a
+  // Loads <model>/last.pt and encodes the voxel grids of `library` outside its test split (the
+  // retrieval candidates: a held-out object is never its own match). Throws InputError for a
   // missing or mismatched checkpoint or library.
   HopsPredictor(const std::filesystem::path& model, const std::filesystem::path& library);
   ~HopsPredictor();

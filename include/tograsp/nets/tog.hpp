@@ -18,12 +18,14 @@
 
 namespace tograsp::nets {
 
-inline constexpr int kGraspFeatures = 10;
+inline constexpr int kGraspFeatures = 11;
 using GraspFeatures = std::array<float, kGraspFeatures>;
 
 // g as the networks see it, relative to the object's grid: the contact in grid coordinates
 // scaled to [-1, 1], the normal, cos and sin of the roll, the offset in grid units (2 / grid
-// side) and in decimetres.
+// side) and in decimetres, and the grid's side in decimetres. The grid is scaled to fit the
+// object, so the side is the only metric size the networks see (a 5 cm and a 12 cm bottle
+// share one grid, not one gripper opening).
 GraspFeatures grasp_features(const grasp::SurfaceGrasp& g, const geometry::GridFrame& frame);
 
 enum class TogKind { kTask, kStability };
@@ -44,7 +46,10 @@ struct TogData {
 
 struct TogTrainOptions {
   std::filesystem::path out;
-  int epochs = 10, batch_size = 64;
+  int epochs = 10, batch_size = 256;
+  // Samples of one object that share a grid encoding in a batch: the 3-D convolutions run once
+  // per object and step (one dropout draw), the grasp layers once per sample.
+  int grasps_per_object = 32;
   double learning_rate = 1e-3;
   double voxel_dropout = 0.5;  // occupied voxels removed per training sample (partial views)
   bool balance = true;         // weight positives by negatives / positives (at most 20) in the loss

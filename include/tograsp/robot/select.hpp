@@ -75,11 +75,9 @@ Scorer tog_scorer(const std::filesystem::path& models, const std::string& catego
                   const std::string& task);
 
 struct CandidateOptions {
-  int points = 300;  // surface points drawn from the visible points
-  int rolls = 8;     // over half a turn, from -90 degrees (the gripper is symmetric)
-  // TCP offsets s along n, inside the surface: within the range TOG-S's physics labels cover
-  // ([-35, 0] mm), fine near the surface where objects lying on a table must be held.
-  std::vector<double> offsets = {-0.025, -0.015, -0.008, -0.003};
+  int points = 300;                    // surface points drawn from the visible points
+  int rolls = grasp::kCandidateRolls;  // over half a turn, from -90 degrees
+  std::vector<double> offsets = grasp::kCandidateOffsets;  // TCP offsets s along n (m)
   double min_task = 0.5, min_stability = 0.5;  // valid: both scores at least these (paper: 0.5)
   double clearance = 0.001;     // the open gripper's lowest corner above the table, m
   double table_points = 0.004;  // scene points lower than this are the table's, not obstacles

@@ -77,13 +77,17 @@ struct StabilityLabel {
 };
 
 struct CandidateOptions {
-  double min_offset = -0.035, max_offset = 0.0;  // s of the TCP, metres (negative: inside)
-  double friction = 0.5;                         // of the analytic label's cones
+  // The robot side's candidates (grasp::kCandidateOffsets, kCandidateRolls over half a turn),
+  // each roll also turned by pi: TOG-S is asked about both.
+  std::vector<double> offsets = grasp::kCandidateOffsets;  // s of the TCP, metres (inside: < 0)
+  int rolls = grasp::kCandidateRolls;
+  double friction = 0.5;  // of the analytic label's cones
 };
 
 // `count` candidate grasps on `mesh`: points drawn uniformly on the surface with their face
-// normals, rolls uniform in [-pi, pi), offsets uniform in [min_offset, max_offset]; each
-// labelled by the MuJoCo trial and the analytic test. Deterministic for a given rng state.
+// normals, each with a roll and an offset drawn from the candidates' (the roll turned by pi
+// half the time); each labelled by the MuJoCo trial and the analytic test. Deterministic for a
+// given rng state. Throws InputError for empty offsets or rolls < 1.
 std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
                                              const grasp::Gripper& gripper, int count,
                                              core::Rng& rng, const LiftOptions& lift = {},

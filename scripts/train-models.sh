@@ -1,0 +1,148 @@
+#!/usr/bin/env bash
+# Trains every release model, stage by stage, into one folder (default: train-run/):
+#   objects -> human grasps -> synthetic and activity sets -> HOPS, segmentation -> mining ->
+#   stability labels -> TOG-S -> TOG-T (mined: the paper's chain; ground truth: the upper bound)
+#   -> evaluations.
+# Resumable: run it again with the same folder and it skips finished stages and resumes the one
+# that was cut (every stage takes --resume). Sizes can be changed by environment variables
+# (defaults: the release run of models/MODELS.md). Prints a progress line per stage, the wall
+# time of each (also in <out>/times.md) and, at the end, the evaluation tables.
+#
+#   scripts/train-models.sh [OUT]              # the release run
+#   TOGRASP_OBJECTS=20 TOGRASP_SYNTH=2000 … scripts/train-models.sh small-run
+#   scripts/train-models.sh OUT --install      # then copy the models into models/ (MODELS.md)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-train-run}
+install=${2:-}
+T=${TOGRASP_BIN:-${TOGRASP_BUILD_DIR:-build}/apps/tograsp/tograsp}
+[[ -x $T ]] || { echo "train-models: $T is not built (run scripts/build.sh)" >&2; exit 2; }
+
+OBJECTS=${TOGRASP_OBJECTS:-300}             # procedural objects per category
+REALISTIC=${TOGRASP_REALISTIC:-4}           # realistic human grasps per object (HOPS images)
+TASK_GRASPS=${TOGRASP_TASK_GRASPS:-4}       # ground-truth task grasps per object and task
+SYNTH=${TOGRASP_SYNTH:-50000}               # synthetic HOPS samples
+ACTIVITY=${TOGRASP_ACTIVITY:-5000}          # activity images (test-split objects, task labels)
+HOPS_EPOCHS=${TOGRASP_HOPS_EPOCHS:-12}
+SEG_EPOCHS=${TOGRASP_SEG_EPOCHS:-8}
+STABILITY=${TOGRASP_STABILITY:-500}         # MuJoCo-labelled candidates per object
+TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
+TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
+SEED=${TOGRASP_SEED:-1}
+
+mkdir -p "$out/.done"
+lib=$out/lib
+times=$out/times.md
+[[ -f $times ]] || printf '| stage | wall (s) |\n|---|---|\n' > "$times"
+stages=(objects grasps-realistic grasps-task synth activity hops seg mine stability togs
+        togt-mined togt-truth eval)
+n=${#stages[@]}
+i=0
+
+# run STAGE CMD…: skipped when done; otherwise timed, its log in <out>/logs/STAGE.log.
+run() {
+  local stage=$1
+  shift
+  i=$((i + 1))
+  if [[ -f $out/.done/$stage ]]; then
+    echo "[$i/$n] $stage: done earlier"
+    return
+  fi
+  mkdir -p "$out/logs"
+  echo "[$i/$n] $stage: running ($(date +%H:%M:%S), log $out/logs/$stage.log)"
+  local t0=$SECONDS
+  if ! "$@" >> "$out/logs/$stage.log" 2>&1; then
+    echo "train-models: stage $stage failed; see $out/logs/$stage.log (rerun to resume)" >&2
+    tail -5 "$out/logs/$stage.log" >&2
+    exit 1
+  fi
+  local dt=$((SECONDS - t0))
+  echo "| $stage | $dt |" >> "$times"
+  touch "$out/.done/$stage"
+  echo "[$i/$n] $stage: finished in ${dt} s"
+}
+
+g=(--seed "$SEED")
+stage_objects() { "$T" "${g[@]}" objects generate --count "$OBJECTS" --out "$lib" --resume; }
+stage_realistic() {
+  "$T" "${g[@]}" grasps plan --lib "$lib" --per-object "$REALISTIC" --resume
+}
+stage_task() {
+  for t in pour cut stir handover; do
+    "$T" "${g[@]}" grasps plan --lib "$lib" --task "$t" --per-object "$TASK_GRASPS" --resume
+  done
+}
+stage_synth() {
+  "$T" "${g[@]}" synth generate --lib "$lib" --grasps "$lib/grasps/realistic" --count "$SYNTH" \
+    --out "$out/synth" --resume
+}
+stage_activity() {
+  "$T" "${g[@]}" synth generate --lib "$lib" --grasps "$lib/grasps" --activity \
+    --count "$ACTIVITY" --out "$out/activity" --resume
+}
+# A training command given --resume only when its checkpoint exists.
+resume_if() { [[ -f $1 ]] && echo --resume || true; }
+stage_hops() {
+  "$T" "${g[@]}" hops train --data "$out/synth" --out "$out/models/hops" --epochs "$HOPS_EPOCHS" \
+    $(resume_if "$out/models/hops/last.pt")
+}
+stage_seg() {
+  "$T" "${g[@]}" seg train --data "$out/synth" --out "$out/models/seg" --epochs "$SEG_EPOCHS" \
+    $(resume_if "$out/models/seg/seg.pt")
+}
+stage_mine() {
+  ln -sfn "$(realpath "$lib")" "$out/models/library"
+  "$T" "${g[@]}" mine --images "$out/activity" --labels "$out/activity/labels.txt" \
+    --models "$out/models" --out "$out/mined" --truth "$out/activity/ground_truth.jsonl" \
+    --overlays 250 --resume
+}
+stage_stability() {
+  "$T" "${g[@]}" stability label --lib "$lib" --per-object "$STABILITY" --resume
+}
+stage_togs() {
+  "$T" "${g[@]}" togs train --lib "$lib" --out "$out/models/togs" --epochs "$TOGS_EPOCHS" \
+    $(resume_if "$out/models/togs/tog.pt")
+}
+stage_togt_mined() {
+  "$T" "${g[@]}" togt train --lib "$lib" --mined "$out/mined" --out "$out/models/togt" \
+    --epochs "$TOGT_EPOCHS" $(resume_if "$out/models/togt/tog.pt")
+}
+stage_togt_truth() {
+  "$T" "${g[@]}" togt train --lib "$lib" --out "$out/models/togt-truth" --epochs "$TOGT_EPOCHS" \
+    $(resume_if "$out/models/togt-truth/tog.pt")
+}
+stage_eval() {
+  rm -rf "$out/eval"
+  "$T" "${g[@]}" hops eval --model release="$out/models/hops" --data "$out/synth" \
+    --out "$out/eval/hops"
+  "$T" "${g[@]}" seg eval --model "$out/models/seg" --data "$out/synth" --out "$out/eval/seg"
+  "$T" "${g[@]}" togs eval --model "$out/models/togs" --lib "$lib" --out "$out/eval/togs"
+  "$T" "${g[@]}" togt eval --model "$out/models/togt" --lib "$lib" --out "$out/eval/togt"
+  "$T" "${g[@]}" togt eval --model "$out/models/togt-truth" --lib "$lib" \
+    --out "$out/eval/togt-truth"
+}
+
+run objects stage_objects
+run grasps-realistic stage_realistic
+run grasps-task stage_task
+run synth stage_synth
+run activity stage_activity
+run hops stage_hops
+run seg stage_seg
+run mine stage_mine
+run stability stage_stability
+run togs stage_togs
+run togt-mined stage_togt_mined
+run togt-truth stage_togt_truth
+run eval stage_eval
+
+echo
+cat "$times"
+for f in hops seg togs togt togt-truth; do
+  echo
+  echo "## $f"
+  cat "$out/eval/$f/eval.md"
+done
+echo
+echo "## mining"
+cat "$out/mined/eval.md"
