@@ -10,11 +10,10 @@
 #
 #   scripts/train-models.sh [OUT]              # the release run
 #   TOGRASP_OBJECTS=20 TOGRASP_SYNTH=2000 … scripts/train-models.sh small-run
-#   scripts/train-models.sh OUT --install      # then copy the models into models/ (MODELS.md)
+#   scripts/install-models.sh OUT [NAME…]       # then copy chosen models into models/
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-train-run}
-install=${2:-}
 T=${TOGRASP_BIN:-${TOGRASP_BUILD_DIR:-build}/apps/tograsp/tograsp}
 [[ -x $T ]] || { echo "train-models: $T is not built (run scripts/build.sh)" >&2; exit 2; }
 

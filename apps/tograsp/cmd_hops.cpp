@@ -280,7 +280,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static nets::TrainOptions t;
   static std::string data, out;
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
-              absolute = false;
+              absolute = false, metric = false;
   static std::vector<std::string> models;
   static std::string split = "test", eval_out;
   static bool true_hand = false;
@@ -334,12 +334,15 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   tr->add_flag("--hand-joints", joints,
                "Ablation (Fig. 8): H-JP, joint positions as the hand input");
   tr->add_flag("--absolute-object-position", absolute,
-               "o_p regresses the object position in metres (default: relative to the hand's)");
+               "The object position without the hand's as its anchor (default: anchored)");
+  tr->add_flag("--metric-positions", metric,
+               "Positions regressed in camera-frame metres (default: image position + log depth)");
   add_dist_options(tr, t.dist);
   tr->callback([&ctx, tr] {
     ctx.action = [&ctx, tr] {
       t.data = data;
       t.network.object_position_relative = !absolute;
+      t.network.image_positions = !metric;
       t.out = out;
       t.seed = ctx.seed;
       t.augment = !no_augment;

@@ -173,13 +173,16 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   tr->add_option("--voxel-dropout", a.train.voxel_dropout,
                  "Share of occupied voxels removed per training sample");
   tr->add_flag("--resume", a.train.resume, "Continue from the last checkpoint in --out");
-  static std::map<std::string, bool> unbalanced;
+  static std::map<std::string, bool> unbalanced, sizeless;
+  tr->add_flag("--no-size", sizeless[name],
+               "Ablation: the network does not see the grid's metric side (the object's size)");
   tr->add_flag("--no-balance", unbalanced[name],
                "Plain cross-entropy (default: positives weighted by negatives / positives)");
   add_dist_options(tr, a.train.dist);
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {
       a.train.balance = !unbalanced[name];
+      a.train.size_input = !sizeless[name];
       resolve_dist(*tr, a.train.dist);
       tog_train(*tr, ctx, a, kind);
     };

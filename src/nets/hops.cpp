@@ -49,7 +49,21 @@ nn::Sequential mlp(int in, int hidden, int out) {
   return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, out));
 }
 
-constexpr double kDecimetre = 10;  // metres -> decimetres: hand positions and offsets near 1
+constexpr double kDecimetre = 10;   // metres -> decimetres: hand positions and offsets near 1
+constexpr double kMeanDepth = 0.5;  // metres: the depth an image-position output of 0 stands for
+
+}  // namespace
+
+torch::Tensor back_project(const torch::Tensor& y, const torch::Tensor& depth, double tan_half) {
+  const auto z = depth * torch::exp(y.slice(1, 2, 3).clamp(-3, 3));
+  return torch::cat({y.slice(1, 0, 1) * tan_half * z, y.slice(1, 1, 2) * tan_half * z, z}, 1);
+}
+
+torch::Tensor back_project(const torch::Tensor& y, double depth, double tan_half) {
+  return back_project(y, torch::full({1, 1}, depth, y.options()), tan_half);
+}
+
+namespace {
 
 torch::Tensor flat(const torch::Tensor& w) {
   return w.reshape({w.size(0), 9});
@@ -95,7 +109,9 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   HopsOutput out;
   const auto fx = x_feature->forward(x_trunk->forward(in.x));
   const auto fh = hand_crop_feature->forward(hand_crop_trunk->forward(in.hand_crop));
-  out.p_hand = h_p->forward(fx);
+  const bool image = options_.image_positions;
+  const double tan_half = std::tan(options_.fov_deg * M_PI / 360);
+  out.p_hand = image ? back_project(h_p->forward(fx), kMeanDepth, tan_half) : h_p->forward(fx);
   const auto wb = h_wb->forward(fh);
   out.w_hand = rotation_from_6d(wb.slice(1, 0, 6));
   out.beta = wb.slice(1, 6, 27);
@@ -105,7 +121,8 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   const auto foc = object_crop_trunk->forward(in.object_crop);
   torch::Tensor op_in = fo, ow_in = foc, anchor;
   const bool relative = options_.object_uses_hand && options_.object_position_relative;
-  const double unit = relative ? kDecimetre : 1.0;  // of the hand input and o_p's output
+  // Of the hand input, and of o_p's output when it is a metric offset.
+  const double unit = relative || image ? kDecimetre : 1.0;
   if (options_.object_uses_hand) {
     torch::Tensor hp, hw;
     if (options_.hand_as_joints) {
@@ -124,13 +141,20 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
     op_in = torch::cat({fo, hp * unit}, 1);
     ow_in = torch::cat({foc, hw}, 1);
   }
-  out.p_object = o_p->forward(op_in) / unit;
-  if (relative) out.p_object = out.p_object + anchor;
+  if (image) {
+    out.p_object =
+        back_project(o_p->forward(op_in),
+                     relative ? anchor.slice(1, 2, 3) : torch::full({1, 1}, kMeanDepth), tan_half);
+  } else {
+    out.p_object = o_p->forward(op_in) / unit;
+    if (relative) out.p_object = out.p_object + anchor;
+  }
   out.w_object = rotation_from_6d(o_w->forward(ow_in));
   out.shape = F::normalize(o_m->forward(foc), F::NormalizeFuncOptions().dim(1));
 
   if (options_.hand_refinement) {
-    out.p_hand_refined = h_p_refine->forward(torch::cat({fx, out.p_object}, 1));
+    const auto y = h_p_refine->forward(torch::cat({fx, out.p_object * unit}, 1));
+    out.p_hand_refined = image ? back_project(y, kMeanDepth, tan_half) : y;
     const auto wb2 = h_wb_refine->forward(torch::cat({fh, flat(out.w_object)}, 1));
     out.w_hand_refined = rotation_from_6d(wb2.slice(1, 0, 6));
     out.beta_refined = wb2.slice(1, 6, 27);

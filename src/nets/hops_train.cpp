@@ -29,7 +29,8 @@ nlohmann::json options_json(const HopsOptions& o) {
           {"object_uses_hand", o.object_uses_hand},
           {"hand_refinement", o.hand_refinement},
           {"hand_as_joints", o.hand_as_joints},
-          {"object_position_relative", o.object_position_relative}};
+          {"object_position_relative", o.object_position_relative},
+          {"image_positions", o.image_positions}};
 }
 }  // namespace
 
@@ -157,6 +158,7 @@ HopsOptions checkpoint_options(const fs::path& file) {
     o.hand_refinement = j.at("hand_refinement");
     o.hand_as_joints = j.at("hand_as_joints");
     o.object_position_relative = j.value("object_position_relative", false);  // absent before
+    o.image_positions = j.value("image_positions", false);
     return o;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(meta_file.string(), "options",
@@ -175,7 +177,8 @@ int load_checkpoint(const fs::path& file, HopsNet& net,
                     const std::vector<std::string>& categories) {
   const fs::path meta_file = file.string() + ".json";
   const nlohmann::json meta = read_checkpoint_meta(file, "hops", kCheckpointFormat, "HOPS");
-  if (meta.value("options", nlohmann::json()) != options_json(net->options())) {
+  // Compared as read (options absent from older checkpoints take their old meaning).
+  if (options_json(checkpoint_options(file)) != options_json(net->options())) {
     throw InputError(meta_file.string(), "options",
                      "the network options of this run: " + options_json(net->options()).dump());
   }

@@ -31,7 +31,12 @@ constexpr int kTogFormat = 2, kGrid = 50;
 constexpr int kFlat = 32 * 6 * 6 * 6;
 
 struct TogNetImpl : nn::Module {
-  TogNetImpl(int tasks) : tasks(tasks) {
+  TogNetImpl(int tasks, bool size_input = true) : tasks(tasks) {
+    // Multiplies g: all ones, or the grid's side zeroed (the size ablation). A buffer, so that
+    // the checkpoint carries it.
+    auto mask = torch::ones({1, kGraspFeatures});
+    if (!size_input) mask[0][kGraspFeatures - 1] = 0;
+    feature_mask = register_buffer("feature_mask", mask);
     conv1 = register_module("conv1", nn::Conv3d(nn::Conv3dOptions(1, 16, 5).stride(2).padding(2)));
     conv2 = register_module("conv2", nn::Conv3d(nn::Conv3dOptions(16, 32, 3).stride(2).padding(1)));
     grid_fc = register_module("grid_fc", nn::Linear(kFlat, 256));
@@ -49,11 +54,12 @@ struct TogNetImpl : nn::Module {
   // (M x 256, one row per grasp).
   torch::Tensor head(const torch::Tensor& encoded, const torch::Tensor& g,
                      const torch::Tensor& task) {
-    auto in = g;
+    auto in = g * feature_mask;
     if (tasks > 0) in = torch::cat({g, torch::one_hot(task, tasks).to(torch::kFloat32)}, 1);
     return out->forward(torch::relu(encoded + grasp_fc->forward(in))).squeeze(1);
   }
   int tasks;
+  torch::Tensor feature_mask;
   nn::Conv3d conv1{nullptr}, conv2{nullptr};
   nn::Linear grid_fc{nullptr}, grasp_fc{nullptr}, out{nullptr};
 };
@@ -167,14 +173,13 @@ TogTrainSummary train_tog(
   o.dist.check();
   nlohmann::json cats = nlohmann::json::object();
   for (const auto& [c, t] : category_tasks) cats[c] = t;
-  const nlohmann::json meta_base = {{"format", kTogFormat},
-                                    {"network", kind_name(kind)},
-                                    {"tasks", tasks},
-                                    {"category_tasks", cats},
-                                    {"balance", o.balance}};
+  const nlohmann::json meta_base = {{"format", kTogFormat}, {"network", kind_name(kind)},
+                                    {"tasks", tasks},       {"category_tasks", cats},
+                                    {"balance", o.balance}, {"size_input", o.size_input}};
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  TogNet net = seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0);
+  TogNet net = seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0,
+                              o.size_input);
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   int start = 0;
   std::string log;

@@ -84,14 +84,63 @@ TEST(Hops, ShapesOfEveryOutputAndTheAblations) {
   }
 }
 
-// Relative parameterisation: o_p's output is an offset (decimetres) from the hand's position,
+// A camera-frame point -> its ray's slopes over tan(fov / 2) and log(z / depth) -> the point.
+TEST(Hops, BackProjectionInvertsTheProjection) {
+  const double tan_half = std::tan(25 * M_PI / 180);
+  const auto p = torch::tensor({{0.05, -0.1, 0.35}, {-0.2, 0.04, 0.8}}, torch::kFloat64);
+  const auto z = p.slice(1, 2, 3);
+  const auto y = torch::cat(
+      {p.slice(1, 0, 1) / z / tan_half, p.slice(1, 1, 2) / z / tan_half, torch::log(z / 0.5)}, 1);
+  EXPECT_LT((back_project(y, 0.5, tan_half) - p).abs().max().item<double>(), 1e-12);
+  // Per-sample depths: the same slopes, d = 0, land at those depths on the same rays.
+  const auto at = back_project(
+      torch::cat({y.slice(1, 0, 2), torch::zeros({2, 1}, torch::kFloat64)}, 1), z, tan_half);
+  EXPECT_LT((at - p).abs().max().item<double>(), 1e-12);
+}
+
+// Image positions anchored to the hand: with o_p's last layer zeroed the object lies on the
+// optical axis at the given hand's depth (the wrist joint's for H-JP), and a hand twice as far
+// puts it twice as far.
+TEST(Hops, ObjectDepthIsAFactorOfTheHands) {
+  torch::manual_seed(3);
+  for (const bool joints : {false, true}) {
+    HopsOptions opt;
+    opt.hand_as_joints = joints;
+    HopsNet net(opt);
+    net->eval();
+    torch::NoGradGuard no_grad;
+    for (auto& p : net->named_parameters())
+      if (p.key().rfind("o_p.2.", 0) == 0) p.value().zero_();
+    const auto p_hand = torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}});
+    const auto keypoints = torch::randn({2, 63}) * 0.02 + p_hand.repeat({1, 21});
+    HopsInput in{torch::randn({2, 3, 128, 128}),
+                 torch::randn({2, 3, 64, 64}),
+                 torch::randn({2, 3, 128, 128}),
+                 torch::randn({2, 3, 64, 64}),
+                 p_hand,
+                 torch::eye(3).expand({2, 3, 3}).contiguous(),
+                 keypoints,
+                 {}};
+    const auto depth = (joints ? keypoints : p_hand).slice(1, 2, 3);
+    const auto at = net->forward(in).p_object;
+    EXPECT_LT(at.slice(1, 0, 2).abs().max().item<float>(), 1e-6);
+    EXPECT_LT((at.slice(1, 2, 3) - depth).abs().max().item<float>(), 1e-6);
+    in.p_hand = p_hand * 2;
+    in.keypoints = keypoints * 2;
+    EXPECT_LT((net->forward(in).p_object.slice(1, 2, 3) - 2 * depth).abs().max().item<float>(),
+              1e-5);
+  }
+}
+
+// Metric positions, anchored: o_p's output is an offset (decimetres) from the hand's position,
 // so with o_p's last layer zeroed the object sits exactly at the given hand (H-PC) or wrist
-// joint (H-JP), and moving the hand moves the object by as much. The absolute one stays put.
-TEST(Hops, ObjectPositionIsAnOffsetFromTheHand) {
+// joint (H-JP), and moving the hand moves the object by as much. Unanchored, it stays put.
+TEST(Hops, MetricObjectPositionIsAnOffsetFromTheHand) {
   torch::manual_seed(3);
   for (const auto& [relative, joints] :
        {std::pair{true, false}, std::pair{true, true}, std::pair{false, false}}) {
     HopsOptions opt;
+    opt.image_positions = false;
     opt.object_position_relative = relative;
     opt.hand_as_joints = joints;
     HopsNet net(opt);
@@ -144,7 +193,10 @@ TEST(Hops, LossesFallOverAFewSteps) {
                {},
                {},
                {}};
-  const auto p_h = torch::randn({n, 3}), beta = torch::rand({n, 21}), p_o = torch::randn({n, 3});
+  // Positions in front of the camera, as images show them (depth 0.3 to 0.7 m).
+  const auto ahead = torch::tensor({0.f, 0.f, 0.5f});
+  const auto p_h = torch::randn({n, 3}) * 0.1 + ahead, beta = torch::rand({n, 21}),
+             p_o = torch::randn({n, 3}) * 0.1 + ahead;
   const auto w_o = rotation_from_6d(torch::randn({n, 6}));
   const auto voxels = torch::rand({n, 1, 16, 16, 16}).gt(0.5).to(torch::kFloat32);
   auto loss_of = [&] {

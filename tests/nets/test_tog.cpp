@@ -86,6 +86,15 @@ TEST(Tog, StabilityKnowsTheGridsSize) {
     EXPECT_GT(ps[i], 0.7f) << i;
     EXPECT_LT(pl[i], 0.3f) << i;
   }
+  // The ablation (--no-size) cannot tell them apart: the same score at both scales.
+  o.out = dir / "no-size";
+  o.size_input = false;
+  o.epochs = 2;
+  train_tog(TogKind::kStability, d, nullptr, {}, {{"bottle", {"pour"}}}, o);
+  const TogModel blind(dir / "no-size");
+  const auto bs = blind.score(blind.encode(d.grids[0]), small, -1);
+  const auto bl = blind.score(blind.encode(d.grids[1]), large, -1);
+  for (std::size_t i = 0; i < bs.size(); ++i) EXPECT_FLOAT_EQ(bs[i], bl[i]) << i;
 }
 
 // A model trained for one epoch: its cached scoring equals the plain forward pass, and its

@@ -22,6 +22,12 @@ torch::Tensor rotation_from_6d(const torch::Tensor& x);
 // (the two kept columns, then u u^T row-major). Matches geometry::orientation_representation.
 torch::Tensor orientation_representation(const torch::Tensor& w, bool axial, int axis);
 
+// Image positions (N x 3: u and v, the ray's slopes over tan_half, and d) to camera-frame points
+// (metres): z = depth * exp(d) (d clamped to [-3, 3]), x = u tan_half z, y = v tan_half z.
+// `depth`: N x 1 or 1 x 1 metres; tan_half: tan of half the horizontal field of view.
+torch::Tensor back_project(const torch::Tensor& y, const torch::Tensor& depth, double tan_half);
+torch::Tensor back_project(const torch::Tensor& y, double depth, double tan_half);
+
 struct HopsOutput {
   torch::Tensor p_hand, w_hand, beta;  // initial hand: N x 3, N x 3 x 3, N x 21
   torch::Tensor p_object, w_object;    // N x 3, N x 3 x 3

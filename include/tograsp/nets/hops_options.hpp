@@ -10,9 +10,15 @@ struct HopsOptions {
   bool object_uses_hand = true;  // ablation of Fig. 5: the object predictor without hand input
   bool hand_refinement = true;   // ablation of Fig. 7: no object-informed refinement
   bool hand_as_joints = false;   // ablation of Fig. 8: H-JP (21 joint positions) instead of H-PC
-  // p_O = hand anchor + offset, hand inputs and offset in decimetres (the anchor: p_H, or the
-  // wrist joint for H-JP). Off: o_p regresses p_O in metres from image features with the hand
-  // in metres beside them, which it learns to ignore. Needs object_uses_hand.
+  // Positions as the image tells them: where along the image (the ray's slopes) and a log
+  // depth, back-projected through the training camera (back_project). Off: camera-frame metres.
+  bool image_positions = true;
+  // The object's position anchored to the hand's (the anchor: p_H, or the wrist joint for
+  // H-JP), hand inputs in decimetres: with image_positions, the object's depth is the anchor's
+  // times exp(o_p's d), its ray from the image (a hand, of known size, tells depth better than an
+  // object of any size); without, p_O = anchor + o_p's offset (dm). Off: o_p regresses the
+  // position alone, with the hand in metres beside the image features, which it learns to
+  // ignore. Needs object_uses_hand.
   bool object_position_relative = true;
 };
 

@@ -53,6 +53,7 @@ struct TogTrainOptions {
   double learning_rate = 1e-3;
   double voxel_dropout = 0.5;  // occupied voxels removed per training sample (partial views)
   bool balance = true;         // weight positives by negatives / positives (at most 20) in the loss
+  bool size_input = true;      // false: the grid's side is zeroed in g (the size ablation)
   bool resume = false;
   std::uint64_t seed = 1;
   // Several processes: each takes its share of every batch; rank 0 writes the checkpoint. The
