@@ -66,9 +66,14 @@ stage_objects() { "$T" "${g[@]}" objects generate --count "$OBJECTS" --out "$lib
 stage_realistic() {
   "$T" "${g[@]}" grasps plan --lib "$lib" --per-object "$REALISTIC" --resume
 }
+# Test split first (the activity set and every TOG-T evaluation), then val (TOG-T's
+# validation), then train (the ground-truth upper bound).
 stage_task() {
-  for t in pour cut stir handover; do
-    "$T" "${g[@]}" grasps plan --lib "$lib" --task "$t" --per-object "$TASK_GRASPS" --resume
+  for split in test val train; do
+    for t in pour cut stir handover; do
+      "$T" "${g[@]}" grasps plan --lib "$lib" --task "$t" --split "$split" \
+        --per-object "$TASK_GRASPS" --resume
+    done
   done
 }
 stage_synth() {
@@ -83,6 +88,7 @@ stage_activity() {
 resume_if() { [[ -f $1 ]] && echo --resume || true; }
 stage_hops() {
   "$T" "${g[@]}" hops train --data "$out/synth" --out "$out/models/hops" --epochs "$HOPS_EPOCHS" \
+    --position-weight 100 \
     $(resume_if "$out/models/hops/last.pt")
 }
 stage_seg() {

@@ -78,6 +78,14 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
   dataset::Reader reader(o.data, ro);
   reader.start_epoch(0);
   std::map<std::string, HopsMetrics> sums;
+  // The samples' own meshes, of any split (held-out ones are not retrieval candidates).
+  std::map<std::string, geometry::VoxelGrid> truth;
+  const auto truth_grid = [&](const std::string& id) -> const geometry::VoxelGrid& {
+    auto it = truth.find(id);
+    if (it == truth.end())
+      it = truth.emplace(id, predictor.library().load_voxels(predictor.library().entry(id))).first;
+    return it->second;
+  };
   dataset::Batch b;
   while (reader.next(b)) {
     const auto predictions = predictor.predict(b, b.category, o.true_hand);
@@ -92,8 +100,8 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
           position_mae_mm(r.T_camera_object.translation(), T_object.translation());
       m.object_orientation_deg = geometry::orientation_error_deg(r.T_camera_object.linear(),
                                                                  T_object.linear(), cat.symmetry);
-      m.shape_f1 = geometry::f1_score(predictor.voxels(r.category, r.mesh_id),
-                                      predictor.voxels(b.category[i], b.mesh_id[i]));
+      m.shape_f1 =
+          geometry::f1_score(predictor.voxels(r.category, r.mesh_id), truth_grid(b.mesh_id[i]));
       m.hand =
           hand_metrics(predictor.hand(), r.T_camera_hand_refined, r.beta_refined, T_hand, beta);
       m.hand_without_object = hand_metrics(predictor.hand(), r.T_camera_hand, r.beta, T_hand, beta);

@@ -84,6 +84,27 @@ TEST(Hops, ShapesOfEveryOutputAndTheAblations) {
   }
 }
 
+// A network whose o_p ends in zeros (eval mode), and two random images given a hand at p_hand
+// (keypoints scattered by `spread` m around it), for the position parameterisation tests.
+HopsNet zero_offset_net(const HopsOptions& opt) {
+  HopsNet net(opt);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  for (auto& p : net->named_parameters())
+    if (p.key().rfind("o_p.2.", 0) == 0) p.value().zero_();
+  return net;
+}
+HopsInput given_hand(const torch::Tensor& p_hand, double spread) {
+  return {torch::randn({2, 3, 128, 128}),
+          torch::randn({2, 3, 64, 64}),
+          torch::randn({2, 3, 128, 128}),
+          torch::randn({2, 3, 64, 64}),
+          p_hand,
+          torch::eye(3).expand({2, 3, 3}).contiguous(),
+          torch::randn({2, 63}) * spread + p_hand.repeat({1, 21}),
+          {}};
+}
+
 // A camera-frame point -> its ray's slopes over tan(fov / 2) and log(z / depth) -> the point.
 TEST(Hops, BackProjectionInvertsTheProjection) {
   const double tan_half = std::tan(25 * M_PI / 180);
@@ -106,21 +127,11 @@ TEST(Hops, ObjectDepthIsAFactorOfTheHands) {
   for (const bool joints : {false, true}) {
     HopsOptions opt;
     opt.hand_as_joints = joints;
-    HopsNet net(opt);
-    net->eval();
+    HopsNet net = zero_offset_net(opt);
     torch::NoGradGuard no_grad;
-    for (auto& p : net->named_parameters())
-      if (p.key().rfind("o_p.2.", 0) == 0) p.value().zero_();
     const auto p_hand = torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}});
-    const auto keypoints = torch::randn({2, 63}) * 0.02 + p_hand.repeat({1, 21});
-    HopsInput in{torch::randn({2, 3, 128, 128}),
-                 torch::randn({2, 3, 64, 64}),
-                 torch::randn({2, 3, 128, 128}),
-                 torch::randn({2, 3, 64, 64}),
-                 p_hand,
-                 torch::eye(3).expand({2, 3, 3}).contiguous(),
-                 keypoints,
-                 {}};
+    HopsInput in = given_hand(p_hand, 0.02);
+    const auto keypoints = in.keypoints;
     const auto depth = (joints ? keypoints : p_hand).slice(1, 2, 3);
     const auto at = net->forward(in).p_object;
     EXPECT_LT(at.slice(1, 0, 2).abs().max().item<float>(), 1e-6);
@@ -143,21 +154,11 @@ TEST(Hops, MetricObjectPositionIsAnOffsetFromTheHand) {
     opt.image_positions = false;
     opt.object_position_relative = relative;
     opt.hand_as_joints = joints;
-    HopsNet net(opt);
-    net->eval();
+    HopsNet net = zero_offset_net(opt);
     torch::NoGradGuard no_grad;
-    for (auto& p : net->named_parameters())
-      if (p.key().rfind("o_p.2.", 0) == 0) p.value().zero_();
     const auto p_hand = torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}});
-    const auto keypoints = torch::randn({2, 63}) * 0.05 + p_hand.repeat({1, 21});
-    HopsInput in{torch::randn({2, 3, 128, 128}),
-                 torch::randn({2, 3, 64, 64}),
-                 torch::randn({2, 3, 128, 128}),
-                 torch::randn({2, 3, 64, 64}),
-                 p_hand,
-                 torch::eye(3).expand({2, 3, 3}).contiguous(),
-                 keypoints,
-                 {}};
+    HopsInput in = given_hand(p_hand, 0.05);
+    const auto keypoints = in.keypoints;
     const auto anchor = joints ? keypoints.slice(1, 0, 3) : p_hand;
     const auto at = net->forward(in).p_object;
     if (relative) {
