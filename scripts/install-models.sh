@@ -24,3 +24,4 @@ done
    ! -name settings.json | sed 's|^\./||' | sort | xargs sha256sum > SHA256SUMS)
 du -sh models
 cat models/SHA256SUMS
+echo "SHA256SUMS: $(sha256sum models/SHA256SUMS | cut -d' ' -f1) (put it and the sums above in MODELS.md)"

@@ -75,8 +75,9 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   try {
     TogArgs truth = a;
     truth.mined.clear();
-    val = task ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, "val")
-               : nets::stability_data(lib, "val");
+    val = !task             ? nets::stability_data(lib, "val")
+          : a.mined.empty() ? task_split(a, grasps, lib, reg, "val")
+                            : task_split(truth, task_grasps(truth, lib, reg), lib, reg, "val");
   } catch (const InputError&) {
     spdlog::warn(
         "{}: no validation data (val-split {}); the validation loss below is the "

@@ -44,10 +44,8 @@ void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::st
 void sheet(const std::filesystem::path& lib, const std::string& category, int max_per_category,
            int columns, bool voxels, const std::filesystem::path& png);
 
-// The release models' folder (models/MODELS.md): $TOGRASP_MODELS, else the source tree's
-// models/.
-std::filesystem::path shipped_models();
-// --models on `command`, by default shipped_models(); `holds` names the subfolders it needs.
+// --models on `command`, by default the release models (models/MODELS.md): $TOGRASP_MODELS,
+// else the source tree's models/; `holds` names the subfolders it needs.
 void add_models_option(CLI::App* command, std::string& models, const std::string& holds);
 
 // --dist-world, --dist-rank, --dist-store and --accumulate on a training command.

@@ -14,13 +14,9 @@
 
 namespace tograsp::cli {
 
-std::filesystem::path shipped_models() {
-  const char* env = std::getenv("TOGRASP_MODELS");
-  return env && *env ? std::filesystem::path(env) : std::filesystem::path(TOGRASP_MODELS_DIR);
-}
-
 void add_models_option(CLI::App* command, std::string& models, const std::string& holds) {
-  models = shipped_models().string();
+  const char* env = std::getenv("TOGRASP_MODELS");
+  models = env && *env ? env : TOGRASP_MODELS_DIR;
   command
       ->add_option("--models", models,
                    "Models folder with " + holds + " (default: the release models)")

@@ -142,9 +142,9 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
     ow_in = torch::cat({foc, hw}, 1);
   }
   if (image) {
-    out.p_object =
-        back_project(o_p->forward(op_in),
-                     relative ? anchor.slice(1, 2, 3) : torch::full({1, 1}, kMeanDepth), tan_half);
+    const auto y = o_p->forward(op_in);
+    out.p_object = relative ? back_project(y, anchor.slice(1, 2, 3), tan_half)
+                            : back_project(y, kMeanDepth, tan_half);
   } else {
     out.p_object = o_p->forward(op_in) / unit;
     if (relative) out.p_object = out.p_object + anchor;

@@ -13,10 +13,6 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 namespace {
-Eigen::Matrix3d matrix(const torch::Tensor& t, int64_t i) {
-  const auto m = t[i].to(torch::kFloat64).contiguous();
-  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data_ptr<double>());
-}
 Eigen::Vector3d vector(const torch::Tensor& t, int64_t i) {
   const auto v = t[i].to(torch::kFloat64).contiguous();
   return Eigen::Map<const Eigen::Vector3d>(v.data_ptr<double>());
@@ -120,12 +116,12 @@ std::vector<HopsPrediction> HopsPredictor::predict(const dataset::Batch& b,
   std::vector<HopsPrediction> result(b.size);
   for (int i = 0; i < b.size; ++i) {
     HopsPrediction& r = result[i];
-    r.T_camera_hand = geometry::make_pose(matrix(out.w_hand, i), vector(out.p_hand, i));
+    r.T_camera_hand = geometry::make_pose(matrix_at(out.w_hand, i), vector(out.p_hand, i));
     r.beta = angles(out.beta, i);
     r.T_camera_hand_refined =
-        geometry::make_pose(matrix(out.w_hand_refined, i), vector(out.p_hand_refined, i));
+        geometry::make_pose(matrix_at(out.w_hand_refined, i), vector(out.p_hand_refined, i));
     r.beta_refined = angles(out.beta_refined, i);
-    r.T_camera_object = geometry::make_pose(matrix(out.w_object, i), vector(out.p_object, i));
+    r.T_camera_object = geometry::make_pose(matrix_at(out.w_object, i), vector(out.p_object, i));
     const auto c = impl_->candidates.find(categories[i]);
     if (c == impl_->candidates.end()) {
       throw InputError(impl_->library.dir().string(), "category " + categories[i],

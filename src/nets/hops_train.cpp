@@ -141,13 +141,12 @@ void save_checkpoint(const fs::path& file, HopsNet& net, const std::vector<std::
   core::write_file_atomic(fs::path(file.string() + ".json"), meta.dump(1) + "\n");
 }
 
-HopsOptions checkpoint_options(const fs::path& file) {
-  const fs::path meta_file = file.string() + ".json";
-  if (!fs::exists(meta_file))
-    throw InputError(meta_file.string(), "",
-                     std::string("a HOPS checkpoint description") + kModelHint);
+namespace {
+// The network options of a checkpoint description; options absent from older checkpoints take
+// their old meaning.
+HopsOptions options_from(const nlohmann::json& meta, const fs::path& meta_file) {
   try {
-    const auto j = nlohmann::json::parse(core::read_file(meta_file)).at("options");
+    const auto& j = meta.at("options");
     HopsOptions o;
     o.image_size = j.at("image_size");
     o.crop_size = j.at("crop_size");
@@ -157,13 +156,34 @@ HopsOptions checkpoint_options(const fs::path& file) {
     o.object_uses_hand = j.at("object_uses_hand");
     o.hand_refinement = j.at("hand_refinement");
     o.hand_as_joints = j.at("hand_as_joints");
-    o.object_position_relative = j.value("object_position_relative", false);  // absent before
+    o.object_position_relative = j.value("object_position_relative", false);
     o.image_positions = j.value("image_positions", false);
     return o;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(meta_file.string(), "options",
                      std::string("the network options (") + e.what() + ")");
   }
+}
+}  // namespace
+
+HopsOptions checkpoint_options(const fs::path& file) {
+  const fs::path meta_file = file.string() + ".json";
+  if (!fs::exists(meta_file))
+    throw InputError(meta_file.string(), "",
+                     std::string("a HOPS checkpoint description") + kModelHint);
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(core::read_file(meta_file));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(meta_file.string(), "options",
+                     std::string("the network options (") + e.what() + ")");
+  }
+  return options_from(meta, meta_file);
+}
+
+Eigen::Matrix3d matrix_at(const torch::Tensor& t, int64_t i) {
+  const auto m = t[i].to(torch::kFloat64).contiguous();
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data_ptr<double>());
 }
 
 torch::Tensor voxel_tensor(const geometry::VoxelGrid& g) {
@@ -177,8 +197,7 @@ int load_checkpoint(const fs::path& file, HopsNet& net,
                     const std::vector<std::string>& categories) {
   const fs::path meta_file = file.string() + ".json";
   const nlohmann::json meta = read_checkpoint_meta(file, "hops", kCheckpointFormat, "HOPS");
-  // Compared as read (options absent from older checkpoints take their old meaning).
-  if (options_json(checkpoint_options(file)) != options_json(net->options())) {
+  if (options_json(options_from(meta, meta_file)) != options_json(net->options())) {
     throw InputError(meta_file.string(), "options",
                      "the network options of this run: " + options_json(net->options()).dump());
   }

@@ -222,14 +222,10 @@ TrainSummary train_hops(const TrainOptions& o) {
                          .sum()
                          .item<double>();
           metrics->objects += static_cast<int64_t>(with.size());
-          const auto wp = out.w_object.to(torch::kFloat64).contiguous(),
-                     wt = t.w_object.to(torch::kFloat64).contiguous();
-          for (const int64_t i : with) {
-            using M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>;
+          for (const int64_t i : with)
             metrics->object_deg += geometry::orientation_error_deg(
-                M(wp[i].data_ptr<double>()), M(wt[i].data_ptr<double>()),
+                matrix_at(out.w_object, i), matrix_at(t.w_object, i),
                 sym(b.category[static_cast<std::size_t>(i)]));
-          }
         }
       }
       sum += total.item<double>();

@@ -55,7 +55,7 @@ struct TogNetImpl : nn::Module {
   torch::Tensor head(const torch::Tensor& encoded, const torch::Tensor& g,
                      const torch::Tensor& task) {
     auto in = g * feature_mask;
-    if (tasks > 0) in = torch::cat({g, torch::one_hot(task, tasks).to(torch::kFloat32)}, 1);
+    if (tasks > 0) in = torch::cat({in, torch::one_hot(task, tasks).to(torch::kFloat32)}, 1);
     return out->forward(torch::relu(encoded + grasp_fc->forward(in))).squeeze(1);
   }
   int tasks;

@@ -293,7 +293,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
         g.point = s.object.points[i];
         g.normal = s.object.normals[i];
         // Half a turn: the gripper is the same turned by pi about its approach.
-        g.roll = -M_PI / 2 + M_PI * r / opt.rolls;
+        g.roll = grasp::candidate_roll(r, opt.rolls);
         g.offset = off;
         s.candidates.push_back(g);
         s.candidate_point.push_back(i);

@@ -301,8 +301,8 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
     StabilityLabel l;
     l.grasp.point = samples.points[i];
     l.grasp.normal = samples.normals[i];
-    l.grasp.roll =
-        -M_PI / 2 + M_PI * rng.uniform_int(0, c.rolls - 1) / c.rolls + M_PI * rng.uniform_int(0, 1);
+    l.grasp.roll = grasp::candidate_roll(rng.uniform_int(0, c.rolls - 1), c.rolls) +
+                   M_PI * rng.uniform_int(0, 1);
     l.grasp.offset = c.offsets[static_cast<std::size_t>(
         rng.uniform_int(0, static_cast<int>(c.offsets.size()) - 1))];
     l.T_object_gripper = grasp::gripper_pose(l.grasp);

@@ -4,6 +4,7 @@
 // centre point (TCP) between the fingertip pads. g places the TCP at p + s n with z = -n and x
 // at roll omega from roll_reference(n): s < 0 puts the TCP inside the surface, the fingers then
 // closing across the object.
+#include <cmath>
 #include <filesystem>
 #include <vector>
 
@@ -20,6 +21,10 @@ namespace tograsp::grasp {
 // a turn from -90 degrees (the gripper is the same turned by pi about its approach).
 inline const std::vector<double> kCandidateOffsets = {-0.025, -0.015, -0.008, -0.003};
 inline constexpr int kCandidateRolls = 8;
+// The r-th of `rolls` candidate rolls over half a turn from -90 degrees (radians).
+inline double candidate_roll(int r, int rolls) {
+  return -M_PI / 2 + M_PI * r / rolls;
+}
 
 struct Gripper {
   double max_opening = 0.08, finger_length = 0.045, finger_width = 0.02, finger_thickness = 0.01;

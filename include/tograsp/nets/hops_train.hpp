@@ -57,6 +57,9 @@ void save_checkpoint(const std::filesystem::path& file, HopsNet& net,
 // the file when it is missing or malformed.
 HopsOptions checkpoint_options(const std::filesystem::path& file);
 
+// Row i of an N x 3 x 3 tensor (any float type) as a matrix.
+Eigen::Matrix3d matrix_at(const torch::Tensor& t, int64_t i);
+
 // A voxel grid as a 1 x V x V x V float tensor (the input of HopsNet::encode_voxels).
 torch::Tensor voxel_tensor(const geometry::VoxelGrid& grid);
 
