@@ -34,7 +34,7 @@ lib=$out/lib
 times=$out/times.md
 [[ -f $times ]] || printf '| stage | wall (s) |\n|---|---|\n' > "$times"
 stages=(objects grasps-realistic grasps-task synth activity hops seg mine stability togs
-        togt-mined togt-truth eval)
+        togt-mined grasps-truth togt-truth eval)
 n=${#stages[@]}
 i=0
 
@@ -66,16 +66,19 @@ stage_objects() { "$T" "${g[@]}" objects generate --count "$OBJECTS" --out "$lib
 stage_realistic() {
   "$T" "${g[@]}" grasps plan --lib "$lib" --per-object "$REALISTIC" --resume
 }
-# Test split first (the activity set and every TOG-T evaluation), then val (TOG-T's
-# validation), then train (the ground-truth upper bound).
-stage_task() {
-  for split in test val train; do
+# Ground-truth task grasps of SPLITs: test (the activity set and every TOG-T evaluation) and
+# val (TOG-T's validation) before HOPS; train (the ground-truth upper bound) only before the
+# model that needs it, so the paper's chain is not held up by it.
+task_grasps() {
+  for split in "$@"; do
     for t in pour cut stir handover; do
       "$T" "${g[@]}" grasps plan --lib "$lib" --task "$t" --split "$split" \
         --per-object "$TASK_GRASPS" --resume
     done
   done
 }
+stage_task() { task_grasps test val; }
+stage_truth() { task_grasps train; }
 stage_synth() {
   "$T" "${g[@]}" synth generate --lib "$lib" --grasps "$lib/grasps/realistic" --count "$SYNTH" \
     --out "$out/synth" --resume
@@ -138,6 +141,7 @@ run mine stage_mine
 run stability stage_stability
 run togs stage_togs
 run togt-mined stage_togt_mined
+run grasps-truth stage_truth
 run togt-truth stage_togt_truth
 run eval stage_eval
 

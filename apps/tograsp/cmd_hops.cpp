@@ -280,7 +280,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static nets::TrainOptions t;
   static std::string data, out;
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
-              absolute = false, metric = false;
+              absolute = false, metric = false, constant_lr = false;
   static std::vector<std::string> models;
   static std::string split = "test", eval_out;
   static bool true_hand = false;
@@ -326,6 +326,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   tr->add_option("--position-weight", t.position_weight,
                  "Weight of the position MSE terms (metres; 1: the paper's plain sum)");
   tr->add_flag("--resume", t.resume, "Continue from the last checkpoint in --out");
+  tr->add_flag("--constant-lr", constant_lr, "A constant rate (default: cosine decay over --epochs)");
   tr->add_flag("--no-augment", no_augment, "No colour or box jitter");
   tr->add_flag("--no-hand-input", no_hand,
                "Ablation (Fig. 5): the object predictor without the hand");
@@ -346,6 +347,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       t.out = out;
       t.seed = ctx.seed;
       t.augment = !no_augment;
+      t.cosine_rate = !constant_lr;
       t.network.object_uses_hand = !no_hand;
       t.network.hand_refinement = !no_refine;
       t.network.hand_as_joints = joints;

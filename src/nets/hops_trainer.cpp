@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -69,6 +70,11 @@ geometry::Symmetry symmetry_for(const objects::CategoryRegistry& reg, const std:
 }
 
 }  // namespace
+
+double cosine_learning_rate(double base, int epoch, int epochs) {
+  if (epochs <= 1) return base;
+  return base * 0.5 * (1 + std::cos(M_PI * epoch / epochs));
+}
 
 TrainSummary train_hops(const TrainOptions& o) {
   if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
@@ -239,6 +245,10 @@ TrainSummary train_hops(const TrainOptions& o) {
   std::size_t samples = 0;
   double seconds = 0;
   for (int epoch = start; epoch < o.epochs; ++epoch) {
+    const double rate = o.cosine_rate ? cosine_learning_rate(o.learning_rate, epoch, o.epochs)
+                                      : o.learning_rate;
+    for (auto& group : adam.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(rate);
     const auto t0 = std::chrono::steady_clock::now();
     const double train_loss = run(train, epoch, true, &samples, nullptr);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -249,7 +259,8 @@ TrainSummary train_hops(const TrainOptions& o) {
     const double val_loss = val ? run(*val, 0, false, nullptr, &v) : train_loss;
     train_curve.push_back(train_loss);
     val_curve.push_back(val_loss);
-    nlohmann::json entry = {{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}};
+    nlohmann::json entry = {
+        {"epoch", epoch}, {"lr", rate}, {"train_loss", train_loss}, {"val_loss", val_loss}};
     if (v.hands) {
       entry["val_hand_position_mm"] = v.hand_mm / v.hands;
       entry["val_joint_mae_deg"] = v.joints_deg / v.hands;

@@ -11,6 +11,16 @@ q="--log-level warn --seed 3 --threads 2"
 "$tograsp" $q synth generate --lib "$work/lib" --grasps "$work/lib/grasps/realistic" \
   --count 48 --image-size 32 --crop-size 16 --out "$work/data"
 t="hops train --data $work/data --batch 8"
+# The resumed run must equal one longer run; a cosine rate depends on --epochs, so constant here.
+"$tograsp" $q $t --epochs 3 --out "$work/cos"
+python3 - "$work/cos/metrics.jsonl" <<'P'
+import json, math, sys
+rates = [json.loads(l)["lr"] for l in open(sys.argv[1])]
+want = [1e-3 * 0.5 * (1 + math.cos(math.pi * e / 3)) for e in range(3)]
+if any(abs(r - w) > 1e-9 for r, w in zip(rates, want)) or len(rates) != 3:
+    sys.exit(f"FAIL: learning rates {rates}, expected the cosine {want}")
+P
+t="$t --constant-lr"
 "$tograsp" $q $t --epochs 3 --out "$work/m3"
 "$tograsp" $q $t --epochs 2 --out "$work/m2"
 if "$tograsp" $q $t --epochs 3 --out "$work/m2" 2> /dev/null; then

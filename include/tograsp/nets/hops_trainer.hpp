@@ -17,6 +17,9 @@ struct TrainOptions {
   int epochs = 10, batch_size = 32;
   double learning_rate = 1e-3;
   double position_weight = 1;  // on the position MSE terms (metres); 1: the paper's plain sum
+  // Cosine decay of the rate over the epochs (set at each epoch's start), so that the last
+  // epochs average out the step-to-step noise of a constant rate; false: a constant rate.
+  bool cosine_rate = true;
   double hand_noise_deg = 30;  // noise on each Euler angle of W_H fed to o_W (paper Sec. IV-A)
   bool augment = true;
   bool resume = false;
@@ -30,6 +33,10 @@ struct TrainSummary {
   double last_train_loss = 0, last_val_loss = 0;
   double samples_per_second = 0;
 };
+
+// The rate of epoch `epoch` (0-based) of `epochs` under cosine decay: `base` at epoch 0, falling
+// to about base * (pi / 2 epochs)^2 at the last; `base` when epochs <= 1.
+double cosine_learning_rate(double base, int epoch, int epochs);
 
 // Throws InputError for a missing or foreign dataset, a library the dataset names that is
 // gone, or a checkpoint that does not match (with --resume); IoError when a rank cannot join.
