@@ -22,8 +22,9 @@ REALISTIC=${TOGRASP_REALISTIC:-4}           # realistic human grasps per object 
 TASK_GRASPS=${TOGRASP_TASK_GRASPS:-4}       # ground-truth task grasps per object and task
 SYNTH=${TOGRASP_SYNTH:-50000}               # synthetic HOPS samples
 ACTIVITY=${TOGRASP_ACTIVITY:-5000}          # activity images (test-split objects, task labels)
-HOPS_EPOCHS=${TOGRASP_HOPS_EPOCHS:-12}
-SEG_EPOCHS=${TOGRASP_SEG_EPOCHS:-8}
+HOPS_EPOCHS=${TOGRASP_HOPS_EPOCHS:-10}
+SEG_EPOCHS=${TOGRASP_SEG_EPOCHS:-6}
+SEG_LIMIT=${TOGRASP_SEG_LIMIT:-20000}       # synthetic samples the segmentation trains on
 STABILITY=${TOGRASP_STABILITY:-500}         # MuJoCo-labelled candidates per object
 TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
 TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
@@ -96,6 +97,7 @@ stage_hops() {
 }
 stage_seg() {
   "$T" "${g[@]}" seg train --data "$out/synth" --out "$out/models/seg" --epochs "$SEG_EPOCHS" \
+    --limit "$SEG_LIMIT" \
     $(resume_if "$out/models/seg/seg.pt")
 }
 stage_mine() {

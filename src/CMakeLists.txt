@@ -1,5 +1,6 @@
 tograsp_module(core
   SOURCES core/error.cpp core/log.cpp core/rng.cpp core/files.cpp core/progress.cpp
+          core/declared.cpp
           core/parallel.cpp core/config.cpp core/image.cpp core/parts.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog opencv_core
   PRIVATE_DEPS yaml-cpp opencv_imgcodecs opencv_imgproc)

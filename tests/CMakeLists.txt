@@ -22,8 +22,11 @@ find_package(ONNX REQUIRED)  # the protobuf classes, to write a test model
 tograsp_test(mine SOURCES mine/test_mine.cpp DEPS onnx_proto)
 
 add_subdirectory(cli)
-tograsp_test(robot SOURCES robot/test_robot.cpp DEPS tograsp::objects)
+tograsp_test(robot SOURCES robot/test_robot.cpp robot/test_cloud_files.cpp DEPS tograsp::objects)
 target_compile_definitions(test_robot PRIVATE TOGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# PCL's writers (in test_cloud_files.cpp only), to check our readers on every encoding.
+target_include_directories(test_robot SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(test_robot PRIVATE ${PCL_LIBRARIES})
 tograsp_test(eval SOURCES eval/test_eval.cpp DEPS tograsp::objects)
 
 # scripts/slurm on a single-node Slurm this test starts (skipped without Slurm or root).

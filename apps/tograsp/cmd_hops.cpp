@@ -326,7 +326,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   tr->add_option("--position-weight", t.position_weight,
                  "Weight of the position MSE terms (metres; 1: the paper's plain sum)");
   tr->add_flag("--resume", t.resume, "Continue from the last checkpoint in --out");
-  tr->add_flag("--constant-lr", constant_lr, "A constant rate (default: cosine decay over --epochs)");
+  tr->add_flag("--constant-lr", constant_lr,
+               "A constant rate (default: cosine decay over --epochs)");
   tr->add_flag("--no-augment", no_augment, "No colour or box jitter");
   tr->add_flag("--no-hand-input", no_hand,
                "Ablation (Fig. 5): the object predictor without the hand");

@@ -4,9 +4,10 @@
 
 namespace tograsp::core {
 
-Progress::Progress(std::string label, std::size_t total)
+Progress::Progress(std::string label, std::size_t total, std::chrono::milliseconds every)
     : label_(std::move(label)),
       total_(total),
+      every_(every),
       start_(std::chrono::steady_clock::now()),
       last_print_(start_) {}
 
@@ -18,7 +19,7 @@ void Progress::tick(std::size_t n) {
   done_ += n;
   const auto now = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mutex_);
-  if (now - last_print_ < std::chrono::milliseconds(500)) return;
+  if (now - last_print_ < every_) return;
   last_print_ = now;
   print(false);
 }

@@ -1,5 +1,6 @@
 #include "tograsp/geometry/mesh_io.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <assimp/postprocess.h>
@@ -11,6 +12,7 @@
 #include <map>
 #include <memory>
 
+#include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 
@@ -23,14 +25,13 @@ Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options
   if (!(options.scale > 0) || !std::isfinite(options.scale)) {
     throw InputError(where, "--scale", "a positive finite factor");
   }
-  const std::string bytes = core::read_file(file);
-  if (bytes.empty()) throw InputError(where, "", "a non-empty mesh file");
+  if (core::read_head(file, 1).empty()) throw InputError(where, "", "a non-empty mesh file");
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  // Assimp 5.2's PLY reader loops forever on a header that never ends.
-  if (ext == ".ply" && bytes.substr(0, 1 << 16).find("end_header") == std::string::npos) {
-    throw InputError(where, "header", "a PLY header closed by end_header");
-  }
+  // Assimp 5.2's PLY reader loops forever on a header that never ends, and its readers
+  // allocate whatever a header declares.
+  if (ext == ".ply") core::check_ply_header(file, core::kMaxMeshElements);
+  if (ext == ".stl") core::check_stl_size(file);
   Assimp::Importer importer;
   // Drop everything but positions so that JoinIdenticalVertices welds UV and normal seams.
   importer.SetPropertyInteger(
@@ -90,6 +91,12 @@ Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options
       throw InputError(where, "vertex " + std::to_string(i), "finite coordinates");
     }
   }
+  const Eigen::Vector3d extent = bounds(mesh).sizes();
+  if (!(extent.maxCoeff() <= kMaxMeshExtent))
+    throw InputError(
+        where, "vertices",
+        fmt::format("an object at most {} m across after --scale (this one is {:.3g} m)",
+                    kMaxMeshExtent, extent.maxCoeff()));
   if (options.repair) {
     const std::size_t removed = remove_degenerate_faces(mesh);
     if (removed) spdlog::info("{}: dropped {} zero-area faces", where, removed);

@@ -12,6 +12,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/writer.hpp"
 #include "tograsp/geometry/symmetry.hpp"
@@ -154,7 +155,10 @@ TrainSummary train_hops(const TrainOptions& o) {
     // One step per global batch: this rank's shares (one batch each), their gradients summed
     // over shares and ranks; each loss is weighted by its share of the global batch.
     const int shares = learn ? o.dist.accumulate : 1;
+    core::Progress progress(fmt::format("hops {} epoch {}", learn ? "train" : "validation", epoch),
+                            reader.size(), std::chrono::seconds(30));
     for (int k = 0; reader.next(b); k = (k + 1) % shares) {
+      progress.tick(static_cast<std::size_t>(b.size));
       if (k == 0) {
         ++batches;
         if (learn) adam.zero_grad();
@@ -245,8 +249,8 @@ TrainSummary train_hops(const TrainOptions& o) {
   std::size_t samples = 0;
   double seconds = 0;
   for (int epoch = start; epoch < o.epochs; ++epoch) {
-    const double rate = o.cosine_rate ? cosine_learning_rate(o.learning_rate, epoch, o.epochs)
-                                      : o.learning_rate;
+    const double rate =
+        o.cosine_rate ? cosine_learning_rate(o.learning_rate, epoch, o.epochs) : o.learning_rate;
     for (auto& group : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(rate);
     const auto t0 = std::chrono::steady_clock::now();

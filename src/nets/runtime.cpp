@@ -1,6 +1,7 @@
 #include "tograsp/nets/runtime.hpp"
 
 #include <dlfcn.h>
+#include <malloc.h>
 #include <torch/torch.h>
 
 #include <filesystem>
@@ -14,7 +15,11 @@ int set_threads(int threads) {
   const int n = core::resolve_threads(threads);
   static std::once_flag interop_once;
   // Inter-op threads can be set only before the first parallel work; later calls keep them.
-  std::call_once(interop_once, [n] { torch::set_num_interop_threads(n); });
+  std::call_once(interop_once, [n] {
+    torch::set_num_interop_threads(n);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest; fixing it also stops its adaptation
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  });
   torch::set_num_threads(n);
   return torch::get_num_threads();
 }

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "tograsp/core/config.hpp"
+#include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 
@@ -59,23 +60,6 @@ render::Camera fit_camera(const cv::Mat& points, const std::string& where) {
   if (!(cam.fx > 0 && cam.fy > 0))
     throw InputError(where, "points", "an organised grid a pinhole camera could have seen");
   return cam;
-}
-
-// PCL crashes on some malformed files instead of failing: check the header's shape first.
-void check_cloud_header(const fs::path& file, const std::string& ext) {
-  std::string head = core::read_file(file).substr(0, 65536);
-  const auto has_line = [&](const std::string& key) {
-    return head.rfind(key, 0) == 0 || head.find("\n" + key) != std::string::npos;
-  };
-  if (ext == ".ply") {
-    if (head.rfind("ply", 0) != 0 || !has_line("end_header"))
-      throw InputError(file.string(), "header", "a PLY header ('ply' ... 'end_header')");
-    return;
-  }
-  for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
-    if (!has_line(key))
-      throw InputError(file.string(), "header",
-                       std::string("a PCD header with a ") + key + " line");
 }
 
 // Each pixel with a positive, finite depth (CV_64F, metres) back-projected through `camera`.
@@ -133,7 +117,11 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
   if (!fs::is_regular_file(file)) throw InputError(where, "", "an existing PCD or PLY file");
   const auto ext = file.extension().string();
   if (ext != ".pcd" && ext != ".ply") throw InputError(where, "extension", ".pcd or .ply");
-  check_cloud_header(file, ext);
+  // PCL crashes on some malformed headers and allocates whatever a header declares.
+  if (ext == ".ply")
+    core::check_ply_header(file, core::kMaxCloudPoints);
+  else
+    core::check_pcd_header(file);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
   bool ok = false;

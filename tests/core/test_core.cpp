@@ -1,12 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/config.hpp"
+#include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/parallel.hpp"
@@ -96,6 +98,96 @@ TEST(Files, ReadFileNamesMissingFile) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/file.yaml"), std::string::npos);
   }
+}
+
+// The InputError message of f(), or "" when it does not throw.
+template <typename F>
+std::string refusal(F f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+bool contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+TEST(Declared, PlySizesAgainstTheFileAndTheCap) {
+  TempDir tmp;
+  const std::string head =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty "
+      "float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "end_header\n";
+  // 3 vertices of 12 bytes and a face: its count byte and 3 indices of 4 bytes.
+  write_file_atomic(tmp / "ok.ply", head + std::string(36 + 13, '\0'));
+  EXPECT_EQ(refusal([&] { check_ply_header(tmp / "ok.ply", 100); }), "");
+  // Lists count as empty: 36 + 1 bytes is the least a file of this header can hold.
+  write_file_atomic(tmp / "least.ply", head + std::string(37, '\0'));
+  EXPECT_EQ(refusal([&] { check_ply_header(tmp / "least.ply", 100); }), "");
+  write_file_atomic(tmp / "short.ply", head + std::string(36, '\0'));
+  EXPECT_TRUE(contains(refusal([&] { check_ply_header(tmp / "short.ply", 100); }),
+                       "at least 37 bytes after the header, the file has 36"));
+  EXPECT_TRUE(contains(refusal([&] { check_ply_header(tmp / "ok.ply", 2); }),
+                       "element vertex: expected at most 2 (declared 3)"));
+  write_file_atomic(tmp / "neg.ply", "ply\nformat ascii 1.0\nelement vertex -5\nend_header\n");
+  EXPECT_TRUE(contains(refusal([&] { check_ply_header(tmp / "neg.ply", 100); }),
+                       "element vertex: expected a non-negative integer, not '-5'"));
+  write_file_atomic(tmp / "type.ply",
+                    "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n1\n");
+  EXPECT_TRUE(contains(refusal([&] { check_ply_header(tmp / "type.ply", 100); }),
+                       "a PLY type, not 'quad'"));
+}
+
+TEST(Declared, PcdFieldsCountsAndCompressedBlock) {
+  TempDir tmp;
+  const std::string fields = "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n";
+  write_file_atomic(tmp / "ok.pcd",
+                    fields + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" + std::string(32, 'x'));
+  EXPECT_EQ(refusal([&] { check_pcd_header(tmp / "ok.pcd"); }), "");
+  write_file_atomic(tmp / "short.pcd",
+                    fields + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" + std::string(31, 'x'));
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "short.pcd"); }),
+                       "at least 32 bytes after the header, the file has 31"));
+  write_file_atomic(tmp / "count.pcd",
+                    "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1\nWIDTH 1\n"
+                    "HEIGHT 1\nPOINTS 1\nDATA ascii\n0 0\n");
+  EXPECT_TRUE(
+      contains(refusal([&] { check_pcd_header(tmp / "count.pcd"); }), "one entry per field"));
+  // binary_compressed: the block's uncompressed size must be the points' size.
+  std::string block(8, '\0');
+  const std::uint32_t sizes[2] = {4, 31};
+  std::memcpy(block.data(), sizes, 8);
+  write_file_atomic(
+      tmp / "lzf.pcd",
+      fields + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary_compressed\n" + block + "abcd");
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "lzf.pcd"); }),
+                       "an uncompressed size of POINTS x point size = 32 (declared 31)"));
+  write_file_atomic(tmp / "kind.pcd", fields + "WIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_xz\n" +
+                                          std::string(16, 'x'));
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "kind.pcd"); }),
+                       "ascii, binary or binary_compressed, not 'binary_xz'"));
+}
+
+TEST(Declared, StlTriangleCountMatchesTheFile) {
+  TempDir tmp;
+  std::string stl(84 + 2 * 50, '\0');
+  const std::uint32_t two = 2;
+  std::memcpy(stl.data() + 80, &two, 4);
+  write_file_atomic(tmp / "ok.stl", stl);
+  EXPECT_EQ(refusal([&] { check_stl_size(tmp / "ok.stl"); }), "");
+  const std::uint32_t lie = 4'000'000'000u;
+  std::memcpy(stl.data() + 80, &lie, 4);
+  write_file_atomic(tmp / "lie.stl", stl);
+  EXPECT_TRUE(contains(refusal([&] { check_stl_size(tmp / "lie.stl"); }),
+                       "the file's 184 bytes (declared 4000000000 triangles)"));
+  write_file_atomic(tmp / "ascii.stl",
+                    "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\n"
+                    "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+                    "endsolid x\n");
+  EXPECT_EQ(refusal([&] { check_stl_size(tmp / "ascii.stl"); }), "");
 }
 
 TEST(Config, TypedReadsDefaultsAndRecordedSettings) {

@@ -1,6 +1,7 @@
 #pragma once
 // Progress of a long loop on stderr: "label: done/total (rate/s, ETA)". Thread-safe; prints
-// at most every half second and once at the end, and stays silent below log level info.
+// at most every `every` (half a second by default) and once at the end, and stays silent below
+// log level info.
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -13,7 +14,8 @@ namespace tograsp::core {
 
 class Progress {
  public:
-  Progress(std::string label, std::size_t total);
+  Progress(std::string label, std::size_t total,
+           std::chrono::milliseconds every = std::chrono::milliseconds(500));
   ~Progress();
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -29,6 +31,7 @@ class Progress {
   std::string label_;
   std::size_t total_;
   std::atomic<std::size_t> done_{0};
+  std::chrono::milliseconds every_;
   std::chrono::steady_clock::time_point start_, last_print_;
   std::mutex mutex_;
   bool finished_ = false;

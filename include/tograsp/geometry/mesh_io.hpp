@@ -13,9 +13,16 @@ struct MeshLoadOptions {
   bool repair = false;  // drop zero-area faces instead of refusing the mesh
 };
 
+// The largest side of a mesh's bounding box load_mesh accepts (metres, after the scale). Far
+// beyond any object or scene, but a mesh in millimetres without --scale still passes, to reach
+// the importer's category-size check, which names the scale it needs.
+inline constexpr double kMaxMeshExtent = 10'000;
+
 // All triangles of the file's meshes, node transforms applied, vertices welded by position.
 // No part labels. Throws InputError naming the file: missing, unreadable, no triangles,
-// non-finite coordinates, bad scale, degenerate faces (unless repair).
+// non-finite coordinates, wider than kMaxMeshExtent, bad scale, degenerate faces (unless
+// repair), a PLY or STL header declaring more than the file holds or than core/declared.hpp's
+// caps.
 Mesh load_mesh(const std::filesystem::path& file, const MeshLoadOptions& options = {});
 
 // Writes atomically; the format follows the extension (PLY as ASCII, STL as binary), with

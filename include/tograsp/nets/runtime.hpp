@@ -7,6 +7,9 @@ namespace tograsp::nets {
 
 // Sets LibTorch's intra-op threads (it starts with 1 on these machines) and, once per process,
 // its inter-op threads. threads <= 0 means all hardware threads. Returns the count in force.
+// Once per process it also makes glibc keep freed blocks of up to 32 MiB on its heap: LibTorch's
+// per-step activations were otherwise mapped and unmapped at every step, and the page faults
+// made HOPS training 1.5x slower (bench_hops, BM_HopsTrainStep).
 int set_threads(int threads);
 int threads();
 
