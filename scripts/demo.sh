@@ -4,4 +4,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
-"${TOGRASP_BUILD_DIR:-build}/apps/tograsp/tograsp" demo --out "${TOGRASP_DEMO_OUT:-demo-out}" "$@"
+T="${TOGRASP_BUILD_DIR:-build}/apps/tograsp/tograsp"
+# The release HOPS retrieves from the procedural library it was trained with: not shipped, as
+# it is made again, identically, in seconds (models/MODELS.md).
+if [[ -d models/hops && ! -d models/library ]]; then
+  "$T" --seed 1 objects generate --count 300 --out models/library
+fi
+"$T" demo --out "${TOGRASP_DEMO_OUT:-demo-out}" "$@"

@@ -14,6 +14,7 @@
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/mine/evaluate.hpp"
 #include "tograsp/mine/mining.hpp"
+#include "tograsp/nets/hops_eval.hpp"
 #include "tograsp/nets/hops_trainer.hpp"
 #include "tograsp/nets/seg.hpp"
 #include "tograsp/objects/library.hpp"
@@ -70,8 +71,23 @@ DemoConfig read_demo_config(const core::Config& cfg) {
   return d;
 }
 
+// The release models of `dir` (HOPS, segmentation, TOG-T, TOG-S) when all of them are there.
+bool has_release_models(const fs::path& dir) {
+  for (const char* f : {"hops/last.pt", "seg/seg.pt", "togt/tog.pt", "togs/tog.pt"})
+    if (!fs::is_regular_file(dir / f)) return false;
+  return true;
+}
+
+// The share of mined grasps with the contact on the task's part, over pour, cut and stir.
+std::string task_part_share(const std::vector<mine::PairEvaluation>& rows) {
+  int on = 0, mined = 0;
+  for (const auto& r : rows)
+    if (r.task == "pour" || r.task == "cut" || r.task == "stir") on += r.on_part, mined += r.mined;
+  return mined ? fmt::format("{:.0f} % ({} of {})", 100.0 * on / mined, on, mined) : "none mined";
+}
+
 void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
-              const std::string& config_file) {
+              const std::string& config_file, const fs::path& release) {
   const core::Config cfg = config_file.empty()
                                ? core::Config::parse(builtin_configs::kDemo, "<builtin>/demo.yaml")
                                : core::Config::load(config_file);
@@ -198,6 +214,51 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       "(`summary.md`, `grasps/`, `distribution/`) | {:.1f} s |\n",
       demo.seg_epochs, seconds_since(t));
 
+  // The release models (when shipped) on the same novel objects: HOPS beside the demo's,
+  // mining with the release HOPS and segmentation; they drive the regions, the robot side and
+  // the benchmark below, while the demo's own small models show that training works.
+  const bool use_release = has_release_models(release);
+  std::string release_md;
+  if (use_release) {
+    t = clock::now();
+    nets::EvalOptions eo;
+    eo.model = release / "hops", eo.data = train.data;
+    const auto hops_release = nets::evaluate_hops(eo).at("all");
+    eo.model = train.out;
+    const auto hops_demo = nets::evaluate_hops(eo).at("all");
+    mine::MineOptions rm = mo;
+    rm.out = out / "mined-release";
+    rm.hops_model = release / "hops";
+    rm.preprocessor = release / "seg";
+    const auto mined_release = mine::mine(rm, reg);
+    const auto release_rows = mine::evaluate_mining(rm.out, rm.images / "ground_truth.jsonl", lib,
+                                                    reg, grasp::Rules::builtin(reg));
+    release_md = fmt::format(
+        "Release models: `{}` (models/MODELS.md has how each was trained and its full "
+        "evaluation). Here on this demo's novel objects, beside the paper (RA-L 2020, Fig. 5 and "
+        "Fig. 9, H-PC with the hand) and the demo's own {}-epoch HOPS:\n\n"
+        "| figure | paper | release | demo |\n|---|---|---|---|\n"
+        "| HOPS object position (mm) | 17.9 | {:.1f} | {:.1f} |\n"
+        "| HOPS object orientation (deg) | 35.6 | {:.1f} | {:.1f} |\n"
+        "| HOPS shape retrieval F1 | 0.72 | {:.2f} | {:.2f} |\n"
+        "| HOPS hand joint angles MAE (deg) | - | {:.1f} | {:.1f} |\n"
+        "| mining: contacts on the task's part (pour, cut, stir) | - | {} | {} |\n"
+        "| mining: activity images mined | - | {} of {} | {} of {} |\n\n"
+        "Mining with the release models, against the ground truth:\n\n{}\n",
+        release.string(), demo.hops_epochs, hops_release.object_position_mm,
+        hops_demo.object_position_mm, hops_release.object_orientation_deg,
+        hops_demo.object_orientation_deg, hops_release.shape_f1, hops_demo.shape_f1,
+        hops_release.hand.joint_mae_deg, hops_demo.hand.joint_mae_deg,
+        task_part_share(release_rows), task_part_share(mine_rows), mined_release.mined,
+        mined_release.images, mined.mined, mined.images, mine::evaluation_markdown(release_rows));
+    rows += fmt::format(
+        "| release models: HOPS evaluated, the activity set mined | `mined-release/` | {:.1f} s "
+        "|\n",
+        seconds_since(t));
+  }
+  // The models the regions, the robot side and the benchmark use.
+  const std::string task_models = use_release ? release.string() : out.string();
+
   // Stability labels and TOG-S; TOG-T on the mined grasps (when there are any), evaluated on
   // the test objects' ground-truth task grasps; the regions of one test object per category.
   t = clock::now();
@@ -220,6 +281,15 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
     togt.out = togt.model = (out / "togt").string();
     tog_train(cmd, ctx, togt, nets::TogKind::kTask);
     tog_md += "\n" + tog_eval(cmd, ctx, togt, nets::TogKind::kTask);
+    if (use_release) {
+      TogArgs rel = togs;
+      rel.model = (release / "togs").string(), rel.out = (out / "togs-release").string();
+      tog_md += "\nThe release TOG-S on the same labels:\n\n" +
+                tog_eval(cmd, ctx, rel, nets::TogKind::kStability);
+      rel.model = (release / "togt").string(), rel.out = (out / "togt-release").string();
+      tog_md += "\nThe release TOG-T (trained on mined grasps) on the same objects:\n\n" +
+                tog_eval(cmd, ctx, rel, nets::TogKind::kTask);
+    }
     const auto library = objects::Library::open(lib);
     for (const auto& c : reg.all()) {
       const auto test = library.entries(c.name, "test");
@@ -228,7 +298,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       ra.lib = lib.string();
       ra.id = test[0].id;
       ra.task = c.tasks[0];
-      ra.models = out.string();
+      ra.models = task_models;
       ra.out = (out / "regions" / (ra.id + "-" + ra.task)).string();
       regions_md += object_regions(cmd, ctx, ra) +
                     fmt::format("\n![{0}](regions/{0}-{1}/regions.png)\n\n", ra.id, ra.task);
@@ -257,7 +327,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
         GraspArgs ga;
         ga.depth = (view / "depth.png").string(), ga.rgb = (view / "rgb.png").string();
         ga.intrinsics = (view / "intrinsics.yaml").string();
-        ga.task = task, ga.category = c.name, ga.models = out.string();
+        ga.task = task, ga.category = c.name, ga.models = task_models;
         const std::string dir = test[0].id + "-" + task;
         ga.out = (out / "robot" / dir).string();
         robot_md += fmt::format(
@@ -277,7 +347,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   std::string bench_md = "TOG-T was not trained, so the benchmark did not run.\n";
   if (fs::exists(out / "togt" / "tog.pt")) {
     BenchArgs ba;
-    ba.lib = lib.string(), ba.models = out.string(), ba.out = (out / "bench-tog").string();
+    ba.lib = lib.string(), ba.models = task_models, ba.out = (out / "bench-tog").string();
     bench_md = bench_tog(cmd, ctx, ba);
   }
   rows += fmt::format(
@@ -326,12 +396,14 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   if (fs::exists(mo.out / "overlays.png"))
     report +=
         "Overlays (masks, retrieved mesh, hand, outcome):\n\n![overlays](mined/overlays.png)\n";
-  report +=
-      "\n## Stability, TOG-S and TOG-T (smoke runs)\n\n" + stability_md + "\n" + tog_md +
-      "\n### Regions (suitable, stability, valid)\n\n" + regions_md +
-      "\n## Robot side (simulated views of novel objects)\n\n" + robot_md +
-      "\n## Simulated execution benchmark (one view per object and task; docs/results.md)\n\n" +
-      bench_md;
+  if (use_release) report += "\n## Release models\n\n" + release_md;
+  const std::string whose =
+      use_release ? "the release TOG-T and TOG-S" : "the demo's own TOG-T and TOG-S";
+  report += "\n## Stability, TOG-S and TOG-T (smoke runs)\n\n" + stability_md + "\n" + tog_md +
+            "\n### Regions (suitable, stability, valid; " + whose + ")\n\n" + regions_md +
+            "\n## Robot side (simulated views of novel objects; " + whose + ")\n\n" + robot_md +
+            "\n## Simulated execution benchmark (one view per object and task; " + whose +
+            "; docs/results.md)\n\n" + bench_md;
   core::write_file_atomic(out / "report.md", report);
   spdlog::info("demo finished; report: {}", (out / "report.md").string());
 }
@@ -340,11 +412,14 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
 
 void add_demo_command(CLI::App& app, Context& ctx) {
   auto* demo = app.add_subcommand("demo", "Run every built stage at small scale, with a report");
-  static std::string out = "demo-out", config;
+  static std::string out = "demo-out", config, models;
   demo->add_option("--out", out, "Output directory (resumable)");
   demo->add_option("--config", config, "Demo YAML (default: the built-in configs/demo.yaml)");
+  add_models_option(demo, models,
+                    "release models for mining, regions, the robot side and the benchmark, "
+                    "when it holds hops/, seg/, togt/ and togs/");
   demo->callback(
-      [&ctx, demo] { ctx.action = [&ctx, demo] { run_demo(*demo, ctx, out, config); }; });
+      [&ctx, demo] { ctx.action = [&ctx, demo] { run_demo(*demo, ctx, out, config, models); }; });
 }
 
 }  // namespace tograsp::cli

@@ -27,7 +27,10 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
                                                             : models / "seg";
   o.library = a.lib.empty() ? models / "library" : fs::path(a.lib);
   if (!fs::is_directory(o.library))
-    throw InputError(o.library.string(), "--lib", "a mesh library (or <models>/library)");
+    throw InputError(o.library.string(), "--lib",
+                     "a mesh library (or <models>/library; the release HOPS's is made in seconds "
+                     "by `tograsp objects generate --count 300 --seed 1 --out " +
+                         (models / "library").string() + "`)");
   const auto reg = ctx.categories();
   const auto s = mine::mine(o, reg);
   ctx.save_settings(cmd, o.out / shard.file("settings", ".json"));

@@ -4,9 +4,13 @@
 
 #include <filesystem>
 
+#include "test_helpers.hpp"
+#include "tograsp/core/rng.hpp"
 #include "tograsp/nets/hops_predict.hpp"
 #include "tograsp/nets/seg.hpp"
 #include "tograsp/nets/tog.hpp"
+#include "tograsp/objects/generators.hpp"
+#include "tograsp/objects/library.hpp"
 
 namespace tograsp {
 namespace {
@@ -33,11 +37,27 @@ TEST(ReleaseModels, TogModelsLoadWithTheirKinds) {
   EXPECT_GT(loaded, 0) << "MODELS.md without a TOG model";
 }
 
+// models/library is generated, not shipped (MODELS.md); without it, two meshes per category.
+fs::path retrieval_library(const tograsp::testing::TempDir& tmp) {
+  if (fs::exists(kModels / "library")) return kModels / "library";
+  const auto reg = objects::CategoryRegistry::builtin();
+  const objects::Library lib = objects::Library::create(tmp / "lib");
+  for (const std::string c : {"bottle", "knife", "spoon"})
+    for (int i = 0; i < 2; ++i) {
+      core::Rng rng = core::Rng(7).derive(c + std::to_string(i));
+      lib.add(reg.get(c), c + "_000" + std::to_string(i), "train",
+              objects::generate_object(reg.get(c), rng).mesh, {});
+    }
+  return tmp / "lib";
+}
+
 TEST(ReleaseModels, HopsAndSegmentationLoad) {
   if (!fs::exists(kModels / "hops")) GTEST_SKIP() << kModels << " ships no HOPS model";
-  ASSERT_TRUE(fs::exists(kModels / "library")) << "HOPS needs models/library to retrieve from";
-  const nets::HopsPredictor hops(kModels / "hops", kModels / "library");
+  tograsp::testing::TempDir tmp;
+  const nets::HopsPredictor hops(kModels / "hops", retrieval_library(tmp));
   EXPECT_TRUE(hops.options().object_uses_hand);
+  EXPECT_TRUE(hops.options().image_positions);
+  EXPECT_TRUE(hops.options().object_position_relative);
   if (fs::exists(kModels / "seg")) {
     const nets::SegModel seg(kModels / "seg");
     EXPECT_GT(seg.classes().size(), 2u);
