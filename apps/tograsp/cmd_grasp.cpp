@@ -202,7 +202,7 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
   add_models_option(g, a.models, "togt/ and togs/");
   g->add_option("--out", a.out, "Output directory")->required();
   g->add_option("--tag-family", a.tag_family, "AprilTag family");
-  g->add_option("--tag-size", a.tag_size, "Tag black-square edge, m")->check(CLI::PositiveNumber);
+  g->add_option("--tag-size", a.tag_size, "Tag black-square edge, m")->check(positive_number());
   g->add_option("--tag-box", a.tag_box, "Object box in the tag frame: x0,y0,z0,x1,y1,z1 (m)");
   g->add_option("--roi", a.roi, "No tag: object box in the camera frame x0,y0,z0,x1,y1,z1 (m)");
   g->add_flag("--cluster", a.cluster, "No tag: the largest cluster above the table");
@@ -227,14 +227,14 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
   sim->add_option("--lib", s.lib, "Library (with --id)");
   sim->add_option("--id", s.id, "Object id in --lib");
   sim->add_option("--out", s.out, "Output directory")->required();
-  sim->add_option("--tag-size", s.scene.tag_size, "Tag edge, m")->check(CLI::PositiveNumber);
+  sim->add_option("--tag-size", s.scene.tag_size, "Tag edge, m")->check(positive_number());
   sim->add_option("--yaw", s.scene.yaw_deg, "Object turned about the vertical, degrees");
   sim->add_option("--elevation", s.scene.elevation_deg, "Camera elevation, degrees")
       ->check(CLI::Range(5.0, 90.0));
   sim->add_option("--azimuth", s.scene.azimuth_deg, "Camera azimuth, degrees");
-  sim->add_option("--distance", s.scene.distance, "Camera distance, m")->check(CLI::PositiveNumber);
+  sim->add_option("--distance", s.scene.distance, "Camera distance, m")->check(positive_number());
   sim->add_option("--noise", s.scene.depth_noise, "Depth noise std, m")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sim->callback([&ctx] { ctx.action = [&ctx] { simulate(ctx, s); }; });
   static FigureArgs f;
   auto* fig = v->add_subcommand("gripper", "Picture of g = (n, roll, s) and its gripper pose");

@@ -341,8 +341,8 @@ void add_grasps_commands(CLI::App& app, Context& ctx) {
   pl->add_option("--out", a.out, "Output directory (default: <lib>/grasps/<rule>)");
   pl->add_option("--per-object", a.options.per_object, "Grasps to keep per object");
   pl->add_option("--max-attempts", a.options.max_attempts, "Annealing runs per object at most")
-      ->check(CLI::PositiveNumber);
-  pl->add_option("--steps", a.options.steps, "Annealing steps per run")->check(CLI::PositiveNumber);
+      ->check(positive_number());
+  pl->add_option("--steps", a.options.steps, "Annealing steps per run")->check(positive_number());
   pl->add_option("--shard", a.shard, "Plan only shard i of N (objects by a hash of their id)");
   pl->add_flag("--resume", a.resume, "Skip objects already planned");
   pl->callback([&ctx, pl] { ctx.action = [&ctx, pl] { plan_grasps(*pl, ctx, a); }; });

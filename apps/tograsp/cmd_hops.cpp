@@ -326,6 +326,10 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   tr->add_option("--position-weight", t.position_weight,
                  "Weight of the position MSE terms (metres; 1: the paper's plain sum)");
   tr->add_flag("--resume", t.resume, "Continue from the last checkpoint in --out");
+  tr->add_option("--batch-norm-batches", t.batch_norm_batches,
+                 "Training batches averaged for the batch-norm statistics after each epoch (0: "
+                 "the running averages)")
+      ->check(CLI::Range(0, 100000));
   tr->add_flag("--constant-lr", constant_lr,
                "A constant rate (default: cosine decay over --epochs)");
   tr->add_flag("--no-augment", no_augment, "No colour or box jitter");

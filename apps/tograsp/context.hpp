@@ -48,6 +48,11 @@ void sheet(const std::filesystem::path& lib, const std::string& category, int ma
 // else the source tree's models/; `holds` names the subfolders it needs.
 void add_models_option(CLI::App* command, std::string& models, const std::string& holds);
 
+// Number checks with one-line messages (CLI11's PositiveNumber and NonNegativeNumber print
+// their range up to 1.8e308).
+const CLI::Validator& positive_number();
+const CLI::Validator& non_negative_number();
+
 // --dist-world, --dist-rank, --dist-store and --accumulate on a training command.
 void add_dist_options(CLI::App* command, nets::DistOptions& dist);
 // The options as given, else WORLD_SIZE, RANK, MASTER_ADDR and MASTER_PORT (accumulate kept).

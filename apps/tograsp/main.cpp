@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 
@@ -21,6 +22,30 @@ void add_models_option(CLI::App* command, std::string& models, const std::string
       ->add_option("--models", models,
                    "Models folder with " + holds + " (default: the release models)")
       ->capture_default_str();
+}
+
+namespace {
+CLI::Validator number_check(bool (*ok)(double), const std::string& expected,
+                            const std::string& name) {
+  return CLI::Validator(
+      [ok, expected](std::string& s) -> std::string {
+        double v = 0;
+        return CLI::detail::lexical_cast(s, v) && ok(v) ? "" : s + ": expected " + expected;
+      },
+      name);
+}
+}  // namespace
+
+const CLI::Validator& positive_number() {
+  static const CLI::Validator v = number_check([](double x) { return x > 0 && std::isfinite(x); },
+                                               "a positive number", "POSITIVE");
+  return v;
+}
+
+const CLI::Validator& non_negative_number() {
+  static const CLI::Validator v = number_check([](double x) { return x >= 0 && std::isfinite(x); },
+                                               "a number >= 0", "NON-NEGATIVE");
+  return v;
 }
 
 objects::CategoryRegistry Context::categories() const {
@@ -93,7 +118,7 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();
   app.add_option("--seed", ctx.seed, "Seed of every random choice (same seed, same output)");
   app.add_option("--threads", ctx.threads, "Worker threads, LibTorch's included (0: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::non_negative_number());
   app.add_option("--log-level", ctx.log_level, "trace, debug, info, warn, error or off");
   app.add_option("--categories", ctx.categories_file,
                  "Categories YAML (default: the built-in configs/categories.yaml)");

@@ -28,6 +28,7 @@
 namespace tograsp::nets {
 
 namespace fs = std::filesystem;
+namespace nn = torch::nn;
 using core::InputError;
 
 namespace {
@@ -117,6 +118,10 @@ TrainSummary train_hops(const TrainOptions& o) {
   ro.share_first = o.dist.rank * o.dist.accumulate;
   ro.share_count = o.dist.accumulate;
   dataset::Reader train(o.data, ro);
+  dataset::ReaderOptions plain = ro;  // the training split, unaugmented, whole (batch norm)
+  plain.augment = false;
+  plain.shares = plain.share_count = 1;
+  plain.share_first = 0;
   ro.shares = ro.share_count = 1;
   ro.share_first = 0;
   ro.split = "val";
@@ -245,6 +250,36 @@ TrainSummary train_hops(const TrainOptions& o) {
     if (samples) *samples += static_cast<std::size_t>(seen);
     return batches ? sum / batches : 0.0;
   };
+  // Batch-norm statistics of each epoch's final weights, averaged over unaugmented training
+  // batches. The running averages (momentum 0.1) follow the last few steps' batches, and the
+  // validation errors swung by a factor of two from epoch to epoch with them.
+  std::unique_ptr<dataset::Reader> settle_reader;
+  if (o.batch_norm_batches > 0) settle_reader = std::make_unique<dataset::Reader>(o.data, plain);
+  const auto settle_batch_norm = [&](int epoch) {
+    if (!settle_reader) return;
+    std::vector<nn::BatchNormOptions*> norms;
+    for (const auto& m : net->modules(false)) {
+      nn::BatchNormOptions* opt = nullptr;
+      if (auto* b = m->as<nn::BatchNorm2d>()) b->reset_running_stats(), opt = &b->options;
+      if (auto* b = m->as<nn::BatchNorm3d>()) b->reset_running_stats(), opt = &b->options;
+      if (opt) opt->momentum(c10::nullopt), norms.push_back(opt);  // a plain mean over batches
+    }
+    net->train();
+    torch::NoGradGuard no_grad;
+    settle_reader->start_epoch(epoch);
+    dataset::Batch b;
+    for (int n = 0; n < o.batch_norm_batches && settle_reader->next(b); ++n) {
+      if (b.size == 0) continue;
+      HopsInput in = to_input(b);
+      in.keypoints_of = keypoints_of;
+      net->forward(in);
+      const std::vector<int64_t> with = object_samples(b.category);
+      std::vector<std::string> cats, ids;
+      for (const int64_t i : with) cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
+      if (!with.empty()) net->encode_voxels(voxels.batch(cats, ids));
+    }
+    for (auto* opt : norms) opt->momentum(0.1);
+  };
   TrainSummary summary;
   std::size_t samples = 0;
   double seconds = 0;
@@ -259,6 +294,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
     if (!parallel.lead()) continue;  // rank 0 validates and writes
+    settle_batch_norm(epoch);
     Validation v;
     const double val_loss = val ? run(*val, 0, false, nullptr, &v) : train_loss;
     train_curve.push_back(train_loss);

@@ -20,6 +20,9 @@ struct TrainOptions {
   // Cosine decay of the rate over the epochs (set at each epoch's start), so that the last
   // epochs average out the step-to-step noise of a constant rate; false: a constant rate.
   bool cosine_rate = true;
+  // Unaugmented training batches whose mean batch-norm statistics replace the running ones
+  // after each epoch, before validation and the checkpoint (0: keep the running averages).
+  int batch_norm_batches = 200;
   double hand_noise_deg = 30;  // noise on each Euler angle of W_H fed to o_W (paper Sec. IV-A)
   bool augment = true;
   bool resume = false;
