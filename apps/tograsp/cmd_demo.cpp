@@ -281,15 +281,21 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
     togt.out = togt.model = (out / "togt").string();
     tog_train(cmd, ctx, togt, nets::TogKind::kTask);
     tog_md += "\n" + tog_eval(cmd, ctx, togt, nets::TogKind::kTask);
-    if (use_release) {
-      TogArgs rel = togs;
-      rel.model = (release / "togs").string(), rel.out = (out / "togs-release").string();
-      tog_md += "\nThe release TOG-S on the same labels:\n\n" +
-                tog_eval(cmd, ctx, rel, nets::TogKind::kStability);
-      rel.model = (release / "togt").string(), rel.out = (out / "togt-release").string();
-      tog_md += "\nThe release TOG-T (trained on mined grasps) on the same objects:\n\n" +
-                tog_eval(cmd, ctx, rel, nets::TogKind::kTask);
-    }
+  } else {
+    tog_md += "\nNo grasp was mined, so the demo's TOG-T was not trained.\n";
+  }
+  if (use_release) {
+    TogArgs rel = togs;
+    rel.model = (release / "togs").string(), rel.out = (out / "togs-release").string();
+    tog_md += "\nThe release TOG-S on the same labels:\n\n" +
+              tog_eval(cmd, ctx, rel, nets::TogKind::kStability);
+    rel.model = (release / "togt").string(), rel.out = (out / "togt-release").string();
+    tog_md += "\nThe release TOG-T (trained on mined grasps) on the same objects:\n\n" +
+              tog_eval(cmd, ctx, rel, nets::TogKind::kTask);
+  }
+  // Regions, the robot side and the benchmark need a TOG-T: the release one, or the demo's.
+  const bool have_togt = fs::exists(fs::path(task_models) / "togt" / "tog.pt");
+  if (have_togt) {
     const auto library = objects::Library::open(lib);
     for (const auto& c : reg.all()) {
       const auto test = library.entries(c.name, "test");
@@ -303,8 +309,6 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
       regions_md += object_regions(cmd, ctx, ra) +
                     fmt::format("\n![{0}](regions/{0}-{1}/regions.png)\n\n", ra.id, ra.task);
     }
-  } else {
-    tog_md += "\nNo grasp was mined, so TOG-T was not trained.\n";
   }
   rows += fmt::format(
       "| stability labels ({} per object), TOG-S and TOG-T ({} epochs), task regions | "
@@ -314,7 +318,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   // The robot side: a simulated view of each category's first test object, grasps per task.
   t = clock::now();
   std::string robot_md;
-  if (fs::exists(out / "togt" / "tog.pt")) {
+  if (have_togt) {
     const auto library = objects::Library::open(lib);
     for (const auto& c : reg.all()) {
       const auto test = library.entries(c.name, "test");
@@ -345,7 +349,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   // The execution benchmark on the same novel objects, one view per object and task.
   t = clock::now();
   std::string bench_md = "TOG-T was not trained, so the benchmark did not run.\n";
-  if (fs::exists(out / "togt" / "tog.pt")) {
+  if (have_togt) {
     BenchArgs ba;
     ba.lib = lib.string(), ba.models = task_models, ba.out = (out / "bench-tog").string();
     bench_md = bench_tog(cmd, ctx, ba);
