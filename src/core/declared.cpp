@@ -9,17 +9,14 @@
 #include <vector>
 
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 
 namespace tograsp::core {
 
 namespace fs = std::filesystem;
 
 std::string read_head(const fs::path& path, std::size_t max_bytes) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path.string(), "", "an existing file");
-  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "a file, not a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "", "a readable file");
+  std::ifstream in = open_for_reading(path);
   std::string head(max_bytes, '\0');
   in.read(head.data(), static_cast<std::streamsize>(max_bytes));
   head.resize(static_cast<std::size_t>(in.gcount()));

@@ -80,12 +80,17 @@ void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::pa
   rename_into_place(tmp, dir);
 }
 
-std::string read_file(const fs::path& path) {
+std::ifstream open_for_reading(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path.string(), "", "an existing file");
   if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "a file, not a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "a readable file");
+  return in;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in = open_for_reading(path);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();

@@ -67,6 +67,14 @@ class VoxelCache {
   std::map<std::string, torch::Tensor> cache_;
 };
 
+// The categories and mesh ids of the batch's samples `with`.
+std::pair<std::vector<std::string>, std::vector<std::string>> meshes_of(
+    const dataset::Batch& b, const std::vector<int64_t>& with) {
+  std::vector<std::string> cats, ids;
+  for (const int64_t i : with) cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
+  return {cats, ids};
+}
+
 geometry::Symmetry symmetry_for(const objects::CategoryRegistry& reg, const std::string& c) {
   return reg.get(c, "dataset category").symmetry;
 }
@@ -203,8 +211,7 @@ TrainSummary train_hops(const TrainOptions& o) {
       // with an object only).
       const std::vector<int64_t> with = object_samples(b.category);
       const auto idx = torch::tensor(with, torch::kLong);
-      std::vector<std::string> cats, ids;
-      for (const int64_t i : with) cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
+      const auto [cats, ids] = meshes_of(b, with);
       auto total = l.total;
       if (!with.empty()) {
         const int64_t m = static_cast<int64_t>(with.size());
@@ -274,9 +281,10 @@ TrainSummary train_hops(const TrainOptions& o) {
       in.keypoints_of = keypoints_of;
       net->forward(in);
       const std::vector<int64_t> with = object_samples(b.category);
-      std::vector<std::string> cats, ids;
-      for (const int64_t i : with) cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
-      if (!with.empty()) net->encode_voxels(voxels.batch(cats, ids));
+      if (!with.empty()) {
+        const auto [cats, ids] = meshes_of(b, with);
+        net->encode_voxels(voxels.batch(cats, ids));
+      }
     }
     for (auto* opt : norms) opt->momentum(0.1);
   };

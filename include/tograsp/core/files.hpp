@@ -2,6 +2,7 @@
 // Every output appears whole or not at all: it is written to a temporary sibling and renamed
 // into place, so a killed job never leaves a truncated file under the final name.
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -23,6 +24,10 @@ void write_atomic_with(const fs::path& path, const std::function<void(const fs::
 // Fills a fresh temporary directory next to `dir` with `fill(tmp)`, then renames it to `dir`,
 // replacing an existing one. The temporary is removed if `fill` throws. Throws IoError.
 void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::path&)>& fill);
+
+// The file opened in binary mode. Throws InputError naming the file if it is missing, a
+// directory or unreadable.
+std::ifstream open_for_reading(const fs::path& path);
 
 // Reads a whole file. Throws InputError naming the file if it is missing or unreadable.
 std::string read_file(const fs::path& path);
