@@ -22,6 +22,8 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
+find_package(PNG REQUIRED)   # image headers checked before decoding (core::read_image)
+find_package(JPEG REQUIRED)
 find_package(Torch REQUIRED)
 # Debian's Ceres exports ATLAS (libf77blas, libatlas) as link libraries, and its SuiteSparse
 # lookup prefers ATLAS too when it is installed. Linked into our executables they come first in

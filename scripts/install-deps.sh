@@ -11,6 +11,7 @@ PACKAGES=(
   libcli11-dev             # the CLI
   libassimp-dev            # mesh import / export
   libopencv-dev            # images, pictures, ONNX models (OpenCV DNN)
+  libpng-dev libjpeg-dev   # image headers checked before OpenCV decodes (core::read_image)
   libonnx-dev              # ONNX protobuf classes: the tests write a small ONNX model
   libembree-dev            # ray casting (rendering)
   libceres-dev             # hand inverse kinematics

@@ -22,6 +22,7 @@ REALISTIC=${TOGRASP_REALISTIC:-4}           # realistic human grasps per object 
 TASK_GRASPS=${TOGRASP_TASK_GRASPS:-4}       # ground-truth task grasps per object and task
 SYNTH=${TOGRASP_SYNTH:-50000}               # synthetic HOPS samples
 ACTIVITY=${TOGRASP_ACTIVITY:-5000}          # activity images (test-split objects, task labels)
+ACTIVITY_VAL=${TOGRASP_ACTIVITY_VAL:-3000}  # activity images of val-split objects (mining's tuning)
 HOPS_EPOCHS=${TOGRASP_HOPS_EPOCHS:-10}
 SEG_EPOCHS=${TOGRASP_SEG_EPOCHS:-6}
 SEG_LIMIT=${TOGRASP_SEG_LIMIT:-20000}       # synthetic samples the segmentation trains on
@@ -34,7 +35,7 @@ mkdir -p "$out/.done"
 lib=$out/lib
 times=$out/times.md
 [[ -f $times ]] || printf '| stage | wall (s) |\n|---|---|\n' > "$times"
-stages=(objects grasps-realistic grasps-task synth activity hops seg mine stability togs
+stages=(objects grasps-realistic grasps-task synth activity hops seg mine mine-val stability togs
         togt-mined grasps-truth togt-truth eval)
 n=${#stages[@]}
 i=0
@@ -106,6 +107,17 @@ stage_mine() {
     --models "$out/models" --out "$out/mined" --truth "$out/activity/ground_truth.jsonl" \
     --overlays 250 --resume
 }
+# The validation activity set, mined with and without turning knives end for end (the table
+# that chose mining's --turn-ends default, docs/mining.md).
+stage_mine_val() {
+  "$T" "${g[@]}" synth generate --lib "$lib" --grasps "$lib/grasps" --activity \
+    --activity-split val --count "$ACTIVITY_VAL" --out "$out/activity-val" --resume
+  for ends in knife none; do
+    "$T" "${g[@]}" mine --images "$out/activity-val" --labels "$out/activity-val/labels.txt" \
+      --models "$out/models" --out "$out/mined-val-$ends" --turn-ends "$ends" \
+      --truth "$out/activity-val/ground_truth.jsonl" --resume
+  done
+}
 stage_stability() {
   "$T" "${g[@]}" stability label --lib "$lib" --per-object "$STABILITY" --resume
 }
@@ -140,6 +152,7 @@ run activity stage_activity
 run hops stage_hops
 run seg stage_seg
 run mine stage_mine
+run mine-val stage_mine_val
 run stability stage_stability
 run togs stage_togs
 run togt-mined stage_togt_mined

@@ -3,7 +3,7 @@ tograsp_module(core
           core/declared.cpp
           core/parallel.cpp core/config.cpp core/image.cpp core/parts.cpp
   PUBLIC_DEPS nlohmann_json::nlohmann_json spdlog::spdlog opencv_core
-  PRIVATE_DEPS yaml-cpp opencv_imgcodecs opencv_imgproc)
+  PRIVATE_DEPS yaml-cpp opencv_imgcodecs opencv_imgproc PNG::PNG JPEG::JPEG)
 find_package(Threads REQUIRED)
 target_link_libraries(tograsp_core PUBLIC Threads::Threads)
 target_compile_definitions(tograsp_core PRIVATE TOGRASP_VERSION="${PROJECT_VERSION}")

@@ -2,7 +2,7 @@ include(GoogleTest)
 add_library(tograsp_testing INTERFACE)
 target_include_directories(tograsp_testing INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
-tograsp_test(core SOURCES core/test_core.cpp)
+tograsp_test(core SOURCES core/test_core.cpp DEPS opencv_imgcodecs ZLIB::ZLIB)
 tograsp_test(geometry SOURCES geometry/test_geometry.cpp geometry/test_voxel.cpp
                                geometry/test_distance_field.cpp)
 tograsp_test(objects SOURCES objects/test_objects.cpp)

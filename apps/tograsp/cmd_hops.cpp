@@ -51,6 +51,7 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
       j[name][cat] = {{"samples", r.samples},
                       {"object_position_mm", r.object_position_mm},
                       {"object_orientation_deg", r.object_orientation_deg},
+                      {"object_reversed", r.object_reversed},
                       {"shape_f1", r.shape_f1},
                       {"hand", hand_json(r.hand)},
                       {"hand_without_object", hand_json(r.hand_without_object)}};
@@ -79,9 +80,10 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
       }
     }
   };
-  table(
-      "Object pose, with / without the hand input and H-PC / H-JP (paper Figs. 5 and 8)",
-      {{"/object_position_mm", "position (mm)"}, {"/object_orientation_deg", "orientation (deg)"}});
+  table("Object pose, with / without the hand input and H-PC / H-JP (paper Figs. 5 and 8)",
+        {{"/object_position_mm", "position (mm)"},
+         {"/object_orientation_deg", "orientation (deg)"},
+         {"/object_reversed", "end for end (share)"}});
   table("Shape retrieval F1 (paper Fig. 6)", {{"/shape_f1", "F1"}});
   table("Hand with / without the object (paper Fig. 7)",
         {{"/hand/hp_error_mm", "HP with O (mm)"},
@@ -142,10 +144,8 @@ std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ct
     ctx.categories().get(a.category, "--category");
     if (!(a.fov_deg > 5 && a.fov_deg < 150))
       throw InputError("--fov", std::to_string(a.fov_deg), "5 to 150 degrees");
-    const cv::Mat image = cv::imread(a.image, cv::IMREAD_COLOR);
-    if (image.empty()) throw InputError(a.image, "", "a readable image");
-    const cv::Mat mask = cv::imread(a.mask, cv::IMREAD_GRAYSCALE);
-    if (mask.empty()) throw InputError(a.mask, "", "a readable mask image");
+    const cv::Mat image = core::read_image(a.image, cv::IMREAD_COLOR);
+    const cv::Mat mask = core::read_image(a.mask, cv::IMREAD_GRAYSCALE);
     const auto n = dataset::network_input(
         image, mask, cv::Rect(a.hand_box[0], a.hand_box[1], a.hand_box[2], a.hand_box[3]),
         render::Camera::with_fov(image.cols, image.rows, a.fov_deg * M_PI / 180), o.image_size,
@@ -169,10 +169,7 @@ std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ct
     PredictInput in = start();
     const fs::path shard = r.at("shard_dir").get<std::string>();
     auto png = [&](const char* key) {
-      const fs::path f = shard / r.at("files").at(key).get<std::string>();
-      cv::Mat m = cv::imread(f.string(), cv::IMREAD_COLOR);
-      if (m.empty()) throw InputError(f.string(), "", "a readable PNG");
-      return m;
+      return core::read_image(shard / r.at("files").at(key).get<std::string>(), cv::IMREAD_COLOR);
     };
     in.x = png("x");
     dataset::append_images(in.batch, in.x, png("hand_crop"), png("object_only"),

@@ -88,8 +88,13 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->add_option("--max-offset", a.options.max_offset,
                 "Reject palms farther than this from the retrieved mesh (metres)");
   static bool no_contact_depth = false;
+  static std::vector<std::string> turn_ends = {"knife"};
   m->add_flag("--no-contact-depth", no_contact_depth,
               "Keep HOPS's hand depth (default: settle it where the hand touches the mesh)");
+  m->add_option("--turn-ends", turn_ends,
+                "Categories whose ends the hand decides: the object is turned end for end where "
+                "the hand then touches it better ('none': keep HOPS's orientation)")
+      ->delimiter(',');
   m->add_option("--overlays", a.options.overlay_every,
                 "An overlay PNG (masks, mesh, hand, outcome) for every n-th image (0: none)");
   m->add_option("--chunk", a.options.chunk, "Images per chunk (the unit of --resume and --shard)");
@@ -98,6 +103,12 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->callback([&ctx, m] {
     ctx.action = [&ctx, m] {
       a.options.contact_depth = !no_contact_depth;
+      a.options.turn_ends.clear();
+      for (const auto& c : turn_ends) {
+        if (c == "none") continue;
+        ctx.categories().get(c, "--turn-ends");
+        a.options.turn_ends.insert(c);
+      }
       mine_images(*m, ctx, a);
     };
   });

@@ -32,7 +32,9 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   if (!args.activity) {
     sets = dataset::load_grasp_sets(lib, reg, args.grasps);
   } else {
-    // Every task folder of the grasp root; held-out (test-split) objects only.
+    // Every task folder of the grasp root; held-out objects only (test, or val to tune on).
+    if (args.activity_split != "test" && args.activity_split != "val")
+      throw InputError("--activity-split", args.activity_split, "test or val");
     std::error_code ec;
     std::vector<fs::path> tasks;
     for (const auto& d : fs::directory_iterator(args.grasps, ec)) {
@@ -43,11 +45,13 @@ void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
     std::sort(tasks.begin(), tasks.end());
     for (const auto& t : tasks) {
       for (auto& set : dataset::load_grasp_sets(lib, reg, t)) {
-        if (set.entry.split == "test") sets.push_back(std::move(set));
+        if (set.entry.split == args.activity_split) sets.push_back(std::move(set));
       }
     }
     if (sets.empty()) {
-      throw InputError(args.grasps, "", "task grasps ('grasps plan --task') on test-split objects");
+      throw InputError(
+          args.grasps, "",
+          "task grasps ('grasps plan --task') on " + args.activity_split + "-split objects");
     }
   }
   const hand::HandModel hand(grasp::builtin_hand_config().hand_length);
@@ -217,6 +221,8 @@ void add_synth_commands(CLI::App& app, Context& ctx) {
   gen->add_flag("--activity", a.activity,
                 "The activity set: task grasps from every <grasps>/<task>/ on test objects, images "
                 "labelled with their task only");
+  gen->add_option("--activity-split", a.activity_split,
+                  "Objects of the activity set: test (default) or val (to tune mining on)");
   gen->callback([&ctx, gen] { ctx.action = [&ctx, gen] { synth_generate(*gen, ctx, a); }; });
 
   static std::string data, png;

@@ -84,6 +84,7 @@ struct SynthArgs {
   int count = 1000;
   bool resume = false;
   bool activity = false;  // the task-labelled activity set, from <grasps>/<task>/ on test objects
+  std::string activity_split = "test";  // whose objects the activity set shows
   dataset::SynthConfig config;
   std::string backgrounds;
 };

@@ -1,13 +1,92 @@
 #include "tograsp/core/image.hpp"
 
+#include <jpeglib.h>
+#include <png.h>
+
 #include <algorithm>
+#include <csetjmp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include <fmt/format.h>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 
 namespace tograsp::core {
+
+namespace {
+
+struct JpegError {
+  jpeg_error_mgr manager;
+  std::jmp_buf jump;
+};
+
+[[noreturn]] void jpeg_fail(j_common_ptr info) {
+  std::longjmp(reinterpret_cast<JpegError*>(info->err)->jump, 1);
+}
+
+// Width and height the JPEG header declares, {0, 0} if libjpeg cannot read one. Nothing with a
+// destructor lives between setjmp and the longjmp that may return to it.
+std::pair<std::uint64_t, std::uint64_t> jpeg_dimensions(const std::string& data) {
+  jpeg_decompress_struct info;
+  JpegError error;
+  info.err = jpeg_std_error(&error.manager);
+  error.manager.error_exit = jpeg_fail;
+  std::pair<std::uint64_t, std::uint64_t> size{0, 0};
+  if (setjmp(error.jump) == 0) {
+    jpeg_create_decompress(&info);
+    jpeg_mem_src(&info, reinterpret_cast<const unsigned char*>(data.data()),
+                 static_cast<unsigned long>(data.size()));
+    if (jpeg_read_header(&info, TRUE) == JPEG_HEADER_OK)
+      size = {info.image_width, info.image_height};
+  }
+  jpeg_destroy_decompress(&info);
+  return size;
+}
+
+// Width and height the PNG header declares, {0, 0} if libpng cannot read one.
+std::pair<std::uint64_t, std::uint64_t> png_dimensions(const std::string& data) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  std::pair<std::uint64_t, std::uint64_t> size{0, 0};
+  if (png_image_begin_read_from_memory(&image, data.data(), data.size()))
+    size = {image.width, image.height};
+  png_image_free(&image);
+  return size;
+}
+
+}  // namespace
+
+cv::Mat read_image(const std::filesystem::path& file, int flags) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(file, ec);
+  if (ec) throw InputError(file.string(), "", "an image file (it is missing or unreadable)");
+  if (bytes > kMaxImageBytes)
+    throw InputError(file.string(), "size",
+                     fmt::format("at most {} MiB ({} bytes here)", kMaxImageBytes >> 20, bytes));
+  const std::string data = read_file(file);
+  const bool png = data.rfind("\x89PNG", 0) == 0, jpeg = data.rfind("\xFF\xD8", 0) == 0;
+  if (png || jpeg) {
+    const auto [w, h] = png ? png_dimensions(data) : jpeg_dimensions(data);
+    if (w == 0 || h == 0)
+      throw InputError(file.string(), png ? "PNG header" : "JPEG header",
+                       "a readable header with a non-zero width and height");
+    if (w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
+      throw InputError(file.string(), "width x height",
+                       fmt::format("at most {} pixels and {} per side ({} x {} declared)",
+                                   kMaxImagePixels, kMaxImageSide, w, h));
+  }
+  cv::Mat image;
+  try {
+    image = cv::imdecode(
+        cv::Mat(1, static_cast<int>(data.size()), CV_8U, const_cast<char*>(data.data())), flags);
+  } catch (const cv::Exception&) {
+    image.release();
+  }
+  if (image.empty()) throw InputError(file.string(), "", "an image OpenCV can decode");
+  return image;
+}
 
 void write_png(const std::filesystem::path& file, const cv::Mat& image) {
   write_atomic_with(file, [&](const std::filesystem::path& tmp) {

@@ -132,8 +132,7 @@ FhbConvertStats convert_fhb(const fs::path& root, const fs::path& out, const han
           ++missing;
           continue;
         }
-        const cv::Mat image = cv::imread(f.color.string(), cv::IMREAD_COLOR);
-        if (image.empty()) throw InputError(f.color.string(), "", "a readable colour image");
+        const cv::Mat image = core::read_image(f.color, cv::IMREAD_COLOR);
         render::Camera cam;
         cam.fx = camera.fx, cam.fy = camera.fy, cam.cx = camera.cx, cam.cy = camera.cy;
         cam.width = image.cols, cam.height = image.rows;

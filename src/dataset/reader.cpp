@@ -8,6 +8,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/synth.hpp"
@@ -124,10 +125,8 @@ void Reader::produce(int epoch) {
 
 namespace {
 
-cv::Mat read_png(const fs::path& file) {
-  cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
-  if (m.empty()) throw InputError(file.string(), "", "a readable PNG");
-  return m;
+cv::Mat read_colour(const fs::path& file) {
+  return core::read_image(file, cv::IMREAD_COLOR);
 }
 
 void jitter_colour(cv::Mat& bgr, double brightness, double contrast, double saturation,
@@ -194,8 +193,8 @@ Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const
     const nlohmann::json& r = records_[item];
     const fs::path& shard = shard_of_[item];
     const auto& files = r.at("files");
-    cv::Mat x = read_png(shard / files.at("x").get<std::string>());
-    cv::Mat object_only = read_png(shard / files.at("object_only").get<std::string>());
+    cv::Mat x = read_colour(shard / files.at("x").get<std::string>());
+    cv::Mat object_only = read_colour(shard / files.at("object_only").get<std::string>());
     cv::Mat hand_crop, object_crop;
     if (options_.augment) {
       core::Rng rng = core::Rng(options_.seed)
@@ -219,8 +218,8 @@ Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const
       hand_crop = square_crop(x, jittered(r.at("crop_hand")), crop_size_);
       object_crop = square_crop(object_only, jittered(r.at("crop_object")), crop_size_);
     } else {
-      hand_crop = read_png(shard / files.at("hand_crop").get<std::string>());
-      object_crop = read_png(shard / files.at("object_crop").get<std::string>());
+      hand_crop = read_colour(shard / files.at("hand_crop").get<std::string>());
+      object_crop = read_colour(shard / files.at("object_crop").get<std::string>());
     }
     append_images(b, x, hand_crop, object_only, object_crop);
     append_numbers(r.at("p_H"), b.p_hand);

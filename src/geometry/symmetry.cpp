@@ -59,6 +59,27 @@ double euler_mae_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return sum / 3.0 * 180.0 / M_PI;
 }
 
+int main_axis(const Symmetry& s) {
+  return s.kind == Symmetry::Kind::kAxial ? s.axis : (s.axis == 0 ? 1 : 0);
+}
+
+bool reversed_main_axis(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
+                        const Symmetry& s) {
+  const int a = main_axis(s);
+  return predicted.col(a).dot(truth.col(a)) < 0;
+}
+
+std::vector<Eigen::Matrix3d> end_turns(const Symmetry& s) {
+  std::vector<Eigen::Matrix3d> out = {Eigen::Matrix3d::Identity()};
+  const int a = main_axis(s);
+  for (int b = 0; b < 3; ++b) {
+    if (b == a) continue;
+    out.push_back(axis_rotation(b, M_PI));
+    if (s.kind == Symmetry::Kind::kAxial) break;
+  }
+  return out;
+}
+
 double orientation_error_deg(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
                              const Symmetry& s) {
   if (s.kind == Symmetry::Kind::kReflection) {

@@ -60,6 +60,7 @@ json run_description(const MineOptions& o) {
           {"min_probability", o.min_probability},
           {"max_offset", o.max_offset},
           {"contact_depth", o.contact_depth},
+          {"turn_ends", o.turn_ends},
           {"chunk", o.chunk}};
 }
 
@@ -93,9 +94,11 @@ class Miner {
       records.push_back(std::move(r));
       json& rec = records.back();
       Clock clock(seconds_[0]);
-      const cv::Mat image = cv::imread(a.image.string(), cv::IMREAD_COLOR);
-      if (image.empty()) {
-        reject(rec, "unreadable", "the image cannot be decoded");
+      cv::Mat image;
+      try {
+        image = core::read_image(a.image, cv::IMREAD_COLOR);
+      } catch (const InputError& e) {
+        reject(rec, "unreadable", e.what());
         continue;
       }
       clock.next(seconds_[1]);
@@ -183,7 +186,7 @@ class Miner {
       const auto p = nets::for_camera(predictions[i], predictor_.camera(), cameras[i]);
       rec["mesh_id"] = p.mesh_id;
       rec["probability"] = p.probability;
-      rec["T_camera_object"] = geometry::pose_to_json(p.T_camera_object);
+      rec["T_camera_object_hops"] = geometry::pose_to_json(p.T_camera_object);
       rec["T_camera_hand"] = geometry::pose_to_json(p.T_camera_hand_refined);
       if (p.probability < o_.min_probability) {
         reject(rec, "low_probability",
@@ -192,13 +195,23 @@ class Miner {
         continue;
       }
       const Known& m = mesh(p.category, p.mesh_id);
-      const geometry::Pose T_co = p.T_camera_object;
-      geometry::Pose T_ch = p.T_camera_hand_refined;
-      if (o_.contact_depth) {
-        double scale = 1;
-        T_ch = settle_depth(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field, 0.3, &scale);
-        rec["hand_depth_scale"] = scale;
-      }
+      geometry::Pose T_co = p.T_camera_object, T_ch = p.T_camera_hand_refined;
+      const double range = o_.contact_depth ? 0.3 : 0;
+      const bool turn = o_.turn_ends.count(p.category) > 0;
+      const Settled st =
+          turn
+              ? settle_ends(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field,
+                            reg_.get(p.category).symmetry, range)
+              : Settled{T_co,
+                        settle_depth(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field, range),
+                        1,
+                        0,
+                        0,
+                        {}};
+      T_co = st.T_camera_object, T_ch = st.T_camera_hand;
+      if (o_.contact_depth) rec["hand_depth_scale"] = st.scale;
+      if (turn) rec["end_turn"] = st.turn, rec["end_costs"] = st.costs;
+      rec["T_camera_object"] = geometry::pose_to_json(T_co);
       rec["T_camera_hand_settled"] = geometry::pose_to_json(T_ch);
       const geometry::Pose T = object_frame(T_co, T_ch);
       const grasp::SurfaceGrasp g = grasp::surface_grasp(predictor_.hand(), m.mesh, T);
@@ -383,7 +396,8 @@ geometry::Pose object_frame(const geometry::Pose& T_camera_object,
 geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
                             const geometry::Pose& T_camera_hand,
                             const geometry::Pose& T_camera_object,
-                            const geometry::DistanceField& field, double range, double* scale) {
+                            const geometry::DistanceField& field, double range, double* scale,
+                            double* cost_out) {
   const auto pads = hand.pose(beta).pads;
   const geometry::Pose T_object_camera = T_camera_object.inverse();
   auto cost = [&](double f) {
@@ -404,9 +418,31 @@ geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
       best = f, best_cost = c;
   }
   if (scale) *scale = best;
+  if (cost_out) *cost_out = best_cost;
   geometry::Pose T = T_camera_hand;
   T.translation() *= best;
   return T;
+}
+
+Settled settle_ends(const hand::HandModel& hand, const hand::Beta& beta,
+                    const geometry::Pose& T_camera_hand, const geometry::Pose& T_camera_object,
+                    const geometry::DistanceField& field, const geometry::Symmetry& symmetry,
+                    double range, double margin) {
+  Settled best;
+  std::vector<double> costs;
+  const auto turns = geometry::end_turns(symmetry);
+  for (std::size_t k = 0; k < turns.size(); ++k) {
+    Settled s;
+    s.turn = static_cast<int>(k);
+    s.T_camera_object = T_camera_object;
+    s.T_camera_object.linear() = T_camera_object.linear() * turns[k];
+    s.T_camera_hand =
+        settle_depth(hand, beta, T_camera_hand, s.T_camera_object, field, range, &s.scale, &s.cost);
+    costs.push_back(s.cost);
+    if (k == 0 || s.cost < best.cost - margin) best = s;
+  }
+  best.costs = costs;
+  return best;
 }
 
 MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {

@@ -100,6 +100,8 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
           position_mae_mm(r.T_camera_object.translation(), T_object.translation());
       m.object_orientation_deg = geometry::orientation_error_deg(r.T_camera_object.linear(),
                                                                  T_object.linear(), cat.symmetry);
+      m.object_reversed =
+          geometry::reversed_main_axis(r.T_camera_object.linear(), T_object.linear(), cat.symmetry);
       m.shape_f1 =
           geometry::f1_score(predictor.voxels(r.category, r.mesh_id), truth_grid(b.mesh_id[i]));
       m.hand =
@@ -111,6 +113,7 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
         s.object_position_mm += m.object_position_mm;
         s.object_orientation_deg += m.object_orientation_deg;
         s.shape_f1 += m.shape_f1;
+        s.object_reversed += m.object_reversed;
         accumulate(s.hand, m.hand);
         accumulate(s.hand_without_object, m.hand_without_object);
       }
@@ -118,7 +121,8 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
   }
   for (auto& [k, s] : sums) {
     const double n = s.samples;
-    s.object_position_mm /= n, s.object_orientation_deg /= n, s.shape_f1 /= n;
+    s.object_position_mm /= n, s.object_orientation_deg /= n, s.shape_f1 /= n,
+        s.object_reversed /= n;
     divide(s.hand, n);
     divide(s.hand_without_object, n);
   }

@@ -99,10 +99,7 @@ SegData load_split(const fs::path& data, const std::string& split, int size, int
     const auto& r = records[i];
     const fs::path shard = r.at("shard_dir").get<std::string>();
     auto read = [&](const char* key, int flags) {
-      const fs::path f = shard / r.at("files").at(key).get<std::string>();
-      cv::Mat m = cv::imread(f.string(), flags);
-      if (m.empty()) throw InputError(f.string(), "", "a readable PNG");
-      return m;
+      return core::read_image(shard / r.at("files").at(key).get<std::string>(), flags);
     };
     cv::Mat x, mask;
     cv::resize(read("x", cv::IMREAD_COLOR), x, cv::Size(size, size), 0, 0, cv::INTER_AREA);

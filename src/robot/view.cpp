@@ -17,6 +17,7 @@
 #include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 
 namespace tograsp::robot {
 
@@ -195,12 +196,10 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
 }
 
 View load_depth(const fs::path& depth, const fs::path& rgb, const Intrinsics& k) {
-  const cv::Mat d = cv::imread(depth.string(), cv::IMREAD_ANYDEPTH);
-  if (d.empty()) throw InputError(depth.string(), "", "a readable depth image");
+  const cv::Mat d = core::read_image(depth, cv::IMREAD_ANYDEPTH);
   if (d.channels() != 1 || (d.depth() != CV_16U && d.depth() != CV_32F))
     throw InputError(depth.string(), "type", "one channel, 16-bit integer or 32-bit float");
-  const cv::Mat colour = cv::imread(rgb.string(), cv::IMREAD_COLOR);
-  if (colour.empty()) throw InputError(rgb.string(), "", "a readable colour image");
+  const cv::Mat colour = core::read_image(rgb, cv::IMREAD_COLOR);
   const auto& cam = k.camera;
   for (const auto& [m, f] : {std::pair{d, depth}, std::pair{colour, rgb}})
     if (m.cols != cam.width || m.rows != cam.height)

@@ -87,6 +87,11 @@ printf "${pcdh}WIDTH 1000\nHEIGHT 1\nPOINTS 1000\nDATA binary_compressed\n\100\0
 printf "${pcdh}WIDTH 3\nHEIGHT 2\nPOINTS 5\nDATA ascii\n0 0 1\n" > "$IN/mismatch.pcd"
 printf 'ply\nformat ascii 1.0\nelement vertex 4000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 1\n' > "$IN/lie.ply"
 printf 'v 1e30 0 0\nv 0 1e30 0\nv 0 0 1e30\nf 1 2 3\n' > "$IN/huge.obj"
+# A PNG declaring 60000 x 60000 pixels (its chunks' CRCs right) with an empty IDAT.
+python3 -c "import struct, sys, zlib
+chunk = lambda t, d: struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
+ihdr = struct.pack('>IIBBBBB', 60000, 60000, 8, 2, 0, 0, 0)
+sys.stdout.buffer.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', b'') + chunk(b'IEND', b''))" > "$IN/huge.png"
 printf 'fx: -1\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n' > "$IN/badk.yaml"
 printf 'fx: 250\nfy: 250\ncx: 160\ncy: 120\nwidth: 320\nheight: 240\n' > "$IN/smallk.yaml"
 printf 'objects:\n  mug: {file: box.obj, category: cup, rest: body, parts: {}}\n' > "$IN/badparts.yaml"

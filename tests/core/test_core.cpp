@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <atomic>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
 #include "test_helpers.hpp"
@@ -11,6 +13,7 @@
 #include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/parts.hpp"
 #include "tograsp/core/rng.hpp"
@@ -188,6 +191,64 @@ TEST(Declared, StlTriangleCountMatchesTheFile) {
                     "vertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
                     "endsolid x\n");
   EXPECT_EQ(refusal([&] { check_stl_size(tmp / "ascii.stl"); }), "");
+}
+
+// Encoded images whose headers claim other sizes: PNG's IHDR (with its CRC made right, so
+// only the size is wrong) and JPEG's SOF0.
+std::string encoded(const std::string& ext) {
+  std::vector<unsigned char> buf;
+  cv::imencode(ext, cv::Mat(24, 32, CV_8UC3, cv::Scalar(10, 200, 30)), buf);
+  return std::string(buf.begin(), buf.end());
+}
+
+void put_be(std::string& s, std::size_t at, std::uint32_t v, int bytes) {
+  for (int k = 0; k < bytes; ++k) s[at + k] = static_cast<char>(v >> (8 * (bytes - 1 - k)));
+}
+
+std::string png_claiming(std::uint32_t w, std::uint32_t h) {
+  std::string s = encoded(".png");
+  put_be(s, 16, w, 4);  // IHDR data starts after signature (8), length (4) and type (4)
+  put_be(s, 20, h, 4);
+  put_be(s, 29, crc32(0, reinterpret_cast<const Bytef*>(s.data() + 12), 17), 4);
+  return s;
+}
+
+std::string jpeg_claiming(std::uint16_t w, std::uint16_t h) {
+  std::string s = encoded(".jpg");
+  const std::size_t sof = s.find("\xFF\xC0");
+  put_be(s, sof + 5, h, 2);  // marker (2), length (2), precision (1), then height and width
+  put_be(s, sof + 7, w, 2);
+  return s;
+}
+
+TEST(Image, ReadImageChecksDeclaredDimensionsBeforeDecoding) {
+  const TempDir tmp;
+  auto file = [&](const std::string& name, const std::string& bytes) {
+    write_file_atomic(tmp / name, bytes);
+    return tmp / name;
+  };
+  const cv::Mat png = read_image(file("ok.png", encoded(".png")), cv::IMREAD_COLOR);
+  EXPECT_EQ(png.cols, 32);
+  EXPECT_EQ(png.rows, 24);
+  EXPECT_NEAR(png.at<cv::Vec3b>(5, 5)[1], 200, 1);
+  EXPECT_EQ(read_image(file("ok.jpg", encoded(".jpg")), cv::IMREAD_COLOR).cols, 32);
+  // The same bytes with their header's size changed: refused from the header alone.
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("big.png", png_claiming(20000, 20000)), 1); }),
+                       "20000 x 20000 declared"));
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("wide.png", png_claiming(40000, 1)), 1); }),
+                       "40000 x 1 declared"));
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("big.jpg", jpeg_claiming(9000, 9000)), 1); }),
+                       "9000 x 9000 declared"));
+  // A header within the caps that lies about the data still fails cleanly, in the decoder.
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("lie.png", png_claiming(3000, 3000)), 1); }),
+                       "an image OpenCV can decode"));
+  EXPECT_TRUE(
+      contains(refusal([&] { read_image(file("cut.png", encoded(".png").substr(0, 20)), 1); }),
+               "PNG header"));
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("text.png", "not an image\n"), 1); }),
+                       "an image OpenCV can decode"));
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("empty.png", ""), 1); }), "empty.png"));
+  EXPECT_TRUE(contains(refusal([&] { read_image(tmp / "missing.png", 1); }), "missing"));
 }
 
 TEST(Config, TypedReadsDefaultsAndRecordedSettings) {

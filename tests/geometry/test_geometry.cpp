@@ -78,6 +78,20 @@ TEST(Symmetry, ReflectionForKnifeAndSpoon) {
               10.0 / 3, 1e-9);
 }
 
+TEST(Symmetry, EndForEndIsAReversedMainAxis) {
+  const Symmetry bottle{Symmetry::Kind::kAxial, 2}, knife{Symmetry::Kind::kReflection, 2},
+      spoon{Symmetry::Kind::kReflection, 1};
+  const Matrix3d w = rotation_from_euler(Vector3d(0.2, 0.5, -1.2));
+  // Half a turn about the blade normal swaps handle and tip; the mirror image does not.
+  EXPECT_TRUE(reversed_main_axis(w * axis_rotation(2, M_PI), w, knife));
+  EXPECT_FALSE(reversed_main_axis(w * axis_rotation(2, 80 * M_PI / 180), w, knife));
+  EXPECT_FALSE(reversed_main_axis(w * axis_rotation(0, M_PI), w, knife));
+  EXPECT_TRUE(reversed_main_axis(w * axis_rotation(1, M_PI), w, spoon));
+  // A bottle upside down, not one spun about its axis.
+  EXPECT_TRUE(reversed_main_axis(w * axis_rotation(0, M_PI), w, bottle));
+  EXPECT_FALSE(reversed_main_axis(w * axis_rotation(2, 2.5), w, bottle));
+}
+
 TEST(Symmetry, ParseRejectsUnknownNames) {
   EXPECT_EQ(parse_symmetry("reflection", "y", "t").axis, 1);
   EXPECT_THROW(parse_symmetry("radial", "z", "t"), core::InputError);

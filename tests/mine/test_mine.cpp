@@ -91,6 +91,36 @@ TEST(Mine, SettleDepthFindsTheTouchingDepth) {
   EXPECT_NEAR(scale, 1.0, 0.011);
 }
 
+// A box on the +x, +z side of its frame (a handle with nothing at the other end), a hand resting
+// on it, and the object predicted turned end for end: the turn that gives the hand its contact back
+// is taken, and a right prediction is kept.
+TEST(Mine, SettleEndsTurnsTheObjectBackUnderTheHand) {
+  auto box = testing::box_mesh(0.10, 0.08, 0.03);
+  geometry::transform(box, Eigen::Affine3d(Eigen::Translation3d(0.07, 0, 0.015)));
+  grasp::SurfaceGrasp g;
+  g.point = Vector3d(0.07, 0, 0.03);
+  g.normal = Vector3d::UnitZ();
+  core::Rng rng(11);
+  const Pose T_co = random_pose(rng);
+  const Pose T_ch = T_co * grasp::hand_pose(hand_model(), g);
+  const geometry::DistanceField field(box, 0.003, 0.03);
+  const geometry::Symmetry knife{geometry::Symmetry::Kind::kReflection, 2};
+  Pose turned = T_co;
+  turned.linear() = T_co.linear() * geometry::axis_rotation(2, M_PI);
+  const Settled back =
+      settle_ends(hand_model(), hand::Beta::Zero(), T_ch, turned, field, knife, 0.3);
+  EXPECT_EQ(back.turn, 2);
+  ASSERT_EQ(back.costs.size(), 3u);
+  EXPECT_LT(back.costs[2], back.costs[0] - 0.01);
+  EXPECT_TRUE(near_matrix(back.T_camera_object.matrix(), T_co.matrix(), 1e-9));
+  const Settled kept = settle_ends(hand_model(), hand::Beta::Zero(), T_ch, T_co, field, knife, 0.3);
+  EXPECT_EQ(kept.turn, 0);
+  EXPECT_TRUE(near_matrix(kept.T_camera_object.matrix(), T_co.matrix(), 1e-12));
+  // The hand settles as it would on the true pose.
+  EXPECT_NEAR(back.scale, kept.scale, 1e-12);
+  EXPECT_NEAR(back.costs[2], kept.costs[0], 1e-9);
+}
+
 // Planes over the square view of a 200 x 100 image (padded by 50 rows above and below).
 TEST(Mine, DetectionFromProbabilitiesMapsRegionsToTheImage) {
   const std::vector<std::string> classes = {"background", "hand", "knife", "cup", "spoon"};

@@ -37,6 +37,19 @@ std::vector<Eigen::Matrix3d> equivalent_orientations(const Eigen::Matrix3d& w, c
 double orientation_error_deg(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
                              const Symmetry& s);
 
+// The object's main axis: the symmetry axis if axial, else the lower-numbered column R_O keeps
+// (x for knives and spoons: handle to tip or bowl).
+int main_axis(const Symmetry& s);
+
+// Whether `predicted` turns the object end for end: its main axis points more than 90 deg away
+// from the truth's. Such errors put grasps on the wrong part.
+bool reversed_main_axis(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
+                        const Symmetry& s);
+
+// Object-frame rotations that turn the object end for end, the identity first: half turns about
+// the two axes normal to the main axis (reflection), or one about x (axial: upside down).
+std::vector<Eigen::Matrix3d> end_turns(const Symmetry& s);
+
 // Mean absolute difference of the Euler angles of two matrices, degrees, each wrapped.
 double euler_mae_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
 

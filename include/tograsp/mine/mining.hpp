@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "tograsp/geometry/distance_field.hpp"
+#include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/hand/hand_model.hpp"
 #include "tograsp/objects/category.hpp"
@@ -26,8 +28,12 @@ struct MineOptions {
   double min_probability = 0.05;       // retrieval probability below which an image is rejected
   double max_offset = 0.05;            // metres: |s| beyond which the hand is not at the object
   bool contact_depth = true;           // settle the hand's depth on the object (settle_depth)
-  int overlay_every = 0;               // an overlay PNG for every n-th image (0: none)
-  int chunk = 64;                      // images per output chunk (the unit of resume and shards)
+  // Categories whose ends the hand decides (settle_ends). Knives only: on a validation activity
+  // set it put the release HOPS's cut grasps on the handle 84 % of the time instead of 34 %, and
+  // turned spoons and bottles the wrong way (docs/mining.md).
+  std::set<std::string> turn_ends = {"knife"};
+  int overlay_every = 0;  // an overlay PNG for every n-th image (0: none)
+  int chunk = 64;         // images per output chunk (the unit of resume and shards)
   int shard_index = 0, shard_count = 1;
   bool resume = false;
 };
@@ -58,11 +64,26 @@ geometry::Pose object_frame(const geometry::Pose& T_camera_object,
 // [1 - range, 1 + range]) to where its virtual contacts lie nearest the object's surface: the
 // sum over pads of min(|signed distance|, 15 mm), minimised on a 1 % grid. Depth is what an
 // image tells least; a holding hand touches the object. `field`: the mesh's, object frame.
-// `scale` receives the factor. Returns the new T_camera_hand.
+// `scale` receives the factor, `cost` the minimised sum (metres). Returns the new T_camera_hand.
 geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
                             const geometry::Pose& T_camera_hand,
                             const geometry::Pose& T_camera_object,
                             const geometry::DistanceField& field, double range = 0.3,
-                            double* scale = nullptr);
+                            double* scale = nullptr, double* cost = nullptr);
+
+struct Settled {
+  geometry::Pose T_camera_object, T_camera_hand;
+  double scale = 1, cost = 0;
+  int turn = 0;               // index into geometry::end_turns (0: the orientation as predicted)
+  std::vector<double> costs;  // the contact cost of each turn
+};
+// The object's orientation among its end-for-end turns (geometry::end_turns, about the object
+// frame's origin) whose settled hand (settle_depth over `range`) touches the mesh best; a turn
+// must lower the contact cost by more than `margin` metres to replace the prediction. An image
+// rarely tells a thin object's ends apart; the shape of a holding hand does.
+Settled settle_ends(const hand::HandModel& hand, const hand::Beta& beta,
+                    const geometry::Pose& T_camera_hand, const geometry::Pose& T_camera_object,
+                    const geometry::DistanceField& field, const geometry::Symmetry& symmetry,
+                    double range, double margin = 0.002);
 
 }  // namespace tograsp::mine

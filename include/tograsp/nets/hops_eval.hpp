@@ -25,6 +25,7 @@ struct HandMetrics {
 struct HopsMetrics {
   int samples = 0;
   double object_position_mm = 0, object_orientation_deg = 0, shape_f1 = 0;
+  double object_reversed = 0;       // share turned end for end (geometry::reversed_main_axis)
   HandMetrics hand;                 // refined with the object (the paper's "with O")
   HandMetrics hand_without_object;  // the initial estimate
 };
