@@ -63,6 +63,38 @@ render::Camera fit_camera(const cv::Mat& points, const std::string& where) {
   return cam;
 }
 
+// A pinhole at the cloud's origin looking along +z whose image holds every point in front of it,
+// with about one point per pixel over the points' angular extent (a finer grid would leave the
+// organised steps holes between neighbours). Needs 95 % of the finite points in front (z > 0).
+render::Camera viewpoint_camera(const pcl::PointCloud<pcl::PointXYZ>& xyz,
+                                const std::string& where) {
+  double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
+  std::size_t front = 0, finite = 0;
+  for (const auto& p : xyz) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    ++finite;
+    if (!(p.z > 1e-6f)) continue;
+    ++front;
+    const double u = p.x / p.z, v = p.y / p.z;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  if (front < 100 || front < 0.95 * static_cast<double>(finite))
+    throw InputError(where, "points",
+                     fmt::format("an unorganised cloud seen from its origin, with at least 95 % of "
+                                 "its points in front of it (z > 0; here {} of {}), or "
+                                 "--intrinsics for the camera that took it",
+                                 front, finite));
+  const double su = std::max(u1 - u0, 1e-3), sv = std::max(v1 - v0, 1e-3);
+  const double f =
+      std::min(std::sqrt(static_cast<double>(front) / (su * sv)), 1600.0 / std::max(su, sv));
+  render::Camera cam;
+  cam.fx = cam.fy = f;
+  cam.width = static_cast<int>(std::ceil(f * su)) + 3;
+  cam.height = static_cast<int>(std::ceil(f * sv)) + 3;
+  cam.cx = 1 - f * u0, cam.cy = 1 - f * v0;
+  return cam;
+}
+
 // Each pixel with a positive, finite depth (CV_64F, metres) back-projected through `camera`.
 View view_of_depth(const cv::Mat& depth, const cv::Mat& rgb, const render::Camera& camera) {
   View v = empty_view(camera);
@@ -173,9 +205,13 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
       for (int c = 0; c < pts.cols; ++c)
         v.rgb.at<cv::Vec3b>(r, c) = colour(static_cast<std::size_t>(r) * pts.cols + c);
   } else {
+    const render::Camera cam = intrinsics ? intrinsics->camera : viewpoint_camera(xyz, where);
     if (!intrinsics)
-      throw InputError(where, "--intrinsics", "a camera to project an unorganised cloud with");
-    v = empty_view(intrinsics->camera);
+      spdlog::info(
+          "{}: unorganised, no --intrinsics: projected through a {} x {} pinhole at the "
+          "cloud's origin (f = {:.0f} px)",
+          where, cam.width, cam.height, cam.fx);
+    v = empty_view(cam);
     // Each point into its pixel, the nearest kept (a z-buffer).
     for (std::size_t i = 0; i < xyz.size(); ++i) {
       const auto& p = xyz[i];

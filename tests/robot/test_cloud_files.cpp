@@ -75,4 +75,39 @@ TEST(CloudFiles, EveryPclEncodingPassesAndLoadsWhole) {
   fs::remove_all(dir);
 }
 
+// Without intrinsics an unorganised cloud is seen from its origin: every point of the plane gets
+// a pixel of its own, on its ray; a scan centred on the origin (half of it behind) is refused.
+TEST(CloudFiles, UnorganisedCloudWithoutIntrinsicsIsSeenFromItsOrigin) {
+  const fs::path dir = fs::temp_directory_path() / "tograsp_cloud_unorganised";
+  fs::create_directories(dir);
+  pcl::PointCloud<pcl::PointXYZRGB> flat;
+  for (const auto& p : plane()) flat.push_back(p);  // width 192, height 1
+  ASSERT_EQ(pcl::io::savePCDFileBinary((dir / "u.pcd").string(), flat), 0);
+  const robot::View v = robot::load_cloud(dir / "u.pcd", nullptr);
+  EXPECT_EQ(v.valid_points(), 16 * 12);
+  EXPECT_NEAR(v.camera.fx, 107.9, 0.5);  // sqrt(192 points / (0.15 x 0.11) of tan-space)
+  EXPECT_EQ(v.camera.width, 20);
+  EXPECT_EQ(v.camera.height, 15);
+  for (int r = 0; r < v.points.rows; ++r)
+    for (int c = 0; c < v.points.cols; ++c) {
+      const auto& q = v.points.at<cv::Vec3f>(r, c);
+      if (!std::isfinite(q[2])) continue;
+      const auto uv = v.camera.project(Eigen::Vector3d(q[0], q[1], q[2]));
+      EXPECT_LE(std::abs(uv.x() - c), 0.5 + 1e-6);
+      EXPECT_LE(std::abs(uv.y() - r), 0.5 + 1e-6);
+    }
+  pcl::PointCloud<pcl::PointXYZRGB> around = flat;
+  for (std::size_t i = 0; i < around.size(); i += 2) around[i].z = -around[i].z;
+  ASSERT_EQ(pcl::io::savePCDFileBinary((dir / "around.pcd").string(), around), 0);
+  try {
+    robot::load_cloud(dir / "around.pcd", nullptr);
+    ADD_FAILURE() << "a cloud around its origin was projected";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("in front of it (z > 0; here 96 of 192)"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace

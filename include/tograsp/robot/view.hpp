@@ -33,7 +33,10 @@ struct View {
 // A PCD or PLY cloud (OpenCV camera frame, or OpenGL's, detected by most points having z < 0
 // and turned into OpenCV's). An organised cloud keeps its grid; without `intrinsics` they are
 // fitted to its points (least squares of the pinhole model). An unorganised cloud is projected into
-// an image with `intrinsics`, which it then requires. Colours come from the rgb / rgba field (grey
+// an image with `intrinsics`, or, without them, through a pinhole at the cloud's origin looking
+// along +z, sized to hold every point at about one point per pixel (the viewpoint the
+// completion along camera rays needs; refused when under 95 % of the points lie in front of
+// the origin, as in a scan centred on the object). Colours come from the rgb / rgba field (grey
 // without one). Throws InputError for a missing, unreadable or empty file, a cloud without a
 // finite point, or a missing camera.
 View load_cloud(const std::filesystem::path& file, const Intrinsics* intrinsics);
