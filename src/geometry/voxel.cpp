@@ -1,5 +1,7 @@
 #include "tograsp/geometry/voxel.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -231,11 +233,22 @@ VoxelGrid load_binvox(const std::filesystem::path& file) {
       throw InputError(where, "header line '" + line + "'", "dim, translate, scale or data");
     }
   }
-  if (!have_dim || dims[0] < 1 || dims[0] > 1024 || dims[1] != dims[0] || dims[2] != dims[0]) {
-    throw InputError(where, "dim", "a cubic grid 'dim n n n' with 1 <= n <= 1024");
+  if (!have_dim || dims[0] < 1 || dims[0] > kMaxBinvoxSide || dims[1] != dims[0] ||
+      dims[2] != dims[0]) {
+    throw InputError(where, "dim",
+                     fmt::format("a cubic grid 'dim n n n' with 1 <= n <= {}", kMaxBinvoxSide));
   }
   if (!have_data) throw InputError(where, "data", "a 'data' line after the header");
   const int n = dims[0];
+  // Runs hold at most 255 voxels in 2 bytes: a grid the data cannot fill is refused before
+  // anything is allocated for it.
+  const auto at = in.tellg();  // -1 when the 'data' line ended the file
+  const std::uint64_t voxels = std::uint64_t(n) * n * n, need = (voxels + 254) / 255 * 2,
+                      left = at < 0 ? 0 : bytes.size() - static_cast<std::size_t>(at);
+  if (left < need)
+    throw InputError(
+        where, "data",
+        fmt::format("at least {} bytes of runs for {}^3 voxels (the file has {})", need, n, left));
   frame.n = n;
   frame.voxel_size = (scale > 0 ? scale : 1.0) / n;
   VoxelGrid grid(frame);

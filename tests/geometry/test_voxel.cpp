@@ -127,6 +127,20 @@ TEST(Voxel, BinvoxRoundTripAndCorruptFiles) {
                           "\x7f"
                           "ELF garbage");
   EXPECT_THROW(load_binvox(tmp / "junk.binvox"), core::InputError);
+  // A header declaring the largest grid over two bytes of runs: refused from the sizes alone.
+  core::write_file_atomic(tmp / "lie.binvox",
+                          std::string("#binvox 1\ndim 512 512 512\ndata\n\1\377"));
+  try {
+    load_binvox(tmp / "lie.binvox");
+    ADD_FAILURE() << "a binvox file with too little data was read";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "at least 1052690 bytes of runs for 512^3 voxels (the file has 2)"),
+              std::string::npos)
+        << e.what();
+  }
+  core::write_file_atomic(tmp / "big.binvox", "#binvox 1\ndim 513 513 513\ndata\n");
+  EXPECT_THROW(load_binvox(tmp / "big.binvox"), core::InputError);
   core::write_file_atomic(tmp / "dim.binvox", "#binvox 1\ndim 4 5 4\nscale 1\ndata\n");
   EXPECT_THROW(load_binvox(tmp / "dim.binvox"), core::InputError);
 }

@@ -49,6 +49,9 @@ VoxelGrid voxelize_points(const std::vector<Eigen::Vector3d>& points, const Grid
 // if the resolutions differ.
 double f1_score(const VoxelGrid& a, const VoxelGrid& b);
 
+// The largest binvox grid side read (docs/formats.md, "Limits"): 512^3 voxels, 128 MiB.
+inline constexpr int kMaxBinvoxSide = 512;
+
 // binvox files (ShapeNet's voxel format: run-length bytes, y fastest, then z, then x;
 // translate = origin, scale = n * voxel_size). Save is atomic; load throws InputError naming
 // the file and the bad header field or a short data section.
