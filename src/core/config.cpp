@@ -107,7 +107,7 @@ Config Config::parse(std::string_view text, const std::filesystem::path& origin)
 }
 
 Config Config::load(const std::filesystem::path& file) {
-  return parse(read_file(file), file);
+  return parse(read_file(file, kMaxConfigBytes), file);
 }
 
 std::string Config::where(const std::string& key) const {

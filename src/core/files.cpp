@@ -1,5 +1,7 @@
 #include "tograsp/core/files.hpp"
 
+#include <fmt/format.h>
+
 #include <unistd.h>
 
 #include <atomic>
@@ -89,8 +91,13 @@ std::ifstream open_for_reading(const fs::path& path) {
   return in;
 }
 
-std::string read_file(const fs::path& path) {
+std::string read_file(const fs::path& path, std::uintmax_t max_bytes) {
   std::ifstream in = open_for_reading(path);
+  std::error_code ec;
+  const auto bytes = fs::file_size(path, ec);
+  if (!ec && bytes > max_bytes)
+    throw InputError(path.string(), "size",
+                     fmt::format("at most {} MiB ({} bytes here)", max_bytes >> 20, bytes));
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();

@@ -59,13 +59,7 @@ std::pair<std::uint64_t, std::uint64_t> png_dimensions(const std::string& data) 
 }  // namespace
 
 cv::Mat read_image(const std::filesystem::path& file, int flags) {
-  std::error_code ec;
-  const auto bytes = std::filesystem::file_size(file, ec);
-  if (ec) throw InputError(file.string(), "", "an image file (it is missing or unreadable)");
-  if (bytes > kMaxImageBytes)
-    throw InputError(file.string(), "size",
-                     fmt::format("at most {} MiB ({} bytes here)", kMaxImageBytes >> 20, bytes));
-  const std::string data = read_file(file);
+  const std::string data = read_file(file, kMaxImageBytes);
   const bool png = data.rfind("\x89PNG", 0) == 0, jpeg = data.rfind("\xFF\xD8", 0) == 0;
   if (png || jpeg) {
     const auto [w, h] = png ? png_dimensions(data) : jpeg_dimensions(data);

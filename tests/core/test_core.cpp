@@ -251,6 +251,24 @@ TEST(Image, ReadImageChecksDeclaredDimensionsBeforeDecoding) {
   EXPECT_TRUE(contains(refusal([&] { read_image(tmp / "missing.png", 1); }), "missing"));
 }
 
+// Files larger than a reader's cap are refused from their size, before a byte is read (the
+// files are sparse: nothing is written to disk).
+TEST(Files, ReadersRefuseFilesOverTheirCap) {
+  const TempDir tmp;
+  auto sparse = [&](const std::string& name, std::uintmax_t bytes) {
+    write_file_atomic(tmp / name, "");
+    std::filesystem::resize_file(tmp / name, bytes);
+    return tmp / name;
+  };
+  const auto big = sparse("big.jsonl", kMaxFileBytes + 1);
+  EXPECT_TRUE(contains(refusal([&] { read_jsonl(big); }), "size: expected at most 1024 MiB"));
+  EXPECT_TRUE(contains(refusal([&] { Config::load(sparse("big.yaml", kMaxConfigBytes + 1)); }),
+                       "big.yaml: size: expected at most 16 MiB"));
+  EXPECT_TRUE(contains(refusal([&] { read_image(sparse("big.png", kMaxImageBytes + 1), 1); }),
+                       "big.png: size: expected at most 256 MiB"));
+  EXPECT_EQ(read_file(sparse("ok.txt", 10), 10).size(), 10u);
+}
+
 TEST(Config, TypedReadsDefaultsAndRecordedSettings) {
   const Config cfg = Config::parse(
       "name: knife\ncount: 3\nratio: 0.5\nflag: true\nlist: [1.5, 2]\nsub: {path: data/x.obj}\n",

@@ -1,6 +1,7 @@
 #pragma once
 // Every output appears whole or not at all: it is written to a temporary sibling and renamed
 // into place, so a killed job never leaves a truncated file under the final name.
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -29,8 +30,14 @@ void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::pa
 // directory or unreadable.
 std::ifstream open_for_reading(const fs::path& path);
 
-// Reads a whole file. Throws InputError naming the file if it is missing or unreadable.
-std::string read_file(const fs::path& path);
+// Files read whole (configs, metadata, JSON lines, meshes' sidecars) are refused above this
+// before a byte is read (docs/formats.md, "Limits"); YAML configs above kMaxConfigBytes.
+inline constexpr std::uintmax_t kMaxFileBytes = 1ull << 30;
+inline constexpr std::uintmax_t kMaxConfigBytes = 16ull << 20;
+
+// Reads a whole file of at most `max_bytes`. Throws InputError naming the file if it is
+// missing, unreadable or larger.
+std::string read_file(const fs::path& path, std::uintmax_t max_bytes = kMaxFileBytes);
 
 // The JSON records of a JSON-lines file, blank lines skipped. Throws InputError naming the
 // file and line of a malformed record (and the file if it cannot be read).
