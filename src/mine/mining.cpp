@@ -199,15 +199,10 @@ class Miner {
       const double range = o_.contact_depth ? 0.3 : 0;
       const bool turn = o_.turn_ends.count(p.category) > 0;
       const Settled st =
-          turn
-              ? settle_ends(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field,
-                            reg_.get(p.category).symmetry, range)
-              : Settled{T_co,
-                        settle_depth(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field, range),
-                        1,
-                        0,
-                        0,
-                        {}};
+          settle_ends(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field,
+                      turn ? geometry::end_turns(reg_.get(p.category).symmetry)
+                           : std::vector<Eigen::Matrix3d>{Eigen::Matrix3d::Identity()},
+                      range);
       T_co = st.T_camera_object, T_ch = st.T_camera_hand;
       if (o_.contact_depth) rec["hand_depth_scale"] = st.scale;
       if (turn) rec["end_turn"] = st.turn, rec["end_costs"] = st.costs;
@@ -426,22 +421,21 @@ geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
 
 Settled settle_ends(const hand::HandModel& hand, const hand::Beta& beta,
                     const geometry::Pose& T_camera_hand, const geometry::Pose& T_camera_object,
-                    const geometry::DistanceField& field, const geometry::Symmetry& symmetry,
+                    const geometry::DistanceField& field, const std::vector<Eigen::Matrix3d>& turns,
                     double range, double margin) {
   Settled best;
-  std::vector<double> costs;
-  const auto turns = geometry::end_turns(symmetry);
   for (std::size_t k = 0; k < turns.size(); ++k) {
-    Settled s;
-    s.turn = static_cast<int>(k);
-    s.T_camera_object = T_camera_object;
-    s.T_camera_object.linear() = T_camera_object.linear() * turns[k];
-    s.T_camera_hand =
-        settle_depth(hand, beta, T_camera_hand, s.T_camera_object, field, range, &s.scale, &s.cost);
-    costs.push_back(s.cost);
-    if (k == 0 || s.cost < best.cost - margin) best = s;
+    geometry::Pose T_co = T_camera_object;
+    T_co.linear() = T_camera_object.linear() * turns[k];
+    double scale = 1, cost = 0;
+    const geometry::Pose T_ch =
+        settle_depth(hand, beta, T_camera_hand, T_co, field, range, &scale, &cost);
+    best.costs.push_back(cost);
+    if (k == 0 || cost < best.costs[best.turn] - margin) {
+      best.T_camera_object = T_co, best.T_camera_hand = T_ch;
+      best.scale = scale, best.turn = static_cast<int>(k);
+    }
   }
-  best.costs = costs;
   return best;
 }
 

@@ -107,13 +107,14 @@ TEST(Mine, SettleEndsTurnsTheObjectBackUnderTheHand) {
   const geometry::Symmetry knife{geometry::Symmetry::Kind::kReflection, 2};
   Pose turned = T_co;
   turned.linear() = T_co.linear() * geometry::axis_rotation(2, M_PI);
-  const Settled back =
-      settle_ends(hand_model(), hand::Beta::Zero(), T_ch, turned, field, knife, 0.3);
+  const Settled back = settle_ends(hand_model(), hand::Beta::Zero(), T_ch, turned, field,
+                                   geometry::end_turns(knife), 0.3);
   EXPECT_EQ(back.turn, 2);
   ASSERT_EQ(back.costs.size(), 3u);
   EXPECT_LT(back.costs[2], back.costs[0] - 0.01);
   EXPECT_TRUE(near_matrix(back.T_camera_object.matrix(), T_co.matrix(), 1e-9));
-  const Settled kept = settle_ends(hand_model(), hand::Beta::Zero(), T_ch, T_co, field, knife, 0.3);
+  const Settled kept = settle_ends(hand_model(), hand::Beta::Zero(), T_ch, T_co, field,
+                                   geometry::end_turns(knife), 0.3);
   EXPECT_EQ(kept.turn, 0);
   EXPECT_TRUE(near_matrix(kept.T_camera_object.matrix(), T_co.matrix(), 1e-12));
   // The hand settles as it would on the true pose.

@@ -73,17 +73,18 @@ geometry::Pose settle_depth(const hand::HandModel& hand, const hand::Beta& beta,
 
 struct Settled {
   geometry::Pose T_camera_object, T_camera_hand;
-  double scale = 1, cost = 0;
-  int turn = 0;               // index into geometry::end_turns (0: the orientation as predicted)
-  std::vector<double> costs;  // the contact cost of each turn
+  double scale = 1;
+  int turn = 0;               // index into the turns (0: the orientation as predicted)
+  std::vector<double> costs;  // the contact cost of each turn (metres)
 };
-// The object's orientation among its end-for-end turns (geometry::end_turns, about the object
-// frame's origin) whose settled hand (settle_depth over `range`) touches the mesh best; a turn
-// must lower the contact cost by more than `margin` metres to replace the prediction. An image
-// rarely tells a thin object's ends apart; the shape of a holding hand does.
+// The object's orientation among `turns` (object-frame rotations, the identity first:
+// geometry::end_turns, or the identity alone to keep the prediction) whose settled hand
+// (settle_depth over `range`) touches the mesh best; a turn must lower the contact cost by more
+// than `margin` metres to replace the prediction. An image rarely tells a thin object's ends
+// apart; the shape of a holding hand does.
 Settled settle_ends(const hand::HandModel& hand, const hand::Beta& beta,
                     const geometry::Pose& T_camera_hand, const geometry::Pose& T_camera_object,
-                    const geometry::DistanceField& field, const geometry::Symmetry& symmetry,
+                    const geometry::DistanceField& field, const std::vector<Eigen::Matrix3d>& turns,
                     double range, double margin = 0.002);
 
 }  // namespace tograsp::mine
