@@ -70,8 +70,8 @@ tograsp_module(nets
 
 tograsp_module(mine
   SOURCES mine/preprocess.cpp mine/mining.cpp mine/distribution.cpp mine/evaluate.cpp
-  PUBLIC_DEPS tograsp::grasp opencv_core
-  PRIVATE_DEPS tograsp::nets tograsp::dataset tograsp::render opencv_dnn opencv_imgproc
+  PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
+  PRIVATE_DEPS tograsp::nets tograsp::dataset opencv_dnn opencv_imgproc
                opencv_imgcodecs)
 
 tograsp_module(sim

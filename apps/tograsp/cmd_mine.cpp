@@ -88,12 +88,16 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->add_option("--max-offset", a.options.max_offset,
                 "Reject palms farther than this from the retrieved mesh (metres)");
   static bool no_contact_depth = false;
-  static std::vector<std::string> turn_ends = {"knife"};
+  static std::vector<std::string> turn_ends = {"knife"}, image_ends = {"none"};
   m->add_flag("--no-contact-depth", no_contact_depth,
               "Keep HOPS's hand depth (default: settle it where the hand touches the mesh)");
   m->add_option("--turn-ends", turn_ends,
                 "Categories whose ends the hand decides: the object is turned end for end where "
                 "the hand then touches it better ('none': keep HOPS's orientation)")
+      ->delimiter(',');
+  m->add_option("--image-ends", image_ends,
+                "Categories whose ends the image decides, from the segmentation's tip classes, "
+                "before --turn-ends ('none': no category)")
       ->delimiter(',');
   m->add_option("--overlays", a.options.overlay_every,
                 "An overlay PNG (masks, mesh, hand, outcome) for every n-th image (0: none)");
@@ -103,12 +107,17 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->callback([&ctx, m] {
     ctx.action = [&ctx, m] {
       a.options.contact_depth = !no_contact_depth;
-      a.options.turn_ends.clear();
-      for (const auto& c : turn_ends) {
-        if (c == "none") continue;
-        ctx.categories().get(c, "--turn-ends");
-        a.options.turn_ends.insert(c);
-      }
+      const auto categories = [&](const std::vector<std::string>& names, const char* option) {
+        std::set<std::string> out;
+        for (const auto& c : names) {
+          if (c == "none") continue;
+          ctx.categories().get(c, option);
+          out.insert(c);
+        }
+        return out;
+      };
+      a.options.turn_ends = categories(turn_ends, "--turn-ends");
+      a.options.image_ends = categories(image_ends, "--image-ends");
       mine_images(*m, ctx, a);
     };
   });

@@ -20,10 +20,12 @@ using core::InputError;
 
 namespace {
 
-// Class colours (BGR): background white, hand orange, then one per category.
+// Class colours (BGR): background white, hand orange, one per category (bottle, knife, spoon),
+// the same lighter for their tip classes, grey beyond.
 cv::Vec3b class_colour(int c) {
-  static const cv::Vec3b colours[] = {{255, 255, 255}, {40, 140, 255}, {200, 90, 30},
-                                      {60, 170, 60},   {170, 60, 170}, {30, 200, 200}};
+  static const cv::Vec3b colours[] = {{255, 255, 255}, {40, 140, 255},  {200, 90, 30},
+                                      {60, 170, 60},   {170, 60, 170},  {250, 190, 130},
+                                      {160, 230, 160}, {235, 160, 235}, {128, 128, 128}};
   return colours[std::min<int>(c, std::size(colours) - 1)];
 }
 
@@ -48,11 +50,7 @@ cv::Mat examples(const nets::SegModel& model, const fs::path& data, const std::s
         cv::imread((shard / r["files"]["mask"].get<std::string>()).string(), cv::IMREAD_GRAYSCALE);
     if (x.empty() || mask.empty() || x.rows != x.cols) continue;
     const cv::Mat pred = model.labels(x);
-    const auto it = std::find(classes.begin(), classes.end(), r.value("category", ""));
-    const int object = it == classes.end() ? 0 : static_cast<int>(it - classes.begin());
-    cv::Mat truth(mask.size(), CV_8U, cv::Scalar(0));
-    truth.setTo(1, mask == 2);
-    truth.setTo(object, mask == 1);
+    const cv::Mat truth = nets::seg_truth(mask, r.value("category", ""), classes);
     for (cv::Mat m : {x, label_picture(pred), label_picture(truth)}) {
       cv::resize(m, m, cv::Size(128, 128), 0, 0, cv::INTER_NEAREST);
       tiles.push_back(m);
@@ -111,12 +109,17 @@ void add_seg_commands(CLI::App& app, Context& ctx) {
           "|---|---|\n",
           model, data, split, metrics.images, m.input_size(), m.input_size());
       for (const auto& [name, iou] : metrics.iou) md += fmt::format("| {} | {:.3f} |\n", name, iou);
-      md += fmt::format("\nCategory accuracy (majority of object pixels): {:.3f}\n",
-                        metrics.category_accuracy);
-      const nlohmann::json j = {
-          {"model", model},     {"data", data},
-          {"split", split},     {"images", metrics.images},
-          {"iou", metrics.iou}, {"category_accuracy", metrics.category_accuracy}};
+      md += fmt::format(
+          "\nCategory accuracy (majority of object pixels): {:.3f}\n"
+          "End accuracy (object pixels on the right half: tip or not): {:.3f}\n",
+          metrics.category_accuracy, metrics.end_accuracy);
+      const nlohmann::json j = {{"model", model},
+                                {"data", data},
+                                {"split", split},
+                                {"images", metrics.images},
+                                {"iou", metrics.iou},
+                                {"category_accuracy", metrics.category_accuracy},
+                                {"end_accuracy", metrics.end_accuracy}};
       fs::create_directories(out);
       core::write_file_atomic(fs::path(out) / "eval.md", md);
       core::write_file_atomic(fs::path(out) / "eval.json", j.dump(1) + "\n");

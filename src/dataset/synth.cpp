@@ -21,7 +21,7 @@ using Eigen::Vector3f;
 
 namespace {
 
-constexpr int kObjectLabel = 1, kHandLabel = 2;
+constexpr int kObjectLabel = kMaskObject, kHandLabel = kMaskHand;
 constexpr double kMinVisible = 1.0 / 3;
 
 nlohmann::json rows(const Eigen::Matrix3d& m) {
@@ -146,6 +146,7 @@ std::vector<GraspSet> load_grasp_sets(const objects::Library& lib,
     set.grasps = grasp::read_grasps(f, cat, &set.rule);
     if (set.grasps.empty()) continue;
     set.mesh = lib.load(*it).mesh;
+    set.main_axis = geometry::main_axis(cat.symmetry);
     out.push_back(std::move(set));
   }
   if (out.empty()) throw InputError(grasps_dir.string(), "", "at least one object with grasps");
@@ -343,6 +344,19 @@ struct SampleGenerator::Impl {
     }
     s.x = both.rgb;
     both.label.convertTo(s.mask, CV_8U);
+    // Which end is which: the object's pixels whose surface point lies beyond the box centre
+    // along the main axis, from the depth, in the object's frame.
+    const geometry::Pose T_object_camera = s.T_camera_object.inverse();
+    const int a = set.main_axis;
+    for (int y = 0; y < n; ++y) {
+      for (int x = 0; x < n; ++x) {
+        if (s.mask.at<uchar>(y, x) != kMaskObject) continue;
+        const double z = both.depth.at<float>(y, x);
+        const Eigen::Vector3d p((x + 0.5 - cam.cx) / cam.fx * z, (y + 0.5 - cam.cy) / cam.fy * z,
+                                z);
+        if ((T_object_camera * p)[a] > b.center()[a]) s.mask.at<uchar>(y, x) = kMaskObjectTip;
+      }
+    }
     s.object_only = cv::Mat(n, n, CV_8UC3, cv::Scalar(255, 255, 255));
     both.rgb.copyTo(s.object_only, object_mask);
     s.hand_box = cv::boundingRect(hand_mask);

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <limits>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,6 +18,7 @@
 #include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/activity.hpp"
 #include "tograsp/dataset/network_input.hpp"
+#include "tograsp/geometry/sampling.hpp"
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/mine/distribution.hpp"
@@ -61,6 +63,7 @@ json run_description(const MineOptions& o) {
           {"max_offset", o.max_offset},
           {"contact_depth", o.contact_depth},
           {"turn_ends", o.turn_ends},
+          {"image_ends", o.image_ends},
           {"chunk", o.chunk}};
 }
 
@@ -83,6 +86,7 @@ class Miner {
     std::vector<std::size_t> waiting;  // records that go through HOPS
     std::vector<std::string> categories;
     std::vector<render::Camera> cameras;
+    std::vector<Seen> seen;  // what the image says of each waiting record's object
     std::vector<cv::Mat> originals(images.size());  // kept for overlays
     std::vector<Detection> detections(images.size());
     for (const auto& a : images) {
@@ -124,17 +128,17 @@ class Miner {
                fmt::format("the detected {} has no task '{}'", d.category, a.task));
         continue;
       }
-      const auto n = dataset::network_input(
-          image, d.object_mask, d.hand_box,
-          render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180), opt.image_size,
-          opt.crop_size);
+      const auto camera = render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180);
+      const auto n = dataset::network_input(image, d.object_mask, d.hand_box, camera,
+                                            opt.image_size, opt.crop_size);
       dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
       ++batch.size;
       waiting.push_back(at);
       categories.push_back(d.category);
       cameras.push_back(n.camera);
+      seen.push_back({camera, d.object_mask, d.tip});
     }
-    if (!waiting.empty()) settle(records, batch, waiting, categories, cameras);
+    if (!waiting.empty()) settle(records, batch, waiting, categories, cameras, seen);
     for (std::size_t i = 0; i < images.size(); ++i)
       if (overlay(images[i])) draw(images[i], originals[i], detections[i], records[i]);
     return records;
@@ -174,10 +178,15 @@ class Miner {
     return o_.overlay_every > 0 && (a.line - 1) % o_.overlay_every == 0;
   }
 
+  struct Seen {
+    render::Camera camera;  // the image's
+    cv::Mat object_mask, tip;
+  };
+
   // HOPS over the batch, then g for each record that reached it.
   void settle(std::vector<json>& records, const dataset::Batch& batch,
               const std::vector<std::size_t>& waiting, const std::vector<std::string>& categories,
-              const std::vector<render::Camera>& cameras) {
+              const std::vector<render::Camera>& cameras, const std::vector<Seen>& seen) {
     Clock clock(seconds_[3]);
     const auto predictions = predictor_.predict(batch, categories);
     clock.next(seconds_[4]);
@@ -197,15 +206,35 @@ class Miner {
       const Known& m = mesh(p.category, p.mesh_id);
       geometry::Pose T_co = p.T_camera_object, T_ch = p.T_camera_hand_refined;
       const double range = o_.contact_depth ? 0.3 : 0;
-      const bool turn = o_.turn_ends.count(p.category) > 0;
-      const Settled st =
-          settle_ends(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field,
-                      turn ? geometry::end_turns(reg_.get(p.category).symmetry)
-                           : std::vector<Eigen::Matrix3d>{Eigen::Matrix3d::Identity()},
-                      range);
+      const auto& symmetry = reg_.get(p.category).symmetry;
+      const bool by_image = o_.image_ends.count(p.category) && !seen[i].tip.empty();
+      const bool turn = by_image || o_.turn_ends.count(p.category);
+      std::vector<Eigen::Matrix3d> turns = {Eigen::Matrix3d::Identity()};
+      if (turn) turns = geometry::end_turns(symmetry);
+      // The image keeps the prediction or turns it; the hand chooses among the turns it allows.
+      int first = 0;
+      if (by_image) {
+        const auto agree = end_agreement(m.surface, geometry::main_axis(symmetry), T_co, turns,
+                                         seen[i].camera, seen[i].object_mask, seen[i].tip);
+        double flipped = -1;
+        for (std::size_t k = 1; k < agree.size(); ++k)
+          if (std::isfinite(agree[k])) flipped = std::max(flipped, agree[k]);
+        const bool flip = !std::isfinite(agree[0]) ? flipped >= 0 : flipped > agree[0];
+        if (flip)
+          first = 1, turns.erase(turns.begin());
+        else
+          turns.resize(1);
+        rec["end_agreement"] = json::array();
+        for (double a : agree) rec["end_agreement"].push_back(std::isfinite(a) ? json(a) : json());
+      }
+      const Settled st = settle_ends(predictor_.hand(), p.beta_refined, T_ch, T_co, m.field, turns,
+                                     range, by_image ? 0.0 : 0.002);
       T_co = st.T_camera_object, T_ch = st.T_camera_hand;
       if (o_.contact_depth) rec["hand_depth_scale"] = st.scale;
-      if (turn) rec["end_turn"] = st.turn, rec["end_costs"] = st.costs;
+      if (turn) {
+        rec["end_turn"] = first + st.turn, rec["end_costs"] = st.costs;
+        rec["end_cue"] = by_image ? "image" : "contact";
+      }
       rec["T_camera_object"] = geometry::pose_to_json(T_co);
       rec["T_camera_hand_settled"] = geometry::pose_to_json(T_ch);
       const geometry::Pose T = object_frame(T_co, T_ch);
@@ -279,6 +308,7 @@ class Miner {
   struct Known {
     geometry::Mesh mesh;
     geometry::DistanceField field;
+    std::vector<Eigen::Vector3d> surface;  // for end_agreement
   };
   const Known& mesh(const std::string& category, const std::string& id) {
     const std::string key = category + "/" + id;
@@ -289,7 +319,10 @@ class Miner {
         if (e.id != id) continue;
         auto mesh = lib.load(e).mesh;
         geometry::DistanceField field(mesh, 0.003, 0.03);
-        it = meshes_.emplace(key, Known{std::move(mesh), std::move(field)}).first;
+        core::Rng rng(core::stable_hash(key));
+        auto surface = geometry::sample_surface(mesh, 400, rng).points;
+        it = meshes_.emplace(key, Known{std::move(mesh), std::move(field), std::move(surface)})
+                 .first;
       }
       if (it == meshes_.end())
         throw InputError(lib.dir().string(), "mesh " + key, "a mesh of the library");
@@ -437,6 +470,38 @@ Settled settle_ends(const hand::HandModel& hand, const hand::Beta& beta,
     }
   }
   return best;
+}
+
+std::vector<double> end_agreement(const std::vector<Eigen::Vector3d>& surface, int main_axis,
+                                  const geometry::Pose& T_camera_object,
+                                  const std::vector<Eigen::Matrix3d>& turns,
+                                  const render::Camera& camera, const cv::Mat& object_mask,
+                                  const cv::Mat& tip) {
+  if (object_mask.size() != tip.size() || object_mask.type() != CV_8U || tip.type() != CV_32F)
+    throw InputError("end_agreement", "object_mask, tip",
+                     "a CV_8U mask and a CV_32F map of one size");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& q : surface) lo = std::min(lo, q[main_axis]), hi = std::max(hi, q[main_axis]);
+  const double mid = (lo + hi) / 2;
+  std::vector<double> out;
+  for (const auto& turn : turns) {
+    geometry::Pose T = T_camera_object;
+    T.linear() = T_camera_object.linear() * turn;
+    double sum = 0;
+    int n = 0;
+    for (const auto& q : surface) {
+      const Eigen::Vector2d uv = camera.project(T * q);
+      if (!uv.allFinite() || uv.x() < 0 || uv.y() < 0 || uv.x() >= tip.cols || uv.y() >= tip.rows)
+        continue;
+      const int u = static_cast<int>(uv.x()), v = static_cast<int>(uv.y());
+      if (!object_mask.at<uchar>(v, u)) continue;
+      const double t = tip.at<float>(v, u);
+      sum += q[main_axis] > mid ? t : 1 - t;
+      ++n;
+    }
+    out.push_back(n >= 10 ? sum / n : std::numeric_limits<double>::quiet_NaN());
+  }
+  return out;
 }
 
 MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {

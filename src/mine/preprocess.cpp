@@ -145,10 +145,16 @@ Detection detection_from_probabilities(const std::vector<cv::Mat>& probabilities
     label.setTo(static_cast<int>(c), p[c] > best);
     best = cv::max(best, p[c]);
   }
-  std::vector<int> kind(classes.size(), -1);  // -1 background, 0 hand, 1 object
+  std::vector<int> kind(classes.size(), -1);    // -1 background, 0 hand, 1 object
+  std::vector<int> tip_of(classes.size(), -1);  // a category class's tip class
   for (std::size_t c = 0; c < classes.size(); ++c) {
     if (classes[c] == "hand") kind[c] = 0;
-    if (std::count(categories.begin(), categories.end(), classes[c])) kind[c] = 1;
+    for (const auto& k : categories) {
+      if (classes[c] == k || classes[c] == nets::tip_class(k)) kind[c] = 1;
+      if (classes[c] != k) continue;
+      const auto t = std::find(classes.begin(), classes.end(), nets::tip_class(k));
+      if (t != classes.end()) tip_of[c] = static_cast<int>(t - classes.begin());
+    }
   }
   cv::Mat hand(image_size, CV_8U, cv::Scalar(0)), object = hand.clone();
   for (std::size_t c = 0; c < classes.size(); ++c) {
@@ -167,11 +173,16 @@ Detection detection_from_probabilities(const std::vector<cv::Mat>& probabilities
   if (d.has_object()) {
     d.object_box = cv::boundingRect(d.object_mask);
     // The category whose probability, summed over the region, is largest.
+    // A category's mass counts both its halves.
     double top = -1;
     for (std::size_t c = 0; c < classes.size(); ++c) {
-      if (kind[c] != 1) continue;
-      const double mass = cv::mean(p[c], d.object_mask)[0];
-      if (mass > top) top = mass, d.category = classes[c], d.object_score = mass;
+      if (kind[c] != 1 || !std::count(categories.begin(), categories.end(), classes[c])) continue;
+      cv::Mat q = p[c];
+      if (tip_of[c] >= 0) q = p[c] + p[tip_of[c]];
+      const double mass = cv::mean(q, d.object_mask)[0];
+      if (mass <= top) continue;
+      top = mass, d.category = classes[c], d.object_score = mass;
+      d.tip = tip_of[c] >= 0 ? cv::Mat(p[tip_of[c]] / cv::max(q, 1e-6)) : cv::Mat();
     }
   }
   return d;

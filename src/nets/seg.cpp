@@ -106,19 +106,17 @@ SegData load_split(const fs::path& data, const std::string& split, int size, int
     cv::resize(read("mask", cv::IMREAD_GRAYSCALE), mask, cv::Size(size, size), 0, 0,
                cv::INTER_NEAREST);
     cv::cvtColor(x, x, cv::COLOR_BGR2RGB);
-    const std::string category = r.value("category", "");
-    const auto it = std::find(classes.begin(), classes.end(), category);
-    const int object_class = it == classes.end() ? 0 : static_cast<int>(it - classes.begin());
+    const cv::Mat truth = seg_truth(mask, r.value("category", ""), classes);
     auto* xp = d.x[static_cast<int64_t>(i)].data_ptr<uint8_t>();
     auto* yp = d.y[static_cast<int64_t>(i)].data_ptr<int64_t>();
     const int plane = size * size;
     for (int p = 0; p < plane; ++p) {
       for (int c = 0; c < 3; ++c) xp[c * plane + p] = x.data[3 * p + c];
-      // Synthetic masks: 0 background, 1 object, 2 hand.
-      const uint8_t m = mask.data[p];
-      yp[p] = m == 2 ? 1 : m == 1 ? object_class : 0;
+      yp[p] = truth.data[p];
     }
-    if (object_class > 1 && cv::countNonZero(mask == 1) > 0) d.category[i] = object_class;
+    const auto it = std::find(classes.begin(), classes.end(), r.value("category", ""));
+    if (it != classes.end() && cv::countNonZero(truth > 1) > 0)
+      d.category[i] = static_cast<int>(it - classes.begin());
   });
   return d;
 }
@@ -153,7 +151,27 @@ void load_weights(const fs::path& file, SegNet& net) {
 std::vector<std::string> seg_classes(const std::vector<std::string>& categories) {
   std::vector<std::string> c = {"background", "hand"};
   c.insert(c.end(), categories.begin(), categories.end());
+  for (const auto& k : categories) c.push_back(tip_class(k));
   return c;
+}
+
+std::string tip_class(const std::string& category) {
+  return category + "/tip";
+}
+
+cv::Mat seg_truth(const cv::Mat& mask, const std::string& category,
+                  const std::vector<std::string>& classes) {
+  const auto index = [&](const std::string& name) {
+    return static_cast<int>(std::find(classes.begin(), classes.end(), name) - classes.begin());
+  };
+  const int k = static_cast<int>(classes.size()), base = index(category),
+            tip = index(tip_class(category));
+  const int object = base < k ? base : 0;
+  cv::Mat out(mask.size(), CV_8U, cv::Scalar(0));
+  out.setTo(1, mask == dataset::kMaskHand);
+  out.setTo(object, mask == dataset::kMaskObject);
+  out.setTo(tip < k ? tip : object, mask == dataset::kMaskObjectTip);
+  return out;
 }
 
 SegTrainSummary train_seg(const SegTrainOptions& o) {
@@ -165,7 +183,8 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   if (!(o.learning_rate > 0))
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
   dataset::read_manifest(o.data);
-  const auto classes = seg_classes(objects::CategoryRegistry::builtin().names());
+  const auto categories = objects::CategoryRegistry::builtin().names();
+  const auto classes = seg_classes(categories);
   const fs::path ckpt = o.out / "seg.pt", opt_file = o.out / "seg.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
   o.dist.check();
@@ -192,6 +211,10 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   }
   if (o.dist.rank == 0) fs::create_directories(o.out);
   const SegData train = load_split(o.data, "train", o.input_size, o.limit, classes);
+  if (!(train.y >= static_cast<int64_t>(2 + categories.size())).any().item<bool>())
+    throw InputError(o.data.string(), "masks",
+                     "tip labels (mask value 3), which datasets made before them lack: generate "
+                     "it again");
   std::optional<SegData> val;
   try {
     val = load_split(o.data, "val", o.input_size, o.limit > 0 ? o.limit / 4 + 1 : 0, classes);
@@ -342,8 +365,18 @@ SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::
   const int k = static_cast<int>(classes.size()), s = model.input_size();
   const SegData d = load_split(data, split, s, limit, classes);
   std::vector<int64_t> inter(k + 1, 0), uni(k + 1, 0);
+  // Each class's category (a tip class votes for its category) and whether it is a tip class.
+  std::vector<int> category_of(k);
+  std::vector<bool> tip(k, false);
+  for (int c = 0; c < k; ++c) {
+    category_of[c] = c;
+    for (int b = 2; b < k; ++b)
+      if (classes[c] == tip_class(classes[b])) category_of[c] = b, tip[c] = true;
+  }
+  const bool has_tips = std::count(tip.begin(), tip.end(), true) > 0;
   SegMetrics m;
   int votes_right = 0, voted = 0;
+  int64_t both_object = 0, end_right = 0;
   for (int64_t i = 0; i < d.x.size(0); ++i) {
     const auto xi = d.x[i].permute({1, 2, 0}).contiguous();
     cv::Mat rgb(s, s, CV_8UC3, xi.data_ptr<uint8_t>()), bgr;
@@ -360,7 +393,8 @@ SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::
       }
       inter[k] += best > 1 && t > 1;  // any object class
       uni[k] += best > 1 || t > 1;
-      if (best > 1) vote[best] += 1;
+      if (best > 1) vote[category_of[best]] += 1;
+      if (best > 1 && t > 1) ++both_object, end_right += tip[best] == tip[t];
     }
     if (d.category[i] > 1) {
       ++voted;
@@ -371,6 +405,7 @@ SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::
   for (int c = 0; c <= k; ++c)
     m.iou[c < k ? classes[c] : "object"] = uni[c] ? static_cast<double>(inter[c]) / uni[c] : 0;
   m.category_accuracy = voted ? static_cast<double>(votes_right) / voted : 0;
+  m.end_accuracy = has_tips && both_object ? static_cast<double>(end_right) / both_object : 0;
   return m;
 }
 

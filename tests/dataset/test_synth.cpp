@@ -61,6 +61,10 @@ class Synth : public ::testing::Test {
 };
 TempDir* Synth::dir_ = nullptr;
 
+bool is_object(int mask_value) {
+  return mask_value == kMaskObject || mask_value == kMaskObjectTip;
+}
+
 TEST_F(Synth, LabelsAgreeWithTheImages) {
   const auto s = sets();
   ASSERT_EQ(s.size(), 3u);
@@ -83,22 +87,36 @@ TEST_F(Synth, LabelsAgreeWithTheImages) {
     // The object pose reprojects onto the object (or onto the hand in front of it).
     const auto& set = s[static_cast<std::size_t>(object_of_sample(5, i, 3))];
     core::Rng rng(2);
-    const auto pts = geometry::sample_surface(set.mesh, 300, rng).points;
+    const auto surface = geometry::sample_surface(set.mesh, 300, rng);
+    const auto& pts = surface.points;
     // Thin blades are a pixel wide: a point may land just beside the pixel centres it covers.
     cv::Mat near;
     cv::dilate(sample.mask != 0, near, cv::Mat());
-    int hits = 0;
-    for (const auto& p : pts) {
+    int hits = 0, on_object = 0, same_end = 0;
+    const int a = set.main_axis;
+    const double mid = geometry::bounds(set.mesh).center()[a];
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      const Eigen::Vector3d& p = pts[k];
       const Eigen::Vector3d c = sample.T_camera_object * p;
       const int u = static_cast<int>(sample.fx * c.x() / c.z() + sample.cx);
       const int v = static_cast<int>(sample.fy * c.y() / c.z() + sample.cy);
-      if (u >= 0 && v >= 0 && u < 128 && v < 128) hits += near.at<uchar>(v, u) != 0;
+      if (u < 0 || v < 0 || u >= 128 || v >= 128) continue;
+      hits += near.at<uchar>(v, u) != 0;
+      // The end labels agree with the halves of the points that face the camera (others may
+      // hide behind the other half).
+      const int m = sample.mask.at<uchar>(v, u);
+      const bool facing = (sample.T_camera_object.linear() * surface.normals[k]).dot(c) < 0;
+      if (!is_object(m) || !facing || std::abs(p[a] - mid) < 0.01) continue;
+      ++on_object;
+      same_end += (m == kMaskObjectTip) == (p[a] > mid);
     }
     EXPECT_GT(hits, 290) << "sample " << i;
+    ASSERT_GT(on_object, 30) << "sample " << i;
+    EXPECT_GT(same_end, 0.9 * on_object) << "sample " << i;
     // No hand (or background) pixel survives in X_O ...
     for (int y = 0; y < 128; ++y)
       for (int x = 0; x < 128; ++x) {
-        if (sample.mask.at<uchar>(y, x) != 1) {
+        if (!is_object(sample.mask.at<uchar>(y, x))) {
           ASSERT_EQ(sample.object_only.at<cv::Vec3b>(y, x), cv::Vec3b(255, 255, 255));
         }
       }
@@ -115,7 +133,7 @@ TEST_F(Synth, LabelsAgreeWithTheImages) {
           for (int dx = -reach; dx <= reach; ++dx) {
             const int u = sx + dx, v = sy + dy;
             object_near = object_near || (u >= 0 && v >= 0 && u < 128 && v < 128 &&
-                                          sample.mask.at<uchar>(v, u) == 1);
+                                          is_object(sample.mask.at<uchar>(v, u)));
           }
         if (!object_near) {
           ASSERT_EQ(sample.object_crop.at<cv::Vec3b>(y, x), cv::Vec3b(255, 255, 255))

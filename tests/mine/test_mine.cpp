@@ -8,6 +8,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/rng.hpp"
+#include "tograsp/geometry/sampling.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/grasp/representation.hpp"
@@ -120,6 +121,62 @@ TEST(Mine, SettleEndsTurnsTheObjectBackUnderTheHand) {
   // The hand settles as it would on the true pose.
   EXPECT_NEAR(back.scale, kept.scale, 1e-12);
   EXPECT_NEAR(back.costs[2], kept.costs[0], 1e-9);
+}
+
+// A long box seen from above, its +x half marked as the tip in the image: the prediction that
+// agrees with the image scores near 1, its end-for-end turns near 0, and a pose that puts the
+// box outside the mask has no score.
+TEST(Mine, EndAgreementReadsTheEndsFromTheImage) {
+  const auto box = testing::box_mesh(0.20, 0.03, 0.02);
+  core::Rng rng(3);
+  const auto surface = geometry::sample_surface(box, 400, rng).points;
+  const auto camera = render::Camera::with_fov(160, 120, 60 * M_PI / 180);
+  const Pose T_co = geometry::make_pose(geometry::axis_rotation(2, 0.4), Vector3d(0, 0, 0.4));
+  cv::Mat mask(120, 160, CV_8U, cv::Scalar(0)), tip(120, 160, CV_32F, cv::Scalar(0.5f));
+  for (const auto& q : surface) {
+    const Eigen::Vector2d uv = camera.project(T_co * q);
+    const cv::Point px(static_cast<int>(uv.x()), static_cast<int>(uv.y()));
+    mask.at<uchar>(px) = 255;
+    tip.at<float>(px) = q.x() > 0 ? 0.9f : 0.1f;
+  }
+  const geometry::Symmetry knife{geometry::Symmetry::Kind::kReflection, 2};
+  const auto agree = end_agreement(surface, 0, T_co, geometry::end_turns(knife), camera, mask, tip);
+  ASSERT_EQ(agree.size(), 3u);
+  EXPECT_NEAR(agree[0], 0.9, 0.02);
+  EXPECT_LT(agree[1], 0.2);
+  EXPECT_LT(agree[2], 0.2);
+  const Pose away = geometry::make_pose(Eigen::Matrix3d::Identity(), Vector3d(1, 0, 0.4));
+  EXPECT_TRUE(std::isnan(
+      end_agreement(surface, 0, away, {Eigen::Matrix3d::Identity()}, camera, mask, tip)[0]));
+  EXPECT_THROW(end_agreement(surface, 0, T_co, {Eigen::Matrix3d::Identity()}, camera, mask,
+                             cv::Mat(10, 10, CV_32F)),
+               core::InputError);
+}
+
+// A tip class counts for its category: the object is both halves, the category's score sums
+// them, and the tip map is the tip's share.
+TEST(Mine, DetectionKeepsTheTipShareOfTheObject) {
+  const std::vector<std::string> classes = {"background", "hand", "knife", "knife/tip"};
+  std::vector<cv::Mat> p;
+  for (int c = 0; c < 4; ++c)
+    p.push_back(cv::Mat(100, 100, CV_32F, cv::Scalar(c == 0 ? 0.7 : 0.1)));
+  p[0](cv::Rect(10, 10, 20, 20)) = 0.1;
+  p[1](cv::Rect(10, 10, 20, 20)) = 0.7;  // hand
+  p[0](cv::Rect(40, 40, 40, 10)) = 0.05;
+  p[2](cv::Rect(40, 40, 20, 10)) = 0.75, p[3](cv::Rect(40, 40, 20, 10)) = 0.15;  // handle
+  p[2](cv::Rect(60, 40, 20, 10)) = 0.15, p[3](cv::Rect(60, 40, 20, 10)) = 0.75;  // blade
+  const auto d = detection_from_probabilities(p, classes, {"knife"}, cv::Size(100, 100));
+  ASSERT_TRUE(d.has_object());
+  EXPECT_EQ(d.category, "knife");
+  EXPECT_EQ(d.object_box, cv::Rect(40, 40, 40, 10));
+  EXPECT_NEAR(d.object_score, 0.9, 1e-5);
+  ASSERT_EQ(d.tip.size(), cv::Size(100, 100));
+  EXPECT_NEAR(d.tip.at<float>(45, 45), 0.15 / 0.9, 1e-5);
+  EXPECT_NEAR(d.tip.at<float>(45, 75), 0.75 / 0.9, 1e-5);
+  // A model without tip classes gives no tip map.
+  const auto old = detection_from_probabilities({p[0], p[1], p[2]}, {"background", "hand", "knife"},
+                                                {"knife"}, cv::Size(100, 100));
+  EXPECT_TRUE(old.tip.empty());
 }
 
 // Planes over the square view of a 200 x 100 image (padded by 50 rows above and below).

@@ -17,6 +17,8 @@
 namespace tograsp::dataset {
 
 inline constexpr int kDatasetFormat = 1;
+// Values of Sample::mask.
+inline constexpr int kMaskObject = 1, kMaskHand = 2, kMaskObjectTip = 3;
 
 struct SynthConfig {
   int image_size = 128;                            // X and X_O, square
@@ -36,7 +38,9 @@ struct Sample {
   std::string split, category, object_id, rule;
   int grasp = 0;                                   // which grasp of the object's file
   cv::Mat x, hand_crop, object_only, object_crop;  // X, X_H^c, X_O, X_O^c (BGR)
-  cv::Mat mask;  // CV_8U of X's size: 0 background, 1 object, 2 hand (visible pixels)
+  // CV_8U of X's size, visible pixels: 0 background, 1 object, 2 hand, 3 object on the far half
+  // of its main axis (the tip, bowl or cap end: geometry::main_axis)
+  cv::Mat mask;
   geometry::Pose T_camera_hand, T_camera_object;
   hand::Beta beta;
   hand::Keypoints keypoints;                         // camera frame, metres
@@ -54,6 +58,7 @@ struct GraspSet {
   geometry::Mesh mesh;
   std::string rule;
   std::vector<grasp::HumanGrasp> grasps;
+  int main_axis = 2;  // of the category's symmetry (geometry::main_axis)
 };
 
 // The objects of `lib` that have grasps under `grasps_dir` (<category>/<id>.jsonl files).

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/hand/hand_model.hpp"
 #include "tograsp/objects/category.hpp"
+#include "tograsp/render/renderer.hpp"
 
 namespace tograsp::mine {
 
@@ -32,6 +34,10 @@ struct MineOptions {
   // set it put the release HOPS's cut grasps on the handle 84 % of the time instead of 34 %, and
   // turned spoons and bottles the wrong way (docs/mining.md).
   std::set<std::string> turn_ends = {"knife"};
+  // Categories whose ends the image decides (end_agreement with the segmentation's tip
+  // probabilities), where the model has tip classes; before turn_ends, whose contact cost then
+  // only chooses among the turns that agree with the image.
+  std::set<std::string> image_ends;
   int overlay_every = 0;  // an overlay PNG for every n-th image (0: none)
   int chunk = 64;         // images per output chunk (the unit of resume and shards)
   int shard_index = 0, shard_count = 1;
@@ -86,5 +92,17 @@ Settled settle_ends(const hand::HandModel& hand, const hand::Beta& beta,
                     const geometry::Pose& T_camera_hand, const geometry::Pose& T_camera_object,
                     const geometry::DistanceField& field, const std::vector<Eigen::Matrix3d>& turns,
                     double range, double margin = 0.002);
+
+// How well each of `turns` (object-frame rotations, as for settle_ends) puts the object's ends
+// where the image sees them: over the `surface` points (object frame) that project (`camera`,
+// the image's) onto `object_mask` (CV_8U, non-zero inside), the mean of `tip` (CV_32F, the
+// probability of the tip half, Detection::tip) for points on the far half of `main_axis` (beyond
+// the points' mid-extent) and of 1 - tip for the others. NaN for a turn that puts fewer than 10
+// points on the mask. Throws InputError for masks of another size than tip.
+std::vector<double> end_agreement(const std::vector<Eigen::Vector3d>& surface, int main_axis,
+                                  const geometry::Pose& T_camera_object,
+                                  const std::vector<Eigen::Matrix3d>& turns,
+                                  const render::Camera& camera, const cv::Mat& object_mask,
+                                  const cv::Mat& tip);
 
 }  // namespace tograsp::mine

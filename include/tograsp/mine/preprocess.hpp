@@ -17,6 +17,9 @@ struct Detection {
   cv::Rect hand_box, object_box;   // boxes of the masks, pixels of the image
   std::string category;            // the object's, "" when no object was found
   double hand_score = 0, object_score = 0;  // mean class probability over each mask
+  // CV_32F of the image's size: per pixel, the probability that the object seen there is its
+  // tip half (nets::tip_class); empty when the model has no tip class for the category.
+  cv::Mat tip;
 
   bool has_hand() const { return !hand_mask.empty(); }
   bool has_object() const { return !object_mask.empty(); }
@@ -24,7 +27,8 @@ struct Detection {
 
 // The masks from class probabilities: `probabilities` holds one CV_32F plane per entry of
 // `classes` over the square view of an image of `image_size` (pad_to_square, then resized).
-// Classes named "hand" or one of `categories` count; any other name is background. Regions
+// Classes named "hand", one of `categories` or its tip class ("<category>/tip", which tells
+// the object's ends apart) count; any other name is background. Regions
 // smaller than `min_area` of the image are ignored. Throws InputError for mismatched planes.
 Detection detection_from_probabilities(const std::vector<cv::Mat>& probabilities,
                                        const std::vector<std::string>& classes,

@@ -33,8 +33,17 @@ struct SegTrainSummary {
   double last_train_loss = 0, last_val_loss = 0, samples_per_second = 0;
 };
 
-// Classes of a segmentation model over `categories`: "background", "hand", then the categories.
+// Classes of a segmentation model over `categories`: "background", "hand", the categories (their
+// objects' near half along the main axis: handle, bottom), then tip_class of each (the far half:
+// blade, bowl, cap), so that mining can tell an object's ends apart in the image.
 std::vector<std::string> seg_classes(const std::vector<std::string>& categories);
+// "<category>/tip".
+std::string tip_class(const std::string& category);
+
+// The class map (CV_8U, indices into `classes`) of a synthetic mask (dataset::Sample::mask) of an
+// object of `category`; its tip half is the category's class when `classes` has no tip class.
+cv::Mat seg_truth(const cv::Mat& mask, const std::string& category,
+                  const std::vector<std::string>& classes);
 
 // Writes <out>/seg.pt (+ .json, optimizer, metrics.jsonl, training.png) after every epoch.
 // Throws InputError for a dataset without masked samples in the train split, bad options, or
@@ -66,6 +75,9 @@ struct SegMetrics {
   int images = 0;
   std::map<std::string, double> iou;  // per class, and "object" for any object class
   double category_accuracy = 0;       // images whose object pixels vote the true category
+  // Of the pixels both the truth and the model call object, the share whose end (tip class or
+  // not) is right; 0 for a model without tip classes.
+  double end_accuracy = 0;
 };
 
 // Pixel IoU on the samples of `split` (at most `limit`, 0: all) of a synthetic dataset, with
