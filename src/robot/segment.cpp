@@ -55,18 +55,28 @@ Cloud::Ptr to_cloud(const std::vector<Vector3d>& pts) {
   return c;
 }
 
-// The dominant plane of the view (RANSAC on a 1 cm voxel copy), normal towards the camera;
-// with a tag, only planes within 10 degrees of its face. nullopt if it holds < 10 % of points.
-std::optional<Eigen::Vector4d> table_plane(const std::vector<Vector3d>& pts,
-                                           const std::optional<geometry::Pose>& tag,
-                                           double threshold) {
+struct Surfaces {
+  std::optional<Eigen::Vector4d> table;  // n.x + d = 0, n towards the camera
+  std::vector<Eigen::Vector4d> large;    // the other planes wider than any object: walls
+};
+
+// The plane the object stands on (RANSAC on a 1 cm voxel copy): of the view's large planes (up
+// to three, each >= 10 % of the points), with a tag the one through it (only planes within 10
+// degrees of its face are sought), else the nearest to the camera with things standing on it
+// (at least 10 voxels 1-30 cm above it, on none of the planes). A wall behind the table is large
+// too but farther; the faces of an object scanned alone, or a plane through the side of one,
+// have nothing of their own in front. No table when no plane qualifies. The other planes whose
+// inliers span more than 40 cm are walls and floors, never the object.
+Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<geometry::Pose>& tag,
+                        double threshold) {
   const auto all = to_cloud(pts);
   Cloud::Ptr sparse(new Cloud);
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   grid.setInputCloud(all);
   grid.setLeafSize(0.01f, 0.01f, 0.01f);
   grid.filter(*sparse);
-  if (sparse->size() < 10) return std::nullopt;
+  Surfaces out;
+  if (sparse->size() < 10) return out;
   pcl::SACSegmentation<pcl::PointXYZ> sac;
   sac.setOptimizeCoefficients(true);
   sac.setMethodType(pcl::SAC_RANSAC);
@@ -79,15 +89,62 @@ std::optional<Eigen::Vector4d> table_plane(const std::vector<Vector3d>& pts,
   } else {
     sac.setModelType(pcl::SACMODEL_PLANE);
   }
-  sac.setInputCloud(sparse);
-  pcl::PointIndices inliers;
-  pcl::ModelCoefficients coeff;
-  sac.segment(inliers, coeff);
-  if (inliers.indices.size() < sparse->size() / 10 || coeff.values.size() != 4) return std::nullopt;
-  Eigen::Vector4d plane(coeff.values[0], coeff.values[1], coeff.values[2], coeff.values[3]);
-  plane /= plane.head<3>().norm();
-  if (plane[3] < 0) plane = -plane;  // the camera (origin) on the positive side
-  return plane;
+  const auto height = [](const Eigen::Vector4d& plane, const Eigen::Vector3d& p) {
+    return plane.head<3>().dot(p) + plane[3];
+  };
+  std::vector<Eigen::Vector4d> planes;
+  std::vector<double> spans;
+  Cloud::Ptr rest(new Cloud(*sparse));
+  for (int k = 0; k < 3 && rest->size() >= 10; ++k) {
+    sac.setInputCloud(rest);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coeff;
+    sac.segment(inliers, coeff);
+    if (inliers.indices.size() < sparse->size() / 10 || coeff.values.size() != 4) break;
+    Eigen::Vector4d plane(coeff.values[0], coeff.values[1], coeff.values[2], coeff.values[3]);
+    plane /= plane.head<3>().norm();
+    if (plane[3] < 0) plane = -plane;  // the camera (origin) on the positive side
+    planes.push_back(plane);
+    Eigen::AlignedBox3d box;
+    std::vector<bool> used(rest->size(), false);
+    for (const int i : inliers.indices) {
+      used[static_cast<std::size_t>(i)] = true;
+      box.extend((*rest)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>());
+    }
+    spans.push_back(box.sizes().maxCoeff());
+    Cloud::Ptr next(new Cloud);
+    for (std::size_t i = 0; i < rest->size(); ++i)
+      if (!used[i]) next->push_back((*rest)[i]);
+    rest = next;
+  }
+  int table = -1;
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (tag) {
+      const double off = std::abs(height(planes[k], tag->translation()));
+      if (off < 0.03 && (table < 0 || off < std::abs(height(planes[table], tag->translation()))))
+        table = static_cast<int>(k);
+      continue;
+    }
+    int standing = 0;
+    for (const auto& q : *sparse) {
+      const Vector3d p = q.getVector3fMap().cast<double>();
+      const double h = height(planes[k], p);
+      if (!(h > 0.01 && h < 0.3)) continue;
+      bool on_a_plane = false;
+      for (const auto& other : planes)
+        on_a_plane = on_a_plane || std::abs(height(other, p)) < threshold;
+      standing += !on_a_plane;
+    }
+    if (standing >= 10 && (table < 0 || planes[k][3] < planes[table][3]))
+      table = static_cast<int>(k);
+  }
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    if (static_cast<int>(k) == table)
+      out.table = planes[k];
+    else if (spans[k] > 0.4)
+      out.large.push_back(planes[k]);
+  }
+  return out;
 }
 
 }  // namespace
@@ -108,8 +165,8 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   s.counts.valid = static_cast<int>(pts.size());
   if (pts.empty()) throw InputError(where, "points", "a view with finite points");
 
-  const auto plane = table_plane(pts, T_camera_tag, o.plane_threshold);
-  if (plane) s.table = *plane, s.has_table = true;
+  const Surfaces surfaces = support_planes(pts, T_camera_tag, o.plane_threshold);
+  if (surfaces.table) s.table = *surfaces.table, s.has_table = true;
   const geometry::Pose T_tag_camera =
       T_camera_tag ? T_camera_tag->inverse() : geometry::Pose::Identity();
   std::vector<Vector3d> kept;
@@ -119,7 +176,10 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
         T_camera_tag ? o.tag_box.contains(T_tag_camera * pts[i]) : (!roi || roi->contains(pts[i]));
     if (!in) continue;
     ++s.counts.cropped;
-    if (s.has_table && s.table.head<3>().dot(pts[i]) + s.table[3] < o.min_height) {
+    bool surface = s.has_table && s.table.head<3>().dot(pts[i]) + s.table[3] < o.min_height;
+    for (const auto& wall : surfaces.large)
+      surface = surface || std::abs(wall.head<3>().dot(pts[i]) + wall[3]) < o.plane_threshold;
+    if (surface) {
       ++s.counts.table;
       continue;
     }

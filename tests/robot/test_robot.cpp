@@ -5,8 +5,10 @@
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/distance_field.hpp"
+#include "tograsp/geometry/shapes.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/objects/generators.hpp"
+#include "tograsp/render/renderer.hpp"
 #include "tograsp/robot/segment.hpp"
 #include "tograsp/robot/select.hpp"
 #include "tograsp/robot/simulate.hpp"
@@ -101,6 +103,54 @@ TEST(Segment, TheYawOfAnElongatedObjectComesFromItsPoints) {
     // The object frame's x against the mesh's (handle to tip); z stays the tag's.
     EXPECT_LT(angle_deg(seg.T_camera_object.linear(), sim.T_camera_object.linear()), 5.0) << yaw;
   }
+}
+
+// A view ray-cast from boxes (centre, half extents; camera frame: at the origin, y down).
+robot::View boxes_view(const std::vector<std::pair<Vector3d, Vector3d>>& boxes) {
+  render::Scene scene;
+  for (const auto& [centre, half] : boxes)
+    scene.add_instance(scene.add_mesh(geometry::box_mesh(centre, half),
+                                      {{Eigen::Vector3f(0.5f, 0.5f, 0.5f)}, 0, 0}),
+                       geometry::Pose::Identity(), 1);
+  scene.commit();
+  robot::View v;
+  v.camera = render::Camera::with_fov(160, 120, 60 * M_PI / 180);
+  const auto frame = scene.render(v.camera);
+  v.rgb = frame.rgb;
+  v.points = cv::Mat(120, 160, CV_32FC3, cv::Scalar::all(std::nanf("")));
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const float z = frame.depth.at<float>(y, x);
+      if (z <= 0) continue;
+      v.points.at<cv::Vec3f>(y, x) =
+          cv::Vec3f(static_cast<float>((x + 0.5 - v.camera.cx) / v.camera.fx * z),
+                    static_cast<float>((y + 0.5 - v.camera.cy) / v.camera.fy * z), z);
+    }
+  return v;
+}
+
+// A table 25 cm below a level camera, a wall behind it that fills more of the view, a box on
+// the table near the camera and one near the wall: the support is the table, never the wall,
+// and the object is the nearer box.
+TEST(Segment, TheSupportIsTheTableNotTheWallBehindIt) {
+  const auto view = boxes_view({{Vector3d(0, 0.26, 0.9), Vector3d(0.8, 0.01, 0.6)},    // table
+                                {Vector3d(0, -0.2, 1.51), Vector3d(1.5, 0.46, 0.01)},  // wall
+                                {Vector3d(0, 0.2, 0.7), Vector3d(0.03, 0.05, 0.03)},
+                                {Vector3d(0.2, 0.2, 1.35), Vector3d(0.03, 0.05, 0.03)}});
+  const auto seg = robot::segment_object(view, std::nullopt, std::nullopt, {}, "boxes");
+  ASSERT_TRUE(seg.has_table);
+  EXPECT_NEAR(seg.table[1], -1.0, 0.01);  // facing up (-y), 25 cm from the camera
+  EXPECT_NEAR(seg.table[3], 0.25, 0.005);
+  EXPECT_NEAR(seg.T_camera_object.translation().z(), 0.68, 0.03);
+}
+
+// An object seen alone: its faces are planes, but nothing stands on them, so there is no
+// table, and the object is the whole view.
+TEST(Segment, AnObjectAloneHasNoTable) {
+  const auto view = boxes_view({{Vector3d(0.02, 0.01, 0.5), Vector3d(0.06, 0.04, 0.05)}});
+  const auto seg = robot::segment_object(view, std::nullopt, std::nullopt, {}, "box");
+  EXPECT_FALSE(seg.has_table);
+  EXPECT_GT(seg.counts.object, 0.8 * seg.counts.valid);
 }
 
 TEST(Segment, NoPointsInTheBoxIsAnError) {
