@@ -1,6 +1,7 @@
-# The parallel-jaw gripper of TOG-S and the robot side (Franka-like), metres. Frame (docs/grasps.md):
+# The default parallel-jaw gripper of TOG-S and the robot side: the Franka Hand, metres. Frame (docs/grasps.md):
 # z the approach, x the closing direction (fingers move along +-x), origin the tool centre
 # point (TCP), midway between the fingertip pads.
+name: franka-hand         # TOG-S and stability labels of other grippers carry their name
 max_opening: 0.08          # distance between the pads when open
 finger_length: 0.045       # along z, from the palm's face to the fingertip
 finger_width: 0.02         # along y

@@ -8,6 +8,7 @@ tograsp_test(geometry SOURCES geometry/test_geometry.cpp geometry/test_voxel.cpp
 tograsp_test(objects SOURCES objects/test_objects.cpp)
 tograsp_test(hand SOURCES hand/test_hand.cpp)
 tograsp_test(grasp SOURCES grasp/test_grasp.cpp)
+target_compile_definitions(test_grasp PRIVATE TOGRASP_CONFIGS="${PROJECT_SOURCE_DIR}/configs")
 tograsp_test(render SOURCES render/test_render.cpp)
 tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp)
 tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp nets/test_tog.cpp

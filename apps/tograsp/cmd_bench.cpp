@@ -74,6 +74,7 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   }
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
+  a.options.gripper = grasp::Gripper::load(a.gripper);
   const auto trials = eval::run_execution(objects, reg, rules, a.models, a.options);
   const std::string md = eval::execution_markdown(trials);
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
@@ -109,7 +110,8 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   auto* tog = bench->add_subcommand(
       "tog", "Simulated task-oriented grasping: view, robot side, MuJoCo execution, per method");
   tog->add_option("--lib", a.lib, "Library (its --split objects are the novel ones)")->required();
-  add_models_option(tog, a.models, "togt/ and togs/");
+  add_models_option(tog, a.models, "togt/ and togs/ (togs-<name>/ for another --gripper)");
+  add_gripper_option(tog, a.gripper);
   tog->add_option("--out", a.out, "Output directory")->required();
   tog->add_option("--split", a.split, "Library split");
   tog->add_option("--max-per-category", a.max_per_category, "Objects per category (0: all)");

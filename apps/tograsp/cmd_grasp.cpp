@@ -93,8 +93,8 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
   timer.lap("segment");
   // The networks last: every input is checked before the slowest load.
-  const auto scorer = robot::tog_scorer(a.models, category, a.task);
-  const auto gripper = grasp::Gripper::builtin();
+  const auto gripper = grasp::Gripper::load(a.gripper);
+  const auto scorer = robot::tog_scorer(a.models, category, a.task, gripper);
   robot::CandidateOptions co = a.candidates;
   co.seed = ctx.seed;
   timer.lap("load models");
@@ -199,7 +199,8 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
                 "YAML fx fy cx cy width height [depth_scale] (fitted for organised clouds)");
   g->add_option("--task", a.task, "Task")->required();
   g->add_option("--category", a.category, "Object category (default: the task's only one)");
-  add_models_option(g, a.models, "togt/ and togs/");
+  add_models_option(g, a.models, "togt/ and togs/ (togs-<name>/ for another --gripper)");
+  add_gripper_option(g, a.gripper);
   g->add_option("--out", a.out, "Output directory")->required();
   g->add_option("--tag-family", a.tag_family, "AprilTag family");
   g->add_option("--tag-size", a.tag_size, "Tag black-square edge, m")->check(positive_number());

@@ -52,9 +52,13 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
     mesh = geometry::load_mesh(a.object);
     grid = geometry::voxelize_solid(mesh, geometry::fit_frame(geometry::bounds(mesh)));
   }
-  const nets::TogModel togt(fs::path(a.models) / "togt"), togs(fs::path(a.models) / "togs");
+  const auto gripper = grasp::Gripper::load(a.gripper);
+  const fs::path togs_dir = fs::path(a.models) / gripper.folder("togs");
+  const nets::TogModel togt(fs::path(a.models) / "togt"), togs(togs_dir);
   if (togt.kind() != nets::TogKind::kTask || togs.kind() != nets::TogKind::kStability)
-    throw InputError(a.models, "togt/, togs/", "a TOG-T and a TOG-S model");
+    throw InputError(a.models, "togt/, " + gripper.folder("togs") + "/",
+                     "a TOG-T and a TOG-S model");
+  gripper.check_same(togs.gripper(), togs_dir.string());
   const int task = togt.task_index(category, a.task);
   const auto suit = nets::face_scores(togt, mesh, grid, task, a.rolls);
   const auto stable = nets::face_scores(togs, mesh, grid, -1, a.rolls);
@@ -121,7 +125,8 @@ void add_regions_command(CLI::App& app, Context& ctx) {
   r->add_option("--lib", a.lib, "A library (with --id): its labelled object, IoU with the parts");
   r->add_option("--id", a.id, "The object's id in --lib");
   r->add_option("--task", a.task, "Task")->required();
-  add_models_option(r, a.models, "togt/ and togs/");
+  add_models_option(r, a.models, "togt/ and togs/ (togs-<name>/ for another --gripper)");
+  add_gripper_option(r, a.gripper);
   r->add_option("--rolls", a.rolls, "Rolls tried per surface point")->check(CLI::Range(1, 64));
   r->add_option("--out", a.out, "Output directory")->required();
   r->callback([&ctx, r] { ctx.action = [&ctx, r] { std::cout << object_regions(*r, ctx, a); }; });

@@ -40,7 +40,10 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   const auto reg = ctx.categories();
   if (!a.category.empty()) reg.get(a.category, "--category");
   const auto lib = objects::Library::open(a.lib);
-  const fs::path out = fs::path(a.lib) / "stability";
+  const auto gripper = grasp::Gripper::load(a.gripper);
+  const fs::path out = fs::path(a.lib) / gripper.folder("stability");
+  // Labels of one gripper only in a folder; its gripper.json says which.
+  gripper.check_labels(out);
   std::vector<objects::ObjectEntry> todo, all;
   std::vector<std::string> all_ids, ids;
   for (const auto& e : lib.entries(a.category, a.split)) {
@@ -60,7 +63,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   const std::string settings = shard.file("settings", ".json"),
                     summary = shard.file("summary", ".md");
   ctx.save_settings(cmd, out / settings);
-  const auto gripper = grasp::Gripper::builtin();
+  core::write_file_atomic(out / "gripper.json", gripper.to_json().dump(1) + "\n");
   core::Progress progress("stability label", todo.size());
   const auto t0 = std::chrono::steady_clock::now();
   core::parallel_for(todo.size(), [&](std::size_t i) {
@@ -119,12 +122,16 @@ void add_stability_commands(CLI::App& app, Context& ctx) {
   static LabelArgs a;
   auto* lb = st->add_subcommand(
       "label", "MuJoCo lift-and-shake and antipodal labels of random candidate grasps per object");
-  lb->add_option("--lib", a.lib, "Library directory (labels go to <lib>/stability/)")->required();
+  lb->add_option("--lib", a.lib,
+                 "Library directory (labels go to <lib>/stability/, or <lib>/stability-<name>/ "
+                 "for another --gripper)")
+      ->required();
   lb->add_option("--per-object", a.per_object, "Candidate grasps per object");
   lb->add_option("--category", a.category, "Only this category");
   lb->add_option("--split", a.split, "Only this split (train, val, test)");
   lb->add_option("--shard", a.shard, "Label only shard i of N (objects by a hash of their id)");
   lb->add_flag("--resume", a.resume, "Skip objects already labelled");
+  add_gripper_option(lb, a.gripper);
   lb->callback(
       [&ctx, lb] { ctx.action = [&ctx, lb] { std::cout << stability_label(*lb, ctx, a); }; });
 }

@@ -69,13 +69,15 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   // Mined grasps lie on retrieved meshes: those of train-split meshes are trained on; the
   // validation is against the ground-truth task grasps of the val split, whatever the training.
   const nets::TaskGrasps grasps = task ? task_grasps(a, lib, reg) : nets::TaskGrasps{};
+  const auto gripper = grasp::Gripper::load(a.gripper);
+  if (!task) a.train.gripper = gripper.to_json();
   const auto data =
-      task ? task_split(a, grasps, lib, reg, "train") : nets::stability_data(lib, "train");
+      task ? task_split(a, grasps, lib, reg, "train") : nets::stability_data(lib, "train", gripper);
   std::optional<nets::TogData> val;
   try {
     TogArgs truth = a;
     truth.mined.clear();
-    val = !task             ? nets::stability_data(lib, "val")
+    val = !task             ? nets::stability_data(lib, "val", gripper)
           : a.mined.empty() ? task_split(a, grasps, lib, reg, "val")
                             : task_split(truth, task_grasps(truth, lib, reg), lib, reg, "val");
   } catch (const InputError&) {
@@ -112,8 +114,11 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
   // Evaluation is against the ground-truth task grasps, whatever the model was trained on.
   TogArgs truth = a;
   truth.mined.clear();
+  // TOG-S against the labels of its own gripper.
+  const auto gripper = grasp::Gripper::load(a.gripper);
+  if (!task) gripper.check_same(model.gripper(), a.model);
   const auto data = task ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, a.split)
-                         : nets::stability_data(lib, a.split);
+                         : nets::stability_data(lib, a.split, gripper);
   std::string md = fmt::format(
       "{} `{}` on the `{}` split of `{}` ({} objects):\n\n| category | task | samples | positives "
       "| accuracy | AP | AUC |\n|---|---|---|---|---|---|---|\n",
@@ -180,6 +185,7 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   tr->add_flag("--no-balance", unbalanced[name],
                "Plain cross-entropy (default: positives weighted by negatives / positives)");
   add_dist_options(tr, a.train.dist);
+  if (!task) add_gripper_option(tr, a.gripper);
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {
       a.train.balance = !unbalanced[name];
@@ -194,6 +200,7 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   ev->add_option("--split", a.split, "Split to evaluate");
   if (task) ev->add_option("--grasps", a.grasps, "Ground-truth task grasps (default <lib>/grasps)");
   ev->add_option("--out", a.out, "Output directory (eval.md, eval.json)")->required();
+  if (!task) add_gripper_option(ev, a.gripper);
   ev->callback([&ctx, ev, &a, kind] {
     ctx.action = [&ctx, ev, &a, kind] { std::cout << tog_eval(*ev, ctx, a, kind); };
   });

@@ -47,6 +47,8 @@ void sheet(const std::filesystem::path& lib, const std::string& category, int ma
 // --models on `command`, by default the release models (models/MODELS.md): $TOGRASP_MODELS,
 // else the source tree's models/; `holds` names the subfolders it needs.
 void add_models_option(CLI::App* command, std::string& models, const std::string& holds);
+// --gripper FILE (a gripper YAML; default the builtin Franka Hand, configs/gripper.yaml).
+void add_gripper_option(CLI::App* command, std::string& file);
 
 // Number checks with one-line messages (CLI11's PositiveNumber and NonNegativeNumber print
 // their range up to 1.8e308).
@@ -114,15 +116,16 @@ struct MineArgs {
 void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& args);
 
 struct LabelArgs {
-  std::string lib, category, split, shard = "0/1";
+  std::string lib, category, split, shard = "0/1", gripper;
   int per_object = 50;
   bool resume = false;
 };
-// MuJoCo and analytic stability labels into <lib>/stability/; returns the summary (Markdown).
+// MuJoCo and analytic stability labels into <lib>/stability/ (another gripper's into
+// <lib>/stability-<name>/, with its gripper.json); returns the summary (Markdown).
 std::string stability_label(const CLI::App& cmd, const Context& ctx, const LabelArgs& args);
 
 struct TogArgs {
-  std::string lib, grasps, mined, model, out, split = "test";
+  std::string lib, grasps, mined, model, out, split = "test", gripper;
   int random = 16;
   nets::TogTrainOptions train;
 };
@@ -133,7 +136,7 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& arg
                      nets::TogKind kind);
 
 struct RegionArgs {
-  std::string object, category, lib, id, task, models, out;
+  std::string object, category, lib, id, task, models, out, gripper;
   int rolls = 8;
 };
 // Suitable, stability and valid regions of one object (regions.png, PLY); returns Markdown.
@@ -141,7 +144,7 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
 
 struct GraspArgs {
   std::string cloud, depth, rgb, intrinsics, task, category, models, out, robot, urdf;
-  std::string roi, tag_box, tag_family = "tag36h11";
+  std::string roi, tag_box, tag_family = "tag36h11", gripper;
   double tag_size = 0.06;
   bool cluster = false;
   robot::CandidateOptions candidates;  // seed: from --seed
@@ -155,7 +158,7 @@ void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const 
                           const robot::SceneOptions& scene, const std::filesystem::path& out);
 
 struct BenchArgs {
-  std::string lib, models, out, split = "test", ycb, ycb_parts;
+  std::string lib, models, out, split = "test", ycb, ycb_parts, gripper;
   int max_per_category = 0;
   eval::ExecutionOptions options;
 };

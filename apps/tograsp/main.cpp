@@ -24,6 +24,12 @@ void add_models_option(CLI::App* command, std::string& models, const std::string
       ->capture_default_str();
 }
 
+void add_gripper_option(CLI::App* command, std::string& file) {
+  command->add_option("--gripper", file,
+                      "Gripper YAML (default: the Franka Hand, configs/gripper.yaml; "
+                      "configs/gripper-robotiq-2f-140.yaml for a wide one)");
+}
+
 namespace {
 CLI::Validator number_check(bool (*ok)(double), const std::string& expected,
                             const std::string& name) {

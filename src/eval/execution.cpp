@@ -101,7 +101,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& o) {
-  const auto gripper = grasp::Gripper::builtin();
+  const auto& gripper = o.gripper;
   std::map<std::string, robot::Scorer> scorers;
   std::vector<Trial> trials;
   std::size_t total = 0;
@@ -117,7 +117,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
     for (const auto& task : cat.tasks) {
       const auto& rule = rules.get(cat, task);
       auto& scorer = scorers[ob.category + "/" + task];
-      if (!scorer) scorer = robot::tog_scorer(models, ob.category, task);
+      if (!scorer) scorer = robot::tog_scorer(models, ob.category, task, gripper);
       for (int v = 0; v < o.views; ++v) {
         core::Rng rng = root.derive(fmt::format("{}/{}/{}", ob.id, task, v));
         robot::SceneOptions scene;

@@ -1,6 +1,7 @@
 #include "tograsp/grasp/gripper.hpp"
 
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 #include "tograsp/geometry/distance_field.hpp"
 #include "tograsp_builtin_configs.hpp"
 
@@ -10,9 +11,13 @@ using core::InputError;
 using Eigen::Vector3d;
 
 Gripper Gripper::from_config(const core::Config& c) {
-  c.check_keys({"max_opening", "finger_length", "finger_width", "finger_thickness", "pad_depth",
-                "palm", "max_force"});
+  c.check_keys({"name", "max_opening", "finger_length", "finger_width", "finger_thickness",
+                "pad_depth", "palm", "max_force"});
   Gripper g;
+  g.name = c.get<std::string>("name");
+  if (g.name.empty() || g.name.size() > 64 ||
+      g.name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-") != std::string::npos)
+    throw InputError(c.where("name"), g.name, "1-64 lower-case letters, digits and '-'");
   auto positive = [&](const std::string& key, double& v) {
     v = c.get<double>(key);
     if (!(v > 0)) throw InputError(c.where(key), "", "a positive value");
@@ -36,6 +41,45 @@ Gripper Gripper::builtin() {
   static const Gripper g =
       from_config(core::Config::parse(builtin_configs::kGripper, "<builtin>/gripper.yaml"));
   return g;
+}
+
+Gripper Gripper::load(const std::filesystem::path& file) {
+  if (file.empty()) return builtin();
+  if (!std::filesystem::is_regular_file(file))
+    throw InputError(file.string(), "", "a gripper YAML file (configs/gripper*.yaml)");
+  return from_config(core::Config::load(file));
+}
+
+nlohmann::json Gripper::to_json() const {
+  return {{"name", name},
+          {"max_opening", max_opening},
+          {"finger_length", finger_length},
+          {"finger_width", finger_width},
+          {"finger_thickness", finger_thickness},
+          {"pad_depth", pad_depth},
+          {"palm", {palm.x(), palm.y(), palm.z()}},
+          {"max_force", max_force}};
+}
+
+void Gripper::check_labels(const std::filesystem::path& dir) const {
+  const auto file = dir / "gripper.json";
+  if (std::filesystem::exists(file))
+    check_same(nlohmann::json::parse(core::read_file(file), nullptr, false), file.string());
+  else if (std::filesystem::is_directory(dir) && !std::filesystem::is_empty(dir))
+    check_same(nullptr, dir.string());
+}
+
+std::string Gripper::folder(const std::string& base) const {
+  return name == builtin().name ? base : base + "-" + name;
+}
+
+void Gripper::check_same(const nlohmann::json& recorded, const std::string& where) const {
+  const nlohmann::json made_for = recorded.is_null() ? builtin().to_json() : recorded;
+  if (made_for == to_json()) return;
+  throw InputError(where, "gripper",
+                   "one made for this gripper, '" + name + "' (it was made for '" +
+                       (made_for.is_object() ? made_for.value("name", std::string("?")) : "?") +
+                       "' with other sizes: make it again with --gripper, or pass that gripper)");
 }
 
 std::vector<Gripper::Box> Gripper::boxes(double opening) const {

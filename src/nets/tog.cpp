@@ -173,9 +173,10 @@ TogTrainSummary train_tog(
   o.dist.check();
   nlohmann::json cats = nlohmann::json::object();
   for (const auto& [c, t] : category_tasks) cats[c] = t;
-  const nlohmann::json meta_base = {{"format", kTogFormat}, {"network", kind_name(kind)},
-                                    {"tasks", tasks},       {"category_tasks", cats},
-                                    {"balance", o.balance}, {"size_input", o.size_input}};
+  nlohmann::json meta_base = {{"format", kTogFormat}, {"network", kind_name(kind)},
+                              {"tasks", tasks},       {"category_tasks", cats},
+                              {"balance", o.balance}, {"size_input", o.size_input}};
+  if (!o.gripper.is_null()) meta_base["gripper"] = o.gripper;
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
   TogNet net = seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0,
@@ -277,7 +278,7 @@ struct TogModel::Impl {
   TogNet net{nullptr};
   TogKind kind = TogKind::kTask;
   std::vector<std::string> tasks;
-  nlohmann::json category_tasks;
+  nlohmann::json category_tasks, gripper;
 };
 
 TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
@@ -293,6 +294,7 @@ TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
   impl_->kind = meta.at("network") == "tog-t" ? TogKind::kTask : TogKind::kStability;
   impl_->tasks = meta.at("tasks").get<std::vector<std::string>>();
   impl_->category_tasks = meta.at("category_tasks");
+  impl_->gripper = meta.value("gripper", nlohmann::json());
   impl_->net = TogNet(impl_->kind == TogKind::kTask ? static_cast<int>(impl_->tasks.size()) : 0);
   try {
     torch::load(impl_->net, file.string());
@@ -311,6 +313,10 @@ TogKind TogModel::kind() const {
 
 const std::vector<std::string>& TogModel::tasks() const {
   return impl_->tasks;
+}
+
+const nlohmann::json& TogModel::gripper() const {
+  return impl_->gripper;
 }
 
 int TogModel::task_index(const std::string& category, const std::string& task) const {

@@ -34,10 +34,13 @@ std::vector<std::string> all_tasks(const objects::CategoryRegistry& reg) {
   return {t.begin(), t.end()};
 }
 
-TogData stability_data(const objects::Library& lib, const std::string& split) {
+TogData stability_data(const objects::Library& lib, const std::string& split,
+                       const grasp::Gripper& gripper) {
+  const fs::path dir = lib.dir() / gripper.folder("stability");
+  gripper.check_labels(dir);
   TogData d;
   for (const auto& e : lib.entries("", split)) {
-    const fs::path f = lib.dir() / "stability" / e.category / (e.id + ".jsonl");
+    const fs::path f = dir / e.category / (e.id + ".jsonl");
     if (!fs::exists(f)) continue;
     const int object = add_grid(d, lib, e);
     const auto& frame = d.grids.back().frame;
@@ -50,7 +53,7 @@ TogData stability_data(const objects::Library& lib, const std::string& split) {
     }
   }
   if (d.samples.empty())
-    throw InputError((lib.dir() / "stability").string(), "split '" + split + "'",
+    throw InputError(dir.string(), "split '" + split + "'",
                      "stability labels (tograsp stability label)");
   return d;
 }

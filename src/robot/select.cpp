@@ -217,11 +217,14 @@ ObjectGrid object_grid(const Segmentation& seg) {
   return o;
 }
 
-Scorer tog_scorer(const fs::path& models, const std::string& category, const std::string& task) {
+Scorer tog_scorer(const fs::path& models, const std::string& category, const std::string& task,
+                  const grasp::Gripper& gripper) {
   auto togt = std::make_shared<nets::TogModel>(models / "togt");
-  auto togs = std::make_shared<nets::TogModel>(models / "togs");
+  auto togs = std::make_shared<nets::TogModel>(models / gripper.folder("togs"));
   if (togt->kind() != nets::TogKind::kTask || togs->kind() != nets::TogKind::kStability)
-    throw InputError(models.string(), "togt/, togs/", "a TOG-T and a TOG-S model");
+    throw InputError(models.string(), "togt/, " + gripper.folder("togs") + "/",
+                     "a TOG-T and a TOG-S model");
+  gripper.check_same(togs->gripper(), (models / gripper.folder("togs")).string());
   const int t = togt->task_index(category, task);
   return [togt, togs, t](const geometry::VoxelGrid& grid,
                          const std::vector<grasp::SurfaceGrasp>& grasps, std::vector<float>& task,

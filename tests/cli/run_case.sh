@@ -96,6 +96,13 @@ printf 'fx: -1\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n' > "$IN/bad
 printf 'fx: 250\nfy: 250\ncx: 160\ncy: 120\nwidth: 320\nheight: 240\n' > "$IN/smallk.yaml"
 printf 'objects:\n  mug: {file: box.obj, category: cup, rest: body, parts: {}}\n' > "$IN/badparts.yaml"
 printf 'T_base_camera: [1, 0, 0, 0,  0, 2, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n' > "$IN/badrobot.yaml"
+# The wide gripper's config, and a models folder whose TOG-S for it is the Franka Hand's.
+repo=$(cd "$(dirname "$0")/../.." && pwd)
+cp "$repo/configs/gripper-robotiq-2f-140.yaml" "$IN/wide.yaml"
+sed 's/^max_opening: 0.14/max_opening: -0.14/' "$IN/wide.yaml" > "$IN/badwide.yaml"
+mkdir -p "$IN/gm"
+ln -s "$repo/models/togt" "$IN/gm/togt"
+ln -s "$repo/models/togs" "$IN/gm/togs-robotiq-2f-140"
 if [[ "$args" == *IN/view/* ]]; then
   "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/viewlib"
   "$tograsp" --log-level off view simulate --lib "$IN/viewlib" --id knife_0000 --out "$IN/view"

@@ -15,6 +15,7 @@ namespace tograsp::grasp {
 namespace {
 
 using Eigen::Vector3d;
+namespace fs = std::filesystem;
 
 Contact contact(const Vector3d& p, const Vector3d& outward) {
   return {p, outward.normalized(), 0, 0};
@@ -288,6 +289,35 @@ TEST(Gripper, BuiltinAndBoxes) {
   EXPECT_THROW(Gripper::from_config(core::Config::parse("max_opening: 0.08\n", "t.yaml")),
                core::InputError);
   EXPECT_THROW(gripper_pose({Vector3d::Zero(), Vector3d(0, 0, 2), 0, 0}), core::InputError);
+}
+
+// The shipped configs: the Franka Hand is the builtin, the Robotiq 2F-140 opens 140 mm and has
+// its own folders; a model made for one gripper is refused for the other, and a record without
+// a gripper counts as the builtin's.
+TEST(Gripper, ConfigsFoldersAndRecords) {
+  const fs::path configs = TOGRASP_CONFIGS;
+  const Gripper franka = Gripper::load(configs / "gripper.yaml");
+  EXPECT_EQ(franka.to_json(), Gripper::builtin().to_json());
+  EXPECT_EQ(Gripper::load("").name, "franka-hand");
+  const Gripper wide = Gripper::load(configs / "gripper-robotiq-2f-140.yaml");
+  EXPECT_EQ(wide.name, "robotiq-2f-140");
+  EXPECT_DOUBLE_EQ(wide.max_opening, 0.14);
+  EXPECT_EQ(franka.folder("togs"), "togs");
+  EXPECT_EQ(wide.folder("togs"), "togs-robotiq-2f-140");
+  EXPECT_NO_THROW(franka.check_same(nullptr, "old"));
+  EXPECT_NO_THROW(wide.check_same(wide.to_json(), "m"));
+  EXPECT_THROW(wide.check_same(nullptr, "old"), core::InputError);
+  EXPECT_THROW(franka.check_same(wide.to_json(), "m"), core::InputError);
+  auto moved = wide.to_json();
+  moved["max_opening"] = 0.12;  // same name, other sizes
+  EXPECT_THROW(wide.check_same(moved, "m"), core::InputError);
+  EXPECT_THROW(Gripper::load(configs / "missing.yaml"), core::InputError);
+  EXPECT_THROW(Gripper::from_config(core::Config::parse(
+                   "name: Big Gripper\nmax_opening: 0.08\nfinger_length: 0.045\n"
+                   "finger_width: 0.02\nfinger_thickness: 0.01\npad_depth: 0.015\n"
+                   "palm: [0.06, 0.2, 0.05]\nmax_force: 70\n",
+                   "t.yaml")),
+               core::InputError);
 }
 
 }  // namespace

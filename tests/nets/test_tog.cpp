@@ -76,8 +76,10 @@ TEST(Tog, StabilityKnowsTheGridsSize) {
   o.out = dir / "m";
   o.epochs = 20, o.batch_size = 16, o.grasps_per_object = 8, o.voxel_dropout = 0;
   o.learning_rate = 5e-3;
+  o.gripper = {{"name", "test-gripper"}};
   train_tog(TogKind::kStability, d, nullptr, {}, {{"bottle", {"pour"}}}, o);
   const TogModel m(dir / "m");
+  EXPECT_EQ(m.gripper(), o.gripper);  // recorded for the refusal of another gripper
   std::vector<GraspFeatures> small, large;
   for (const auto& s : d.samples) (s.object ? large : small).push_back(s.g);
   const auto ps = m.score(m.encode(d.grids[0]), small, -1);

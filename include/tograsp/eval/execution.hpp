@@ -40,6 +40,7 @@ struct ExecutionOptions {
   double max_yaw_deg = 30;  // placing error: yaw uniform in [-max, max]
   robot::CandidateOptions candidates;
   std::uint64_t seed = 1;
+  grasp::Gripper gripper = grasp::Gripper::builtin();  // its TOG-S: Gripper::folder("togs")
 };
 
 // Runs every object x task x view x method; `models` holds togt/ and togs/. Throws InputError

@@ -6,6 +6,8 @@
 // closing across the object.
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
 #include <vector>
 
 #include "tograsp/core/config.hpp"
@@ -27,6 +29,7 @@ inline double candidate_roll(int r, int rolls) {
 }
 
 struct Gripper {
+  std::string name = "franka-hand";  // lower-case letters, digits and '-'
   double max_opening = 0.08, finger_length = 0.045, finger_width = 0.02, finger_thickness = 0.01;
   double pad_depth = 0.015;
   Eigen::Vector3d palm = Eigen::Vector3d(0.06, 0.2, 0.05);
@@ -34,7 +37,20 @@ struct Gripper {
 
   // Throws InputError naming the file and key for a missing, unknown or non-positive value.
   static Gripper from_config(const core::Config& config);
-  static Gripper builtin();  // configs/gripper.yaml
+  static Gripper builtin();  // configs/gripper.yaml: the Franka Hand
+  // A gripper YAML (configs/gripper*.yaml), or the builtin for an empty path. Throws as
+  // from_config, or InputError for a missing file.
+  static Gripper load(const std::filesystem::path& file);
+  nlohmann::json to_json() const;  // every field, as recorded by labels and TOG-S checkpoints
+  // `base` for the builtin gripper's name, else base + "-" + name: where its stability labels
+  // (<lib>/stability) and its TOG-S (<models>/togs) live.
+  std::string folder(const std::string& base) const;
+  // Throws InputError naming `where` unless `recorded` (a TOG-S checkpoint's or a label set's
+  // gripper; null: made before grippers were recorded, i.e. the builtin) is this gripper.
+  void check_same(const nlohmann::json& recorded, const std::string& where) const;
+  // The same for a folder of stability labels: its gripper.json, or the builtin when it has
+  // labels but no such file; a missing or empty folder passes.
+  void check_labels(const std::filesystem::path& dir) const;
 
   // Collision boxes in the gripper frame at an opening (metres between the pads): the palm and
   // the two fingers. Each box: centre and half extents, axis-aligned in the gripper frame.

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,7 @@ struct TogTrainOptions {
   double voxel_dropout = 0.5;  // occupied voxels removed per training sample (partial views)
   bool balance = true;         // weight positives by negatives / positives (at most 20) in the loss
   bool size_input = true;      // false: the grid's side is zeroed in g (the size ablation)
+  nlohmann::json gripper;      // TOG-S: the labels' gripper (grasp::Gripper::to_json), recorded
   bool resume = false;
   std::uint64_t seed = 1;
   // Several processes: each takes its share of every batch; rank 0 writes the checkpoint. The
@@ -86,6 +88,9 @@ class TogModel {
 
   TogKind kind() const;
   const std::vector<std::string>& tasks() const;
+  // TOG-S: the gripper its labels were made with (grasp::Gripper::to_json); null for TOG-T and
+  // for checkpoints made before grippers were recorded (the builtin Franka Hand's).
+  const nlohmann::json& gripper() const;
   // The index of `task` in tasks() for an object of `category`; throws InputError naming both
   // when the category has no such task or the model was trained for another category set.
   int task_index(const std::string& category, const std::string& task) const;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tograsp/core/rng.hpp"
+#include "tograsp/grasp/gripper.hpp"
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/objects/library.hpp"
@@ -15,7 +16,8 @@ namespace tograsp::nets {
 // TOG-S: every candidate labelled by `tograsp stability label` (<lib>/stability/) on the
 // objects of `split` ("" for all), label = held in the MuJoCo trial. Throws InputError when
 // none is found.
-TogData stability_data(const objects::Library& lib, const std::string& split);
+TogData stability_data(const objects::Library& lib, const std::string& split,
+                       const grasp::Gripper& gripper = grasp::Gripper::builtin());
 
 // Task grasps per object ("category/id") and task, object frame.
 using TaskGrasps = std::map<std::string, std::map<std::string, std::vector<grasp::SurfaceGrasp>>>;

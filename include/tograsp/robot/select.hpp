@@ -70,9 +70,11 @@ using Scorer = std::function<void(const geometry::VoxelGrid& grid,
 // the grid encoded once, the grasps in batches. The gripper is symmetric under a turn by pi:
 // TOG-S is the mean over omega and omega + pi; TOG-T, trained on human grasps (s the palm's
 // offset, the roll the thumb's side), the best over both rolls at palm offsets -2, 0, 2 cm. Throws
-// InputError for missing models or a task the category does not have.
+// InputError for missing models, a task the category does not have, or a TOG-S
+// (<models>/togs, or togs-<name> for another gripper: Gripper::folder) made for another gripper.
 Scorer tog_scorer(const std::filesystem::path& models, const std::string& category,
-                  const std::string& task);
+                  const std::string& task,
+                  const grasp::Gripper& gripper = grasp::Gripper::builtin());
 
 struct CandidateOptions {
   int points = 300;                    // surface points drawn from the visible points
