@@ -172,18 +172,21 @@ Detection detection_from_probabilities(const std::vector<cv::Mat>& probabilities
   }
   if (d.has_object()) {
     d.object_box = cv::boundingRect(d.object_mask);
-    // The category whose probability, summed over the region, is largest.
-    // A category's mass counts both its halves.
+    // The category whose probability, both halves, summed over the region, is largest.
     double top = -1;
+    cv::Mat all_objects = cv::Mat::zeros(image_size, CV_32F), all_tips = all_objects.clone();
+    bool tips = false;
     for (std::size_t c = 0; c < classes.size(); ++c) {
-      if (kind[c] != 1 || !std::count(categories.begin(), categories.end(), classes[c])) continue;
+      if (kind[c] != 1) continue;
+      all_objects += p[c];
+      if (!std::count(categories.begin(), categories.end(), classes[c])) continue;
       cv::Mat q = p[c];
-      if (tip_of[c] >= 0) q = p[c] + p[tip_of[c]];
+      if (tip_of[c] >= 0) q = p[c] + p[tip_of[c]], all_tips += p[tip_of[c]], tips = true;
       const double mass = cv::mean(q, d.object_mask)[0];
-      if (mass <= top) continue;
-      top = mass, d.category = classes[c], d.object_score = mass;
-      d.tip = tip_of[c] >= 0 ? cv::Mat(p[tip_of[c]] / cv::max(q, 1e-6)) : cv::Mat();
+      if (mass > top) top = mass, d.category = classes[c], d.object_score = mass;
     }
+    // Which half, whatever the category: a spoon's handle may look like a knife's.
+    if (tips) d.tip = all_tips / cv::max(all_objects, 1e-6);
   }
   return d;
 }

@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 using core::InputError;
 
 bool is_reserved_folder(const std::string& name) {
-  return name == "settings" || name == "grasps" || name == "stability";
+  return name == "settings" || name == "grasps" || name == "stability" ||
+         name.rfind("stability-", 0) == 0;  // another gripper's labels (grasp::Gripper::folder)
 }
 
 std::string split_for_index(int index) {

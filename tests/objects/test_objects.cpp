@@ -154,7 +154,7 @@ TEST(Library, AddListLoadAndSplits) {
   lib.add(knife, "knife_0000", "train", g.mesh, {{"source", "procedural"}});
   lib.add(knife, "knife_0001", "test", g.mesh, {{"source", "procedural"}});
   // Later stages' folders, laid out like categories, are not objects.
-  for (const char* stage : {"settings", "grasps", "stability"})
+  for (const char* stage : {"settings", "grasps", "stability", "stability-robotiq-2f-140"})
     std::filesystem::create_directories(tmp / "lib" / stage / "knife" / "knife_0000");
   const Library back = Library::open(tmp / "lib");
   ASSERT_EQ(back.entries().size(), 2u);

@@ -18,7 +18,8 @@ struct Detection {
   std::string category;            // the object's, "" when no object was found
   double hand_score = 0, object_score = 0;  // mean class probability over each mask
   // CV_32F of the image's size: per pixel, the probability that the object seen there is its
-  // tip half (nets::tip_class); empty when the model has no tip class for the category.
+  // tip half (the tip classes' share of the object classes, nets::tip_class); empty when the
+  // model has no tip classes.
   cv::Mat tip;
 
   bool has_hand() const { return !hand_mask.empty(); }
