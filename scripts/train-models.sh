@@ -27,6 +27,7 @@ HOPS_EPOCHS=${TOGRASP_HOPS_EPOCHS:-10}
 SEG_EPOCHS=${TOGRASP_SEG_EPOCHS:-6}
 SEG_LIMIT=${TOGRASP_SEG_LIMIT:-20000}       # synthetic samples the segmentation trains on
 STABILITY=${TOGRASP_STABILITY:-500}         # MuJoCo-labelled candidates per object
+STABILITY_WIDE=${TOGRASP_STABILITY_WIDE:-100}  # the same for the wide gripper, on half the objects
 TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
 TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
 SEED=${TOGRASP_SEED:-1}
@@ -36,7 +37,7 @@ lib=$out/lib
 times=$out/times.md
 [[ -f $times ]] || printf '| stage | wall (s) |\n|---|---|\n' > "$times"
 stages=(objects grasps-realistic grasps-task synth activity hops seg mine mine-val stability togs
-        togt-mined grasps-truth togt-truth eval)
+        stability-wide togs-wide togt-mined grasps-truth togt-truth eval)
 n=${#stages[@]}
 i=0
 
@@ -125,6 +126,17 @@ stage_togs() {
   "$T" "${g[@]}" togs train --lib "$lib" --out "$out/models/togs" --epochs "$TOGS_EPOCHS" \
     $(resume_if "$out/models/togs/tog.pt")
 }
+# The wide gripper (Robotiq 2F-140): its own labels (<lib>/stability-robotiq-2f-140, half the
+# objects) and TOG-S (models/togs-robotiq-2f-140).
+wide=configs/gripper-robotiq-2f-140.yaml
+stage_stability_wide() {
+  "$T" "${g[@]}" stability label --lib "$lib" --per-object "$STABILITY_WIDE" --shard 0/2 \
+    --gripper "$wide" --resume
+}
+stage_togs_wide() {
+  "$T" "${g[@]}" togs train --lib "$lib" --gripper "$wide" --out "$out/models/togs-robotiq-2f-140" \
+    --epochs 20 $(resume_if "$out/models/togs-robotiq-2f-140/tog.pt")
+}
 stage_togt_mined() {
   "$T" "${g[@]}" togt train --lib "$lib" --mined "$out/mined" --out "$out/models/togt" \
     --epochs "$TOGT_EPOCHS" $(resume_if "$out/models/togt/tog.pt")
@@ -139,6 +151,8 @@ stage_eval() {
     --out "$out/eval/hops"
   "$T" "${g[@]}" seg eval --model "$out/models/seg" --data "$out/synth" --out "$out/eval/seg"
   "$T" "${g[@]}" togs eval --model "$out/models/togs" --lib "$lib" --out "$out/eval/togs"
+  "$T" "${g[@]}" togs eval --model "$out/models/togs-robotiq-2f-140" --lib "$lib" \
+    --gripper "$wide" --out "$out/eval/togs-robotiq-2f-140"
   "$T" "${g[@]}" togt eval --model "$out/models/togt" --lib "$lib" --out "$out/eval/togt"
   "$T" "${g[@]}" togt eval --model "$out/models/togt-truth" --lib "$lib" \
     --out "$out/eval/togt-truth"
@@ -155,6 +169,8 @@ run mine stage_mine
 run mine-val stage_mine_val
 run stability stage_stability
 run togs stage_togs
+run stability-wide stage_stability_wide
+run togs-wide stage_togs_wide
 run togt-mined stage_togt_mined
 run grasps-truth stage_truth
 run togt-truth stage_togt_truth
@@ -162,7 +178,7 @@ run eval stage_eval
 
 echo
 cat "$times"
-for f in hops seg togs togt togt-truth; do
+for f in hops seg togs togs-robotiq-2f-140 togt togt-truth; do
   echo
   echo "## $f"
   cat "$out/eval/$f/eval.md"

@@ -13,7 +13,8 @@ tograsp_test(render SOURCES render/test_render.cpp)
 tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp)
 tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp nets/test_tog.cpp
                            nets/test_release_models.cpp nets/test_seg.cpp DEPS tograsp::geometry)
-target_compile_definitions(test_nets PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(test_nets PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+                                            TOGRASP_CONFIGS="${PROJECT_SOURCE_DIR}/configs")
 # The release models' files against models/SHA256SUMS and MODELS.md (skipped without models).
 add_test(NAME release_model_sums COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release/sums.sh
                                          ${PROJECT_SOURCE_DIR}/models)

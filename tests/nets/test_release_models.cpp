@@ -6,6 +6,7 @@
 
 #include "test_helpers.hpp"
 #include "tograsp/core/rng.hpp"
+#include "tograsp/grasp/gripper.hpp"
 #include "tograsp/nets/hops_predict.hpp"
 #include "tograsp/nets/seg.hpp"
 #include "tograsp/nets/tog.hpp"
@@ -23,7 +24,8 @@ TEST(ReleaseModels, TogModelsLoadWithTheirKinds) {
   int loaded = 0;
   for (const auto& [name, kind] :
        {std::pair{"togt", nets::TogKind::kTask}, std::pair{"togt-truth", nets::TogKind::kTask},
-        std::pair{"togs", nets::TogKind::kStability}}) {
+        std::pair{"togs", nets::TogKind::kStability},
+        std::pair{"togs-robotiq-2f-140", nets::TogKind::kStability}}) {
     if (!fs::exists(kModels / name)) continue;
     const nets::TogModel m(kModels / name);
     EXPECT_EQ(m.kind(), kind) << name;
@@ -31,6 +33,15 @@ TEST(ReleaseModels, TogModelsLoadWithTheirKinds) {
       EXPECT_GE(m.task_index("knife", "cut"), 0);
       EXPECT_GE(m.task_index("bottle", "pour"), 0);
       EXPECT_GE(m.task_index("spoon", "stir"), 0);
+    }
+    if (kind == nets::TogKind::kStability) {
+      // Each TOG-S is for the gripper its folder names (togs: the builtin Franka Hand).
+      const std::string folder = name;
+      const auto gripper = grasp::Gripper::load(
+          folder == "togs" ? fs::path()
+                           : fs::path(TOGRASP_CONFIGS) / ("gripper-" + folder.substr(5) + ".yaml"));
+      EXPECT_EQ(gripper.folder("togs"), folder);
+      EXPECT_NO_THROW(gripper.check_same(m.gripper(), name));
     }
     ++loaded;
   }
@@ -61,6 +72,8 @@ TEST(ReleaseModels, HopsAndSegmentationLoad) {
   if (fs::exists(kModels / "seg")) {
     const nets::SegModel seg(kModels / "seg");
     EXPECT_GT(seg.classes().size(), 2u);
+    // The shipped segmentation tells the ends apart (mine --image-ends needs it).
+    EXPECT_EQ(seg.classes().back(), nets::tip_class("spoon"));
   }
 }
 
