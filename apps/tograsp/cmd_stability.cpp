@@ -112,7 +112,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   std::vector<std::string> files;
   for (const auto& id : ids) files.push_back(id + ".jsonl");
   core::write_part(out, "stability-label", shard.index, shard.count, ctx.shard_identity(cmd),
-                   all_ids, ids, files, {}, {settings, summary});
+                   all_ids, ids, files, {"gripper.json"}, {settings, summary});
   return md;
 }
 
