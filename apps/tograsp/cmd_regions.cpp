@@ -14,6 +14,7 @@
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/mine/distribution.hpp"
 #include "tograsp/nets/tog_data.hpp"
+#include "tograsp/robot/select.hpp"
 
 namespace tograsp::cli {
 
@@ -52,13 +53,8 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
     mesh = geometry::load_mesh(a.object);
     grid = geometry::voxelize_solid(mesh, geometry::fit_frame(geometry::bounds(mesh)));
   }
-  const auto gripper = grasp::Gripper::load(a.gripper);
-  const fs::path togs_dir = fs::path(a.models) / gripper.folder("togs");
-  const nets::TogModel togt(fs::path(a.models) / "togt"), togs(togs_dir);
-  if (togt.kind() != nets::TogKind::kTask || togs.kind() != nets::TogKind::kStability)
-    throw InputError(a.models, "togt/, " + gripper.folder("togs") + "/",
-                     "a TOG-T and a TOG-S model");
-  gripper.check_same(togs.gripper(), togs_dir.string());
+  const auto models = robot::load_tog_models(a.models, grasp::Gripper::load(a.gripper));
+  const nets::TogModel &togt = *models.togt, &togs = *models.togs;
   const int task = togt.task_index(category, a.task);
   const auto suit = nets::face_scores(togt, mesh, grid, task, a.rolls);
   const auto stable = nets::face_scores(togs, mesh, grid, -1, a.rolls);

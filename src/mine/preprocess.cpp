@@ -145,16 +145,15 @@ Detection detection_from_probabilities(const std::vector<cv::Mat>& probabilities
     label.setTo(static_cast<int>(c), p[c] > best);
     best = cv::max(best, p[c]);
   }
-  std::vector<int> kind(classes.size(), -1);    // -1 background, 0 hand, 1 object
-  std::vector<int> tip_of(classes.size(), -1);  // a category class's tip class
-  for (std::size_t c = 0; c < classes.size(); ++c) {
-    if (classes[c] == "hand") kind[c] = 0;
-    for (const auto& k : categories) {
-      if (classes[c] == k || classes[c] == nets::tip_class(k)) kind[c] = 1;
-      if (classes[c] != k) continue;
-      const auto t = std::find(classes.begin(), classes.end(), nets::tip_class(k));
-      if (t != classes.end()) tip_of[c] = static_cast<int>(t - classes.begin());
-    }
+  std::vector<int> kind(classes.size(), -1);  // -1 background, 0 hand, 1 object
+  const int hand_class = nets::class_index(classes, "hand");
+  if (hand_class >= 0) kind[hand_class] = 0;
+  std::vector<std::pair<int, int>> halves;  // per category present: its class, its tip class
+  for (const auto& k : categories) {
+    const int base = nets::class_index(classes, k),
+              tip = nets::class_index(classes, nets::tip_class(k));
+    if (tip >= 0) kind[tip] = 1;
+    if (base >= 0) kind[base] = 1, halves.push_back({base, tip});
   }
   cv::Mat hand(image_size, CV_8U, cv::Scalar(0)), object = hand.clone();
   for (std::size_t c = 0; c < classes.size(); ++c) {
@@ -176,14 +175,12 @@ Detection detection_from_probabilities(const std::vector<cv::Mat>& probabilities
     double top = -1;
     cv::Mat all_objects = cv::Mat::zeros(image_size, CV_32F), all_tips = all_objects.clone();
     bool tips = false;
-    for (std::size_t c = 0; c < classes.size(); ++c) {
-      if (kind[c] != 1) continue;
-      all_objects += p[c];
-      if (!std::count(categories.begin(), categories.end(), classes[c])) continue;
-      cv::Mat q = p[c];
-      if (tip_of[c] >= 0) q = p[c] + p[tip_of[c]], all_tips += p[tip_of[c]], tips = true;
+    for (const auto& [base, tip] : halves) {
+      cv::Mat q = p[base];
+      if (tip >= 0) q = p[base] + p[tip], all_tips += p[tip], tips = true;
+      all_objects += q;
       const double mass = cv::mean(q, d.object_mask)[0];
-      if (mass > top) top = mass, d.category = classes[c], d.object_score = mass;
+      if (mass > top) top = mass, d.category = classes[base], d.object_score = mass;
     }
     // Which half, whatever the category: a spoon's handle may look like a knife's.
     if (tips) d.tip = all_tips / cv::max(all_objects, 1e-6);

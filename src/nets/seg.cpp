@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
@@ -114,9 +115,8 @@ SegData load_split(const fs::path& data, const std::string& split, int size, int
       for (int c = 0; c < 3; ++c) xp[c * plane + p] = x.data[3 * p + c];
       yp[p] = truth.data[p];
     }
-    const auto it = std::find(classes.begin(), classes.end(), r.value("category", ""));
-    if (it != classes.end() && cv::countNonZero(truth > 1) > 0)
-      d.category[i] = static_cast<int>(it - classes.begin());
+    const int category = class_index(classes, r.value("category", ""));
+    if (category >= 0 && cv::countNonZero(truth > 1) > 0) d.category[i] = category;
   });
   return d;
 }
@@ -159,18 +159,19 @@ std::string tip_class(const std::string& category) {
   return category + "/tip";
 }
 
+int class_index(const std::vector<std::string>& classes, const std::string& name) {
+  const auto it = std::find(classes.begin(), classes.end(), name);
+  return it == classes.end() ? -1 : static_cast<int>(it - classes.begin());
+}
+
 cv::Mat seg_truth(const cv::Mat& mask, const std::string& category,
                   const std::vector<std::string>& classes) {
-  const auto index = [&](const std::string& name) {
-    return static_cast<int>(std::find(classes.begin(), classes.end(), name) - classes.begin());
-  };
-  const int k = static_cast<int>(classes.size()), base = index(category),
-            tip = index(tip_class(category));
-  const int object = base < k ? base : 0;
+  const int object = std::max(0, class_index(classes, category)),
+            tip = class_index(classes, tip_class(category));
   cv::Mat out(mask.size(), CV_8U, cv::Scalar(0));
   out.setTo(1, mask == dataset::kMaskHand);
   out.setTo(object, mask == dataset::kMaskObject);
-  out.setTo(tip < k ? tip : object, mask == dataset::kMaskObjectTip);
+  out.setTo(tip >= 0 ? tip : object, mask == dataset::kMaskObjectTip);
   return out;
 }
 
@@ -368,10 +369,10 @@ SegMetrics evaluate_seg(const SegModel& model, const fs::path& data, const std::
   // Each class's category (a tip class votes for its category) and whether it is a tip class.
   std::vector<int> category_of(k);
   std::vector<bool> tip(k, false);
-  for (int c = 0; c < k; ++c) {
-    category_of[c] = c;
-    for (int b = 2; b < k; ++b)
-      if (classes[c] == tip_class(classes[b])) category_of[c] = b, tip[c] = true;
+  std::iota(category_of.begin(), category_of.end(), 0);
+  for (int b = 2; b < k; ++b) {
+    const int t = class_index(classes, tip_class(classes[b]));
+    if (t >= 0) category_of[t] = b, tip[t] = true;
   }
   const bool has_tips = std::count(tip.begin(), tip.end(), true) > 0;
   SegMetrics m;

@@ -55,6 +55,11 @@ Cloud::Ptr to_cloud(const std::vector<Vector3d>& pts) {
   return c;
 }
 
+// Signed distance of `p` from `plane` (n.x + d = 0), positive on the camera's side.
+double height(const Eigen::Vector4d& plane, const Vector3d& p) {
+  return plane.head<3>().dot(p) + plane[3];
+}
+
 struct Surfaces {
   std::optional<Eigen::Vector4d> table;  // n.x + d = 0, n towards the camera
   std::vector<Eigen::Vector4d> large;    // the other planes wider than any object: walls
@@ -89,9 +94,6 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
   } else {
     sac.setModelType(pcl::SACMODEL_PLANE);
   }
-  const auto height = [](const Eigen::Vector4d& plane, const Eigen::Vector3d& p) {
-    return plane.head<3>().dot(p) + plane[3];
-  };
   std::vector<Eigen::Vector4d> planes;
   std::vector<double> spans;
   Cloud::Ptr rest(new Cloud(*sparse));
@@ -176,9 +178,9 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
         T_camera_tag ? o.tag_box.contains(T_tag_camera * pts[i]) : (!roi || roi->contains(pts[i]));
     if (!in) continue;
     ++s.counts.cropped;
-    bool surface = s.has_table && s.table.head<3>().dot(pts[i]) + s.table[3] < o.min_height;
+    bool surface = s.has_table && height(s.table, pts[i]) < o.min_height;
     for (const auto& wall : surfaces.large)
-      surface = surface || std::abs(wall.head<3>().dot(pts[i]) + wall[3]) < o.plane_threshold;
+      surface = surface || std::abs(height(wall, pts[i])) < o.plane_threshold;
     if (surface) {
       ++s.counts.table;
       continue;

@@ -217,14 +217,20 @@ ObjectGrid object_grid(const Segmentation& seg) {
   return o;
 }
 
+TogModels load_tog_models(const fs::path& models, const grasp::Gripper& gripper) {
+  const std::string togs_name = gripper.folder("togs");
+  auto togt = std::make_shared<const nets::TogModel>(models / "togt");
+  auto togs = std::make_shared<const nets::TogModel>(models / togs_name);
+  if (togt->kind() != nets::TogKind::kTask || togs->kind() != nets::TogKind::kStability)
+    throw InputError(models.string(), "togt/, " + togs_name + "/", "a TOG-T and a TOG-S model");
+  gripper.check_same(togs->gripper(), (models / togs_name).string());
+  return {togt, togs};
+}
+
 Scorer tog_scorer(const fs::path& models, const std::string& category, const std::string& task,
                   const grasp::Gripper& gripper) {
-  auto togt = std::make_shared<nets::TogModel>(models / "togt");
-  auto togs = std::make_shared<nets::TogModel>(models / gripper.folder("togs"));
-  if (togt->kind() != nets::TogKind::kTask || togs->kind() != nets::TogKind::kStability)
-    throw InputError(models.string(), "togt/, " + gripper.folder("togs") + "/",
-                     "a TOG-T and a TOG-S model");
-  gripper.check_same(togs->gripper(), (models / gripper.folder("togs")).string());
+  const TogModels m = load_tog_models(models, gripper);
+  const auto togt = m.togt, togs = m.togs;
   const int t = togt->task_index(category, task);
   return [togt, togs, t](const geometry::VoxelGrid& grid,
                          const std::vector<grasp::SurfaceGrasp>& grasps, std::vector<float>& task,

@@ -39,6 +39,8 @@ struct SegTrainSummary {
 std::vector<std::string> seg_classes(const std::vector<std::string>& categories);
 // "<category>/tip".
 std::string tip_class(const std::string& category);
+// The index of `name` in `classes`, -1 when it is not one of them.
+int class_index(const std::vector<std::string>& classes, const std::string& name);
 
 // The class map (CV_8U, indices into `classes`) of a synthetic mask (dataset::Sample::mask) of an
 // object of `category`; its tip half is the category's class when `classes` has no tip class.

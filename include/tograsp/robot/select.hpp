@@ -13,6 +13,10 @@
 #include "tograsp/grasp/gripper.hpp"
 #include "tograsp/robot/segment.hpp"
 
+namespace tograsp::nets {
+class TogModel;
+}
+
 namespace tograsp::robot {
 
 // Where the robot is and what it can reach (configs/robot.yaml). Without a file: the base is
@@ -72,6 +76,14 @@ using Scorer = std::function<void(const geometry::VoxelGrid& grid,
 // offset, the roll the thumb's side), the best over both rolls at palm offsets -2, 0, 2 cm. Throws
 // InputError for missing models, a task the category does not have, or a TOG-S
 // (<models>/togs, or togs-<name> for another gripper: Gripper::folder) made for another gripper.
+// <models>/togt and the TOG-S of `gripper` (<models>/togs, or togs-<name>: Gripper::folder).
+// Throws InputError for missing models, models of the wrong kinds, or a TOG-S made for another
+// gripper.
+struct TogModels {
+  std::shared_ptr<const nets::TogModel> togt, togs;
+};
+TogModels load_tog_models(const std::filesystem::path& models, const grasp::Gripper& gripper);
+
 Scorer tog_scorer(const std::filesystem::path& models, const std::string& category,
                   const std::string& task,
                   const grasp::Gripper& gripper = grasp::Gripper::builtin());
