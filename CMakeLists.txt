@@ -58,6 +58,7 @@ if(TOGRASP_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+  add_subdirectory(fuzz)
 endif()
 
 if(TOGRASP_BUILD_BENCH)

@@ -2,7 +2,7 @@
 # ../shared/data is.
 function(tograsp_bench name)
   add_executable(${name} ${name}.cpp)
-  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_link_libraries(${name} PRIVATE tograsp_flags)
   target_compile_definitions(${name} PRIVATE TOGRASP_SHARED_DATA="${TOGRASP_SHARED_DATA}")
   target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
 endfunction()

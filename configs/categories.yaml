@@ -2,6 +2,7 @@
 # Every canonical frame has its origin at the centre of the object's axis-aligned bounding box.
 # `length` is the range of the longest extent in metres; imports outside half its minimum or
 # twice its maximum are refused as a probable unit mistake (use --scale).
+# `metal` (optional) lists the parts synthetic images render as bare metal, grey.
 categories:
   bottle:
     frame: "z: symmetry axis, bottom to cap; x, y: any pair completing a right-handed frame"
@@ -14,6 +15,7 @@ categories:
     symmetry: {type: reflection, axis: z}
     length: [0.18, 0.36]
     parts: [handle, bolster, blade_edge, blade_spine]
+    metal: [blade_edge, blade_spine]
     tasks: [cut, handover]
   spoon:
     frame: "x: handle to bowl; z: the side the bowl opens to; y: z cross x (mirror plane y = 0)"

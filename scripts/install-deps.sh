@@ -4,6 +4,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
+  clang libclang-rt-14-dev # sanitizer and libFuzzer builds (scripts/sanitize.sh, scripts/fuzz.sh)
   libeigen3-dev            # poses, linear algebra
   libyaml-cpp-dev          # configs
   nlohmann-json3-dev       # metadata, settings

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -72,17 +73,34 @@ void check_pcd_header(const fs::path& file) {
   const std::string where = file.string();
   const std::string head = read_head(file, kMaxHeaderBytes);
   std::size_t end = 0;
+  // PCL's reader crashes on headers it half understands (a mangled VERSION line): only the
+  // v0.7 keys, each once and in the specification's order, reach it.
+  static const std::vector<std::string> kOrder = {"VERSION", "FIELDS", "SIZE",   "TYPE",
+                                                  "COUNT",   "WIDTH",  "HEIGHT", "VIEWPOINT",
+                                                  "POINTS",  "DATA"};
   std::map<std::string, std::vector<std::string>> keys;
+  std::size_t next = 0;
   for (const auto& line : header_lines(head, "DATA", where, &end)) {
     auto w = words(line);
     if (w.empty() || w[0][0] == '#') continue;
-    const std::string key = w[0];
+    const auto it =
+        std::find(kOrder.begin() + static_cast<std::ptrdiff_t>(next), kOrder.end(), w[0]);
+    if (it == kOrder.end())
+      throw InputError(where, "header line '" + w[0] + "'",
+                       "the PCD v0.7 keys, in order: VERSION, FIELDS, SIZE, TYPE, COUNT, WIDTH, "
+                       "HEIGHT, VIEWPOINT, POINTS, DATA");
+    next = static_cast<std::size_t>(it - kOrder.begin()) + 1;
     w.erase(w.begin());
-    keys[key] = w;
+    keys[*it] = w;
   }
-  for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
+  for (const char* key : {"VERSION", "FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
     if (!keys.count(key))
       throw InputError(where, "header", std::string("a PCD header with a ") + key + " line");
+  if (keys["VERSION"] != std::vector<std::string>{"0.7"} &&
+      keys["VERSION"] != std::vector<std::string>{".7"})
+    throw InputError(where, "VERSION", "0.7");
+  if (keys.count("VIEWPOINT") && keys["VIEWPOINT"].size() != 7)
+    throw InputError(where, "VIEWPOINT", "7 numbers (translation, then a quaternion)");
   const auto& fields = keys["FIELDS"];
   const auto& sizes = keys["SIZE"];
   std::vector<std::string> counts =
@@ -93,6 +111,14 @@ void check_pcd_header(const fs::path& file) {
   std::uint64_t point_bytes = 0, values = 0;
   for (std::size_t i = 0; i < fields.size(); ++i) {
     const std::uint64_t size = parse_count(sizes[i], 8, where, "SIZE of " + fields[i]);
+    const std::string& type = keys["TYPE"][i];
+    const bool known =
+        (type == "F" && (size == 4 || size == 8)) ||
+        ((type == "I" || type == "U") && (size == 1 || size == 2 || size == 4 || size == 8));
+    if (!known)
+      throw InputError(
+          where, "TYPE / SIZE of " + fields[i],
+          "F of 4 or 8 bytes, or I / U of 1, 2, 4 or 8 (not " + type + " of " + sizes[i] + ")");
     const std::uint64_t count = parse_count(counts[i], 1 << 16, where, "COUNT of " + fields[i]);
     point_bytes += size * count, values += count;
   }

@@ -147,6 +147,9 @@ std::vector<GraspSet> load_grasp_sets(const objects::Library& lib,
     if (set.grasps.empty()) continue;
     set.mesh = lib.load(*it).mesh;
     set.main_axis = geometry::main_axis(cat.symmetry);
+    for (const auto& part : set.mesh.part_names) {
+      set.metal.push_back(std::count(cat.metal.begin(), cat.metal.end(), part) > 0);
+    }
     out.push_back(std::move(set));
   }
   if (out.empty()) throw InputError(grasps_dir.string(), "", "at least one object with grasps");
@@ -263,8 +266,11 @@ struct SampleGenerator::Impl {
     s.fx = cam.fx, s.fy = cam.fy, s.cx = cam.cx, s.cy = cam.cy;
     // Domain randomisation: colours, texture, skin tone, lights, background.
     render::Appearance look;
+    const float steel = static_cast<float>(rng.uniform(0.35, 0.85));
     for (std::size_t p = 0; p < std::max<std::size_t>(1, set.mesh.part_names.size()); ++p) {
-      look.part_colours.push_back(random_colour(rng));
+      look.part_colours.push_back(p < set.metal.size() && set.metal[p]
+                                      ? Vector3f::Constant(steel) + random_colour(rng) * 0.06f
+                                      : random_colour(rng));
     }
     look.texture = static_cast<float>(rng.uniform(0.0, 0.35));
     look.texture_seed = rng.next_u64();

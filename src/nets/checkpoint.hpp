@@ -1,10 +1,15 @@
 #pragma once
 // Checkpoint bookkeeping shared by the trainers of the nets module (not installed).
+#include <torch/serialize.h>
+
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
+
+#include "tograsp/core/error.hpp"
 
 namespace tograsp::nets {
 
@@ -30,5 +35,16 @@ void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ck
                std::vector<double>& val,
                const std::function<void(const std::filesystem::path&)>& save_weights,
                const std::function<void(const std::filesystem::path&)>& save_optimizer);
+
+// torch::save through a stream: the archive inside is named "archive", not after the temporary
+// file, so that equal weights make equal bytes (a resumed run's checkpoint = an uninterrupted
+// run's). Throws IoError when the file cannot be written.
+template <class T>
+void save_torch(const T& value, const std::filesystem::path& file) {
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  torch::save(value, out);
+  out.close();
+  if (!out) throw core::IoError(file.string() + ": cannot write");
+}
 
 }  // namespace tograsp::nets

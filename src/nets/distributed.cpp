@@ -3,11 +3,14 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdlib>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/rng.hpp"
 
 namespace tograsp::nets {
 
@@ -63,6 +66,11 @@ std::vector<std::pair<std::size_t, std::size_t>> DistOptions::shares(std::size_t
 std::mutex& init_mutex() {
   static std::mutex m;
   return m;
+}
+
+void seed_epoch(std::uint64_t seed, const std::string& stage, int epoch, int rank) {
+  torch::manual_seed(
+      core::Rng(seed).derive(fmt::format("{}/torch/{}/{}", stage, epoch, rank)).next_u64());
 }
 
 void DistOptions::check() const {

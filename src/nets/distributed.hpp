@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <utility>
 
 #include "tograsp/nets/distributed.hpp"
@@ -23,6 +24,10 @@ Net seeded(std::uint64_t seed, Args&&... args) {
   torch::manual_seed(seed);
   return Net(std::forward<Args>(args)...);
 }
+
+// LibTorch's global generator (dropout layers, voxel dropout) seeded from the run's seed, the
+// stage, the epoch and the rank: a run resumed at an epoch draws what the uninterrupted run drew.
+void seed_epoch(std::uint64_t seed, const std::string& stage, int epoch, int rank);
 
 class ProcessGroup {
  public:

@@ -297,6 +297,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     for (auto& group : adam.param_groups())
       static_cast<torch::optim::AdamOptions&>(group.options()).lr(rate);
     const auto t0 = std::chrono::steady_clock::now();
+    seed_epoch(o.seed, "hops", epoch, o.dist.rank);
     const double train_loss = run(train, epoch, true, &samples, nullptr);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary.epochs_run++;
@@ -319,8 +320,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     }
     log += entry.dump() + "\n";
     save_checkpoint(ckpt, net, categories, epoch);
-    core::write_atomic_with(opt_file,
-                            [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
+    core::write_atomic_with(opt_file, [&](const fs::path& tmp) { save_torch(adam, tmp); });
     core::write_file_atomic(log_file, log);
     core::write_curves_png(o.out / "training.png", train_curve, val_curve);
     spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f} ({})", epoch, train_loss,

@@ -239,6 +239,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   for (int epoch = start; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
+    seed_epoch(o.seed, "seg", epoch, o.dist.rank);
     // The epoch's order and augmentation from its own generator, the same on every rank.
     auto gen = at::make_generator<at::CPUGeneratorImpl>(
         core::stable_hash("seg/epoch/" + std::to_string(epoch)) ^ o.seed);
@@ -287,9 +288,8 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     }
     end_epoch(
         o.out, ckpt, opt_file, seg_meta(o.input_size, o.width, classes, epoch), epoch, train_loss,
-        val_loss, log, train_curve, val_curve,
-        [&](const fs::path& tmp) { torch::save(net, tmp.string()); },
-        [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
+        val_loss, log, train_curve, val_curve, [&](const fs::path& tmp) { save_torch(net, tmp); },
+        [&](const fs::path& tmp) { save_torch(adam, tmp); });
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

@@ -230,6 +230,7 @@ TogTrainSummary train_tog(
   for (int epoch = start; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
+    seed_epoch(o.seed, "tog", epoch, o.dist.rank);
     // The same order on every rank, from the seed alone (not LibTorch's global generator).
     core::Rng rng = core::Rng(o.seed).derive("tog/epoch/" + std::to_string(epoch));
     const std::vector<int64_t> order = grouped_order(train, o.grasps_per_object, rng);
@@ -266,8 +267,8 @@ TogTrainSummary train_tog(
     meta["epoch"] = epoch;
     end_epoch(
         o.out, ckpt, opt_file, meta, epoch, train_loss, val_loss, log, train_curve, val_curve,
-        [&](const fs::path& tmp) { torch::save(net, tmp.string()); },
-        [&](const fs::path& tmp) { torch::save(adam, tmp.string()); });
+        [&](const fs::path& tmp) { save_torch(net, tmp); },
+        [&](const fs::path& tmp) { save_torch(adam, tmp); });
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? seen / seconds : 0;

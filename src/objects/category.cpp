@@ -31,7 +31,7 @@ CategoryRegistry CategoryRegistry::from_config(const core::Config& config) {
   CategoryRegistry reg;
   for (const std::string& name : all.keys()) {
     const core::Config c = all.section(name);
-    c.check_keys({"frame", "symmetry", "length", "parts", "tasks"});
+    c.check_keys({"frame", "symmetry", "length", "parts", "metal", "tasks"});
     Category cat;
     cat.name = name;
     cat.frame = c.get<std::string>("frame");
@@ -48,6 +48,8 @@ CategoryRegistry CategoryRegistry::from_config(const core::Config& config) {
     cat.parts = c.get<std::vector<std::string>>("parts");
     cat.tasks = c.get<std::vector<std::string>>("tasks");
     if (cat.parts.empty()) throw InputError(c.where("parts"), "", "at least one part");
+    cat.metal = c.get_or<std::vector<std::string>>("metal", {});
+    for (const auto& part : cat.metal) cat.part_index(part, c.where("metal"));
     if (cat.tasks.empty()) throw InputError(c.where("tasks"), "", "at least one task");
     reg.categories_.push_back(std::move(cat));
   }

@@ -146,7 +146,8 @@ TEST(Declared, PlySizesAgainstTheFileAndTheCap) {
 
 TEST(Declared, PcdFieldsCountsAndCompressedBlock) {
   TempDir tmp;
-  const std::string fields = "FIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n";
+  const std::string fields =
+      "VERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F U\nCOUNT 1 1 1 1\n";
   write_file_atomic(tmp / "ok.pcd",
                     fields + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" + std::string(32, 'x'));
   EXPECT_EQ(refusal([&] { check_pcd_header(tmp / "ok.pcd"); }), "");
@@ -155,7 +156,7 @@ TEST(Declared, PcdFieldsCountsAndCompressedBlock) {
   EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "short.pcd"); }),
                        "at least 32 bytes after the header, the file has 31"));
   write_file_atomic(tmp / "count.pcd",
-                    "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1\nWIDTH 1\n"
+                    "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1\nWIDTH 1\n"
                     "HEIGHT 1\nPOINTS 1\nDATA ascii\n0 0\n");
   EXPECT_TRUE(
       contains(refusal([&] { check_pcd_header(tmp / "count.pcd"); }), "one entry per field"));
@@ -172,6 +173,24 @@ TEST(Declared, PcdFieldsCountsAndCompressedBlock) {
                                           std::string(16, 'x'));
   EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "kind.pcd"); }),
                        "ascii, binary or binary_compressed, not 'binary_xz'"));
+  // Headers PCL's reader half understands, and crashes on (found by fuzz/: a mangled VERSION).
+  const std::string rest =
+      fields.substr(12) + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n" + std::string(32, 'x');
+  write_file_atomic(tmp / "version.pcd", "VE\rRSION 0.7\n" + rest);
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "version.pcd"); }),
+                       "header line 'VE': expected the PCD v0.7 keys, in order"));
+  write_file_atomic(tmp / "old.pcd", "VERSION 0.5\n" + rest);
+  EXPECT_TRUE(
+      contains(refusal([&] { check_pcd_header(tmp / "old.pcd"); }), "VERSION: expected 0.7"));
+  write_file_atomic(tmp / "order.pcd", "VERSION 0.7\nSIZE 4 4 4 4\nFIELDS x y z rgb\n" +
+                                           rest.substr(rest.find("TYPE")));
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "order.pcd"); }),
+                       "header line 'FIELDS': expected the PCD v0.7 keys, in order"));
+  std::string odd = "VERSION 0.7\n" + rest;
+  odd.replace(odd.find("TYPE F F F U"), 12, "TYPE F F F X");
+  write_file_atomic(tmp / "type.pcd", odd);
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "type.pcd"); }),
+                       "TYPE / SIZE of rgb: expected F of 4 or 8 bytes, or I / U of 1, 2, 4 or 8"));
 }
 
 TEST(Declared, StlTriangleCountMatchesTheFile) {

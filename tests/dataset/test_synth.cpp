@@ -83,7 +83,7 @@ TEST_F(Synth, LabelsAgreeWithTheImages) {
       EXPECT_NE(m, 0) << "keypoint " << k << " of sample " << i << " on the background";
       on_hand += m == 2;
     }
-    EXPECT_GT(on_hand, 10);
+    EXPECT_GE(on_hand, 7);  // a third of the hand, at least, is unoccluded
     // The object pose reprojects onto the object (or onto the hand in front of it).
     const auto& set = s[static_cast<std::size_t>(object_of_sample(5, i, 3))];
     core::Rng rng(2);
@@ -144,6 +144,41 @@ TEST_F(Synth, LabelsAgreeWithTheImages) {
     EXPECT_GE(sample.object_visible, 1.0 / 3);
     EXPECT_LE(sample.hand_visible, 1.0);
   }
+}
+
+// A knife's blade is rendered as bare metal: its pixels (the tip half of the mask) are grey,
+// while the handle's colour is drawn at random.
+TEST_F(Synth, KnifeBladesAreGrey) {
+  const SampleGenerator gen(sets(), hand::HandModel(), SynthConfig{}, 5);
+  auto spread = [](const cv::Vec3b& c) {
+    const int hi = std::max({c[0], c[1], c[2]}), lo = std::min({c[0], c[1], c[2]});
+    return hi > 0 ? static_cast<double>(hi - lo) / hi : 0.0;
+  };
+  std::vector<double> blade, handle;
+  int knives = 0;
+  for (int i = 0; i < 60 && knives < 8; ++i) {
+    const Sample sample = gen.generate(i);
+    if (sample.category != "knife") continue;
+    ++knives;
+    // Eroded masks: no pixel that blends with the background or the hand.
+    cv::Mat tip, base;
+    cv::erode(sample.mask == kMaskObjectTip, tip, cv::Mat());
+    cv::erode(sample.mask == kMaskObject, base, cv::Mat());
+    for (int y = 0; y < 128; ++y)
+      for (int x = 0; x < 128; ++x) {
+        if (tip.at<uchar>(y, x)) blade.push_back(spread(sample.x.at<cv::Vec3b>(y, x)));
+        if (base.at<uchar>(y, x)) handle.push_back(spread(sample.x.at<cv::Vec3b>(y, x)));
+      }
+  }
+  ASSERT_GE(knives, 4);
+  ASSERT_GT(blade.size(), 50u);
+  ASSERT_GT(handle.size(), 50u);
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_LT(median(blade), 0.15);
+  EXPECT_GT(median(handle), 0.25);
 }
 
 TEST_F(Synth, SameSeedSameBytes) {

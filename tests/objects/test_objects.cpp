@@ -37,6 +37,8 @@ TEST(Categories, BuiltinHasThePapersCategoriesAndTasks) {
   EXPECT_THROW(reg().get("cup"), core::InputError);
   EXPECT_EQ(knife.part_index("blade_edge", "t"), 2);
   EXPECT_THROW(knife.part_index("bowl", "t"), core::InputError);
+  EXPECT_EQ(knife.metal, (std::vector<std::string>{"blade_edge", "blade_spine"}));
+  EXPECT_TRUE(reg().get("spoon").metal.empty());
 }
 
 TEST(Categories, BadFilesAreRefusedWithTheKey) {
@@ -60,6 +62,8 @@ TEST(Categories, BadFilesAreRefusedWithTheKey) {
   no_tasks.replace(no_tasks.find("[drink]"), 7, "[]");
   EXPECT_THROW(parse(no_tasks), core::InputError);
   EXPECT_THROW(parse("categories: {}\n"), core::InputError);
+  EXPECT_EQ(parse(ok + "    metal: [body]\n").get("cup").metal.size(), 1u);
+  EXPECT_THROW(parse(ok + "    metal: [handle]\n"), core::InputError);
 }
 
 class Generators : public ::testing::TestWithParam<std::string> {};

@@ -58,7 +58,8 @@ struct GraspSet {
   geometry::Mesh mesh;
   std::string rule;
   std::vector<grasp::HumanGrasp> grasps;
-  int main_axis = 2;  // of the category's symmetry (geometry::main_axis)
+  int main_axis = 2;        // of the category's symmetry (geometry::main_axis)
+  std::vector<bool> metal;  // per part of `mesh`: the category lists it as metal
 };
 
 // The objects of `lib` that have grasps under `grasps_dir` (<category>/<id>.jsonl files).

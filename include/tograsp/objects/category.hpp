@@ -15,6 +15,9 @@ struct Category {
   geometry::Symmetry symmetry;
   double min_length = 0, max_length = 0;  // metres, longest extent
   std::vector<std::string> parts;
+  // Parts made of bare metal in nearly every real object (a knife's blade): rendered grey, so
+  // that images tell them apart by what they look like and not only by their shape.
+  std::vector<std::string> metal;
   std::vector<std::string> tasks;
 
   // Index of `part` in parts, or throws InputError naming `where`.

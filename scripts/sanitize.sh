@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The suite under sanitizers (scripts/test.sh runs this after the normal suite):
+#  1. clang with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer's coverage, so that
+#     one build serves both): every unit test, the CLI harness and the fuzz corpora, then each
+#     fuzz target for ${TOGRASP_FUZZ_SECONDS:-20} s (scripts/fuzz.sh).
+#  2. ThreadSanitizer (gcc): the tests of the worker pool and of the dataset reader's prefetch
+#     thread (test_core, test_dataset).
+# Build trees: ${TOGRASP_BUILD_DIR:-build}-asan and -tsan, made afresh each time.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+base=${TOGRASP_BUILD_DIR:-build}
+jobs=$(nproc)
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+SECONDS=0
+
+asan=$base-asan
+CC=clang CXX=clang++ cmake -S . -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DTOGRASP_SANITIZE=address,undefined -DTOGRASP_FUZZ=ON -DTOGRASP_BUILD_BENCH=OFF >/dev/null
+cmake --build "$asan" --parallel "$jobs"
+echo "sanitize: ASan + UBSan build ${SECONDS} s"
+ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
+  ctest --test-dir "$asan" --output-on-failure --parallel "$jobs" --timeout 1800
+echo "sanitize: ASan + UBSan suite done at ${SECONDS} s"
+TOGRASP_FUZZ_BUILD_DIR=$asan scripts/fuzz.sh "${TOGRASP_FUZZ_SECONDS:-20}"
+echo "sanitize: fuzzing done at ${SECONDS} s"
+
+tsan=$base-tsan
+cmake -S . -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTOGRASP_SANITIZE=thread \
+  -DTOGRASP_BUILD_BENCH=OFF >/dev/null
+cmake --build "$tsan" --parallel "$jobs" --target test_core test_dataset
+for t in test_core test_dataset; do
+  TOGRASP_DATA=${TOGRASP_DATA:-$PWD/../shared/data} TSAN_OPTIONS=halt_on_error=1 \
+    "$tsan/tests/$t" --gtest_brief=1
+done
+echo "sanitize: TSan done at ${SECONDS} s"
