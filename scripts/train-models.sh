@@ -25,7 +25,9 @@ ACTIVITY=${TOGRASP_ACTIVITY:-5000}          # activity images (test-split object
 ACTIVITY_VAL=${TOGRASP_ACTIVITY_VAL:-3000}  # activity images of val-split objects (mining's tuning)
 HOPS_EPOCHS=${TOGRASP_HOPS_EPOCHS:-10}
 SEG_EPOCHS=${TOGRASP_SEG_EPOCHS:-6}
-SEG_LIMIT=${TOGRASP_SEG_LIMIT:-20000}       # synthetic samples the segmentation trains on
+SEG_SYNTH=${TOGRASP_SEG_SYNTH:-25000}       # the segmentation's synthetic images ...
+SEG_LIMIT=${TOGRASP_SEG_LIMIT:-20000}       # ... of which it trains on at most this many
+SEG_HANDOVER=${TOGRASP_SEG_HANDOVER:-2}     # handover grasps per train object in those images
 STABILITY=${TOGRASP_STABILITY:-500}         # MuJoCo-labelled candidates per object
 STABILITY_WIDE=${TOGRASP_STABILITY_WIDE:-100}  # the same for the wide gripper, on half the objects
 TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
@@ -36,7 +38,7 @@ mkdir -p "$out/.done"
 lib=$out/lib
 times=$out/times.md
 [[ -f $times ]] || printf '| stage | wall (s) |\n|---|---|\n' > "$times"
-stages=(objects grasps-realistic grasps-task synth activity hops seg mine mine-val stability togs
+stages=(objects grasps-realistic grasps-task synth activity hops seg-data seg mine mine-val stability togs
         stability-wide togs-wide togt-mined grasps-truth togt-truth eval)
 n=${#stages[@]}
 i=0
@@ -97,8 +99,24 @@ stage_hops() {
     --position-weight 100 \
     $(resume_if "$out/models/hops/last.pt")
 }
+# The segmentation's images show hands on every part of the train objects (realistic grasps
+# and handover grasps, on the blade, bowl or cap): with hands on handles only it learns "the
+# part beside the hand is the base", and tells no end of a knife held by its blade.
+stage_seg_data() {
+  "$T" "${g[@]}" grasps plan --lib "$lib" --task handover --split train \
+    --per-object "$SEG_HANDOVER" --out "$out/seg-grasps/handover" --resume
+  for f in "$lib"/grasps/realistic/*/*.jsonl; do
+    local c rel
+    c=$(basename "$(dirname "$f")") rel=$c/$(basename "$f")
+    mkdir -p "$out/seg-grasps/mix/$c"
+    cat "$f" > "$out/seg-grasps/mix/$rel"
+    [[ ! -f $out/seg-grasps/handover/$rel ]] || cat "$out/seg-grasps/handover/$rel" >> "$out/seg-grasps/mix/$rel"
+  done
+  "$T" "${g[@]}" synth generate --lib "$lib" --grasps "$out/seg-grasps/mix" --count "$SEG_SYNTH" \
+    --out "$out/synth-seg" --resume
+}
 stage_seg() {
-  "$T" "${g[@]}" seg train --data "$out/synth" --out "$out/models/seg" --epochs "$SEG_EPOCHS" \
+  "$T" "${g[@]}" seg train --data "$out/synth-seg" --out "$out/models/seg" --epochs "$SEG_EPOCHS" \
     --limit "$SEG_LIMIT" \
     $(resume_if "$out/models/seg/seg.pt")
 }
@@ -108,14 +126,15 @@ stage_mine() {
     --models "$out/models" --out "$out/mined" --truth "$out/activity/ground_truth.jsonl" \
     --overlays 250 --resume
 }
-# The validation activity set, mined with and without turning knives end for end (the table
-# that chose mining's --turn-ends default, docs/mining.md).
+# The validation activity set, mined with each way of deciding the ends (the table that chose
+# mining's --image-ends and --turn-ends defaults, docs/mining.md): the image, the hand, neither.
 stage_mine_val() {
   "$T" "${g[@]}" synth generate --lib "$lib" --grasps "$lib/grasps" --activity \
     --activity-split val --count "$ACTIVITY_VAL" --out "$out/activity-val" --resume
-  for ends in knife none; do
+  for ends in "image knife none" "contact none knife" "none none none"; do
+    set -- $ends
     "$T" "${g[@]}" mine --images "$out/activity-val" --labels "$out/activity-val/labels.txt" \
-      --models "$out/models" --out "$out/mined-val-$ends" --turn-ends "$ends" \
+      --models "$out/models" --out "$out/mined-val-$1" --image-ends "$2" --turn-ends "$3" \
       --truth "$out/activity-val/ground_truth.jsonl" --resume
   done
 }
@@ -149,7 +168,7 @@ stage_eval() {
   rm -rf "$out/eval"
   "$T" "${g[@]}" hops eval --model release="$out/models/hops" --data "$out/synth" \
     --out "$out/eval/hops"
-  "$T" "${g[@]}" seg eval --model "$out/models/seg" --data "$out/synth" --out "$out/eval/seg"
+  "$T" "${g[@]}" seg eval --model "$out/models/seg" --data "$out/synth-seg" --out "$out/eval/seg"
   "$T" "${g[@]}" togs eval --model "$out/models/togs" --lib "$lib" --out "$out/eval/togs"
   "$T" "${g[@]}" togs eval --model "$out/models/togs-robotiq-2f-140" --lib "$lib" \
     --gripper "$wide" --out "$out/eval/togs-robotiq-2f-140"
@@ -164,6 +183,7 @@ run grasps-task stage_task
 run synth stage_synth
 run activity stage_activity
 run hops stage_hops
+run seg-data stage_seg_data
 run seg stage_seg
 run mine stage_mine
 run mine-val stage_mine_val

@@ -88,7 +88,7 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->add_option("--max-offset", a.options.max_offset,
                 "Reject palms farther than this from the retrieved mesh (metres)");
   static bool no_contact_depth = false;
-  static std::vector<std::string> turn_ends = {"knife"}, image_ends = {"none"};
+  static std::vector<std::string> turn_ends = {"knife"}, image_ends = {"knife"};
   m->add_flag("--no-contact-depth", no_contact_depth,
               "Keep HOPS's hand depth (default: settle it where the hand touches the mesh)");
   m->add_option("--turn-ends", turn_ends,
@@ -97,7 +97,8 @@ void add_mine_command(CLI::App& app, Context& ctx) {
       ->delimiter(',');
   m->add_option("--image-ends", image_ends,
                 "Categories whose ends the image decides, from the segmentation's tip classes, "
-                "before --turn-ends ('none': no category)")
+                "where the segmentation has tip classes, before --turn-ends ('none': no "
+                "category)")
       ->delimiter(',');
   m->add_option("--overlays", a.options.overlay_every,
                 "An overlay PNG (masks, mesh, hand, outcome) for every n-th image (0: none)");

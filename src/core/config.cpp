@@ -66,7 +66,15 @@ nlohmann::json::json_pointer pointer_for(const std::string& dotted) {
   std::size_t start = 0;
   while (start <= dotted.size() && !dotted.empty()) {
     const std::size_t dot = dotted.find('.', start);
-    ptr += "/" + dotted.substr(start, dot - start);
+    // RFC 6901 escapes: a key may hold '~' or '/' (found by fuzz/).
+    std::string part = dotted.substr(start, dot - start);
+    for (std::size_t i = 0; i < part.size(); ++i) {
+      if (part[i] == '~')
+        part.replace(i, 1, "~0"), ++i;
+      else if (part[i] == '/')
+        part.replace(i, 1, "~1"), ++i;
+    }
+    ptr += "/" + part;
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
@@ -175,7 +183,12 @@ Config Config::section(const std::string& key) const {
 
 std::vector<std::string> Config::keys() const {
   std::vector<std::string> out;
-  for (const auto& kv : node_->yaml) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_->yaml) {
+    // YAML allows a mapping or a list as a key ("? a: b"); a config never has one.
+    if (!kv.first.IsScalar())
+      throw InputError(where(), "a key", "plain text, not a mapping or list");
+    out.push_back(kv.first.Scalar());
+  }
   return out;
 }
 

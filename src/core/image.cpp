@@ -60,17 +60,18 @@ std::pair<std::uint64_t, std::uint64_t> png_dimensions(const std::string& data) 
 
 cv::Mat read_image(const std::filesystem::path& file, int flags) {
   const std::string data = read_file(file, kMaxImageBytes);
+  // PNG and JPEG only, whose headers we check: OpenCV's other decoders (found by fuzz/) take
+  // some bytes for an image of hundreds of megabytes.
   const bool png = data.rfind("\x89PNG", 0) == 0, jpeg = data.rfind("\xFF\xD8", 0) == 0;
-  if (png || jpeg) {
-    const auto [w, h] = png ? png_dimensions(data) : jpeg_dimensions(data);
-    if (w == 0 || h == 0)
-      throw InputError(file.string(), png ? "PNG header" : "JPEG header",
-                       "a readable header with a non-zero width and height");
-    if (w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
-      throw InputError(file.string(), "width x height",
-                       fmt::format("at most {} pixels and {} per side ({} x {} declared)",
-                                   kMaxImagePixels, kMaxImageSide, w, h));
-  }
+  if (!png && !jpeg) throw InputError(file.string(), "", "a PNG or JPEG image");
+  const auto [w, h] = png ? png_dimensions(data) : jpeg_dimensions(data);
+  if (w == 0 || h == 0)
+    throw InputError(file.string(), png ? "PNG header" : "JPEG header",
+                     "a readable header with a non-zero width and height");
+  if (w > kMaxImageSide || h > kMaxImageSide || w * h > kMaxImagePixels)
+    throw InputError(file.string(), "width x height",
+                     fmt::format("at most {} pixels and {} per side ({} x {} declared)",
+                                 kMaxImagePixels, kMaxImageSide, w, h));
   cv::Mat image;
   try {
     image = cv::imdecode(

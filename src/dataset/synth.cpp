@@ -1,12 +1,13 @@
 #include "tograsp/dataset/synth.hpp"
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // IMREAD_COLOR
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
 
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/render/hand_instances.hpp"
@@ -190,8 +191,10 @@ struct SampleGenerator::Impl {
         throw InputError(config.backgrounds.string(), "", "a readable folder of background images");
       std::sort(files.begin(), files.end());
       for (const auto& f : files) {
-        cv::Mat img = cv::imread(f.string(), cv::IMREAD_COLOR);
-        if (!img.empty() && img.cols >= 16 && img.rows >= 16) backgrounds.push_back(img);
+        cv::Mat img = core::read_image(f, cv::IMREAD_COLOR);
+        if (img.cols < 16 || img.rows < 16)
+          throw InputError(f.string(), "size", "a background of at least 16 x 16 pixels");
+        backgrounds.push_back(img);
       }
       if (backgrounds.empty()) {
         throw InputError(config.backgrounds.string(), "",

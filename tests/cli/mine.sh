@@ -22,11 +22,16 @@ mkdir -p "$work/models"
 "$tograsp" $q seg train --data "$work/data" --batch 16 --epochs 4 --size 32 --width 8 \
   --out "$work/models/seg"
 ln -s "$work/lib" "$work/models/library"
-python3 -c "import sys; sys.stdout.buffer.write(b'P6 32 32 255\n' + b'\xff' * 32 * 32 * 3)" \
-  > "$work/act/blank.ppm"
+python3 - "$work/act/blank.png" <<'P'
+import struct, sys, zlib
+def chunk(t, d): return struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
+rows = b''.join(b'\0' + b'\xff' * 32 * 3 for _ in range(32))
+open(sys.argv[1], 'wb').write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', struct.pack('>IIBBBBB', 32, 32, 8, 2, 0, 0, 0))
+                              + chunk(b'IDAT', zlib.compress(rows)) + chunk(b'IEND', b''))
+P
 head -c 64 /dev/urandom > "$work/act/corrupt.png"
 cp "$work/act/labels.txt" "$work/labels.txt"
-printf 'blank.ppm 0 pour\ncorrupt.png 0 cut\n' >> "$work/labels.txt"
+printf 'blank.png 0 pour\ncorrupt.png 0 cut\n' >> "$work/labels.txt"
 lines=$(grep -c . "$work/labels.txt")
 
 m="mine --images $work/act --labels $work/labels.txt --models $work/models --fov 50 --chunk 3"
@@ -38,7 +43,7 @@ mined = [json.loads(l) for f in glob.glob(out + "/grasps/*/*.jsonl") for l in op
 rejected = [json.loads(l) for l in open(out + "/rejected.jsonl")]
 images = sorted(r["image"] for r in mined + rejected)
 assert len(images) == lines == len(set(images)), (len(images), lines)
-blank = [r for r in rejected if r["image"] == "blank.ppm"]
+blank = [r for r in rejected if r["image"] == "blank.png"]
 assert blank and blank[0]["rejection"] == "no_hand", blank
 corrupt = [r for r in rejected if r["image"] == "corrupt.png"]
 assert corrupt and corrupt[0]["rejection"] == "unreadable", corrupt

@@ -265,7 +265,11 @@ TEST(Image, ReadImageChecksDeclaredDimensionsBeforeDecoding) {
       contains(refusal([&] { read_image(file("cut.png", encoded(".png").substr(0, 20)), 1); }),
                "PNG header"));
   EXPECT_TRUE(contains(refusal([&] { read_image(file("text.png", "not an image\n"), 1); }),
-                       "an image OpenCV can decode"));
+                       "expected a PNG or JPEG image"));
+  // Other formats are refused before OpenCV sees them (found by fuzz/: 39 bytes that one of its
+  // decoders took for a 440 MB image), even valid ones.
+  EXPECT_TRUE(contains(refusal([&] { read_image(file("x.bmp", encoded(".bmp")), 1); }),
+                       "x.bmp: expected a PNG or JPEG image"));
   EXPECT_TRUE(contains(refusal([&] { read_image(file("empty.png", ""), 1); }), "empty.png"));
   EXPECT_TRUE(contains(refusal([&] { read_image(tmp / "missing.png", 1); }), "missing"));
 }
@@ -324,6 +328,15 @@ TEST(Config, RejectsWrongTypesUnknownKeysAndBadYaml) {
   EXPECT_THROW(Config::parse("a: [1, 2\n", "bad.yaml"), InputError);
   EXPECT_THROW(Config::parse("- 1\n- 2\n", "list.yaml"), InputError);
   EXPECT_THROW(cfg.section("count"), InputError);
+  // A mapping as a key (found by fuzz/): refused, not a yaml-cpp exception.
+  const Config odd = Config::parse("? {a: 1}\n: 2\nsub:\n  ? [x]\n  : 3\n", "odd.yaml");
+  EXPECT_THROW(odd.check_keys({"a"}), InputError);
+  EXPECT_THROW(odd.section("sub").keys(), InputError);
+  // Keys with a JSON pointer's escape characters are recorded as they are.
+  const Config tilde = Config::parse("\"a~b/c\": 4\n", "tilde.yaml");
+  EXPECT_EQ(tilde.get_or<int>("a~b/c", 0), 4);
+  EXPECT_EQ(tilde.get_or<int>("x~y", 5), 5);
+  EXPECT_EQ(tilde.used().dump(), R"({"a~b/c":4,"x~y":5})");
 }
 
 // The message of the InputError `f` throws, or "" if it throws none.

@@ -36,8 +36,11 @@ struct MineOptions {
   std::set<std::string> turn_ends = {"knife"};
   // Categories whose ends the image decides (end_agreement with the segmentation's tip
   // probabilities), where the model has tip classes; before turn_ends, whose contact cost then
-  // only chooses among the turns that agree with the image.
-  std::set<std::string> image_ends;
+  // only chooses among the turns that agree with the image. Knives: with the release
+  // segmentation (metal blades) it put knife handover grasps on the blade 56 % of the time on
+  // the validation activity set instead of 12 %, cut grasps on the handle 73 % instead of 80 %,
+  // and the TOG-T trained on what it mined scores AUC 0.78 instead of 0.62 (docs/mining.md).
+  std::set<std::string> image_ends = {"knife"};
   int overlay_every = 0;  // an overlay PNG for every n-th image (0: none)
   int chunk = 64;         // images per output chunk (the unit of resume and shards)
   int shard_index = 0, shard_count = 1;
