@@ -36,13 +36,15 @@ for t in "${targets[@]}"; do
   cp -n fuzz/corpus/$t/* "$corpus"/
   seeds "$t" | while read -r f; do cp -n "$f" "$corpus/"; done
   log=$out/$t.log
+  stamp=$out/$t/.start
+  touch "$stamp"
   status=0
   ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1 TOGRASP_FUZZ_TARGET=$t \
     "$build/fuzz/tograsp_fuzz" "$corpus" -max_total_time="$seconds" -max_len=65536 -timeout=5 \
     -rss_limit_mb=2048 -malloc_limit_mb=256 -artifact_prefix="$out/$t/" -print_final_stats=1 \
     >"$log" 2>&1 || status=$?
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
-  findings=$(ls "$out/$t" | wc -l)
+  findings=$(find "$out/$t" -type f -newer "$stamp" | wc -l)
   [ "$status" -eq 0 ] || { failed=1; echo "$t: exit $status, see $log" >&2; }
   printf '| %s | %s | %s | %s | %s | %s |\n' "$t" "$seconds" "$runs" \
     "$(( runs / (seconds > 0 ? seconds : 1) ))" "$(ls "$corpus" | wc -l)" "$findings"
