@@ -39,7 +39,8 @@ struct MineOptions {
   // only chooses among the turns that agree with the image. Knives: with the release
   // segmentation (metal blades) it put knife handover grasps on the blade 56 % of the time on
   // the validation activity set instead of 12 %, cut grasps on the handle 73 % instead of 80 %,
-  // and the TOG-T trained on what it mined scores AUC 0.78 instead of 0.62 (docs/mining.md).
+  // and the TOG-T trained on what it mined scores AUC 0.73 instead of 0.63 on the test split
+  // (means of four training runs; docs/mining.md).
   std::set<std::string> image_ends = {"knife"};
   int overlay_every = 0;  // an overlay PNG for every n-th image (0: none)
   int chunk = 64;         // images per output chunk (the unit of resume and shards)
