@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The suite under sanitizers (scripts/test.sh runs this after the normal suite):
+# The suite under sanitizers (docs/testing.md; not yet part of scripts/test.sh):
 #  1. clang with AddressSanitizer + UndefinedBehaviorSanitizer (and libFuzzer's coverage, so that
 #     one build serves both): every unit test, the CLI harness and the fuzz corpora, then each
 #     fuzz target for ${TOGRASP_FUZZ_SECONDS:-20} s (scripts/fuzz.sh).
