@@ -96,8 +96,8 @@ void check_pcd_header(const fs::path& file) {
   for (const char* key : {"VERSION", "FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"})
     if (!keys.count(key))
       throw InputError(where, "header", std::string("a PCD header with a ") + key + " line");
-  if (keys["VERSION"] != std::vector<std::string>{"0.7"} &&
-      keys["VERSION"] != std::vector<std::string>{".7"})
+  const auto& version = keys["VERSION"];
+  if (version.size() != 1 || (version[0] != "0.7" && version[0] != ".7"))
     throw InputError(where, "VERSION", "0.7");
   if (keys.count("VIEWPOINT") && keys["VIEWPOINT"].size() != 7)
     throw InputError(where, "VIEWPOINT", "7 numbers (translation, then a quaternion)");
