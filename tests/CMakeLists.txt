@@ -29,6 +29,10 @@ target_compile_definitions(test_robot PRIVATE TOGRASP_TEST_DATA="${CMAKE_CURRENT
 # PCL's writers (in test_cloud_files.cpp only), to check our readers on every encoding.
 target_include_directories(test_robot SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_link_libraries(test_robot PRIVATE ${PCL_LIBRARIES})
+# The real clouds of ../shared/data through `tograsp grasp` (skipped without them).
+add_test(NAME robot.real_clouds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robot/real_clouds.sh
+                                        $<TARGET_FILE:tograsp> ${TOGRASP_SHARED_DATA})
+set_tests_properties(robot.real_clouds PROPERTIES SKIP_RETURN_CODE 77)
 tograsp_test(eval SOURCES eval/test_eval.cpp DEPS tograsp::objects)
 
 # scripts/slurm on a single-node Slurm this test starts (skipped without Slurm or root).

@@ -12,6 +12,7 @@
 #include "tograsp/core/progress.hpp"
 #include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/robot/report.hpp"
 #include "tograsp/robot/simulate.hpp"
@@ -90,6 +91,7 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   timer.lap("tag");
   robot::SegmentOptions so;
   if (!a.tag_box.empty()) so.tag_box = robot::parse_box(a.tag_box, "--tag-box");
+  so.main_axis = geometry::main_axis(reg.get(category).symmetry);
   const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
   timer.lap("segment");
   // The networks last: every input is checked before the slowest load.

@@ -137,6 +137,18 @@ std::vector<float> point_values(const Selection& s, const std::vector<float>& sc
   return out;
 }
 
+// Small views (a sparse unorganised cloud projected at one point per pixel) are drawn this many
+// times larger, so that pictures are at least about 480 pixels high.
+int enlargement(const View& view) {
+  return std::max(1, 480 / std::max(1, view.camera.height));
+}
+
+cv::Mat enlarged(const cv::Mat& image, int up) {
+  cv::Mat out;
+  cv::resize(image, out, {}, up, up, cv::INTER_NEAREST);
+  return out;
+}
+
 cv::Mat value_panel(const View& view, const Segmentation& seg, const std::vector<float>& v,
                     const std::function<Eigen::Vector3f(double)>& colour,
                     const std::string& title) {
@@ -150,6 +162,7 @@ cv::Mat value_panel(const View& view, const Segmentation& seg, const std::vector
         cv::Vec3b(cv::saturate_cast<uchar>(c.z()), cv::saturate_cast<uchar>(c.y()),
                   cv::saturate_cast<uchar>(c.x()));
   }
+  out = enlarged(out, enlargement(view));
   cv::putText(out, title, {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {0, 0, 0}, 2, cv::LINE_AA);
   return out;
 }
@@ -160,12 +173,17 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
                             const Selection& s, const grasp::Gripper& gripper,
                             const GraspRun& run) {
   fs::create_directories(dir);
-  const auto& cam = view.camera;
   // grasps.png: the segmented object tinted, the tag's axes, the grasps (best drawn last); and
   // beside the view, the object and its grasps enlarged to the view's height.
   cv::Mat base = view.rgb.clone(), tint = view.rgb.clone();
-  for (const int p : seg.pixels) tint.at<cv::Vec3b>(p / cam.width, p % cam.width) = {60, 200, 60};
+  const int w = view.camera.width, up = enlargement(view);
+  for (const int p : seg.pixels) tint.at<cv::Vec3b>(p / w, p % w) = {60, 200, 60};
   cv::addWeighted(base, 0.6, tint, 0.4, 0, base);
+  base = enlarged(base, up);
+  render::Camera cam = view.camera;  // of the enlarged image: pixel c's centre at up c + (up-1)/2
+  cam.fx *= up, cam.fy *= up, cam.cx = cam.cx * up + (up - 1) / 2.0,
+                              cam.cy = cam.cy * up + (up - 1) / 2.0;
+  cam.width *= up, cam.height *= up;
   const auto annotate = [&](cv::Mat& img, const render::Camera& c) {
     if (run.tag) render::draw_axes(img, c, run.tag->T_camera_tag, 0.05);
     render::draw_axes(img, c, seg.T_camera_object, 0.03);
@@ -180,7 +198,7 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
     }
   };
   cv::Rect box;
-  for (const int p : seg.pixels) box |= cv::Rect(p % cam.width, p / cam.width, 1, 1);
+  for (const int p : seg.pixels) box |= cv::Rect(p % w * up, p / w * up, up, up);
   const int side = std::max(box.width, box.height) * 5 / 4 + 40;
   cv::Rect crop(box.x + box.width / 2 - side / 2, box.y + box.height / 2 - side / 2, side, side);
   crop &= cv::Rect(0, 0, cam.width, cam.height);

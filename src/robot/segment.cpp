@@ -68,10 +68,11 @@ struct Surfaces {
 // The plane the object stands on (RANSAC on a 1 cm voxel copy): of the view's large planes (up
 // to three, each >= 10 % of the points), with a tag the one through it (only planes within 10
 // degrees of its face are sought), else the nearest to the camera with things standing on it
-// (at least 10 voxels 1-30 cm above it, on none of the planes). A wall behind the table is large
-// too but farther; the faces of an object scanned alone, or a plane through the side of one,
-// have nothing of their own in front. No table when no plane qualifies. The other planes whose
-// inliers span more than 40 cm are walls and floors, never the object.
+// (at least 10 voxels 1-30 cm above it, on none of the planes, with at least 10 of
+// the plane's voxels 2 cm or more outside their bounding box). A wall behind the table is large too
+// but farther; the faces of an object scanned alone, or a plane through the side of one, have
+// nothing of their own in front, or no more than themselves. No table when no plane qualifies. The
+// other planes whose inliers span more than 40 cm are walls and floors, never the object.
 Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<geometry::Pose>& tag,
                         double threshold) {
   const auto all = to_cloud(pts);
@@ -96,6 +97,7 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
   }
   std::vector<Eigen::Vector4d> planes;
   std::vector<double> spans;
+  std::vector<std::vector<Vector3d>> members;  // each plane's inliers
   Cloud::Ptr rest(new Cloud(*sparse));
   for (int k = 0; k < 3 && rest->size() >= 10; ++k) {
     sac.setInputCloud(rest);
@@ -109,9 +111,12 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
     planes.push_back(plane);
     Eigen::AlignedBox3d box;
     std::vector<bool> used(rest->size(), false);
+    members.emplace_back();
     for (const int i : inliers.indices) {
       used[static_cast<std::size_t>(i)] = true;
-      box.extend((*rest)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>());
+      members.back().push_back(
+          (*rest)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>());
+      box.extend(members.back().back());
     }
     spans.push_back(box.sizes().maxCoeff());
     Cloud::Ptr next(new Cloud);
@@ -128,6 +133,7 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
       continue;
     }
     int standing = 0;
+    Eigen::AlignedBox3d things;
     for (const auto& q : *sparse) {
       const Vector3d p = q.getVector3fMap().cast<double>();
       const double h = height(planes[k], p);
@@ -135,9 +141,14 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
       bool on_a_plane = false;
       for (const auto& other : planes)
         on_a_plane = on_a_plane || std::abs(height(other, p)) < threshold;
-      standing += !on_a_plane;
+      if (!on_a_plane) ++standing, things.extend(p);
     }
-    if (standing >= 10 && (table < 0 || planes[k][3] < planes[table][3]))
+    // A table reaches past what stands on it; the far side of an object scanned alone does not.
+    things.extend(things.min() - Vector3d::Constant(0.02));
+    things.extend(things.max() + Vector3d::Constant(0.02));
+    int beyond = 0;
+    for (const auto& p : members[k]) beyond += !things.contains(p);
+    if (standing >= 10 && beyond >= 10 && (table < 0 || planes[k][3] < planes[table][3]))
       table = static_cast<int>(k);
   }
   for (std::size_t k = 0; k < planes.size(); ++k) {
@@ -268,6 +279,14 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
       if (x.dot(tag_x) < 0) x = -x;
       s.T_camera_object.linear() << x, z.cross(x), z;
     }
+  } else if (!s.has_table && o.main_axis == 2) {
+    Eigen::Matrix3d cov3 = Eigen::Matrix3d::Zero();
+    for (const auto& p : s.points) cov3 += (p - mean) * (p - mean).transpose();
+    Vector3d up = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov3).eigenvectors().col(2);
+    if (up.y() > 0) up = -up;  // the camera's y points down the image
+    const Vector3d toward = (z - z.dot(up) * up).normalized();
+    s.T_camera_object.linear() << toward, up.cross(toward), up;
+    s.T_camera_object.translation() = mean;
   } else {
     s.T_camera_object.linear() << x, z.cross(x), z;
     s.T_camera_object.translation() = mean;

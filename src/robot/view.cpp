@@ -1,9 +1,11 @@
 #include "tograsp/robot/view.hpp"
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/transforms.h>
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
 #include <pcl/io/auto_io.h>
+#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
 #include <fmt/format.h>
@@ -66,8 +68,10 @@ render::Camera fit_camera(const cv::Mat& points, const std::string& where) {
 // A pinhole at the cloud's origin looking along +z whose image holds every point in front of it,
 // with about one point per pixel over the points' angular extent (a finer grid would leave the
 // organised steps holes between neighbours). Needs 95 % of the finite points in front (z > 0).
-render::Camera viewpoint_camera(const pcl::PointCloud<pcl::PointXYZ>& xyz,
-                                const std::string& where) {
+// `visible`: the share of them expected to be seen (an object scan hides its far side);
+// `margin`: the image's border beyond the points, as a share of their extent.
+render::Camera viewpoint_camera(const pcl::PointCloud<pcl::PointXYZ>& xyz, const std::string& where,
+                                double visible, double margin) {
   double u0 = 1e300, u1 = -1e300, v0 = 1e300, v1 = -1e300;
   std::size_t front = 0, finite = 0;
   for (const auto& p : xyz) {
@@ -84,15 +88,44 @@ render::Camera viewpoint_camera(const pcl::PointCloud<pcl::PointXYZ>& xyz,
                                  "its points in front of it (z > 0; here {} of {}), or "
                                  "--intrinsics for the camera that took it",
                                  front, finite));
-  const double su = std::max(u1 - u0, 1e-3), sv = std::max(v1 - v0, 1e-3);
-  const double f =
-      std::min(std::sqrt(static_cast<double>(front) / (su * sv)), 1600.0 / std::max(su, sv));
+  double su = std::max(u1 - u0, 1e-3), sv = std::max(v1 - v0, 1e-3);
+  const double f = std::min(std::sqrt(visible * static_cast<double>(front) / (su * sv)),
+                            1600.0 / std::max(su, sv) / (1 + 2 * margin));
+  u0 -= margin * su, v0 -= margin * sv, su *= 1 + 2 * margin, sv *= 1 + 2 * margin;
   render::Camera cam;
   cam.fx = cam.fy = f;
   cam.width = static_cast<int>(std::ceil(f * su)) + 3;
   cam.height = static_cast<int>(std::ceil(f * sv)) + 3;
   cam.cx = 1 - f * u0, cam.cy = 1 - f * v0;
   return cam;
+}
+
+// A camera for a scan that surrounds its origin (an object scanned alone, no viewpoint): it
+// looks at the points' centroid along their axis of least spread, the view that shows most of
+// the object, from twice its size plus 20 cm; the image's up is the axis of most spread.
+geometry::Pose scan_viewpoint(const pcl::PointCloud<pcl::PointXYZ>& xyz) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::AlignedBox3d box;
+  int n = 0;
+  for (const auto& p : xyz)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+      mean += p.getVector3fMap().cast<double>(), box.extend(p.getVector3fMap().cast<double>()), ++n;
+  mean /= n;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : xyz)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) {
+      const Eigen::Vector3d q = p.getVector3fMap().cast<double>() - mean;
+      cov += q * q.transpose();
+    }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(cov);
+  Eigen::Vector3d z = pca.eigenvectors().col(0), up = pca.eigenvectors().col(2);
+  if (z.z() < 0) z = -z;  // a fixed sign, so that the same scan gives the same view
+  if (up.z() < 0 && std::abs(up.z()) > 1e-6) up = -up;
+  const Eigen::Vector3d y = -(up - up.dot(z) * z).normalized(), x = y.cross(z);
+  geometry::Pose T = geometry::Pose::Identity();
+  T.linear() << x, y, z;
+  T.translation() = mean - z * (2 * box.sizes().norm() + 0.2);
+  return T;
 }
 
 // Each pixel with a positive, finite depth (CV_64F, metres) back-projected through `camera`.
@@ -157,25 +190,51 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
     core::check_pcd_header(file);
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin = Eigen::Vector4f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
   bool ok = false;
   try {
-    ok = pcl::io::load(file.string(), blob) >= 0;
+    ok = (ext == ".pcd" ? pcl::io::loadPCDFile(file.string(), blob, origin, orientation)
+                        : pcl::io::load(file.string(), blob)) >= 0;
   } catch (const std::exception&) {
     ok = false;
   }
   if (!ok || blob.width * blob.height == 0)
     throw InputError(where, "", "a readable, non-empty PCD or PLY point cloud");
+  const double qn = orientation.coeffs().norm();
+  if (!origin.head<3>().allFinite() || origin.head<3>().norm() > 1e3 || !(std::abs(qn - 1) < 0.01))
+    throw InputError(where, "VIEWPOINT",
+                     "a finite translation within 1 km and a unit quaternion (w x y z)");
   pcl::PointCloud<pcl::PointXYZ> xyz;
   pcl::fromPCLPointCloud2(blob, xyz);
-  int behind = 0, finite = 0;
+  // The header's viewpoint is the sensor's pose in the points' frame: work in the sensor's.
+  geometry::Pose T_input_sensor = geometry::Pose::Identity();
+  T_input_sensor.linear() = orientation.cast<double>().normalized().toRotationMatrix();
+  T_input_sensor.translation() = origin.head<3>().cast<double>();
+  const bool viewpoint = !T_input_sensor.isApprox(geometry::Pose::Identity());
+  if (viewpoint)
+    pcl::transformPointCloud(xyz, xyz, T_input_sensor.inverse().matrix().cast<float>());
+  int behind = 0, front = 0, finite = 0;
   for (const auto& p : xyz)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) ++finite, behind += p.z < 0;
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
+      ++finite, behind += p.z<0, front += p.z> 0;
   if (finite == 0) throw InputError(where, "points", "at least one finite point");
-  const bool gl = behind > finite / 2;
+  const bool scan = blob.height == 1 && !intrinsics && !viewpoint && front < 0.95 * finite &&
+                    behind < 0.95 * finite;
+  const bool gl = !scan && behind > finite / 2;
   if (gl) {
     spdlog::info("{}: most points have z < 0: read as an OpenGL camera frame (x right, y up)",
                  where);
     for (auto& p : xyz) p.y = -p.y, p.z = -p.z;
+  }
+  if (scan) {
+    T_input_sensor = scan_viewpoint(xyz);
+    pcl::transformPointCloud(xyz, xyz, T_input_sensor.inverse().matrix().cast<float>());
+    const Eigen::Vector3d at = T_input_sensor.translation();
+    spdlog::info(
+        "{}: unorganised, no viewpoint, points on every side of the origin: an object scan, seen "
+        "from ({:.2f}, {:.2f}, {:.2f}) m along its thinnest axis",
+        where, at.x(), at.y(), at.z());
   }
   bool has_colour = false;
   for (const auto& f : blob.fields) has_colour |= f.name == "rgb" || f.name == "rgba";
@@ -205,7 +264,9 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
       for (int c = 0; c < pts.cols; ++c)
         v.rgb.at<cv::Vec3b>(r, c) = colour(static_cast<std::size_t>(r) * pts.cols + c);
   } else {
-    const render::Camera cam = intrinsics ? intrinsics->camera : viewpoint_camera(xyz, where);
+    const render::Camera cam =
+        intrinsics ? intrinsics->camera
+                   : viewpoint_camera(xyz, where, scan ? 0.5 : 1.0, scan ? 0.5 : 0.0);
     if (!intrinsics)
       spdlog::info(
           "{}: unorganised, no --intrinsics: projected through a {} x {} pinhole at the "
@@ -227,7 +288,8 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
     }
   }
   if (v.valid_points() == 0) throw InputError(where, "points", "at least one finite point");
-  if (gl) v.T_input_camera.linear() = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  v.T_input_camera = T_input_sensor;
+  if (gl) v.T_input_camera.linear() *= Eigen::Vector3d(1, -1, -1).asDiagonal();
   return v;
 }
 

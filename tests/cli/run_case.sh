@@ -78,6 +78,22 @@ printf '{"format": 1, "stage": ' > "$IN/badpart/parts/mine-0of1.json"
   done; done
 } > "$IN/plane.pcd"
 printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\nnan nan nan\nnan nan nan\nnan nan nan\nnan nan nan\n' > "$IN/nan.pcd"
+sed 's/^VIEWPOINT .*/VIEWPOINT 0 0 0 0 0 0 0/' "$IN/plane.pcd" > "$IN/badviewpoint.pcd"
+# A floor 20 cm below the camera and a wall 1 m in front of it, nothing standing, and the floor
+# alone: unorganised.
+{
+  printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1200\nHEIGHT 1\n'
+  printf 'POINTS 1200\nDATA ascii\n'
+  for a in $(seq 0 29); do for b in $(seq 0 19); do
+    echo "$(( a * 2 - 30 ))e-2 0.2 $(( b * 2 + 60 ))e-2"
+    echo "$(( a * 2 - 30 ))e-2 $(( b * 2 - 20 ))e-2 1.0"
+  done; done
+} > "$IN/wallfloor.pcd"
+{
+  printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 600\nHEIGHT 1\n'
+  printf 'POINTS 600\nDATA ascii\n'
+  grep ' 0.2 ' "$IN/wallfloor.pcd"
+} > "$IN/oneplane.pcd"
 head -c 500 /dev/urandom > "$IN/garbage.pcd"
 # Headers that declare more than their files hold (or than the caps).
 pcdh='VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n'

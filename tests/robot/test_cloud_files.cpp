@@ -96,17 +96,80 @@ TEST(CloudFiles, UnorganisedCloudWithoutIntrinsicsIsSeenFromItsOrigin) {
       EXPECT_LE(std::abs(uv.x() - c), 0.5 + 1e-6);
       EXPECT_LE(std::abs(uv.y() - r), 0.5 + 1e-6);
     }
-  pcl::PointCloud<pcl::PointXYZRGB> around = flat;
-  for (std::size_t i = 0; i < around.size(); i += 2) around[i].z = -around[i].z;
-  ASSERT_EQ(pcl::io::savePCDFileBinary((dir / "around.pcd").string(), around), 0);
+  fs::remove_all(dir);
+}
+
+// Every view point mapped through T_input_camera is a point of the input (to float precision).
+void expect_points_of(const robot::View& v, const pcl::PointCloud<pcl::PointXYZRGB>& input) {
+  int checked = 0;
+  for (int r = 0; r < v.points.rows; ++r)
+    for (int c = 0; c < v.points.cols; ++c) {
+      const auto& q = v.points.at<cv::Vec3f>(r, c);
+      if (!std::isfinite(q[2])) continue;
+      EXPECT_GT(q[2], 0);
+      const Eigen::Vector3d p = v.T_input_camera * Eigen::Vector3d(q[0], q[1], q[2]);
+      double best = 1e9;
+      for (const auto& i : input)
+        best = std::min(best, (p - i.getVector3fMap().cast<double>()).norm());
+      EXPECT_LT(best, 1e-5);
+      ++checked;
+    }
+  EXPECT_GT(checked, 0);
+}
+
+// A PCD's VIEWPOINT is the camera's pose in the points' frame: the view is the camera's, and
+// T_input_camera is that pose. A VIEWPOINT that is no pose is refused, naming the key.
+TEST(CloudFiles, TheViewpointOfAPcdIsTheCamera) {
+  const fs::path dir = fs::temp_directory_path() / "tograsp_cloud_viewpoint";
+  fs::create_directories(dir);
+  pcl::PointCloud<pcl::PointXYZRGB> world;
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();  // camera in the world
+  T.linear() = Eigen::AngleAxisf(0.7f, Eigen::Vector3f(0.2f, 1, 0.3f).normalized()).matrix();
+  T.translation() = Eigen::Vector3f(0.4f, -0.1f, 1.2f);
+  for (auto p : plane()) {
+    p.getVector3fMap() = T * p.getVector3fMap();
+    world.push_back(p);
+  }
+  world.sensor_origin_ = Eigen::Vector4f(0.4f, -0.1f, 1.2f, 0);
+  world.sensor_orientation_ = Eigen::Quaternionf(T.linear());
+  ASSERT_EQ(pcl::io::savePCDFileBinary((dir / "w.pcd").string(), world), 0);
+  const robot::View v = robot::load_cloud(dir / "w.pcd", nullptr);
+  EXPECT_TRUE(v.T_input_camera.matrix().isApprox(T.matrix().cast<double>(), 1e-5));
+  EXPECT_EQ(v.valid_points(), 16 * 12);
+  expect_points_of(v, world);
+
+  std::string text = core::read_file(dir / "w.pcd");
+  const auto at = text.find("VIEWPOINT");
+  text.replace(at, text.find('\n', at) - at, "VIEWPOINT 0 0 0 0 0 0 0");
+  std::ofstream(dir / "bad.pcd", std::ios::binary) << text;
   try {
-    robot::load_cloud(dir / "around.pcd", nullptr);
-    ADD_FAILURE() << "a cloud around its origin was projected";
+    robot::load_cloud(dir / "bad.pcd", nullptr);
+    ADD_FAILURE() << "a zero quaternion was taken as a viewpoint";
   } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("in front of it (z > 0; here 96 of 192)"),
+    EXPECT_NE(std::string(e.what()).find("bad.pcd: VIEWPOINT: expected a finite translation"),
               std::string::npos)
         << e.what();
   }
+  fs::remove_all(dir);
+}
+
+// A cloud around its origin with no viewpoint (an object scanned alone) is seen from a virtual
+// camera outside it, along its thinnest axis: the plane's normal here.
+TEST(CloudFiles, AScanAroundItsOriginIsSeenFromOutside) {
+  const fs::path dir = fs::temp_directory_path() / "tograsp_cloud_scan";
+  fs::create_directories(dir);
+  pcl::PointCloud<pcl::PointXYZRGB> around;
+  for (auto p : plane()) {
+    p.z = 0.003f * static_cast<float>(around.size() % 3) - 0.003f;  // z ~ 0: both sides
+    around.push_back(p);
+  }
+  ASSERT_EQ(pcl::io::savePCDFileBinary((dir / "around.pcd").string(), around), 0);
+  const robot::View v = robot::load_cloud(dir / "around.pcd", nullptr);
+  const Eigen::Vector3d axis = v.T_input_camera.linear().col(2);
+  EXPECT_NEAR(std::abs(axis.z()), 1, 1e-4);  // looking along the plane's normal (within 1 deg)
+  EXPECT_GT(std::abs(v.T_input_camera.translation().z()), 0.2);  // from outside
+  EXPECT_GT(v.valid_points(), 16 * 12 / 4);  // a pixel for about two points (half hidden)
+  expect_points_of(v, around);
   fs::remove_all(dir);
 }
 

@@ -34,6 +34,9 @@ struct SegmentOptions {
   // With a tag, an object whose footprint's principal variance exceeds `elongated` times the
   // second has its yaw taken from that axis, when within max_yaw_deg of the tag's x.
   double elongated = 4, max_yaw_deg = 45;
+  // Without tag or table, the object-frame axis (0 x, 2 z) laid along the points' principal
+  // axis: the category's main axis (geometry::main_axis), e.g. a bottle scanned alone.
+  int main_axis = 0;
 };
 
 struct Segmentation {
@@ -44,7 +47,8 @@ struct Segmentation {
   // The object's canonical frame: the tag's when there is one (the object stands in canonical
   // orientation beside it; the yaw of an elongated object is corrected from its points), else
   // z = the table's normal and x the points' principal axis in the table plane, origin at the
-  // centroid.
+  // centroid; with neither, SegmentOptions::main_axis along the principal axis (z: pointing up
+  // the image, x towards the camera; x: z towards the camera).
   geometry::Pose T_camera_object = geometry::Pose::Identity();
   struct Counts {
     int valid = 0, cropped = 0, table = 0, outliers = 0, other_clusters = 0, object = 0;

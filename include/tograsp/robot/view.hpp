@@ -23,22 +23,26 @@ struct View {
   cv::Mat rgb;     // CV_8UC3 BGR, height x width
   cv::Mat points;  // CV_32FC3, camera frame (m), NaN where there is no depth
   render::Camera camera;
-  // The input's own frame, when it is not OpenCV's: clouds with z pointing backwards (OpenGL's
-  // x right, y up, as some Kinect recordings are) are turned by 180 degrees about x on loading.
+  // The input's own frame, when it is not the camera's: a PCD's VIEWPOINT, a virtual camera
+  // for an object scan, and for clouds with z pointing backwards (OpenGL's x right, y up, as
+  // some Kinect recordings are) a turn by 180 degrees about x.
   geometry::Pose T_input_camera = geometry::Pose::Identity();
 
   int valid_points() const;
 };
 
 // A PCD or PLY cloud (OpenCV camera frame, or OpenGL's, detected by most points having z < 0
-// and turned into OpenCV's). An organised cloud keeps its grid; without `intrinsics` they are
-// fitted to its points (least squares of the pinhole model). An unorganised cloud is projected into
-// an image with `intrinsics`, or, without them, through a pinhole at the cloud's origin looking
-// along +z, sized to hold every point at about one point per pixel (the viewpoint the
-// completion along camera rays needs; refused when under 95 % of the points lie in front of
-// the origin, as in a scan centred on the object). Colours come from the rgb / rgba field (grey
-// without one). Throws InputError for a missing, unreadable or empty file, a cloud without a
-// finite point, or a missing camera.
+// and turned into OpenCV's; a PCD's VIEWPOINT, when not the identity, is the camera's pose in
+// the points' frame). An organised cloud keeps its grid; without `intrinsics` they are fitted to
+// its points (least squares of the pinhole model). An unorganised cloud is projected into an
+// image with `intrinsics`, or, without them, through a pinhole at the viewpoint looking along
+// +z, sized to hold every point at about one point per pixel (the viewpoint the completion
+// along camera rays needs). A cloud with no viewpoint whose points lie on every side of the
+// origin (under 95 % in front, under 95 % behind: an object scanned alone) is seen from a
+// virtual camera outside it, along its axis of least spread. `T_input_camera` keeps the way
+// back. Colours come from the rgb / rgba field (grey without one). Throws InputError for a
+// missing, unreadable or empty file, a cloud without a finite point, a VIEWPOINT that is not
+// a pose, or a missing camera.
 View load_cloud(const std::filesystem::path& file, const Intrinsics* intrinsics);
 // A depth image (16-bit PNG in depth_scale units, or 32-bit float TIFF / EXR in metres; 0 =
 // no depth) and an RGB image of the intrinsics' size. Throws InputError naming the file whose
