@@ -54,5 +54,9 @@ echo "## Robot side: one 640 x 480 view to ranked grasps, seconds per stage (2 t
 "$build/bench/bench_robot" --benchmark_counters_tabular=true
 
 echo
+echo "## Robot side: whole processes on the real clouds, wall and peak memory"
+bench/bench_clouds.sh "$build"
+
+echo
 echo "## Scale-out: 1 process against 2 shards / 2 ranks"
 bench/bench_scale.sh "$build"

@@ -27,6 +27,7 @@ PACKAGES=(
   libgloo-dev              # headers of the c10d Gloo process group (data-parallel training)
   slurmctld slurmd slurm-client munge  # the Slurm job arrays' test (a cluster on localhost)
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3 time bc          # test and bench scripts: JSON checks, whole-process wall and peak memory
 )
 
 missing=()

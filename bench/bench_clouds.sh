@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The robot side as a whole process on the real clouds of ../shared/data (`tograsp grasp
+# --cluster`, the shipped models, no --roi): wall time and peak resident memory per run (median
+# of 3), beside the in-process per-stage split the run logs; and `tograsp --help` alone (the
+# start-up). Targets (issue "The robot side on clouds nobody tuned for"): whole process
+# <= 0.5 s and <= 200 MB per view; --help <= 0.1 s and <= 50 MB.
+# Usage: bench/bench_clouds.sh [build-dir]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tograsp=$(realpath "${1:-build}/apps/tograsp/tograsp")
+data=${TOGRASP_DATA:-../shared/data}
+[[ -d $data/pcd && -d $data/pcd-gpd ]] || { echo "no $data/pcd, $data/pcd-gpd: skipped"; exit 0; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# median of the 3 runs' "wall KB" lines
+median() { sort -n -k1 | sed -n 2p; }
+measure() {  # measure OUT ARGS...: 3 runs, prints "wall_s peak_MB" of the median run
+  local out=$1
+  shift
+  for i in 1 2 3; do
+    /usr/bin/time -f "%e %M" -o "$work/t" "$tograsp" "$@" > "$out" 2>&1 || true
+    cat "$work/t"
+  done | median | awk '{printf "%.2f %.0f", $1, $2 / 1024}'
+}
+
+read -r w m <<< "$(measure "$work/help.log" --help)"
+echo "| command | wall (s) | peak memory (MB) | in-process stages (s) | object points | valid grasps |"
+echo "|---|---|---|---|---|---|"
+echo "| \`tograsp --help\` | $w | $m | | | |"
+for cloud in pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_textured.pcd \
+  pcd-gpd/table_mug.pcd pcd-gpd/krylon.pcd; do
+  name=$(basename "$cloud" .pcd)
+  read -r w m <<< "$(measure "$work/$name.log" grasp --cloud "$data/$cloud" --task pour --cluster \
+    --out "$work/$name")"
+  stages=$(grep -o "[0-9.]* s per view" "$work/$name.log" | cut -d' ' -f1)
+  points=$(grep -o '"object_points": [0-9]*' "$work/$name/grasps.json" | cut -d' ' -f2)
+  valid=$(grep -o '"valid": [0-9]*' "$work/$name/grasps.json" | cut -d' ' -f2)
+  echo "| $name | $w | $m | $stages | $points | $valid |"
+done
