@@ -93,6 +93,9 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   if (!a.tag_box.empty()) so.tag_box = robot::parse_box(a.tag_box, "--tag-box");
   so.main_axis = geometry::main_axis(reg.get(category).symmetry);
   const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
+  if (seg.touches_border)
+    spdlog::warn("{}: the object touches the image's border: part of it may be out of view",
+                 source);
   timer.lap("segment");
   // The networks last: every input is checked before the slowest load.
   const auto gripper = grasp::Gripper::load(a.gripper);

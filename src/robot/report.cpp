@@ -251,6 +251,7 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   for (const auto& p : s.object.points) extent.extend(p);
   j["visible_extent_object"] = {extent.sizes().x(), extent.sizes().y(), extent.sizes().z()};
   j["table"] = seg.has_table;  // false: no support plane, so no table constraint on grasps
+  j["touches_border"] = seg.touches_border;
   if (seg.has_table)
     j["table_plane_camera"] = {seg.table[0], seg.table[1], seg.table[2], seg.table[3]};
   if (run.tag)
@@ -270,12 +271,15 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   std::string md = fmt::format(
       "Grasps for `{}` on a {}: {} candidates; removed: {} unstable, {} not suitable, {} in "
       "collision, {} outside the approach cone, {} outside the workspace, {} without IK; {} "
-      "valid.{}\n\n{}",
+      "valid.{}{}\n\n{}",
       run.task, run.category, c.candidates, c.unstable, c.unsuitable, c.collision, c.outside_cone,
       c.outside_workspace, c.no_ik, c.valid,
       seg.has_table ? ""
                     : " No support plane in the view: the object is its largest cluster, and "
                       "grasps are not kept clear of a table.",
+      seg.touches_border ? " The object touches the image's border: part of it may be out of "
+                           "view, and the grid is made from what is seen."
+                         : "",
       s.top.empty() ? "No grasp passed every filter.\n"
                     : "| rank | task | stability | score | opening (mm) | TCP in camera (m) |\n"
                       "|---|---|---|---|---|---|\n");

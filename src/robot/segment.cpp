@@ -239,6 +239,10 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
     s.pixels.push_back(kept_pix[static_cast<std::size_t>(k)]);
   }
   s.counts.object = static_cast<int>(s.points.size());
+  const int w = view.points.cols, h = view.points.rows;
+  for (const int p : s.pixels)
+    s.touches_border =
+        s.touches_border || p % w == 0 || p % w == w - 1 || p / w == 0 || p / w == h - 1;
 
   pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(core::default_threads());
   ne.setInputCloud(object);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/shapes.hpp"
@@ -43,11 +44,33 @@ SimulatedView simulate_view(const geometry::Mesh& object, const SceneOptions& o,
   // The camera looks at the middle of tag and object from the given direction.
   const Vector3d target(o.object_at.x() / 2, o.object_at.y() / 2, 0.04);
   const double el = o.elevation_deg * M_PI / 180, az = o.azimuth_deg * M_PI / 180;
-  const Vector3d eye = target + o.distance * Vector3d(std::cos(el) * std::cos(az),
-                                                      std::cos(el) * std::sin(az), std::sin(el));
-  const Vector3d z = (target - eye).normalized(), x = z.cross(Vector3d::UnitZ()).normalized();
+  const Vector3d dir = Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az),
+                                std::sin(el)),
+                 z = -dir, x = z.cross(Vector3d::UnitZ()).normalized();
   render::Camera cam = render::Camera::with_fov(o.width, o.height, o.fov_deg * M_PI / 180);
   cam.T_world_camera.linear() << x, z.cross(x), z;
+  // Farther than `distance` when needed for the whole object and tag to be in the image, with
+  // a border of 5 % of the image (a tall bottle's neck would leave it otherwise).
+  const Eigen::AlignedBox3d object_box =
+      geometry::bounds(turned).translated(T_world_object.translation());
+  std::vector<Vector3d> corners;
+  for (int k = 0; k < 8; ++k)
+    corners.push_back(object_box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
+  for (const double sx : {-0.5, 0.5})
+    for (const double sy : {-0.5, 0.5}) corners.emplace_back(sx * o.tag_size, sy * o.tag_size, 0);
+  const auto in_view = [&](double d) {
+    cam.T_world_camera.translation() = target + d * dir;
+    for (const auto& p : corners) {
+      const Eigen::Vector2d uv = cam.project(p);
+      if (!(uv.x() > 0.05 * o.width && uv.x() < 0.95 * o.width && uv.y() > 0.05 * o.height &&
+            uv.y() < 0.95 * o.height))
+        return false;
+    }
+    return true;
+  };
+  double distance = o.distance;
+  while (!in_view(distance) && distance < 20 * o.distance) distance *= 1.05;
+  const Vector3d eye = target + distance * dir;
   cam.T_world_camera.translation() = eye;
 
   SimulatedView s;

@@ -153,6 +153,43 @@ TEST(Segment, AnObjectAloneHasNoTable) {
   EXPECT_GT(seg.counts.object, 0.8 * seg.counts.valid);
 }
 
+// The object in the middle of the view is clear of the border; one cut by the image's edge is
+// flagged.
+TEST(Segment, AnObjectCutByTheImageEdgeIsFlagged) {
+  const auto inside = boxes_view({{Vector3d(0.02, 0.01, 0.5), Vector3d(0.06, 0.04, 0.05)}});
+  EXPECT_FALSE(robot::segment_object(inside, std::nullopt, std::nullopt, {}, "box").touches_border);
+  const auto cut = boxes_view({{Vector3d(0.3, 0.01, 0.5), Vector3d(0.06, 0.04, 0.05)}});
+  EXPECT_TRUE(robot::segment_object(cut, std::nullopt, std::nullopt, {}, "box").touches_border);
+}
+
+// A 45 cm bottle, taller than the default distance frames: the camera backs off until the
+// whole object (and the tag) is inside the image with a 5 % border; a knife keeps the default.
+TEST(Simulate, TheWholeObjectIsInTheImage) {
+  for (const double height : {0.45, 0.02}) {
+    SCOPED_TRACE(height);
+    const auto mesh =
+        geometry::box_mesh(Vector3d(0, 0, height / 2), Vector3d(0.03, 0.03, height / 2));
+    const auto sim = robot::simulate_view(mesh, {}, 1);
+    const cv::Mat& label = sim.frame.label;
+    int object = 0, near_edge = 0;
+    for (int r = 0; r < label.rows; ++r)
+      for (int c = 0; c < label.cols; ++c) {
+        if (label.at<std::uint16_t>(r, c) != robot::kObjectLabel) continue;
+        ++object;
+        near_edge += r < 0.04 * label.rows || r > 0.96 * label.rows || c < 0.04 * label.cols ||
+                     c > 0.96 * label.cols;
+      }
+    EXPECT_GT(object, 100);
+    EXPECT_EQ(near_edge, 0);
+    const double distance =
+        (sim.T_camera_tag.inverse().translation() - Vector3d(0, 0.075, 0.04)).norm();
+    if (height < 0.1)
+      EXPECT_NEAR(distance, 0.6, 1e-3);  // the tag lies 0.5 mm above the table
+    else
+      EXPECT_GT(distance, 0.65);
+  }
+}
+
 TEST(Segment, NoPointsInTheBoxIsAnError) {
   robot::SceneOptions o;
   const auto sim = robot::simulate_view(make("knife"), o, 2);

@@ -44,6 +44,7 @@ struct Segmentation {
   std::vector<int> pixels;                          // row * width + column of each point
   Eigen::Vector4d table = Eigen::Vector4d::Zero();  // n.x + d = 0 (camera), n towards the camera
   bool has_table = false;
+  bool touches_border = false;  // object pixels on the image's outermost rows or columns
   // The object's canonical frame: the tag's when there is one (the object stands in canonical
   // orientation beside it; the yaw of an elongated object is corrected from its points), else
   // z = the table's normal and x the points' principal axis in the table plane, origin at the

@@ -16,7 +16,9 @@ struct SceneOptions {
   double tag_size = 0.06;                                // black square edge, m
   Eigen::Vector2d object_at = Eigen::Vector2d(0, 0.15);  // object's footprint centre, tag frame
   double yaw_deg = 0;                                    // the object turned about z
-  double distance = 0.6, elevation_deg = 55, azimuth_deg = -90;  // camera around the scene
+  // The camera around the scene; farther than `distance` (m) when the whole object and tag
+  // would not fit the image with a 5 % border.
+  double distance = 0.6, elevation_deg = 55, azimuth_deg = -90;
   int width = 640, height = 480;
   double fov_deg = 58;     // horizontal
   double depth_noise = 0;  // standard deviation of the depth, m
