@@ -2,6 +2,7 @@
 
 #include <jpeglib.h>
 #include <png.h>
+#include <cmath>
 
 #include <algorithm>
 #include <csetjmp>
@@ -118,6 +119,7 @@ void write_curves_png(const std::filesystem::path& png, const std::vector<double
   for (const auto& [series, colour] :
        {std::pair{&train, cv::Scalar(200, 100, 0)}, std::pair{&val, cv::Scalar(0, 100, 230)}}) {
     for (std::size_t i = 1; i < series->size(); ++i) {
+      if (!std::isfinite((*series)[i - 1]) || !std::isfinite((*series)[i])) continue;  // none
       cv::line(img, pt(i - 1, (*series)[i - 1], series->size()),
                pt(i, (*series)[i], series->size()), colour, 2, cv::LINE_AA);
     }

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "tograsp/core/error.hpp"
@@ -36,7 +38,8 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
     try {
       const auto j = nlohmann::json::parse(line);
       train.push_back(j.at("train_loss").get<double>());
-      val.push_back(j.at("val_loss").get<double>());
+      const auto& v = j.at("val_loss");  // null: no validation data
+      val.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>());
     } catch (const nlohmann::json::exception&) {
       throw core::InputError(log_file.string(), "", "one JSON line of losses per epoch");
     }
@@ -52,15 +55,22 @@ void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ck
                const std::function<void(const std::filesystem::path&)>& save_optimizer) {
   train.push_back(train_loss);
   val.push_back(val_loss);
-  log +=
-      nlohmann::json{{"epoch", epoch}, {"train_loss", train_loss}, {"val_loss", val_loss}}.dump() +
-      "\n";
+  const bool validated = std::isfinite(val_loss);
+  log += nlohmann::json{{"epoch", epoch},
+                        {"train_loss", train_loss},
+                        {"val_loss", validated ? nlohmann::json(val_loss) : nlohmann::json()}}
+             .dump() +
+         "\n";
   core::write_atomic_with(ckpt, save_weights);
   core::write_file_atomic(std::filesystem::path(ckpt.string() + ".json"), meta.dump(1) + "\n");
   core::write_atomic_with(optimizer, save_optimizer);
   core::write_file_atomic(out / "metrics.jsonl", log);
   core::write_curves_png(out / "training.png", train, val);
-  spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss, val_loss);
+  if (validated)
+    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
+                 val_loss);
+  else
+    spdlog::info("epoch {}: train loss {:.4f}, no validation data", epoch, train_loss);
 }
 
 }  // namespace tograsp::nets

@@ -29,6 +29,7 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
 // The end of a training epoch of the seg and TOG trainers: the losses appended to the curves
 // and the log text; then the weights (save_weights into a temporary path), <ckpt>.json = meta,
 // the optimizer, <out>/metrics.jsonl and <out>/training.png written atomically; a log line.
+// A NaN val_loss means no validation data: null in metrics.jsonl, said so in the log.
 void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ckpt,
                const std::filesystem::path& optimizer, const nlohmann::json& meta, int epoch,
                double train_loss, double val_loss, std::string& log, std::vector<double>& train,

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
+#include <limits>
 
 #include <algorithm>
 #include <chrono>
@@ -216,6 +217,9 @@ TogTrainSummary train_tog(
                             : 1.0;
   spdlog::info("{} training samples, {:.0f} positive; positive weight {:.2f}", train.samples.size(),
                positives, weight);
+  if (!val || val->samples.empty())
+    spdlog::warn("{}: no validation samples: no validation loss (give the val split its grasps)",
+                 o.out.string());
   const auto loss_of = [&](const Batch& b, bool learn) {
     const auto grids = learn && o.voxel_dropout > 0 ? drop(b.grids, o.voxel_dropout) : b.grids;
     return torch::nn::functional::binary_cross_entropy_with_logits(
@@ -246,7 +250,7 @@ TogTrainSummary train_tog(
     }
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double train_loss = sum / std::max(1, batches);
-    double val_loss = train_loss;
+    double val_loss = std::numeric_limits<double>::quiet_NaN();
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
     if (!parallel.lead()) continue;  // rank 0 evaluates and writes

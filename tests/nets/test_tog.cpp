@@ -8,6 +8,7 @@
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 #include "tograsp/nets/tog.hpp"
 
 namespace tograsp::nets {
@@ -93,6 +94,9 @@ TEST(Tog, StabilityKnowsTheGridsSize) {
   o.size_input = false;
   o.epochs = 2;
   train_tog(TogKind::kStability, d, nullptr, {}, {{"bottle", {"pour"}}}, o);
+  // No validation data: the log says none (null), never the training loss under its name.
+  const std::string log = core::read_file(dir / "no-size" / "metrics.jsonl");
+  EXPECT_NE(log.find("\"val_loss\":null"), std::string::npos) << log;
   const TogModel blind(dir / "no-size");
   const auto bs = blind.score(blind.encode(d.grids[0]), small, -1);
   const auto bl = blind.score(blind.encode(d.grids[1]), large, -1);
