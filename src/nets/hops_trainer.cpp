@@ -168,7 +168,8 @@ TrainSummary train_hops(const TrainOptions& o) {
     // One step per global batch: this rank's shares (one batch each), their gradients summed
     // over shares and ranks; each loss is weighted by its share of the global batch.
     const int shares = learn ? o.dist.accumulate : 1;
-    core::Progress progress(fmt::format("hops {} epoch {}", learn ? "train" : "validation", epoch),
+    // Validation reads in epoch 0's fixed order: its label names no epoch.
+    core::Progress progress(learn ? fmt::format("hops train epoch {}", epoch) : "hops validation",
                             reader.size(), std::chrono::seconds(30));
     for (int k = 0; reader.next(b); k = (k + 1) % shares) {
       progress.tick(static_cast<std::size_t>(b.size));
