@@ -117,8 +117,72 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   return out;
 }
 
+namespace {
+
+// Separate runs of the y values (gaps wider than `gap`): the prongs cut by one slice.
+int runs(std::vector<double> y, double gap) {
+  if (y.empty()) return 0;
+  std::sort(y.begin(), y.end());
+  int n = 1;
+  for (std::size_t i = 1; i < y.size(); ++i) n += y[i] - y[i - 1] > gap;
+  return n;
+}
+
+}  // namespace
+
+CategoryFit category_fit(const geometry::Mesh& canonical, const Category& category) {
+  core::Rng rng(11);
+  const auto samples = geometry::sample_surface(canonical, 20000, rng);
+  // Main axis first (z for a bottle, x for the others), then across (y) and through (z): the
+  // canonical frames' order.
+  const bool bottle = category.name == "bottle";
+  std::vector<Vector3d> q;
+  for (const auto& p : samples.points) q.push_back(bottle ? Vector3d(p.z(), p.x(), p.y()) : p);
+  auto all = [](const Vector3d&) { return true; };
+  const double length = spread(q, 0, all);
+  const double lo = end_fraction_value(q, 0.0, false), hi = end_fraction_value(q, 0.0, true);
+  auto part = [&](double from, double to) {  // shares of the length from the low end
+    return [&, from, to](const Vector3d& p) {
+      return p.x() >= lo + from * (hi - lo) && p.x() <= lo + to * (hi - lo);
+    };
+  };
+  CategoryFit f;
+  f.aspect = length / std::max({spread(q, 1, all), spread(q, 2, all), 1e-9});
+  // The middle 40 % (a bottle's body), or the +x fifth (a knife's blade end, a spoon's bowl).
+  const auto section = bottle ? part(0.3, 0.7) : part(0.8, 1.0);
+  const double across = spread(q, 1, section), through = spread(q, 2, section);
+  f.flatness = bottle ? std::min(across, through) / std::max({across, through, 1e-9})
+                      : through / std::max(across, 1e-9);
+  const double at_hi = spread(q, 1, part(0.8, 1.0)), at_lo = spread(q, 1, part(0.0, 0.2));
+  f.end_ratio = std::max(at_hi, at_lo) / std::max(std::min(at_hi, at_lo), 1e-9);
+  // Prongs: slices 4-10 % in from each end, the most separate runs across (gaps over 1.5 mm).
+  for (const double from : {0.04, 0.07, 0.10})
+    for (const double at : {from, 1 - from}) {
+      std::vector<double> y;
+      for (const auto& p : q)
+        if (part(at - 0.01, at + 0.01)(p)) y.push_back(p.y());
+      f.prongs = std::max(f.prongs, runs(y, 0.0015));
+    }
+  auto refuse = [&](const std::string& why) {
+    if (f.plausible) f.plausible = false, f.reason = why;
+  };
+  if (bottle) {
+    if (f.aspect < 1.3) refuse("not elongated enough for a bottle (length / width below 1.3)");
+    if (f.aspect > 7) refuse("too slender for a bottle (length / width above 7)");
+    if (f.flatness < 0.4) refuse("a body too flat for a bottle (thickness / width below 0.4)");
+  } else if (category.name == "knife") {
+    if (f.aspect < 4) refuse("not elongated enough for a knife (length / width below 4)");
+  } else if (category.name == "spoon") {
+    if (f.aspect < 3) refuse("not elongated enough for a spoon (length / width below 3)");
+    if (f.end_ratio < 1.2) refuse("no end wider than the other, as a spoon's bowl (below 1.2)");
+  }
+  if ((category.name == "knife" || category.name == "spoon") && f.prongs >= 3)
+    refuse(fmt::format("an end cut into {} prongs, as a fork's", f.prongs));
+  return f;
+}
+
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
-                     const geometry::MeshLoadOptions& options) {
+                     const geometry::MeshLoadOptions& options, bool force) {
   geometry::Mesh mesh = geometry::load_mesh(file, options);
   const Matrix3d rot = canonical_rotation(mesh, category);
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
@@ -134,6 +198,16 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
         fmt::format("a scale that makes the {} {:.2f}-{:.2f} m long (it is "
                     "{:.4g} m)",
                     category.name, category.min_length, category.max_length, length));
+  }
+  if (!force) {
+    const CategoryFit fit = category_fit(mesh, category);
+    if (!fit.plausible)
+      throw core::InputError(
+          file.string(), "shape",
+          fmt::format("the shape of a {} (refused: {}; length / width {:.2f}, thickness / "
+                      "width {:.2f}, ends {:.2f}, {} prongs; --force to import anyway)",
+                      category.name, fit.reason, fit.aspect, fit.flatness, fit.end_ratio,
+                      fit.prongs));
   }
   return {std::move(mesh), t};
 }

@@ -298,5 +298,52 @@ INSTANTIATE_TEST_SUITE_P(Real, YcbImport,
                                            YcbCase{"bottle", "ycb/bleach_cleanser/textured.obj"}),
                          [](const auto& info) { return std::string(info.param.category); });
 
+// Every procedural object has its category's shape (30 per category, seeded).
+TEST(CategoryFit, ProceduralObjectsFitTheirCategory) {
+  for (const auto& name : reg().names()) {
+    const Category& cat = reg().get(name);
+    double min_aspect = 1e9, max_flat = 0, min_ends = 1e9;
+    int max_prongs = 0;
+    for (int i = 0; i < 30; ++i) {
+      core::Rng rng = core::Rng(5).derive(name + std::to_string(i));
+      const auto fit = category_fit(generate_object(cat, rng).mesh, cat);
+      EXPECT_TRUE(fit.plausible) << name << " " << i << ": " << fit.reason;
+      min_aspect = std::min(min_aspect, fit.aspect), max_flat = std::max(max_flat, fit.flatness);
+      min_ends = std::min(min_ends, fit.end_ratio), max_prongs = std::max(max_prongs, fit.prongs);
+    }
+    std::printf("%s: aspect >= %.2f, flatness <= %.2f, ends >= %.2f, prongs <= %d\n", name.c_str(),
+                min_aspect, max_flat, min_ends, max_prongs);
+  }
+}
+
+// The YCB fork and mug are refused as a knife, a spoon and a bottle, naming why; the YCB knife,
+// spoon and bleach bottle are taken as theirs, and --force takes the fork as a spoon.
+TEST(CategoryFit, YcbForkAndMugAreRefusedForEveryCategory) {
+  TOGRASP_REQUIRE_DATA(fork, "ycb/fork/textured.obj");
+  TOGRASP_REQUIRE_DATA(mug, "ycb/mug/textured.obj");
+  for (const auto& file : {fork, mug})
+    for (const char* name : {"knife", "spoon", "bottle"}) {
+      try {
+        import_mesh(file, reg().get(name), {1.0, true});
+        ADD_FAILURE() << file << " imported as a " << name;
+      } catch (const core::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("shape: expected the shape of a " + std::string(name)),
+                  std::string::npos)
+            << e.what();
+        std::printf("%s\n", e.what());
+      }
+    }
+  EXPECT_NO_THROW(import_mesh(fork, reg().get("spoon"), {1.0, true}, true));
+  for (const auto& [name, rel] :
+       {std::pair{"knife", "ycb/knife/textured.obj"}, std::pair{"spoon", "ycb/spoon/textured.obj"},
+        std::pair{"bottle", "ycb/bleach_cleanser/textured.obj"}}) {
+    TOGRASP_REQUIRE_DATA(file, rel);
+    const auto fit =
+        category_fit(import_mesh(file, reg().get(name), {1.0, true}).mesh, reg().get(name));
+    std::printf("%s: aspect %.2f flatness %.2f ends %.2f prongs %d\n", name, fit.aspect,
+                fit.flatness, fit.end_ratio, fit.prongs);
+  }
+}
+
 }  // namespace
 }  // namespace tograsp::objects

@@ -7,6 +7,7 @@
 // the side the bowl opens to. Other categories: principal axes only.
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <string>
 
 #include "tograsp/geometry/mesh.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
@@ -22,10 +23,27 @@ struct Imported {
 // The rotation R_canonical_file for a mesh in metres; throws InputError if it has no area.
 Eigen::Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category);
 
+// Whether a mesh in a category's canonical frame has that category's shape, from measured
+// extents (5th-95th percentile of surface samples) along the main axis, across it (y) and
+// through it (z). Bottle: 1.3 to 7 times longer than wide, the body (middle 40 %) at least
+// 0.4 as thick as wide; knife: 4 times longer than wide; spoon: 3 times longer than wide, one
+// end 1.2 times wider than the other; knives and spoons: no end cut into three or more prongs
+// (a fork's tines). Scanned knives are too thick at the blade (YCB's: 0.59) to test flatness.
+struct CategoryFit {
+  bool plausible = true;
+  double aspect = 0;     // length / width
+  double flatness = 0;   // thickness / width of a bottle's body, or of the +x fifth
+  double end_ratio = 0;  // the wider end's width / the other's
+  int prongs = 0;        // the most separate prongs at an end
+  std::string reason;    // why not, when not plausible
+};
+CategoryFit category_fit(const geometry::Mesh& canonical, const Category& category);
+
 // Loads, scales, aligns and centres `file`. Throws InputError naming the file (see load_mesh)
 // or, when the longest extent falls outside [min/2, 2*max] of the category's length range,
-// naming --scale.
+// naming --scale; or, unless `force`, when category_fit finds it implausible (naming the
+// category, the reason and the features).
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
-                     const geometry::MeshLoadOptions& options);
+                     const geometry::MeshLoadOptions& options, bool force = false);
 
 }  // namespace tograsp::objects
