@@ -14,6 +14,7 @@
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/mine/distribution.hpp"
 #include "tograsp/nets/tog_data.hpp"
+#include "tograsp/objects/import.hpp"
 #include "tograsp/robot/select.hpp"
 
 namespace tograsp::cli {
@@ -49,8 +50,8 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
     const auto& e = lib.entry(a.id);
     mesh = lib.load(e).mesh, grid = lib.load_voxels(e), category = e.category;
   } else {
-    reg.get(category, "--category");
     mesh = geometry::load_mesh(a.object);
+    if (!a.force) objects::require_category_fit(mesh, reg.get(category, "--category"), a.object);
     grid = geometry::voxelize_solid(mesh, geometry::fit_frame(geometry::bounds(mesh)));
   }
   const auto models = robot::load_tog_models(a.models, grasp::Gripper::load(a.gripper));
@@ -118,6 +119,7 @@ void add_regions_command(CLI::App& app, Context& ctx) {
       "regions", "Task-suitable and stable regions of an object (PNG + coloured PLY)");
   r->add_option("--object", a.object, "A mesh file (with --category)");
   r->add_option("--category", a.category, "Its category");
+  r->add_flag("--force", a.force, "Take a mesh whose shape is implausible for --category");
   r->add_option("--lib", a.lib, "A library (with --id): its labelled object, IoU with the parts");
   r->add_option("--id", a.id, "The object's id in --lib");
   r->add_option("--task", a.task, "Task")->required();

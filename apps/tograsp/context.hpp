@@ -138,6 +138,7 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& arg
 struct RegionArgs {
   std::string object, category, lib, id, task, models, out, gripper;
   int rolls = 8;
+  bool force = false;  // take an --object whose shape is implausible for --category
 };
 // Suitable, stability and valid regions of one object (regions.png, PLY); returns Markdown.
 std::string object_regions(const CLI::App& cmd, const Context& ctx, const RegionArgs& args);

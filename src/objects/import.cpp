@@ -119,10 +119,12 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
 
 namespace {
 
-// Separate runs of the y values (gaps wider than `gap`): the prongs cut by one slice.
+// Separate runs of the y values: the prongs cut by one slice. A gap is wider than `gap` and
+// than ten times the mean spacing of the values (sparse samples of a large object leave gaps).
 int runs(std::vector<double> y, double gap) {
-  if (y.empty()) return 0;
+  if (y.size() < 2) return static_cast<int>(y.size());
   std::sort(y.begin(), y.end());
+  gap = std::max(gap, 10 * (y.back() - y.front()) / static_cast<double>(y.size()));
   int n = 1;
   for (std::size_t i = 1; i < y.size(); ++i) n += y[i] - y[i - 1] > gap;
   return n;
@@ -155,7 +157,8 @@ CategoryFit category_fit(const geometry::Mesh& canonical, const Category& catego
                       : through / std::max(across, 1e-9);
   const double at_hi = spread(q, 1, part(0.8, 1.0)), at_lo = spread(q, 1, part(0.0, 0.2));
   f.end_ratio = std::max(at_hi, at_lo) / std::max(std::min(at_hi, at_lo), 1e-9);
-  // Prongs: slices 4-10 % in from each end, the most separate runs across (gaps over 1.5 mm).
+  // Prongs: slices 4-10 % in from each end, the most separate runs across (gaps over 1.5 mm
+  // and over ten times the mean spacing).
   for (const double from : {0.04, 0.07, 0.10})
     for (const double at : {from, 1 - from}) {
       std::vector<double> y;
@@ -181,6 +184,18 @@ CategoryFit category_fit(const geometry::Mesh& canonical, const Category& catego
   return f;
 }
 
+void require_category_fit(const geometry::Mesh& canonical, const Category& category,
+                          const std::string& where) {
+  const CategoryFit fit = category_fit(canonical, category);
+  if (!fit.plausible)
+    throw core::InputError(
+        where, "shape",
+        fmt::format("the shape of a {} (refused: {}; length / width {:.2f}, thickness / width "
+                    "{:.2f}, ends {:.2f}, {} prongs; --force to take it anyway)",
+                    category.name, fit.reason, fit.aspect, fit.flatness, fit.end_ratio,
+                    fit.prongs));
+}
+
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
                      const geometry::MeshLoadOptions& options, bool force) {
   geometry::Mesh mesh = geometry::load_mesh(file, options);
@@ -199,16 +214,7 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
                     "{:.4g} m)",
                     category.name, category.min_length, category.max_length, length));
   }
-  if (!force) {
-    const CategoryFit fit = category_fit(mesh, category);
-    if (!fit.plausible)
-      throw core::InputError(
-          file.string(), "shape",
-          fmt::format("the shape of a {} (refused: {}; length / width {:.2f}, thickness / "
-                      "width {:.2f}, ends {:.2f}, {} prongs; --force to import anyway)",
-                      category.name, fit.reason, fit.aspect, fit.flatness, fit.end_ratio,
-                      fit.prongs));
-  }
+  if (!force) require_category_fit(mesh, category, file.string());
   return {std::move(mesh), t};
 }
 

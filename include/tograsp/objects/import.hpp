@@ -38,6 +38,9 @@ struct CategoryFit {
   std::string reason;    // why not, when not plausible
 };
 CategoryFit category_fit(const geometry::Mesh& canonical, const Category& category);
+// Throws InputError naming `where`, "shape", the reason and the features unless plausible.
+void require_category_fit(const geometry::Mesh& canonical, const Category& category,
+                          const std::string& where);
 
 // Loads, scales, aligns and centres `file`. Throws InputError naming the file (see load_mesh)
 // or, when the longest extent falls outside [min/2, 2*max] of the category's length range,
