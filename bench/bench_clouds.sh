@@ -38,3 +38,26 @@ for cloud in pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_te
   valid=$(grep -o '"valid": [0-9]*' "$work/$name/grasps.json" | cut -d' ' -f2)
   echo "| $name | $w | $m | $stages | $points | $valid |"
 done
+
+# The same four views through one `tograsp serve` process, twice: the first round loads the
+# models, the second is what a robot asking again and again pays per view.
+echo
+echo "| \`tograsp serve\`, per view | first round (s) | second round (s) |"
+echo "|---|---|---|"
+for round in 1 2; do
+  for cloud in pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_textured.pcd \
+    pcd-gpd/table_mug.pcd pcd-gpd/krylon.pcd; do
+    name=$(basename "$cloud" .pcd)
+    printf '{"id": "%s", "cloud": "%s", "task": "pour", "cluster": true, "out": "%s"}\n' \
+      "$name" "$data/$cloud" "$work/serve-$round-$name"
+  done
+done | "$tograsp" --log-level error serve > "$work/replies.jsonl"
+python3 - "$work/replies.jsonl" <<'PY'
+import json, sys
+replies = [json.loads(l) for l in open(sys.argv[1])]
+half = len(replies) // 2
+for a, b in zip(replies[:half], replies[half:]):
+    print(f"| {a['id']} | {a['wall_seconds']:.3f} | {b['wall_seconds']:.3f} |")
+second = [r["wall_seconds"] for r in replies[half:]]
+print(f"\nSecond round: {len(second) / sum(second):.1f} views/s")
+PY

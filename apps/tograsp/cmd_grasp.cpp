@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <iostream>
+#include <map>
 
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
@@ -47,7 +49,8 @@ std::string task_category(const objects::CategoryRegistry& reg, const std::strin
 
 }  // namespace
 
-std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& a) {
+std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& a,
+                       GraspSession* session) {
   std::vector<std::pair<std::string, double>> seconds;
   core::LapTimer timer(seconds);
   const auto reg = ctx.categories();
@@ -99,7 +102,13 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   timer.lap("segment");
   // The networks last: every input is checked before the slowest load.
   const auto gripper = grasp::Gripper::load(a.gripper);
-  const auto scorer = robot::tog_scorer(a.models, category, a.task, gripper);
+  const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
+  robot::Scorer scorer;
+  if (session && session->scorers.count(key))
+    scorer = session->scorers[key];
+  else
+    scorer = robot::tog_scorer(a.models, category, a.task, gripper);
+  if (session) session->scorers[key] = scorer;
   robot::CandidateOptions co = a.candidates;
   co.seed = ctx.seed;
   timer.lap("load models");
@@ -108,7 +117,9 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   std::string md;
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     md = robot::write_selection(tmp, view, seg, sel, gripper, run);
-    ctx.save_settings(cmd, tmp / "settings-grasp.json");
+    ctx.save_settings(
+        cmd, tmp / "settings-grasp.json",
+        session ? nlohmann::json{{"request", session->request}} : nlohmann::json::object());
   });
   double total = 0;
   std::string split;
@@ -193,7 +204,97 @@ void gripper_figure(const FigureArgs& a) {
 
 }  // namespace
 
+namespace {
+
+// One request line of `tograsp serve` as the options of `tograsp grasp` (the same names, with
+// '_' for '-'). Throws InputError naming the key for an unknown key, a wrong type or range.
+GraspArgs grasp_request(const nlohmann::json& r, const std::string& models) {
+  if (!r.is_object()) throw InputError("request", "", "one JSON object per line");
+  GraspArgs a;
+  a.models = models;
+  const std::map<std::string, std::string*> text = {
+      {"cloud", &a.cloud},     {"depth", &a.depth},
+      {"rgb", &a.rgb},         {"intrinsics", &a.intrinsics},
+      {"task", &a.task},       {"category", &a.category},
+      {"out", &a.out},         {"roi", &a.roi},
+      {"tag_box", &a.tag_box}, {"tag_family", &a.tag_family},
+      {"gripper", &a.gripper}, {"robot", &a.robot},
+      {"urdf", &a.urdf}};
+  auto number = [&](const std::string& k, double lo, double hi) {
+    const auto& v = r.at(k);
+    if (!v.is_number() || !(v.get<double>() >= lo && v.get<double>() <= hi))
+      throw InputError("request", k, fmt::format("a number in [{}, {}]", lo, hi));
+    return v.get<double>();
+  };
+  for (const auto& [k, v] : r.items()) {
+    if (text.count(k)) {
+      if (!v.is_string()) throw InputError("request", k, "a string");
+      *text.at(k) = v.get<std::string>();
+    } else if (k == "cluster") {
+      if (!v.is_boolean()) throw InputError("request", k, "true or false");
+      a.cluster = v.get<bool>();
+    } else if (k == "tag_size") {
+      a.tag_size = number(k, 1e-4, 10);
+    } else if (k == "top") {
+      a.candidates.top_k = static_cast<int>(number(k, 1, 1000));
+    } else if (k == "points") {
+      a.candidates.points = static_cast<int>(number(k, 1, 100000));
+    } else if (k == "rolls") {
+      a.candidates.rolls = static_cast<int>(number(k, 1, 64));
+    } else if (k == "min_task") {
+      a.candidates.min_task = number(k, 0, 1);
+    } else if (k == "min_stability") {
+      a.candidates.min_stability = number(k, 0, 1);
+    } else if (k != "id") {
+      throw InputError("request", k, "a key of `tograsp grasp`'s options (docs/robot.md)");
+    }
+  }
+  if (a.task.empty() || a.out.empty()) throw InputError("request", "task, out", "both given");
+  return a;
+}
+
+// JSON lines in, one JSON line out per request, models loaded once.
+void serve(const CLI::App& cmd, const Context& ctx, const std::string& models) {
+  GraspSession session;
+  std::size_t served = 0;
+  for (std::string line; std::getline(std::cin, line);) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    nlohmann::json reply = {{"ok", false}};
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      const auto request = nlohmann::json::parse(line, nullptr, false);
+      if (request.is_discarded()) throw InputError("request", "", "one JSON object per line");
+      if (request.is_object() && request.contains("id")) reply["id"] = request["id"];
+      const GraspArgs a = grasp_request(request, models);
+      session.request = request;
+      grasp_view(cmd, ctx, a, &session);
+      const auto g = nlohmann::json::parse(core::read_file(fs::path(a.out) / "grasps.json"));
+      reply["ok"] = true;
+      for (const char* k : {"category", "table", "touches_border", "counts", "grasps", "seconds"})
+        if (g.contains(k)) reply[k] = g[k];
+      reply["out"] = a.out;
+    } catch (const std::exception& e) {
+      reply["error"] = e.what();
+    }
+    reply["wall_seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << reply.dump() << std::endl;
+    ++served;
+  }
+  spdlog::info("serve: {} requests answered", served);
+}
+
+}  // namespace
+
 void add_grasp_commands(CLI::App& app, Context& ctx) {
+  static std::string serve_models;
+  auto* sv = app.add_subcommand(
+      "serve",
+      "The robot side as a service: `grasp` requests as JSON lines on stdin, one JSON "
+      "line answered on stdout each, models loaded once");
+  add_models_option(sv, serve_models, "togt/ and togs/ (togs-<name>/ for another gripper)");
+  sv->callback([&ctx, sv] { ctx.action = [&ctx, sv] { serve(*sv, ctx, serve_models); }; });
+
   static GraspArgs a;
   auto* g = app.add_subcommand(
       "grasp", "Task-oriented grasps from one RGB-D view: grasps.json and pictures");

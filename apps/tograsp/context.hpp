@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -150,9 +151,16 @@ struct GraspArgs {
   bool cluster = false;
   robot::CandidateOptions candidates;  // seed: from --seed
 };
+// What `tograsp serve` keeps between views: the TOG-T / TOG-S scorers (by models, category,
+// task and gripper), and the request being answered (recorded in settings-grasp.json).
+struct GraspSession {
+  std::map<std::string, robot::Scorer> scorers;
+  nlohmann::json request;
+};
 // The robot side on one view: writes grasps.json and the pictures to args.out (as a whole);
-// returns the Markdown summary.
-std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& args);
+// returns the Markdown summary. With a session, the models are loaded once per key.
+std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& args,
+                       GraspSession* session = nullptr);
 // A simulated view of `mesh` (canonical frame) beside a tag: rgb.png, depth.png,
 // intrinsics.yaml and truth.json in `out`, written as a whole.
 void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const std::string& name,

@@ -16,6 +16,7 @@ add_test(NAME cli.hops COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hops.sh $<TARGET
 add_test(NAME cli.shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.mine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mine.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh $<TARGET_FILE:tograsp>)
+add_test(NAME cli.serve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve.sh $<TARGET_FILE:tograsp>)
 # The CLI links Ceres, whose Debian package drags in ATLAS: LibTorch must still get OpenBLAS.
 add_test(NAME cli.fast_blas
          COMMAND bash -c "! $<TARGET_FILE:tograsp> hand info 2>&1 >/dev/null | grep -q 'slow BLAS'")

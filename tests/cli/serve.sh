@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# `tograsp serve` (shipped models): a simulated view answered as `tograsp grasp` answers it
+# (the same grasps.json but for the timings), twice with the models loaded once; bad request
+# lines each answered with "ok": false and a message, the service carrying on.
+set -euo pipefail
+tograsp=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+q="--log-level warn"
+"$tograsp" $q objects generate --category knife --count 1 --out lib
+id=$(ls lib/knife | head -1)
+"$tograsp" $q view simulate --lib lib --id "$id" --yaw 20 --out view
+v="--depth view/depth.png --rgb view/rgb.png --intrinsics view/intrinsics.yaml --task cut"
+"$tograsp" $q grasp $v --out cli > /dev/null
+req() {  # req ID OUT [EXTRA JSON]
+  printf '{"id": %s, "depth": "view/depth.png", "rgb": "view/rgb.png", ' "$1"
+  printf '"intrinsics": "view/intrinsics.yaml", "task": "cut", "out": "%s"%s}\n' "$2" "${3:-}"
+}
+{
+  req 1 s1
+  echo 'not json'
+  req 3 s3 ', "top": 0'
+  req 4 s4 ', "frobnicate": true'
+  echo '{"id": 5, "cloud": "missing.pcd", "task": "cut", "out": "s5"}'
+  req 6 s6
+} | "$tograsp" $q serve > replies.jsonl
+python3 - <<'PY'
+import json, sys
+replies = [json.loads(l) for l in open("replies.jsonl")]
+ok = [r for r in replies if r["ok"]]
+assert [r.get("id") for r in replies] == [1, None, 3, 4, 5, 6], replies
+assert [r["id"] for r in ok] == [1, 6], replies
+errors = {r.get("id"): r["error"] for r in replies if not r["ok"]}
+assert errors[None] == "request: expected one JSON object per line", errors
+assert errors[3].startswith("request: top: expected a number in [1, 1000]"), errors
+assert errors[4].startswith("request: frobnicate: expected a key of"), errors
+assert "missing.pcd" in errors[5], errors
+def strip(j):
+    j.pop("seconds", None)
+    return j
+cli = strip(json.load(open("cli/grasps.json")))
+for out in ("s1", "s6"):
+    served = strip(json.load(open(out + "/grasps.json")))
+    assert served == cli, f"{out}/grasps.json differs from tograsp grasp's"
+assert ok[0]["grasps"] == cli["grasps"] and ok[0]["counts"] == cli["counts"]
+assert ok[1]["wall_seconds"] < ok[0]["wall_seconds"], "the second view loaded the models again"
+print(f"serve: {len(replies)} lines answered, {len(cli['grasps'])} grasps as tograsp grasp's, "
+      f"{ok[0]['wall_seconds']:.2f} s then {ok[1]['wall_seconds']:.2f} s")
+PY
+for d in s3 s4 s5; do [[ ! -e $d ]] || { echo "$d written for a refused request"; exit 1; }; done
