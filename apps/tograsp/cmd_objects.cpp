@@ -118,7 +118,8 @@ std::string split_by_hash(const std::string& id) {
 
 void import(const CLI::App& cmd, const Context& ctx, const std::string& category,
             const std::vector<std::string>& inputs, const fs::path& out, std::string id,
-            const geometry::MeshLoadOptions& options, const std::string& split, bool force) {
+            const geometry::MeshLoadOptions& options, const std::string& split, bool force,
+            bool flip) {
   const auto reg = ctx.categories();
   const objects::Category& cat = reg.get(category);
   if (!id.empty() && inputs.size() > 1) throw InputError("--id", id, "a single --in file");
@@ -129,7 +130,13 @@ void import(const CLI::App& cmd, const Context& ctx, const std::string& category
   std::vector<std::pair<std::string, objects::Imported>> done;
   for (const auto& in : inputs) {
     const std::string oid = id.empty() ? default_id(in) : id;
-    done.emplace_back(oid, objects::import_mesh(in, cat, options, force));
+    done.emplace_back(oid, objects::import_mesh(in, cat, options, force, flip));
+    const double c = done.back().second.end_contrast;
+    if (c > 0 && c < objects::kUnsureEnds)
+      spdlog::warn(
+          "{}: its two ends differ by only {:.0f} %: the {} may be turned end for end; look at "
+          "`objects sheet` and import again with --flip if it is",
+          in, (c - 1) * 100, cat.name);
   }
   const objects::Library lib = objects::Library::create(out);
   ctx.save_settings(cmd, out / "settings" / "objects-import.json");
@@ -246,7 +253,7 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   auto* imp = objects->add_subcommand("import", "Import meshes into a category's canonical frame");
   static std::string i_category, i_out, i_id, i_split;
   static std::vector<std::string> i_inputs;
-  static bool i_force = false;
+  static bool i_force = false, i_flip = false;
   static geometry::MeshLoadOptions i_options;
   imp->add_option("--category", i_category, "Target category")->required();
   imp->add_option("--in", i_inputs, "Mesh files (OBJ, OFF, PLY, STL, glTF, ...)")->required();
@@ -257,9 +264,11 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   imp->add_flag(
       "--force", i_force,
       "Import a mesh whose shape is implausible for the category (objects::category_fit)");
+  imp->add_flag("--flip", i_flip,
+                "Turn the aligned mesh end for end (when the category's rule chose the wrong end)");
   imp->callback([&ctx, imp] {
     ctx.action = [&ctx, imp] {
-      import(*imp, ctx, i_category, i_inputs, i_out, i_id, i_options, i_split, i_force);
+      import(*imp, ctx, i_category, i_inputs, i_out, i_id, i_options, i_split, i_force, i_flip);
     };
   });
 

@@ -38,7 +38,13 @@ double end_fraction_value(const std::vector<Vector3d>& pts, double fraction, boo
 
 }  // namespace
 
-Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category) {
+Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category,
+                            double* contrast) {
+  double unused = 0;
+  double& c = contrast ? *contrast : unused;
+  const auto ratio = [](double a, double b) {
+    return std::max(a, b) / std::max(std::min(a, b), 1e-12);
+  };
   core::Rng rng(7);
   const auto samples = geometry::sample_surface(mesh, 20000, rng);
   Vector3d mean = Vector3d::Zero();
@@ -68,6 +74,7 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
     // Longest axis first; the narrower end (neck, cap) becomes +z.
     const double w_hi = spread(q, 1, high_end) + spread(q, 2, high_end);
     const double w_lo = spread(q, 1, low_end) + spread(q, 2, low_end);
+    c = ratio(w_hi, w_lo);
     if (w_hi > w_lo) flip(r, 0, 1);
     out.row(2) = r.row(0);
     out.row(0) = r.row(1);
@@ -76,6 +83,7 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   }
   if (category.name == "knife") {
     // The blade end is the thinner one (z spread); the spine side of the blade is thicker.
+    c = ratio(spread(q, 2, high_end), spread(q, 2, low_end));
     if (spread(q, 2, high_end) > spread(q, 2, low_end)) flip(r, 0, 1);
     q = in_frame(r);
     const double mid = 0.5 * (end_fraction_value(q, 0.0, false) + end_fraction_value(q, 0.0, true));
@@ -95,6 +103,7 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   }
   if (category.name == "spoon") {
     // The bowl end is the wider one (y spread); the bowl's rim lies above its centre (+z).
+    c = ratio(spread(q, 1, low_end), spread(q, 1, high_end));
     if (spread(q, 1, low_end) > spread(q, 1, high_end)) flip(r, 0, 1);
     q = in_frame(r);
     const double bowl_start = end_fraction_value(q, 0.25, true);
@@ -112,6 +121,7 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
     out.row(1) = out.row(2).cross(out.row(0));
     return out;
   }
+  c = 0;  // no sign rule
   out = r;
   out.row(2) = out.row(0).cross(out.row(1));
   return out;
@@ -197,9 +207,17 @@ void require_category_fit(const geometry::Mesh& canonical, const Category& categ
 }
 
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
-                     const geometry::MeshLoadOptions& options, bool force) {
+                     const geometry::MeshLoadOptions& options, bool force, bool flip) {
   geometry::Mesh mesh = geometry::load_mesh(file, options);
-  const Matrix3d rot = canonical_rotation(mesh, category);
+  double contrast = 0;
+  Matrix3d rot = canonical_rotation(mesh, category, &contrast);
+  // End for end about an axis the category is symmetric under (or indifferent to).
+  if (flip)
+    rot = (category.name == "bottle"  ? Vector3d(1, -1, -1)
+           : category.name == "knife" ? Vector3d(-1, 1, -1)
+                                      : Vector3d(-1, -1, 1))
+              .asDiagonal() *
+          rot;
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
   t.linear() = rot * options.scale;
   for (auto& v : mesh.vertices) v = rot * v;
@@ -215,7 +233,7 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
                     category.name, category.min_length, category.max_length, length));
   }
   if (!force) require_category_fit(mesh, category, file.string());
-  return {std::move(mesh), t};
+  return {std::move(mesh), t, contrast};
 }
 
 }  // namespace tograsp::objects

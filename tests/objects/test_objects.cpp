@@ -6,6 +6,7 @@
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/geometry/shapes.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/objects/generators.hpp"
@@ -297,6 +298,32 @@ INSTANTIATE_TEST_SUITE_P(Real, YcbImport,
                                            YcbCase{"spoon", "ycb/spoon/textured.obj"},
                                            YcbCase{"bottle", "ycb/bleach_cleanser/textured.obj"}),
                          [](const auto& info) { return std::string(info.param.category); });
+
+// --flip turns the aligned mesh end for end about an axis the category is symmetric under; the
+// procedural objects' ends are told apart clearly, a box's are not (the warning's case).
+TEST(Import, FlipTurnsTheFrameEndForEnd) {
+  TempDir tmp;
+  for (const auto& name : reg().names()) {
+    const Category& cat = reg().get(name);
+    core::Rng rng = core::Rng(9).derive(name);
+    geometry::save_mesh(generate_object(cat, rng).mesh, tmp / (name + ".ply"));
+    const Imported plain = import_mesh(tmp / (name + ".ply"), cat, {1.0, false});
+    const Imported flipped = import_mesh(tmp / (name + ".ply"), cat, {1.0, false}, false, true);
+    const Vector3d d = name == "bottle"  ? Vector3d(1, -1, -1)
+                       : name == "knife" ? Vector3d(-1, 1, -1)
+                                         : Vector3d(-1, -1, 1);
+    ASSERT_EQ(plain.mesh.vertices.size(), flipped.mesh.vertices.size());
+    for (std::size_t i = 0; i < plain.mesh.vertices.size(); ++i)
+      ASSERT_LT((flipped.mesh.vertices[i] - d.asDiagonal() * plain.mesh.vertices[i]).norm(), 1e-9)
+          << name << " vertex " << i;
+    EXPECT_GT(plain.end_contrast, kUnsureEnds) << name;
+    EXPECT_DOUBLE_EQ(plain.end_contrast, flipped.end_contrast);
+  }
+  geometry::save_mesh(geometry::box_mesh(Vector3d::Zero(), Vector3d(0.03, 0.03, 0.1)),
+                      tmp / "box.ply");
+  EXPECT_LT(import_mesh(tmp / "box.ply", reg().get("bottle"), {1.0, false}).end_contrast,
+            kUnsureEnds);
+}
 
 // Every procedural object has its category's shape (30 per category, seeded).
 TEST(CategoryFit, ProceduralObjectsFitTheirCategory) {

@@ -18,10 +18,17 @@ namespace tograsp::objects {
 struct Imported {
   geometry::Mesh mesh;               // canonical frame, bounding-box centre at the origin
   Eigen::Affine3d T_canonical_file;  // maps file coordinates (before scale) to canonical
+  // How clearly the sign rule chose the ends: the larger of the two ends' measures (width for
+  // bottles and spoons, thickness for knives) over the smaller; 0 without a rule. Near 1, the
+  // ends look alike and the frame may be upside down (kUnsureEnds).
+  double end_contrast = 0;
 };
+inline constexpr double kUnsureEnds = 1.15;
 
 // The rotation R_canonical_file for a mesh in metres; throws InputError if it has no area.
-Eigen::Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category);
+// `contrast` receives Imported::end_contrast.
+Eigen::Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category,
+                                   double* contrast = nullptr);
 
 // Whether a mesh in a category's canonical frame has that category's shape, from measured
 // extents (5th-95th percentile of surface samples) along the main axis, across it (y) and
@@ -45,8 +52,10 @@ void require_category_fit(const geometry::Mesh& canonical, const Category& categ
 // Loads, scales, aligns and centres `file`. Throws InputError naming the file (see load_mesh)
 // or, when the longest extent falls outside [min/2, 2*max] of the category's length range,
 // naming --scale; or, unless `force`, when category_fit finds it implausible (naming the
-// category, the reason and the features).
+// category, the reason and the features). `flip` turns the result end for end (the user's
+// answer to a frame the rules got wrong: a bottle widest at its cap).
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
-                     const geometry::MeshLoadOptions& options, bool force = false);
+                     const geometry::MeshLoadOptions& options, bool force = false,
+                     bool flip = false);
 
 }  // namespace tograsp::objects
