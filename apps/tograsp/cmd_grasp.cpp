@@ -103,12 +103,10 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   // The networks last: every input is checked before the slowest load.
   const auto gripper = grasp::Gripper::load(a.gripper);
   const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
-  robot::Scorer scorer;
-  if (session && session->scorers.count(key))
-    scorer = session->scorers[key];
-  else
-    scorer = robot::tog_scorer(a.models, category, a.task, gripper);
-  if (session) session->scorers[key] = scorer;
+  const robot::Scorer scorer = session && session->scorers.count(key)
+                                   ? session->scorers.at(key)
+                                   : robot::tog_scorer(a.models, category, a.task, gripper);
+  if (session) session->scorers.emplace(key, scorer);
   robot::CandidateOptions co = a.candidates;
   co.seed = ctx.seed;
   timer.lap("load models");
@@ -220,8 +218,7 @@ GraspArgs grasp_request(const nlohmann::json& r, const std::string& models) {
       {"tag_box", &a.tag_box}, {"tag_family", &a.tag_family},
       {"gripper", &a.gripper}, {"robot", &a.robot},
       {"urdf", &a.urdf}};
-  auto number = [&](const std::string& k, double lo, double hi) {
-    const auto& v = r.at(k);
+  auto number = [](const std::string& k, const nlohmann::json& v, double lo, double hi) {
     if (!v.is_number() || !(v.get<double>() >= lo && v.get<double>() <= hi))
       throw InputError("request", k, fmt::format("a number in [{}, {}]", lo, hi));
     return v.get<double>();
@@ -234,17 +231,17 @@ GraspArgs grasp_request(const nlohmann::json& r, const std::string& models) {
       if (!v.is_boolean()) throw InputError("request", k, "true or false");
       a.cluster = v.get<bool>();
     } else if (k == "tag_size") {
-      a.tag_size = number(k, 1e-4, 10);
+      a.tag_size = number(k, v, 1e-4, 10);
     } else if (k == "top") {
-      a.candidates.top_k = static_cast<int>(number(k, 1, 1000));
+      a.candidates.top_k = static_cast<int>(number(k, v, 1, 1000));
     } else if (k == "points") {
-      a.candidates.points = static_cast<int>(number(k, 1, 100000));
+      a.candidates.points = static_cast<int>(number(k, v, 1, 100000));
     } else if (k == "rolls") {
-      a.candidates.rolls = static_cast<int>(number(k, 1, 64));
+      a.candidates.rolls = static_cast<int>(number(k, v, 1, 64));
     } else if (k == "min_task") {
-      a.candidates.min_task = number(k, 0, 1);
+      a.candidates.min_task = number(k, v, 0, 1);
     } else if (k == "min_stability") {
-      a.candidates.min_stability = number(k, 0, 1);
+      a.candidates.min_stability = number(k, v, 0, 1);
     } else if (k != "id") {
       throw InputError("request", k, "a key of `tograsp grasp`'s options (docs/robot.md)");
     }

@@ -80,6 +80,11 @@ std::vector<Eigen::Matrix3d> end_turns(const Symmetry& s) {
   return out;
 }
 
+Eigen::Matrix3d upright_end_turn(const Symmetry& s) {
+  const int a = main_axis(s);
+  return axis_rotation(s.kind == Symmetry::Kind::kAxial ? (a + 1) % 3 : 3 - a - s.axis, M_PI);
+}
+
 double orientation_error_deg(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
                              const Symmetry& s) {
   if (s.kind == Symmetry::Kind::kReflection) {

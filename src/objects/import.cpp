@@ -8,6 +8,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/sampling.hpp"
+#include "tograsp/geometry/symmetry.hpp"
 
 namespace tograsp::objects {
 
@@ -28,6 +29,11 @@ double spread(const std::vector<Vector3d>& pts, int axis, Pred select) {
   return v[v.size() * 95 / 100] - v[v.size() * 5 / 100];
 }
 
+// The larger of two measures over the smaller (how clearly they differ).
+double ratio(double a, double b) {
+  return std::max(a, b) / std::max(std::min(a, b), 1e-12);
+}
+
 double end_fraction_value(const std::vector<Vector3d>& pts, double fraction, bool high) {
   std::vector<double> x;
   for (const auto& p : pts) x.push_back(p.x());
@@ -42,9 +48,6 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
                             double* contrast) {
   double unused = 0;
   double& c = contrast ? *contrast : unused;
-  const auto ratio = [](double a, double b) {
-    return std::max(a, b) / std::max(std::min(a, b), 1e-12);
-  };
   core::Rng rng(7);
   const auto samples = geometry::sample_surface(mesh, 20000, rng);
   Vector3d mean = Vector3d::Zero();
@@ -83,8 +86,9 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   }
   if (category.name == "knife") {
     // The blade end is the thinner one (z spread); the spine side of the blade is thicker.
-    c = ratio(spread(q, 2, high_end), spread(q, 2, low_end));
-    if (spread(q, 2, high_end) > spread(q, 2, low_end)) flip(r, 0, 1);
+    const double t_hi = spread(q, 2, high_end), t_lo = spread(q, 2, low_end);
+    c = ratio(t_hi, t_lo);
+    if (t_hi > t_lo) flip(r, 0, 1);
     q = in_frame(r);
     const double mid = 0.5 * (end_fraction_value(q, 0.0, false) + end_fraction_value(q, 0.0, true));
     auto blade = [&](const Vector3d& p) { return p.x() > mid; };
@@ -103,8 +107,9 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   }
   if (category.name == "spoon") {
     // The bowl end is the wider one (y spread); the bowl's rim lies above its centre (+z).
-    c = ratio(spread(q, 1, low_end), spread(q, 1, high_end));
-    if (spread(q, 1, low_end) > spread(q, 1, high_end)) flip(r, 0, 1);
+    const double w_hi = spread(q, 1, high_end), w_lo = spread(q, 1, low_end);
+    c = ratio(w_hi, w_lo);
+    if (w_lo > w_hi) flip(r, 0, 1);
     q = in_frame(r);
     const double bowl_start = end_fraction_value(q, 0.25, true);
     const double half_width =
@@ -145,11 +150,12 @@ int runs(std::vector<double> y, double gap) {
 CategoryFit category_fit(const geometry::Mesh& canonical, const Category& category) {
   core::Rng rng(11);
   const auto samples = geometry::sample_surface(canonical, 20000, rng);
-  // Main axis first (z for a bottle, x for the others), then across (y) and through (z): the
-  // canonical frames' order.
+  // The category's main axis first, then the next two in cyclic order: for a bottle (z) x and
+  // y, for a knife or a spoon (x) across (y) and through (z).
   const bool bottle = category.name == "bottle";
+  const int m = geometry::main_axis(category.symmetry);
   std::vector<Vector3d> q;
-  for (const auto& p : samples.points) q.push_back(bottle ? Vector3d(p.z(), p.x(), p.y()) : p);
+  for (const auto& p : samples.points) q.emplace_back(p[m], p[(m + 1) % 3], p[(m + 2) % 3]);
   auto all = [](const Vector3d&) { return true; };
   const double length = spread(q, 0, all);
   const double lo = end_fraction_value(q, 0.0, false), hi = end_fraction_value(q, 0.0, true);
@@ -166,7 +172,7 @@ CategoryFit category_fit(const geometry::Mesh& canonical, const Category& catego
   f.flatness = bottle ? std::min(across, through) / std::max({across, through, 1e-9})
                       : through / std::max(across, 1e-9);
   const double at_hi = spread(q, 1, part(0.8, 1.0)), at_lo = spread(q, 1, part(0.0, 0.2));
-  f.end_ratio = std::max(at_hi, at_lo) / std::max(std::min(at_hi, at_lo), 1e-9);
+  f.end_ratio = ratio(at_hi, at_lo);
   // Prongs: slices 4-10 % in from each end, the most separate runs across (gaps over 1.5 mm
   // and over ten times the mean spacing).
   for (const double from : {0.04, 0.07, 0.10})
@@ -211,13 +217,7 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
   geometry::Mesh mesh = geometry::load_mesh(file, options);
   double contrast = 0;
   Matrix3d rot = canonical_rotation(mesh, category, &contrast);
-  // End for end about an axis the category is symmetric under (or indifferent to).
-  if (flip)
-    rot = (category.name == "bottle"  ? Vector3d(1, -1, -1)
-           : category.name == "knife" ? Vector3d(-1, 1, -1)
-                                      : Vector3d(-1, -1, 1))
-              .asDiagonal() *
-          rot;
+  if (flip) rot = geometry::upright_end_turn(category.symmetry) * rot;
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
   t.linear() = rot * options.scale;
   for (auto& v : mesh.vertices) v = rot * v;

@@ -96,7 +96,6 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
     sac.setModelType(pcl::SACMODEL_PLANE);
   }
   std::vector<Eigen::Vector4d> planes;
-  std::vector<double> spans;
   std::vector<std::vector<Vector3d>> members;  // each plane's inliers
   Cloud::Ptr rest(new Cloud(*sparse));
   for (int k = 0; k < 3 && rest->size() >= 10; ++k) {
@@ -109,16 +108,13 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
     plane /= plane.head<3>().norm();
     if (plane[3] < 0) plane = -plane;  // the camera (origin) on the positive side
     planes.push_back(plane);
-    Eigen::AlignedBox3d box;
     std::vector<bool> used(rest->size(), false);
     members.emplace_back();
     for (const int i : inliers.indices) {
       used[static_cast<std::size_t>(i)] = true;
       members.back().push_back(
           (*rest)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>());
-      box.extend(members.back().back());
     }
-    spans.push_back(box.sizes().maxCoeff());
     Cloud::Ptr next(new Cloud);
     for (std::size_t i = 0; i < rest->size(); ++i)
       if (!used[i]) next->push_back((*rest)[i]);
@@ -143,18 +139,20 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
         on_a_plane = on_a_plane || std::abs(height(other, p)) < threshold;
       if (!on_a_plane) ++standing, things.extend(p);
     }
+    if (standing < 10) continue;
     // A table reaches past what stands on it; the far side of an object scanned alone does not.
     things.extend(things.min() - Vector3d::Constant(0.02));
     things.extend(things.max() + Vector3d::Constant(0.02));
     int beyond = 0;
     for (const auto& p : members[k]) beyond += !things.contains(p);
-    if (standing >= 10 && beyond >= 10 && (table < 0 || planes[k][3] < planes[table][3]))
-      table = static_cast<int>(k);
+    if (beyond >= 10 && (table < 0 || planes[k][3] < planes[table][3])) table = static_cast<int>(k);
   }
   for (std::size_t k = 0; k < planes.size(); ++k) {
+    Eigen::AlignedBox3d box;
+    for (const auto& p : members[k]) box.extend(p);
     if (static_cast<int>(k) == table)
       out.table = planes[k];
-    else if (spans[k] > 0.4)
+    else if (box.sizes().maxCoeff() > 0.4)
       out.large.push_back(planes[k]);
   }
   return out;

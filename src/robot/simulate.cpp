@@ -51,8 +51,7 @@ SimulatedView simulate_view(const geometry::Mesh& object, const SceneOptions& o,
   cam.T_world_camera.linear() << x, z.cross(x), z;
   // Farther than `distance` when needed for the whole object and tag to be in the image, with
   // a border of 5 % of the image (a tall bottle's neck would leave it otherwise).
-  const Eigen::AlignedBox3d object_box =
-      geometry::bounds(turned).translated(T_world_object.translation());
+  const Eigen::AlignedBox3d object_box = b.translated(T_world_object.translation());
   std::vector<Vector3d> corners;
   for (int k = 0; k < 8; ++k)
     corners.push_back(object_box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(k)));
@@ -70,8 +69,7 @@ SimulatedView simulate_view(const geometry::Mesh& object, const SceneOptions& o,
   };
   double distance = o.distance;
   while (!in_view(distance) && distance < 20 * o.distance) distance *= 1.05;
-  const Vector3d eye = target + distance * dir;
-  cam.T_world_camera.translation() = eye;
+  cam.T_world_camera.translation() = target + distance * dir;
 
   SimulatedView s;
   s.frame = scene.render(cam, {});

@@ -49,6 +49,9 @@ bool reversed_main_axis(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d&
 // Object-frame rotations that turn the object end for end, the identity first: half turns about
 // the two axes normal to the main axis (reflection), or one about x (axial: upside down).
 std::vector<Eigen::Matrix3d> end_turns(const Symmetry& s);
+// The one of them that keeps the frame's third axis (neither the main axis nor a reflection's
+// normal: a knife's spine side, a spoon's bowl opening; x for an axial object).
+Eigen::Matrix3d upright_end_turn(const Symmetry& s);
 
 // Mean absolute difference of the Euler angles of two matrices, degrees, each wrapped.
 double euler_mae_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
