@@ -357,8 +357,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       const auto s = nets::train_hops(t);
       if (t.dist.rank != 0) return;  // rank 0 writes
       ctx.save_settings(*tr, std::filesystem::path(out) / "settings.json");
-      spdlog::info("{} epochs, last train loss {:.4f}, validation {:.4f}, {:.1f} samples/s",
-                   s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);
+      spdlog::info("{} epochs, last train loss {:.4f}, validation {}, {:.1f} samples/s",
+                   s.epochs_run, s.last_train_loss, loss_text(s.last_val_loss),
+                   s.samples_per_second);
     };
   });
 }

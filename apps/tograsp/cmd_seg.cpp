@@ -87,8 +87,9 @@ void add_seg_commands(CLI::App& app, Context& ctx) {
       const auto s = nets::train_seg(t);
       if (t.dist.rank != 0) return;  // rank 0 writes
       ctx.save_settings(*tr, t.out / "settings.json");
-      spdlog::info("{} epochs, last train loss {:.4f}, validation {:.4f}, {:.1f} samples/s",
-                   s.epochs_run, s.last_train_loss, s.last_val_loss, s.samples_per_second);
+      spdlog::info("{} epochs, last train loss {:.4f}, validation {}, {:.1f} samples/s",
+                   s.epochs_run, s.last_train_loss, loss_text(s.last_val_loss),
+                   s.samples_per_second);
     };
   });
 

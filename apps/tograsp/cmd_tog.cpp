@@ -1,7 +1,6 @@
 // tograsp togt | togs: the task-suitability and stability networks.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
-#include <cmath>
 
 #include <iostream>
 #include <map>
@@ -100,9 +99,7 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   }
   ctx.save_settings(cmd, fs::path(a.out) / "settings.json");
   spdlog::info("{} epochs, last train loss {:.4f}, validation {}, {:.0f} samples/s", s.epochs_run,
-               s.last_train_loss,
-               std::isfinite(s.last_val_loss) ? fmt::format("{:.4f}", s.last_val_loss) : "none",
-               s.samples_per_second);
+               s.last_train_loss, loss_text(s.last_val_loss), s.samples_per_second);
 }
 
 std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,

@@ -54,6 +54,8 @@ void add_gripper_option(CLI::App* command, std::string& file);
 // Number checks with one-line messages (CLI11's PositiveNumber and NonNegativeNumber print
 // their range up to 1.8e308).
 const CLI::Validator& positive_number();
+// A trainer's last validation loss for its summary line: "0.1234", or "none" (NaN: no data).
+std::string loss_text(double loss);
 const CLI::Validator& non_negative_number();
 
 // --dist-world, --dist-rank, --dist-store and --accumulate on a training command.

@@ -30,6 +30,10 @@ void add_gripper_option(CLI::App* command, std::string& file) {
                       "configs/gripper-robotiq-2f-140.yaml for a wide one)");
 }
 
+std::string loss_text(double loss) {
+  return std::isfinite(loss) ? fmt::format("{:.4f}", loss) : "none";
+}
+
 namespace {
 CLI::Validator number_check(bool (*ok)(double), const std::string& expected,
                             const std::string& name) {

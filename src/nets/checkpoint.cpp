@@ -1,5 +1,6 @@
 #include "checkpoint.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <cmath>
@@ -47,6 +48,11 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
   return log;
 }
 
+std::string validation_text(double val_loss) {
+  return std::isfinite(val_loss) ? fmt::format("validation loss {:.4f}", val_loss)
+                                 : "no validation data";
+}
+
 void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ckpt,
                const std::filesystem::path& optimizer, const nlohmann::json& meta, int epoch,
                double train_loss, double val_loss, std::string& log, std::vector<double>& train,
@@ -66,11 +72,7 @@ void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ck
   core::write_atomic_with(optimizer, save_optimizer);
   core::write_file_atomic(out / "metrics.jsonl", log);
   core::write_curves_png(out / "training.png", train, val);
-  if (validated)
-    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f}", epoch, train_loss,
-                 val_loss);
-  else
-    spdlog::info("epoch {}: train loss {:.4f}, no validation data", epoch, train_loss);
+  spdlog::info("epoch {}: train loss {:.4f}, {}", epoch, train_loss, validation_text(val_loss));
 }
 
 }  // namespace tograsp::nets

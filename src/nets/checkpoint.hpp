@@ -26,6 +26,9 @@ nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std
 std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<double>& train,
                              std::vector<double>& val);
 
+// "validation loss 0.1234", or "no validation data" for a NaN: every trainer's log line.
+std::string validation_text(double val_loss);
+
 // The end of a training epoch of the seg and TOG trainers: the losses appended to the curves
 // and the log text; then the weights (save_weights into a temporary path), <ckpt>.json = meta,
 // the optimizer, <out>/metrics.jsonl and <out>/training.png written atomically; a log line.

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -139,7 +140,7 @@ TrainSummary train_hops(const TrainOptions& o) {
   try {
     val = std::make_unique<dataset::Reader>(o.data, ro);
   } catch (const InputError&) {
-    spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
+    spdlog::warn("{}: no validation samples: no validation loss", o.data.string());
   }
   DataParallel parallel(o.dist, net->parameters(), adam);
   auto sym = [&](const std::string& c) { return symmetry_for(reg, c); };
@@ -306,11 +307,12 @@ TrainSummary train_hops(const TrainOptions& o) {
     if (!parallel.lead()) continue;  // rank 0 validates and writes
     settle_batch_norm(epoch);
     Validation v;
-    const double val_loss = val ? run(*val, 0, false, nullptr, &v) : train_loss;
+    const double val_loss =
+        val ? run(*val, 0, false, nullptr, &v) : std::numeric_limits<double>::quiet_NaN();
     train_curve.push_back(train_loss);
     val_curve.push_back(val_loss);
-    nlohmann::json entry = {
-        {"epoch", epoch}, {"lr", rate}, {"train_loss", train_loss}, {"val_loss", val_loss}};
+    nlohmann::json entry = {{"epoch", epoch}, {"lr", rate}, {"train_loss", train_loss}};
+    entry["val_loss"] = std::isfinite(val_loss) ? nlohmann::json(val_loss) : nlohmann::json();
     if (v.hands) {
       entry["val_hand_position_mm"] = v.hand_mm / v.hands;
       entry["val_joint_mae_deg"] = v.joints_deg / v.hands;
@@ -324,8 +326,8 @@ TrainSummary train_hops(const TrainOptions& o) {
     core::write_atomic_with(opt_file, [&](const fs::path& tmp) { save_torch(adam, tmp); });
     core::write_file_atomic(log_file, log);
     core::write_curves_png(o.out / "training.png", train_curve, val_curve);
-    spdlog::info("epoch {}: train loss {:.4f}, validation loss {:.4f} ({})", epoch, train_loss,
-                 val_loss, entry.dump());
+    spdlog::info("epoch {}: train loss {:.4f}, {} ({})", epoch, train_loss,
+                 validation_text(val_loss), entry.dump());
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <chrono>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
@@ -220,7 +221,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   try {
     val = load_split(o.data, "val", o.input_size, o.limit > 0 ? o.limit / 4 + 1 : 0, classes);
   } catch (const InputError&) {
-    spdlog::warn("{}: no validation samples; reporting training loss only", o.data.string());
+    spdlog::warn("{}: no validation samples: no validation loss", o.data.string());
   }
   spdlog::info("seg train: {} training images at {}x{}", train.x.size(0), o.input_size,
                o.input_size);
@@ -271,8 +272,8 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     const double train_loss = sum / std::max(1, batches);
     summary.epochs_run++;
     summary.last_train_loss = train_loss;
-    if (!parallel.lead()) continue;  // rank 0 validates and writes
-    double val_loss = train_loss;
+    if (!parallel.lead()) continue;                              // rank 0 validates and writes
+    double val_loss = std::numeric_limits<double>::quiet_NaN();  // no validation data
     if (val) {
       torch::NoGradGuard no_grad;
       net->eval();

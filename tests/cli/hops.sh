@@ -34,7 +34,10 @@ a = [json.loads(l) for l in open(sys.argv[1] + "/m3/metrics.jsonl")]
 b = [json.loads(l) for l in open(sys.argv[1] + "/m2/metrics.jsonl")]
 for x, y in zip(a, b):
     for k in ("train_loss", "val_loss"):
-        if abs(x[k] - y[k]) > 1e-4 * max(1.0, abs(x[k])):
+        if x[k] is None or y[k] is None:  # null: no validation data (this set has no val split)
+            if x[k] != y[k]:
+                sys.exit(f"FAIL: resumed epoch {x['epoch']} {k} {y[k]} != {x[k]}")
+        elif abs(x[k] - y[k]) > 1e-4 * max(1.0, abs(x[k])):
             sys.exit(f"FAIL: resumed epoch {x['epoch']} {k} {y[k]} != {x[k]}")
 P
 "$tograsp" $q hops eval --model a="$work/m3" --model b="$work/m2" --data "$work/data" \
