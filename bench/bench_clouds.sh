@@ -24,12 +24,13 @@ measure() {  # measure OUT ARGS...: 3 runs, prints "wall_s peak_MB" of the media
   done | median | awk '{printf "%.2f %.0f", $1, $2 / 1024}'
 }
 
+clouds=(pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_textured.pcd
+  pcd-gpd/table_mug.pcd pcd-gpd/krylon.pcd)
 read -r w m <<< "$(measure "$work/help.log" --help)"
 echo "| command | wall (s) | peak memory (MB) | in-process stages (s) | object points | valid grasps |"
 echo "|---|---|---|---|---|---|"
 echo "| \`tograsp --help\` | $w | $m | | | |"
-for cloud in pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_textured.pcd \
-  pcd-gpd/table_mug.pcd pcd-gpd/krylon.pcd; do
+for cloud in "${clouds[@]}"; do
   name=$(basename "$cloud" .pcd)
   read -r w m <<< "$(measure "$work/$name.log" grasp --cloud "$data/$cloud" --task pour --cluster \
     --out "$work/$name")"
@@ -45,8 +46,7 @@ echo
 echo "| \`tograsp serve\`, per view | first round (s) | second round (s) |"
 echo "|---|---|---|"
 for round in 1 2; do
-  for cloud in pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_textured.pcd \
-    pcd-gpd/table_mug.pcd pcd-gpd/krylon.pcd; do
+  for cloud in "${clouds[@]}"; do
     name=$(basename "$cloud" .pcd)
     printf '{"id": "%s", "cloud": "%s", "task": "pour", "cluster": true, "out": "%s"}\n' \
       "$name" "$data/$cloud" "$work/serve-$round-$name"
