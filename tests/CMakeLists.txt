@@ -34,6 +34,7 @@ add_test(NAME robot.real_clouds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robot/r
                                         $<TARGET_FILE:tograsp> ${TOGRASP_SHARED_DATA})
 set_tests_properties(robot.real_clouds PROPERTIES SKIP_RETURN_CODE 77)
 tograsp_test(eval SOURCES eval/test_eval.cpp DEPS tograsp::objects)
+target_compile_definitions(test_eval PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 
 # scripts/slurm on a single-node Slurm this test starts (skipped without Slurm or root).
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm.sh $<TARGET_FILE:tograsp>)

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <iostream>
 
 #include "context.hpp"
@@ -9,6 +10,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/core/parallel.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
@@ -75,19 +77,36 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
   a.options.gripper = grasp::Gripper::load(a.gripper);
+  const auto start = std::chrono::steady_clock::now();
   const auto trials = eval::run_execution(objects, reg, rules, a.models, a.options);
-  const std::string md = eval::execution_markdown(trials);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  int views = 0, lifts = 0;
+  for (const auto& t : trials) views += t.method == "ours", lifts += t.executed;
+  const std::string md =
+      eval::execution_markdown(trials) +
+      fmt::format(
+          "\n{} views ({} trials, {} lift trials) in {:.0f} s: {:.2f} views/s, {:.1f} "
+          "trials/s on {} threads\n",
+          views, trials.size(), lifts, seconds, views / seconds, trials.size() / seconds,
+          core::resolve_threads(0));
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     std::string jsonl;
-    for (const auto& t : trials)
-      jsonl += nlohmann::json{{"object", t.object},         {"category", t.category},
-                              {"source", t.source},         {"task", t.task},
-                              {"method", t.method},         {"view", t.view},
-                              {"selected", t.selected},     {"held", t.held},
-                              {"on_task", t.on_task},       {"outcome", t.outcome},
-                              {"task_score", t.task_score}, {"stability", t.stability}}
-                   .dump() +
-               "\n";
+    for (const auto& t : trials) {
+      nlohmann::json j{{"object", t.object},         {"category", t.category},
+                       {"source", t.source},         {"task", t.task},
+                       {"method", t.method},         {"view", t.view},
+                       {"selected", t.selected},     {"held", t.held},
+                       {"on_task", t.on_task},       {"outcome", t.outcome},
+                       {"task_score", t.task_score}, {"stability", t.stability},
+                       {"executed", t.executed}};
+      // The grasp a method executed, or the oracle's success: row-major, object frame.
+      if (t.executed > 0 || (t.held && t.on_task)) {
+        const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> T = t.T_object_gripper.matrix();
+        j["T_object_gripper"] = std::vector<double>(T.data(), T.data() + 16);
+      }
+      jsonl += j.dump() + "\n";
+    }
     core::write_file_atomic(tmp / "trials.jsonl", jsonl);
     core::write_file_atomic(tmp / "execution.md", "# Simulated execution benchmark\n\n" + md);
     std::vector<cv::Mat> tiles;
@@ -117,6 +136,9 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   tog->add_option("--max-per-category", a.max_per_category, "Objects per category (0: all)");
   tog->add_option("--views", a.options.views, "Views per object and task")
       ->check(CLI::Range(1, 100));
+  tog->add_option("--oracle-sample", a.options.oracle_sample,
+                  "Feasible candidates the oracle draws per view (0: no oracle)")
+      ->check(CLI::Range(0, 100000));
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");
   tog->add_option("--ycb-parts", a.ycb_parts, "Part boxes of the YCB meshes (configs/ycb.yaml)");
   tog->callback(

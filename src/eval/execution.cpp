@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <numeric>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/parallel.hpp"
@@ -97,11 +99,68 @@ void label_parts(geometry::Mesh& mesh, const objects::Category& category,
   }
 }
 
+namespace {
+
+// The oracle of one view: `chosen` (the methods' trials) first, then a random sample of the
+// feasible candidates with both fingers on the task's parts, executed in batches until one holds.
+Trial oracle_trial(Trial o, const std::vector<Trial>& chosen, const robot::SimulatedView& sim,
+                   const robot::Segmentation& seg, const ExecutionOptions& opt,
+                   const sim::LiftTrial& lift, const geometry::Mesh& mesh,
+                   const grasp::PartRule& rule, const Eigen::AlignedBox3d& box, core::Rng rng) {
+  o.method = "oracle";
+  for (const auto& t : chosen)
+    if (t.held && t.on_task) {
+      o.selected = o.held = o.on_task = true;
+      o.outcome = "held", o.T_object_gripper = t.T_object_gripper;
+      return o;
+    }
+  auto every = opt.candidates;
+  every.min_task = every.min_stability = 0, every.fallback = false;
+  every.top_k = std::numeric_limits<int>::max();
+  const robot::Scorer ones = [](const geometry::VoxelGrid&,
+                                const std::vector<grasp::SurfaceGrasp>& g, std::vector<float>& t,
+                                std::vector<float>& s) {
+    t.assign(g.size(), 1.f), s.assign(g.size(), 1.f);
+  };
+  const auto feasible =
+      robot::select_grasps(sim.view, seg, ones, opt.gripper, {}, nullptr, every).top;
+  o.selected = !feasible.empty();
+  std::vector<std::size_t> order(feasible.size());
+  std::iota(order.begin(), order.end(), 0);
+  rng.shuffle(order);
+  order.resize(std::min(order.size(), static_cast<std::size_t>(opt.oracle_sample)));
+  std::vector<geometry::Pose> on_task;
+  for (const std::size_t i : order) {
+    const geometry::Pose T = sim.T_camera_object.inverse() * feasible[i].T_camera_gripper;
+    if (fingers_on_task(mesh, T, rule, opt.gripper, box)) on_task.push_back(T);
+  }
+  o.outcome = feasible.empty() ? "no feasible candidate" : "none held";
+  // Batches of a few per thread: the order of execution, hence the result, is fixed.
+  const std::size_t batch = 4 * static_cast<std::size_t>(core::default_threads());
+  for (std::size_t from = 0; from < on_task.size() && !o.held; from += batch) {
+    const std::size_t n = std::min(batch, on_task.size() - from);
+    std::vector<char> held(n, 0);
+    core::parallel_for(n, [&](std::size_t k) { held[k] = lift.run(on_task[from + k]).stable; });
+    o.executed += static_cast<int>(n);
+    for (std::size_t k = 0; k < n && !o.held; ++k)
+      if (held[k]) {
+        o.held = o.on_task = true;
+        o.outcome = "held", o.T_object_gripper = on_task[from + k];
+      }
+  }
+  return o;
+}
+
+}  // namespace
+
 std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& o) {
   const auto& gripper = o.gripper;
+  // TOG-T folders by method family; the truth rows only where their TOG-T exists.
+  std::vector<std::string> togts = {"togt"};
+  if (std::filesystem::exists(models / "togt-truth")) togts.push_back("togt-truth");
   std::map<std::string, robot::Scorer> scorers;
   std::vector<Trial> trials;
   std::size_t total = 0;
@@ -116,8 +175,10 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
     const auto box = geometry::bounds(ob.mesh);
     for (const auto& task : cat.tasks) {
       const auto& rule = rules.get(cat, task);
-      auto& scorer = scorers[ob.category + "/" + task];
-      if (!scorer) scorer = robot::tog_scorer(models, ob.category, task, gripper);
+      for (const auto& togt : togts) {
+        auto& scorer = scorers[togt + "/" + ob.category + "/" + task];
+        if (!scorer) scorer = robot::tog_scorer(models, ob.category, task, gripper, togt);
+      }
       for (int v = 0; v < o.views; ++v) {
         core::Rng rng = root.derive(fmt::format("{}/{}/{}", ob.id, task, v));
         robot::SceneOptions scene;
@@ -137,6 +198,9 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         }
         if (!seg) {
           for (const auto& m : kMethods) {
+            if ((m.rfind("truth", 0) == 0 && togts.size() < 2) ||
+                (m == "oracle" && o.oracle_sample == 0))
+              continue;
             Trial t = base;
             t.method = m, t.outcome = tags.empty() ? "no tag" : "no object";
             trials.push_back(t);
@@ -144,22 +208,31 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           progress.tick();
           continue;
         }
-        // The networks score the candidates once; the methods differ in what they keep.
-        std::vector<float> task_s, stab_s;
-        const robot::Scorer cached = [&](const geometry::VoxelGrid& grid,
-                                         const std::vector<grasp::SurfaceGrasp>& g,
-                                         std::vector<float>& t, std::vector<float>& s) {
-          if (task_s.size() != g.size()) scorer(grid, g, task_s, stab_s);
-          t = task_s, s = stab_s;
+        // The networks score the candidates once per TOG-T; the methods differ in what they keep.
+        std::map<std::string, std::pair<std::vector<float>, std::vector<float>>> scored;
+        const auto cached = [&](const std::string& togt) -> robot::Scorer {
+          return
+              [&, togt](const geometry::VoxelGrid& grid, const std::vector<grasp::SurfaceGrasp>& g,
+                        std::vector<float>& t, std::vector<float>& s) {
+                auto& [task_s, stab_s] = scored[togt];
+                if (task_s.size() != g.size())
+                  scorers.at(togt + "/" + ob.category + "/" + task)(grid, g, task_s, stab_s);
+                t = task_s, s = stab_s;
+              };
         };
         const auto object = robot::object_grid(*seg);
         core::Rng pick = rng.derive("random");
+        std::vector<Trial> chosen;
         for (const auto& m : kMethods) {
-          robot::Scorer method = cached;
+          if (m == "oracle" || (m.rfind("truth", 0) == 0 && togts.size() < 2)) continue;
+          robot::Scorer method = cached(m.rfind("truth", 0) == 0 ? "togt-truth" : "togt");
+          auto candidates = o.candidates;
+          candidates.fallback = m.find("+fallback") != std::string::npos;
           if (m == "stability") {
-            method = [&](const geometry::VoxelGrid& grid, const std::vector<grasp::SurfaceGrasp>& g,
-                         std::vector<float>& t, std::vector<float>& s) {
-              cached(grid, g, t, s);
+            method = [&, ours = method](const geometry::VoxelGrid& grid,
+                                        const std::vector<grasp::SurfaceGrasp>& g,
+                                        std::vector<float>& t, std::vector<float>& s) {
+              ours(grid, g, t, s);
               t.assign(g.size(), 1.f);
             };
           } else if (m == "random") {
@@ -173,21 +246,25 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
             };
           }
           const auto sel =
-              robot::select_grasps(sim.view, *seg, method, gripper, {}, nullptr, o.candidates);
+              robot::select_grasps(sim.view, *seg, method, gripper, {}, nullptr, candidates);
           Trial t = base;
           t.method = m;
           if (sel.top.empty()) {
             t.outcome = "no grasp";
           } else {
             const auto& g = sel.top[0];
-            const geometry::Pose T = sim.T_camera_object.inverse() * g.T_camera_gripper;
-            const auto r = lift.run(T);
-            t.selected = true, t.held = r.stable, t.outcome = r.outcome;
-            t.on_task = fingers_on_task(ob.mesh, T, rule, gripper, box);
+            t.T_object_gripper = sim.T_camera_object.inverse() * g.T_camera_gripper;
+            const auto r = lift.run(t.T_object_gripper);
+            t.selected = true, t.held = r.stable, t.outcome = r.outcome, t.executed = 1;
+            t.on_task = fingers_on_task(ob.mesh, t.T_object_gripper, rule, gripper, box);
             t.task_score = g.task, t.stability = g.stability;
           }
-          trials.push_back(t);
+          chosen.push_back(t);
         }
+        trials.insert(trials.end(), chosen.begin(), chosen.end());
+        if (o.oracle_sample > 0)
+          trials.push_back(oracle_trial(base, chosen, sim, *seg, o, lift, ob.mesh, rule, box,
+                                        rng.derive("oracle")));
         progress.tick();
       }
     }
@@ -204,29 +281,112 @@ std::pair<double, double> wilson(int k, int n) {
 }
 
 std::string execution_markdown(const std::vector<Trial>& trials) {
-  struct Row {
-    int n = 0, selected = 0, held = 0, on_task = 0, success = 0;
-  };
-  std::map<std::vector<std::string>, Row> rows;
+  using Key = std::vector<std::string>;
+  // The oracle's verdict of each view, where it ran.
+  std::map<Key, bool> oracle;
   for (const auto& t : trials)
-    for (const auto& key : {std::vector<std::string>{t.source, t.category, t.task, t.method},
-                            std::vector<std::string>{t.source, "all", "all", t.method}}) {
+    if (t.method == "oracle")
+      oracle[{t.source, t.object, t.task, std::to_string(t.view)}] = t.held && t.on_task;
+  struct Row {
+    int n = 0, selected = 0, held = 0, on_task = 0, success = 0, no_good = 0, not_chosen = 0;
+  };
+  std::map<Key, Row> rows;  // source, category, task, method
+  std::vector<std::string> methods;
+  for (const auto& m : kMethods)
+    for (const auto& t : trials)
+      if (t.method == m) {
+        methods.push_back(m);
+        break;
+      }
+  if (methods.empty()) return "No trials.\n";
+  for (const auto& t : trials)
+    for (const auto& key :
+         {Key{t.source, t.category, t.task, t.method}, Key{t.source, "all", "all", t.method}}) {
       auto& r = rows[key];
+      const bool success = t.held && t.on_task;
       ++r.n, r.selected += t.selected, r.held += t.held, r.on_task += t.selected && t.on_task;
-      r.success += t.held && t.on_task;
+      r.success += success;
+      const auto o = oracle.find({t.source, t.object, t.task, std::to_string(t.view)});
+      if (!success && o != oracle.end()) ++(o->second ? r.not_chosen : r.no_good);
     }
-  std::string md =
-      "| objects | category | task | method | trials | grasp chosen | held | fingers on the task's "
-      "parts | success | 95 % interval | success when chosen |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [k, r] : rows) {
-    const auto [lo, hi] = wilson(r.success, r.n);
-    md +=
-        fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {:.0f} % | {:.0f}–{:.0f} % | {} |\n",
-                    k[0], k[1], k[2], k[3], r.n, r.selected, r.held, r.on_task,
-                    100.0 * r.success / std::max(1, r.n), 100 * lo, 100 * hi,
-                    r.selected ? fmt::format("{:.0f} %", 100.0 * r.success / r.selected) : "–");
+  const auto pct = [](int k, int n) { return n ? fmt::format("{:.0f} %", 100.0 * k / n) : "–"; };
+  const auto interval = [](int k, int n) {
+    const auto [lo, hi] = wilson(k, n);
+    return fmt::format("{:.0f}–{:.0f} %", 100 * lo, 100 * hi);
+  };
+  const auto headline = [&](const Key& k) {
+    const auto o = rows.find({k[0], k[1], k[2], "oracle"});
+    return o != rows.end() && o->second.success >= kFeasibleOracle * o->second.n;
+  };
+
+  std::string md = "Success (held through the shake, fingers on the task's parts) per task:\n\n";
+  md += "| objects | category | task | trials | headline |";
+  for (const auto& m : methods) md += " " + m + " |";
+  md += "\n|---|---|---|---|---|";
+  for (std::size_t i = 0; i < methods.size(); ++i) md += "---|";
+  md += "\n";
+  std::map<Key, Row> per_task;
+  for (const auto& [k, r] : rows)
+    if (k[3] == methods.front()) per_task[{k[0], k[1], k[2]}] = r;
+  for (const auto& [k, r] : per_task) {
+    if (k[1] == "all") continue;
+    const bool head = headline(k);
+    md += fmt::format("| {} | {} | {} | {} | {} |", k[0], k[1], k[2], r.n,
+                      oracle.empty() ? "–"
+                      : head         ? "yes"
+                                     : "no");
+    for (const auto& m : methods) {
+      const auto& c = rows[{k[0], k[1], k[2], m}];
+      md += " " + pct(c.success, c.n) + " |";
+    }
+    md += "\n";
   }
+
+  if (!oracle.empty()) {
+    md += fmt::format(
+        "\nHeadline: the tasks where the oracle succeeds in at least {:.0f} % of the trials.\n\n"
+        "| objects | tasks | method | trials | success | 95 % interval | of the oracle's |\n"
+        "|---|---|---|---|---|---|---|\n",
+        100 * kFeasibleOracle);
+    std::map<Key, Row> sums;  // source, "headline" or "all", method
+    for (const auto& [k, r] : rows) {
+      if (k[1] == "all") continue;
+      for (const auto& which : {std::string("all"), std::string("headline")}) {
+        if (which == "headline" && !headline(k)) continue;
+        auto& s = sums[{k[0], which, k[3]}];
+        s.n += r.n, s.success += r.success;
+      }
+    }
+    for (const auto& source : {std::string("procedural"), std::string("ycb")})
+      for (const auto& which : {std::string("headline"), std::string("all")})
+        for (const auto& m : methods) {
+          const auto it = sums.find({source, which, m});
+          if (it == sums.end()) continue;
+          const auto& r = it->second;
+          const int best = sums[{source, which, "oracle"}].success;
+          md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", source, which, m, r.n,
+                            pct(r.success, r.n), interval(r.success, r.n), pct(r.success, best));
+        }
+  }
+
+  md +=
+      "\nPer method; a failure is \"no good candidate\" when the oracle failed on the view too, "
+      "else \"not chosen\":\n\n"
+      "| objects | category | task | method | trials | grasp chosen | held | fingers on the task's "
+      "parts | success | 95 % interval | success when chosen | failed: no good candidate | "
+      "failed: not chosen |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [task, first] : per_task)
+    for (const auto& m : methods) {
+      const Key k = {task[0], task[1], task[2], m};
+      if (m == "oracle" || !rows.count(k)) continue;
+      const auto& r = rows.at(k);
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                        k[0], k[1], k[2], k[3], r.n, r.selected, r.held, r.on_task,
+                        pct(r.success, r.n), interval(r.success, r.n), pct(r.success, r.selected),
+                        oracle.empty() ? "–" : std::to_string(r.no_good),
+                        oracle.empty() ? "–" : std::to_string(r.not_chosen));
+    }
   return md;
 }
 

@@ -212,8 +212,8 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   annotate(pic, cam);
   annotate(zoom, zcam);
   cv::putText(pic,
-              fmt::format("{} / {}: {} valid of {} candidates", run.category, run.task,
-                          s.counts.valid, s.counts.candidates),
+              fmt::format("{} / {}: {} valid of {} candidates{}", run.category, run.task,
+                          s.counts.valid, s.counts.candidates, s.fallback ? " (fallback)" : ""),
               {10, 24}, cv::FONT_HERSHEY_SIMPLEX, 0.6, {255, 255, 255}, 2, cv::LINE_AA);
   cv::hconcat(pic, zoom, pic);
   core::write_png(dir / "grasps.png", pic);
@@ -252,6 +252,7 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   j["visible_extent_object"] = {extent.sizes().x(), extent.sizes().y(), extent.sizes().z()};
   j["table"] = seg.has_table;  // false: no support plane, so no table constraint on grasps
   j["touches_border"] = seg.touches_border;
+  j["fallback"] = s.fallback;  // true: no grasp passed both thresholds; TOG-S's was dropped
   if (seg.has_table)
     j["table_plane_camera"] = {seg.table[0], seg.table[1], seg.table[2], seg.table[3]};
   if (run.tag)
@@ -271,9 +272,12 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   std::string md = fmt::format(
       "Grasps for `{}` on a {}: {} candidates; removed: {} unstable, {} not suitable, {} in "
       "collision, {} outside the approach cone, {} outside the workspace, {} without IK; {} "
-      "valid.{}{}\n\n{}",
+      "valid.{}{}{}\n\n{}",
       run.task, run.category, c.candidates, c.unstable, c.unsuitable, c.collision, c.outside_cone,
       c.outside_workspace, c.no_ik, c.valid,
+      s.fallback ? " None passed both thresholds: the grasps below are the fallback's, "
+                   "task-suitable ones ranked with TOG-S's threshold ignored."
+                 : "",
       seg.has_table ? ""
                     : " No support plane in the view: the object is its largest cluster, and "
                       "grasps are not kept clear of a table.",

@@ -217,19 +217,21 @@ ObjectGrid object_grid(const Segmentation& seg) {
   return o;
 }
 
-TogModels load_tog_models(const fs::path& models, const grasp::Gripper& gripper) {
+TogModels load_tog_models(const fs::path& models, const grasp::Gripper& gripper,
+                          const std::string& togt_name) {
   const std::string togs_name = gripper.folder("togs");
-  auto togt = std::make_shared<const nets::TogModel>(models / "togt");
+  auto togt = std::make_shared<const nets::TogModel>(models / togt_name);
   auto togs = std::make_shared<const nets::TogModel>(models / togs_name);
   if (togt->kind() != nets::TogKind::kTask || togs->kind() != nets::TogKind::kStability)
-    throw InputError(models.string(), "togt/, " + togs_name + "/", "a TOG-T and a TOG-S model");
+    throw InputError(models.string(), togt_name + "/, " + togs_name + "/",
+                     "a TOG-T and a TOG-S model");
   gripper.check_same(togs->gripper(), (models / togs_name).string());
   return {togt, togs};
 }
 
 Scorer tog_scorer(const fs::path& models, const std::string& category, const std::string& task,
-                  const grasp::Gripper& gripper) {
-  const TogModels m = load_tog_models(models, gripper);
+                  const grasp::Gripper& gripper, const std::string& togt_name) {
+  const TogModels m = load_tog_models(models, gripper, togt_name);
   const auto togt = m.togt, togs = m.togs;
   const int t = togt->task_index(category, task);
   return [togt, togs, t](const geometry::VoxelGrid& grid,
@@ -333,9 +335,9 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
   enum Verdict : int { kUnstable, kUnsuitable, kCollision, kCone, kWorkspace, kIk, kValid };
   std::vector<int> verdict(s.candidates.size());
   std::vector<RankedGrasp> ranked(s.candidates.size());
-  core::parallel_for(s.candidates.size(), [&](std::size_t i) {
+  const auto judge = [&](std::size_t i, double min_stability) {
     auto& v = verdict[i];
-    if (s.stability[i] < opt.min_stability) return void(v = kUnstable);
+    if (s.stability[i] < min_stability) return void(v = kUnstable);
     if (s.task[i] < opt.min_task) return void(v = kUnsuitable);
     RankedGrasp& g = ranked[i];
     g.g = s.candidates[i];
@@ -368,16 +370,31 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
     if (!robot.workspace.contains(g.T_base_gripper.translation())) return void(v = kWorkspace);
     g.task = s.task[i], g.stability = s.stability[i], g.score = g.task * g.stability;
     v = kValid;
-  });
-  timer.lap("collision+reach");
-
-  std::vector<std::size_t> valid;
-  for (std::size_t i = 0; i < verdict.size(); ++i) {
+  };
+  const auto valid_ones = [&] {
+    std::vector<std::size_t> valid;
+    for (std::size_t i = 0; i < verdict.size(); ++i)
+      if (verdict[i] == kValid) valid.push_back(i);
+    return valid;
+  };
+  core::parallel_for(s.candidates.size(), [&](std::size_t i) { judge(i, opt.min_stability); });
+  for (const int v : verdict) {
     int* counts[] = {&s.counts.unstable, &s.counts.unsuitable, &s.counts.collision,
                      &s.counts.outside_cone, &s.counts.outside_workspace};
-    if (verdict[i] < kIk) ++*counts[verdict[i]];
-    if (verdict[i] == kValid) valid.push_back(i);
+    if (v < kIk) ++*counts[v];
   }
+  auto valid = valid_ones();
+  if (valid.empty() && opt.fallback) {
+    // The fallback: TOG-S's threshold dropped, so that the task-suitable grasp TOG-S doubts
+    // least still beats none. The counts stay those of the paper's rule.
+    core::parallel_for(s.candidates.size(), [&](std::size_t i) {
+      if (verdict[i] == kUnstable) judge(i, 0);
+    });
+    valid = valid_ones();
+    s.fallback = !valid.empty();
+  }
+  timer.lap("collision+reach");
+
   std::sort(valid.begin(), valid.end(), [&](std::size_t a, std::size_t b) {
     return ranked[a].score != ranked[b].score ? ranked[a].score > ranked[b].score : a < b;
   });
@@ -386,12 +403,12 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
     if (static_cast<int>(s.top.size()) == opt.top_k) break;
     auto& g = ranked[i];
     if (ik && !ik->solve(g.T_base_gripper * robot.T_tip_tcp.inverse(), &g.joints)) {
-      ++s.counts.no_ik;
+      s.counts.no_ik += !s.fallback;
       continue;
     }
     s.top.push_back(g);
   }
-  s.counts.valid = static_cast<int>(valid.size()) - s.counts.no_ik;
+  s.counts.valid = s.fallback ? 0 : static_cast<int>(valid.size()) - s.counts.no_ik;
   timer.lap("ranking+ik");
   return s;
 }

@@ -116,6 +116,7 @@ printf 'T_base_camera: [1, 0, 0, 0,  0, 2, 0, 0,  0, 0, 1, 0,  0, 0, 0, 1]\n' > 
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 cp "$repo/configs/gripper-robotiq-2f-140.yaml" "$IN/wide.yaml"
 sed 's/^max_opening: 0.14/max_opening: -0.14/' "$IN/wide.yaml" > "$IN/badwide.yaml"
+sed 's/^max_opening: 0.14/max_opening: 0/' "$IN/wide.yaml" > "$IN/shut.yaml"
 mkdir -p "$IN/gm"
 ln -s "$repo/models/togt" "$IN/gm/togt"
 ln -s "$repo/models/togs" "$IN/gm/togs-robotiq-2f-140"

@@ -3,6 +3,8 @@
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/eval/execution.hpp"
+#include "tograsp/objects/generators.hpp"
+#include "tograsp/sim/stability.hpp"
 
 namespace {
 
@@ -51,6 +53,72 @@ TEST(ExecutionMarkdown, CountsSuccessOnlyWhenHeldOnTheTaskParts) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| procedural | all | all | ours | 4 |"), std::string::npos) << md;
+}
+
+TEST(ExecutionMarkdown, TheOracleSplitsFailuresAndSetsTheHeadline) {
+  std::vector<eval::Trial> trials;
+  // Spoon / stir: the oracle holds in 2 of 3 views (67 %: headline), ours fails in views 1, 2.
+  // Spoon / handover: the oracle holds in 1 of 3 (not headline).
+  for (int v = 0; v < 3; ++v) {
+    trials.push_back({"s", "spoon", "procedural", "stir", "ours", v, true, v == 0, true, "", 0, 0});
+    trials.push_back(
+        {"s", "spoon", "procedural", "stir", "oracle", v, true, v < 2, v < 2, "", 0, 0});
+    trials.push_back(
+        {"s", "spoon", "procedural", "handover", "ours", v, false, false, false, "", 0, 0});
+    trials.push_back(
+        {"s", "spoon", "procedural", "handover", "oracle", v, true, v == 0, v == 0, "", 0, 0});
+  }
+  const auto md = eval::execution_markdown(trials);
+  EXPECT_NE(md.find("| procedural | spoon | stir | 3 | yes | 33 % | 67 % |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| procedural | spoon | handover | 3 | no | 0 % | 33 % |"), std::string::npos)
+      << md;
+  // Ours on the headline (stir): 1 of 3, half the oracle's 2.
+  EXPECT_NE(md.find("| procedural | headline | ours | 3 | 33 % | 6–79 % | 50 % |"),
+            std::string::npos)
+      << md;
+  // Stir's failures: view 1 not chosen (the oracle held), view 2 no good candidate.
+  EXPECT_NE(
+      md.find(
+          "| procedural | spoon | stir | ours | 3 | 3 | 1 | 3 | 33 % | 6–79 % | 33 % | 1 | 1 |"),
+      std::string::npos)
+      << md;
+  EXPECT_NE(
+      md.find(
+          "| procedural | spoon | handover | ours | 3 | 0 | 0 | 0 | 0 % | 0–56 % | – | 2 | 1 |"),
+      std::string::npos)
+      << md;
+}
+
+// The release models on one procedural spoon: the oracle is at least every method on each view,
+// and what it marks held is held again when executed alone.
+TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  core::Rng rng(3);
+  eval::BenchObject spoon{"spoon_t", "spoon", "procedural",
+                          objects::generate_object(reg.get("spoon"), rng).mesh};
+  eval::ExecutionOptions o;
+  o.views = 2, o.oracle_sample = 60;
+  const auto trials =
+      eval::run_execution({spoon}, reg, grasp::Rules::builtin(reg), TOGRASP_MODELS_DIR, o);
+  ASSERT_EQ(trials.size(), 2u * 2u * eval::kMethods.size());  // tasks x views x methods
+  const sim::LiftTrial lift(spoon.mesh, o.gripper);
+  int oracle_held = 0, chosen = 0;
+  for (const auto& t : trials) {
+    chosen += t.selected && t.method != "oracle";
+    if (t.method != "oracle") continue;
+    for (const auto& m : trials) {
+      if (m.task == t.task && m.view == t.view) {
+        EXPECT_GE(t.held && t.on_task, m.held && m.on_task) << m.method << " " << t.task;
+      }
+    }
+    if (t.held) {
+      ++oracle_held;
+      EXPECT_TRUE(lift.run(t.T_object_gripper).stable) << t.task << " " << t.view;
+    }
+  }
+  EXPECT_GT(chosen, 0);
+  EXPECT_GT(oracle_held, 0);  // stir's handle end can be held
 }
 
 }  // namespace

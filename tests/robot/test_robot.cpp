@@ -279,6 +279,32 @@ TEST(Select, KnifeCutGraspsLieOnTheHandleAndClearTheTable) {
         EXPECT_GT(sim.table.head<3>().dot(c) + sim.table[3], 0.0);  // above the true table
       }
   }
+
+  // TOG-S doubting every candidate: the paper's rule keeps none, the fallback the same handle
+  // grasps (stability only scales their product), while the counts stay the paper's.
+  const robot::Scorer doubtful = [&](const geometry::VoxelGrid& grid,
+                                     const std::vector<grasp::SurfaceGrasp>& g,
+                                     std::vector<float>& task, std::vector<float>& stable) {
+    oracle(grid, g, task, stable);
+    stable.assign(g.size(), 0.2f);
+  };
+  const auto none = robot::select_grasps(sim.view, seg, doubtful, gripper, {}, nullptr, co);
+  EXPECT_TRUE(none.top.empty());
+  EXPECT_FALSE(none.fallback);
+  co.fallback = true;
+  const auto fb = robot::select_grasps(sim.view, seg, doubtful, gripper, {}, nullptr, co);
+  EXPECT_TRUE(fb.fallback);
+  EXPECT_EQ(fb.counts.valid, 0);
+  EXPECT_EQ(fb.counts.unstable, fb.counts.candidates);
+  ASSERT_EQ(fb.top.size(), sel.top.size());
+  for (std::size_t k = 0; k < fb.top.size(); ++k) {
+    EXPECT_TRUE(fb.top[k].T_camera_gripper.isApprox(sel.top[k].T_camera_gripper)) << k;
+    EXPECT_FLOAT_EQ(fb.top[k].stability, 0.2f);
+  }
+  // With a valid grasp the fallback changes nothing.
+  const auto same = robot::select_grasps(sim.view, seg, oracle, gripper, {}, nullptr, co);
+  EXPECT_FALSE(same.fallback);
+  EXPECT_EQ(same.counts.valid, sel.counts.valid);
 }
 
 TEST(ArmIk, SolvesWhatForwardKinematicsReaches) {

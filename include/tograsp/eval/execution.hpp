@@ -4,10 +4,20 @@
 // with the MuJoCo lift-and-shake trial on the true mesh. Success: held through the shake with
 // both fingers on parts the task allows (the task rules of configs/rules.yaml on the mesh's
 // part labels). Methods compared on the same views and candidates:
-//   ours       TOG-T x TOG-S, valid when both >= 0.5 (the paper);
-//   stability  TOG-S alone, task ignored (a GPD-like task-agnostic choice);
-//   random     a random collision-free candidate whose closing region holds visible points
-//              with a normal inside the friction cone of the closing axis (antipodal-looking).
+//   ours            TOG-T x TOG-S, valid when both >= 0.5 (the paper), TOG-T the release one
+//                   (<models>/togt, trained on grasps mined from images);
+//   ours+fallback   the same, and when no candidate is valid the best product among the
+//                   task-suitable ones (robot::CandidateOptions::fallback);
+//   truth, truth+fallback   the same with <models>/togt-truth, TOG-T trained on ground-truth
+//                   task grasps (what mining could give at best); left out without it;
+//   stability       TOG-S alone, task ignored (a GPD-like task-agnostic choice);
+//   random          a random collision-free candidate whose closing region holds visible points
+//                   with a normal inside the friction cone of the closing axis (antipodal-looking);
+// and the bound on them all:
+//   oracle          some candidate of the view succeeds: every method's choice, then up to
+//                   ExecutionOptions::oracle_sample feasible candidates (free of the scene, in
+//                   the approach cone) in a random order, those with both fingers on the task's
+//                   parts executed until one succeeds.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,7 +30,11 @@
 
 namespace tograsp::eval {
 
-inline const std::vector<std::string> kMethods = {"ours", "stability", "random"};
+inline const std::vector<std::string> kMethods = {
+    "ours", "ours+fallback", "truth", "truth+fallback", "stability", "random", "oracle"};
+// A (category, task) is in the headline when the oracle succeeds in at least this share of its
+// trials: a task the gripper can do from the views given.
+inline constexpr double kFeasibleOracle = 0.6;
 
 struct BenchObject {
   std::string id, category, source;  // source: "procedural" or "ycb"
@@ -30,9 +44,12 @@ struct BenchObject {
 struct Trial {
   std::string object, category, source, task, method;
   int view = 0;
+  // The oracle: selected = some feasible candidate, held and on_task = one of them succeeded.
   bool selected = false, held = false, on_task = false;
   std::string outcome;  // the lift trial's, or "no grasp"
   float task_score = 0, stability = 0;
+  int executed = 0;  // lift trials run: 1 for a chosen grasp, the oracle's count for it
+  geometry::Pose T_object_gripper = geometry::Pose::Identity();  // the grasp executed (success)
 };
 
 struct ExecutionOptions {
@@ -41,10 +58,11 @@ struct ExecutionOptions {
   robot::CandidateOptions candidates;
   std::uint64_t seed = 1;
   grasp::Gripper gripper = grasp::Gripper::builtin();  // its TOG-S: Gripper::folder("togs")
+  int oracle_sample = 200;  // feasible candidates the oracle draws per view (0: no oracle)
 };
 
-// Runs every object x task x view x method; `models` holds togt/ and togs/. Throws InputError
-// for missing models or an object without part labels.
+// Runs every object x task x view x method; `models` holds togt/, togs/ (Gripper::folder) and
+// optionally togt-truth/. Throws InputError for missing models or an object without part labels.
 std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
@@ -53,8 +71,11 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
 // Wilson score interval (95 %) of k successes in n trials.
 std::pair<double, double> wilson(int k, int n);
 
-// One row per source, category, task and method, then one per source and method: trials,
-// grasp selected, held, fingers on the task's parts, success with its 95 % interval.
+// The tables of docs/results.md: success per (source, category, task) and method beside the
+// oracle, the headline (tasks where the oracle reaches kFeasibleOracle) with 95 % intervals and
+// each method's share of the oracle, then per method: trials, grasp chosen, held, fingers on
+// the task's parts, success, success when chosen, and its failures split by the oracle into
+// "no good candidate" (the oracle failed too) and "not chosen".
 std::string execution_markdown(const std::vector<Trial>& trials);
 
 // Part labels for a mesh without them: `boxes` gives, per category part, the range of the

@@ -70,29 +70,33 @@ ObjectGrid object_grid(const Segmentation& segmentation);
 using Scorer = std::function<void(const geometry::VoxelGrid& grid,
                                   const std::vector<grasp::SurfaceGrasp>& grasps,
                                   std::vector<float>& task, std::vector<float>& stability)>;
-// TOG-T for `task` on a `category` object and TOG-S, from <models>/togt and <models>/togs:
-// the grid encoded once, the grasps in batches. The gripper is symmetric under a turn by pi:
-// TOG-S is the mean over omega and omega + pi; TOG-T, trained on human grasps (s the palm's
-// offset, the roll the thumb's side), the best over both rolls at palm offsets -2, 0, 2 cm. Throws
-// InputError for missing models, a task the category does not have, or a TOG-S
-// (<models>/togs, or togs-<name> for another gripper: Gripper::folder) made for another gripper.
-// <models>/togt and the TOG-S of `gripper` (<models>/togs, or togs-<name>: Gripper::folder).
-// Throws InputError for missing models, models of the wrong kinds, or a TOG-S made for another
-// gripper.
+// <models>/<togt> (a TOG-T) and the TOG-S of `gripper` (<models>/togs, or togs-<name>:
+// Gripper::folder). Throws InputError for missing models, models of the wrong kinds, or a
+// TOG-S made for another gripper.
 struct TogModels {
   std::shared_ptr<const nets::TogModel> togt, togs;
 };
-TogModels load_tog_models(const std::filesystem::path& models, const grasp::Gripper& gripper);
+TogModels load_tog_models(const std::filesystem::path& models, const grasp::Gripper& gripper,
+                          const std::string& togt = "togt");
 
+// Task and stability probabilities from those models for `task` on a `category` object: the
+// grid encoded once, the grasps in batches. The gripper is symmetric under a turn by pi: TOG-S
+// is the mean over omega and omega + pi; TOG-T, trained on human grasps (s the palm's offset,
+// the roll the thumb's side), the best over both rolls at palm offsets -2, 0, 2 cm. Throws as
+// load_tog_models, or InputError for a task the category does not have.
 Scorer tog_scorer(const std::filesystem::path& models, const std::string& category,
                   const std::string& task,
-                  const grasp::Gripper& gripper = grasp::Gripper::builtin());
+                  const grasp::Gripper& gripper = grasp::Gripper::builtin(),
+                  const std::string& togt = "togt");
 
 struct CandidateOptions {
   int points = 300;                    // surface points drawn from the visible points
   int rolls = grasp::kCandidateRolls;  // over half a turn, from -90 degrees
   std::vector<double> offsets = grasp::kCandidateOffsets;  // TCP offsets s along n (m)
   double min_task = 0.5, min_stability = 0.5;  // valid: both scores at least these (paper: 0.5)
+  // When no candidate is valid: rank the task-suitable ones free of collisions by the same
+  // product, TOG-S's threshold ignored (Selection::fallback tells).
+  bool fallback = false;
   double clearance = 0.001;     // the open gripper's lowest corner above the table, m
   double table_points = 0.004;  // scene points lower than this are the table's, not obstacles
   int top_k = 5;
@@ -113,6 +117,7 @@ struct Selection {
   std::vector<int> candidate_point;             // index into object.points of each candidate
   std::vector<float> task, stability;           // one per candidate
   std::vector<RankedGrasp> top;                 // best first
+  bool fallback = false;  // `top` is the fallback's: no candidate passed both thresholds
   // Candidates removed at each filter, in this order (each counted once); inverse kinematics
   // is tried in rank order only until top_k pass, so `valid` counts the untried as valid.
   struct Counts {
