@@ -24,3 +24,8 @@ objects:
       cap: {axis: z, from: 0.88, to: 1.0}
       neck: {axis: z, from: 0.8, to: 0.88}
       shoulder: {axis: z, from: 0.68, to: 0.8}
+# Meshes of none of the categories: each must be refused as every category (objects::
+# category_fit, or a size outside its range), or the benchmark's negatives table says it was not.
+negatives:
+  mug: mug/textured.obj
+  fork: fork/textured.obj

@@ -28,7 +28,7 @@ namespace {
 // The YCB meshes named in `parts_file`, imported and labelled by its part boxes.
 std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
                                            const fs::path& dir, const core::Config& cfg) {
-  cfg.check_keys({"objects"});
+  cfg.check_keys({"objects", "negatives"});
   const auto list = cfg.section("objects");
   std::vector<eval::BenchObject> out;
   for (const auto& name : list.keys()) {
@@ -54,6 +54,35 @@ std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
   return out;
 }
 
+// The negatives of `cfg` (meshes of no category) imported as each category: a table of the
+// verdicts; an import that is not refused is marked as the failure it is.
+std::string negatives_markdown(const objects::CategoryRegistry& reg, const fs::path& dir,
+                               const core::Config& cfg) {
+  if (!cfg.has("negatives")) return "";
+  const auto list = cfg.section("negatives");
+  std::string md =
+      "\nNegatives (meshes of no category), imported as each category:\n\n"
+      "| mesh | as | verdict |\n|---|---|---|\n";
+  for (const auto& name : list.keys()) {
+    const fs::path file = dir / list.get<std::string>(name);
+    if (!fs::is_regular_file(file))
+      throw InputError(list.where(name), file.string(), "an existing mesh file");
+    for (const auto& c : reg.names()) {
+      std::string verdict = "**accepted: not refused**";
+      try {
+        objects::import_mesh(file, reg.get(c), {1.0, true});
+      } catch (const InputError& e) {
+        verdict = std::string("refused: ") + e.what();
+        // The file's path is the same on every row.
+        if (verdict.find(file.string() + ": ") != std::string::npos)
+          verdict.erase(verdict.find(file.string()), file.string().size() + 2);
+      }
+      md += fmt::format("| {} | {} | {} |\n", name, c, verdict);
+    }
+  }
+  return md;
+}
+
 }  // namespace
 
 std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
@@ -68,11 +97,13 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
       objects.push_back({e.id, e.category, "procedural", lib.load(e).mesh});
     }
   }
+  std::string negatives;
   if (!a.ycb.empty()) {
     const auto parts = a.ycb_parts.empty()
                            ? core::Config::parse(builtin_configs::kYcb, "<builtin>/ycb.yaml")
                            : core::Config::load(a.ycb_parts);
     for (auto& o : ycb_objects(reg, a.ycb, parts)) objects.push_back(std::move(o));
+    negatives = negatives_markdown(reg, a.ycb, parts);
   }
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
@@ -84,7 +115,7 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   int views = 0, lifts = 0;
   for (const auto& t : trials) views += t.method == "ours", lifts += t.executed;
   const std::string md =
-      eval::execution_markdown(trials) +
+      eval::execution_markdown(trials) + negatives +
       fmt::format(
           "\n{} views ({} trials, {} lift trials) in {:.0f} s: {:.2f} views/s, {:.1f} "
           "trials/s on {} threads\n",
@@ -139,6 +170,9 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   tog->add_option("--oracle-sample", a.options.oracle_sample,
                   "Feasible candidates the oracle draws per view (0: no oracle)")
       ->check(CLI::Range(0, 100000));
+  tog->add_option("--rest-height", a.options.rest_height,
+                  "Knives and spoons lie on a rest this high, m (0: on the table)")
+      ->check(CLI::Range(0.0, 0.5));
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");
   tog->add_option("--ycb-parts", a.ycb_parts, "Part boxes of the YCB meshes (configs/ycb.yaml)");
   tog->callback(

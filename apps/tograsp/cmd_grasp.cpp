@@ -335,6 +335,9 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
   sim->add_option("--out", s.out, "Output directory")->required();
   sim->add_option("--tag-size", s.scene.tag_size, "Tag edge, m")->check(positive_number());
   sim->add_option("--yaw", s.scene.yaw_deg, "Object turned about the vertical, degrees");
+  sim->add_option("--rest-height", s.scene.rest_height,
+                  "The object lies on a rest this high, m (then grasp --tag-box with z0 above it)")
+      ->check(CLI::Range(0.0, 0.5));
   sim->add_option("--elevation", s.scene.elevation_deg, "Camera elevation, degrees")
       ->check(CLI::Range(5.0, 90.0));
   sim->add_option("--azimuth", s.scene.azimuth_deg, "Camera azimuth, degrees");

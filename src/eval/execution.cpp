@@ -184,6 +184,12 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         robot::SceneOptions scene;
         scene.yaw_deg = rng.uniform(-o.max_yaw_deg, o.max_yaw_deg);
         scene.depth_noise = 0.001;
+        robot::SegmentOptions seg_options;
+        if (std::count(o.on_rest.begin(), o.on_rest.end(), ob.category) && o.rest_height > 0) {
+          scene.rest_height = o.rest_height;
+          // The rest's top is hidden under the object; its sides end there, half a mm below.
+          seg_options.tag_box.min.z() = o.rest_height + 5e-4;
+        }
         const auto sim = robot::simulate_view(ob.mesh, scene, rng.next_u64());
         Trial base{ob.id, ob.category, ob.source, task, "", v, false, false, false, "", 0, 0};
         auto tags = robot::detect_tags(sim.view.rgb, sim.view.camera, scene.family, scene.tag_size);
@@ -191,7 +197,8 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         if (!tags.empty()) {
           robot::refine_tag_pose(tags[0], sim.view);
           try {
-            seg = robot::segment_object(sim.view, tags[0].T_camera_tag, std::nullopt, {}, ob.id);
+            seg = robot::segment_object(sim.view, tags[0].T_camera_tag, std::nullopt, seg_options,
+                                        ob.id);
           } catch (const InputError& e) {
             spdlog::debug("{}: {}", ob.id, e.what());
           }
@@ -228,6 +235,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           robot::Scorer method = cached(m.rfind("truth", 0) == 0 ? "togt-truth" : "togt");
           auto candidates = o.candidates;
           candidates.fallback = m.find("+fallback") != std::string::npos;
+          candidates.gate = m == "ours-gated";
           if (m == "stability") {
             method = [&, ours = method](const geometry::VoxelGrid& grid,
                                         const std::vector<grasp::SurfaceGrasp>& g,

@@ -178,6 +178,7 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
 
   const Surfaces surfaces = support_planes(pts, T_camera_tag, o.plane_threshold);
   if (surfaces.table) s.table = *surfaces.table, s.has_table = true;
+  if (T_camera_tag) s.rest_height = std::max(0.0, o.tag_box.min.z());
   const geometry::Pose T_tag_camera =
       T_camera_tag ? T_camera_tag->inverse() : geometry::Pose::Identity();
   std::vector<Vector3d> kept;

@@ -207,7 +207,7 @@ ObjectGrid object_grid(const Segmentation& seg) {
     const Vector3d dir = p.normalized();
     for (double t = step; t <= depth; t += step) {
       const Vector3d q = p + t * dir;
-      if (seg.has_table && seg.table.head<3>().dot(q) + seg.table[3] < 0) break;
+      if (seg.has_table && seg.table.head<3>().dot(q) + seg.table[3] < seg.rest_height) break;
       filled.push_back(T_object_camera * q);
     }
   }
@@ -368,7 +368,8 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
     if (g.T_base_gripper.linear().col(2).dot(robot.approach_axis) < cos_cone)
       return void(v = kCone);
     if (!robot.workspace.contains(g.T_base_gripper.translation())) return void(v = kWorkspace);
-    g.task = s.task[i], g.stability = s.stability[i], g.score = g.task * g.stability;
+    g.task = s.task[i], g.stability = s.stability[i];
+    g.score = opt.gate ? g.stability : g.task * g.stability;
     v = kValid;
   };
   const auto valid_ones = [&] {

@@ -24,8 +24,11 @@ SimulatedView simulate_view(const geometry::Mesh& object, const SceneOptions& o,
   geometry::Mesh turned = object;
   geometry::transform(turned, T_world_object);
   const auto b = geometry::bounds(turned);
+  if (!(o.rest_height >= 0 && o.rest_height < 1))
+    throw core::InputError("simulated view", "rest_height", "a height in [0, 1) m");
   T_world_object.translation() =
-      Vector3d(o.object_at.x() - b.center().x(), o.object_at.y() - b.center().y(), -b.min().z());
+      Vector3d(o.object_at.x() - b.center().x(), o.object_at.y() - b.center().y(),
+               o.rest_height - b.min().z());
 
   render::Scene scene;
   const auto table =
@@ -39,6 +42,15 @@ SimulatedView simulate_view(const geometry::Mesh& object, const SceneOptions& o,
   T_world_tag.translation().z() = 5e-4;  // printed on a sheet, just above the table
   scene.add_instance(tag, T_world_tag, kTagLabel);
   scene.add_instance(obj, T_world_object, kObjectLabel);
+  if (o.rest_height > 0) {
+    geometry::Pose T_world_rest = geometry::Pose::Identity();
+    T_world_rest.linear() = T_world_object.linear();
+    T_world_rest.translation() << o.object_at, o.rest_height / 2;
+    const auto rest = scene.add_mesh(
+        geometry::box_mesh(Vector3d::Zero(), Vector3d(0.015, 0.005, o.rest_height / 2)),
+        {{{0.3f, 0.3f, 0.35f}}, 0.f, 0});
+    scene.add_instance(rest, T_world_rest, kRestLabel);
+  }
   scene.commit();
 
   // The camera looks at the middle of tag and object from the given direction.

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
@@ -164,6 +165,36 @@ TEST(Segment, AnObjectCutByTheImageEdgeIsFlagged) {
 
 // A 45 cm bottle, taller than the default distance frames: the camera backs off until the
 // whole object (and the tag) is inside the image with a 5 % border; a knife keeps the default.
+// A knife on a rest: with the tag box's bottom above the rest, the points are the knife's,
+// its thin blade included; with the default box the rest is taken for part of the object.
+TEST(Segment, AKnifeOnARestIsSegmentedWithoutTheRest) {
+  robot::SceneOptions o;
+  o.depth_noise = 0.001, o.rest_height = 0.04;
+  const auto mesh = make("knife", 5);
+  const auto sim = robot::simulate_view(mesh, o, 2);
+  const auto labels = [&](const robot::Segmentation& seg) {
+    std::map<int, int> n;
+    for (const int p : seg.pixels) ++n[sim.frame.label.at<std::uint16_t>(p / o.width, p % o.width)];
+    return n;
+  };
+  const auto with_rest = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, {}, "sim");
+  EXPECT_GT(labels(with_rest)[robot::kRestLabel], 50);  // the rest is taken for the object
+  robot::SegmentOptions so;
+  so.tag_box.min.z() = o.rest_height + 5e-4;
+  const auto seg = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, so, "sim");
+  EXPECT_DOUBLE_EQ(seg.rest_height, so.tag_box.min.z());
+  auto n = labels(seg);
+  EXPECT_LT(n[robot::kRestLabel], 0.02 * seg.pixels.size());
+  EXPECT_GT(n[robot::kObjectLabel], 0.97 * seg.pixels.size());
+  // The blade is seen: points nearest to blade faces.
+  const geometry::DistanceField field(mesh);
+  const geometry::Pose T_mesh_camera = sim.T_camera_object.inverse();
+  int blade = 0;
+  for (const auto& p : seg.points)
+    blade += mesh.part_names[mesh.face_parts[field.nearest_face(T_mesh_camera * p)]] != "handle";
+  EXPECT_GT(blade, 0.3 * seg.points.size());
+}
+
 TEST(Simulate, TheWholeObjectIsInTheImage) {
   for (const double height : {0.45, 0.02}) {
     SCOPED_TRACE(height);

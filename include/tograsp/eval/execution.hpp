@@ -8,6 +8,7 @@
 //                   (<models>/togt, trained on grasps mined from images);
 //   ours+fallback   the same, and when no candidate is valid the best product among the
 //                   task-suitable ones (robot::CandidateOptions::fallback);
+//   ours-gated      valid as ours, ranked by TOG-S alone (robot::CandidateOptions::gate);
 //   truth, truth+fallback   the same with <models>/togt-truth, TOG-T trained on ground-truth
 //                   task grasps (what mining could give at best); left out without it;
 //   stability       TOG-S alone, task ignored (a GPD-like task-agnostic choice);
@@ -30,8 +31,9 @@
 
 namespace tograsp::eval {
 
-inline const std::vector<std::string> kMethods = {
-    "ours", "ours+fallback", "truth", "truth+fallback", "stability", "random", "oracle"};
+inline const std::vector<std::string> kMethods = {"ours",   "ours+fallback",  "ours-gated",
+                                                  "truth",  "truth+fallback", "stability",
+                                                  "random", "oracle"};
 // A (category, task) is in the headline when the oracle succeeds in at least this share of its
 // trials: a task the gripper can do from the views given.
 inline constexpr double kFeasibleOracle = 0.6;
@@ -53,12 +55,17 @@ struct Trial {
 };
 
 struct ExecutionOptions {
-  int views = 1;            // per object and task, each with its own yaw
+  int views = 8;            // per object and task, each with its own yaw
   double max_yaw_deg = 30;  // placing error: yaw uniform in [-max, max]
   robot::CandidateOptions candidates;
   std::uint64_t seed = 1;
   grasp::Gripper gripper = grasp::Gripper::builtin();  // its TOG-S: Gripper::folder("togs")
   int oracle_sample = 200;  // feasible candidates the oracle draws per view (0: no oracle)
+  // Objects of these categories lie on a rest this high (robot::SceneOptions::rest_height),
+  // as one sets a knife or spoon down to be picked up by either end; the others stand on the
+  // table. The robot side is told so by the tag box's bottom.
+  double rest_height = 0.04;
+  std::vector<std::string> on_rest = {"knife", "spoon"};
 };
 
 // Runs every object x task x view x method; `models` holds togt/, togs/ (Gripper::folder) and

@@ -22,7 +22,9 @@ Box parse_box(const std::string& text, const std::string& what);
 
 struct SegmentOptions {
   // Where the object stands, in the tag frame (the tag lies flat, z up): beside the tag along
-  // +y, clear of the tag itself.
+  // +y, clear of the tag itself. A bottom above the table is where the object rests (on a
+  // stand or rest, whose points below it are left out): the completion behind the visible
+  // points stops there (Segmentation::rest_height).
   Box tag_box{Eigen::Vector3d(-0.2, 0.06, -0.02), Eigen::Vector3d(0.2, 0.4, 0.45)};
   double plane_threshold = 0.008;  // RANSAC inlier distance to the table plane, m
   double min_height = 0.004;       // points kept above the table, m
@@ -44,6 +46,7 @@ struct Segmentation {
   std::vector<int> pixels;                          // row * width + column of each point
   Eigen::Vector4d table = Eigen::Vector4d::Zero();  // n.x + d = 0 (camera), n towards the camera
   bool has_table = false;
+  double rest_height = 0;  // above the table, m: the object's underside (tag box's bottom, if > 0)
   bool touches_border = false;  // object pixels on the image's outermost rows or columns
   // The object's canonical frame: the tag's when there is one (the object stands in canonical
   // orientation beside it; the yaw of an elongated object is corrected from its points), else

@@ -58,8 +58,8 @@ class ArmIk {
 
 // The object as the networks see it, in its canonical frame: the visible points completed
 // behind themselves along the camera rays, each slice of the object across the view taken as
-// an elliptic section as deep as it is wide (never below the table), scaled into a 50^3 grid
-// as the paper does.
+// an elliptic section as deep as it is wide (never below the table, or the rest it lies on:
+// Segmentation::rest_height), scaled into a 50^3 grid as the paper does.
 struct ObjectGrid {
   geometry::VoxelGrid grid;
   std::vector<Eigen::Vector3d> points, normals;  // the visible points, object frame
@@ -97,6 +97,9 @@ struct CandidateOptions {
   // When no candidate is valid: rank the task-suitable ones free of collisions by the same
   // product, TOG-S's threshold ignored (Selection::fallback tells).
   bool fallback = false;
+  // TOG-T as a gate only: the valid ones ranked by stability alone (RankedGrasp::score), not by
+  // the product (the paper), when TOG-T's scores are not comparable across candidates.
+  bool gate = false;
   double clearance = 0.001;     // the open gripper's lowest corner above the table, m
   double table_points = 0.004;  // scene points lower than this are the table's, not obstacles
   int top_k = 5;
@@ -107,8 +110,8 @@ struct RankedGrasp {
   grasp::SurfaceGrasp g;  // object frame
   geometry::Pose T_camera_gripper, T_object_gripper, T_base_gripper;
   double opening = 0;  // the width the fingers close to on the visible points, m
-  float task = 0, stability = 0, score = 0;
-  std::vector<double> joints;  // the IK solution, when a URDF was given
+  float task = 0, stability = 0, score = 0;  // score: task x stability (stability when gated)
+  std::vector<double> joints;                // the IK solution, when a URDF was given
 };
 
 struct Selection {

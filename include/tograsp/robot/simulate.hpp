@@ -1,7 +1,8 @@
 #pragma once
 // Simulated RGB-D views for tests, the demo and the benchmark: a table, an AprilTag lying on it
 // and an object standing next to the tag in its canonical orientation (the paper's setup, Sec.
-// V-C), ray-cast with the renderer. World frame = the tag frame; the table top is z = 0.
+// V-C), or on a rest above it, ray-cast with the renderer. World frame = the tag frame; the table
+// top is z = 0.
 #include <cstdint>
 #include <string>
 
@@ -16,6 +17,9 @@ struct SceneOptions {
   double tag_size = 0.06;                                // black square edge, m
   Eigen::Vector2d object_at = Eigen::Vector2d(0, 0.15);  // object's footprint centre, tag frame
   double yaw_deg = 0;                                    // the object turned about z
+  // > 0: the object lies on a rest this high (m), a block 3 cm long and 1 cm wide under the
+  // middle of its bounding box along its x axis, both ends overhanging (a knife or spoon rest).
+  double rest_height = 0;
   // The camera around the scene; farther than `distance` (m) when the whole object and tag
   // would not fit the image with a 5 % border.
   double distance = 0.6, elevation_deg = 55, azimuth_deg = -90;
@@ -25,7 +29,7 @@ struct SceneOptions {
 };
 
 // Instance labels of SimulatedView::frame.label.
-inline constexpr int kTableLabel = 1, kTagLabel = 2, kObjectLabel = 3;
+inline constexpr int kTableLabel = 1, kTagLabel = 2, kObjectLabel = 3, kRestLabel = 4;
 
 struct SimulatedView {
   View view;
