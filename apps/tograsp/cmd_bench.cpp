@@ -108,6 +108,8 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
   a.options.gripper = grasp::Gripper::load(a.gripper);
+  std::vector<eval::StudyCandidate> study;
+  if (a.study) a.options.study = &study;
   const auto start = std::chrono::steady_clock::now();
   const auto trials = eval::run_execution(objects, reg, rules, a.models, a.options);
   const double seconds =
@@ -139,6 +141,23 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
       jsonl += j.dump() + "\n";
     }
     core::write_file_atomic(tmp / "trials.jsonl", jsonl);
+    if (a.study) {
+      std::string rows;
+      for (const auto& c : study)
+        rows += nlohmann::json{{"object", c.object},
+                               {"source", c.source},
+                               {"category", c.category},
+                               {"task", c.task},
+                               {"view", c.view},
+                               {"task_score", c.task_score},
+                               {"truth_score", c.truth_score},
+                               {"stability", c.stability},
+                               {"on_task", c.on_task},
+                               {"held", c.held}}
+                    .dump() +
+                "\n";
+      core::write_file_atomic(tmp / "candidates.jsonl", rows);
+    }
     core::write_file_atomic(tmp / "execution.md", "# Simulated execution benchmark\n\n" + md);
     std::vector<cv::Mat> tiles;
     for (const auto& o : objects)
@@ -173,6 +192,8 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   tog->add_option("--rest-height", a.options.rest_height,
                   "Knives and spoons lie on a rest this high, m (0: on the table)")
       ->check(CLI::Range(0.0, 0.5));
+  tog->add_flag("--study", a.study,
+                "Also every view's oracle sample scored and executed: candidates.jsonl");
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");
   tog->add_option("--ycb-parts", a.ycb_parts, "Part boxes of the YCB meshes (configs/ycb.yaml)");
   tog->callback(

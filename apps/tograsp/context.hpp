@@ -171,6 +171,7 @@ void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const 
 struct BenchArgs {
   std::string lib, models, out, split = "test", ycb, ycb_parts, gripper;
   int max_per_category = 4;  // the default benchmark: 4 per category, 8 views, <= 10 min
+  bool study = false;
   eval::ExecutionOptions options;
 };
 // The simulated execution benchmark: execution.md, trials.jsonl (and ycb-parts.png) in

@@ -101,8 +101,37 @@ void label_parts(geometry::Mesh& mesh, const objects::Category& category,
 
 namespace {
 
-// The oracle of one view: `chosen` (the methods' trials) first, then a random sample of the
-// feasible candidates with both fingers on the task's parts, executed in batches until one holds.
+// Up to oracle_sample of the view's feasible candidates (free of the scene and the table, in
+// the approach cone), in a random order; `any` tells whether there was one at all.
+std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
+                                                const robot::Segmentation& seg,
+                                                const ExecutionOptions& opt, core::Rng rng,
+                                                bool& any) {
+  auto every = opt.candidates;
+  every.min_task = every.min_stability = 0, every.fallback = false;
+  every.top_k = std::numeric_limits<int>::max();
+  const robot::Scorer ones = [](const geometry::VoxelGrid&,
+                                const std::vector<grasp::SurfaceGrasp>& g, std::vector<float>& t,
+                                std::vector<float>& s) {
+    t.assign(g.size(), 1.f), s.assign(g.size(), 1.f);
+  };
+  const auto feasible =
+      robot::select_grasps(sim.view, seg, ones, opt.gripper, {}, nullptr, every).top;
+  any = !feasible.empty();
+  std::vector<std::size_t> order(feasible.size());
+  std::iota(order.begin(), order.end(), 0);
+  rng.shuffle(order);
+  order.resize(std::min(order.size(), static_cast<std::size_t>(opt.oracle_sample)));
+  std::vector<robot::RankedGrasp> sample;
+  for (const std::size_t i : order) {
+    sample.push_back(feasible[i]);
+    sample.back().T_object_gripper = sim.T_camera_object.inverse() * feasible[i].T_camera_gripper;
+  }
+  return sample;
+}
+
+// The oracle of one view: `chosen` (the methods' trials) first, then the feasible sample's
+// candidates with both fingers on the task's parts, executed in batches until one holds.
 Trial oracle_trial(Trial o, const std::vector<Trial>& chosen, const robot::SimulatedView& sim,
                    const robot::Segmentation& seg, const ExecutionOptions& opt,
                    const sim::LiftTrial& lift, const geometry::Mesh& mesh,
@@ -114,27 +143,11 @@ Trial oracle_trial(Trial o, const std::vector<Trial>& chosen, const robot::Simul
       o.outcome = "held", o.T_object_gripper = t.T_object_gripper;
       return o;
     }
-  auto every = opt.candidates;
-  every.min_task = every.min_stability = 0, every.fallback = false;
-  every.top_k = std::numeric_limits<int>::max();
-  const robot::Scorer ones = [](const geometry::VoxelGrid&,
-                                const std::vector<grasp::SurfaceGrasp>& g, std::vector<float>& t,
-                                std::vector<float>& s) {
-    t.assign(g.size(), 1.f), s.assign(g.size(), 1.f);
-  };
-  const auto feasible =
-      robot::select_grasps(sim.view, seg, ones, opt.gripper, {}, nullptr, every).top;
-  o.selected = !feasible.empty();
-  std::vector<std::size_t> order(feasible.size());
-  std::iota(order.begin(), order.end(), 0);
-  rng.shuffle(order);
-  order.resize(std::min(order.size(), static_cast<std::size_t>(opt.oracle_sample)));
   std::vector<geometry::Pose> on_task;
-  for (const std::size_t i : order) {
-    const geometry::Pose T = sim.T_camera_object.inverse() * feasible[i].T_camera_gripper;
-    if (fingers_on_task(mesh, T, rule, opt.gripper, box)) on_task.push_back(T);
-  }
-  o.outcome = feasible.empty() ? "no feasible candidate" : "none held";
+  for (const auto& g : feasible_sample(sim, seg, opt, rng, o.selected))
+    if (fingers_on_task(mesh, g.T_object_gripper, rule, opt.gripper, box))
+      on_task.push_back(g.T_object_gripper);
+  o.outcome = o.selected ? "none held" : "no feasible candidate";
   // Batches of a few per thread: the order of execution, hence the result, is fixed.
   const std::size_t batch = 4 * static_cast<std::size_t>(core::default_threads());
   for (std::size_t from = 0; from < on_task.size() && !o.held; from += batch) {
@@ -273,6 +286,28 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         if (o.oracle_sample > 0)
           trials.push_back(oracle_trial(base, chosen, sim, *seg, o, lift, ob.mesh, rule, box,
                                         rng.derive("oracle")));
+        if (o.study) {
+          // The oracle's sample again, each candidate scored, and lifted when on the task's parts.
+          bool any = false;
+          const auto sample = feasible_sample(sim, *seg, o, rng.derive("oracle"), any);
+          std::vector<grasp::SurfaceGrasp> g;
+          for (const auto& r : sample) g.push_back(r.g);
+          std::map<std::string, std::vector<float>> task_of;
+          std::vector<float> stability;
+          for (const auto& togt : togts)
+            scorers.at(togt + "/" + ob.category + "/" + task)(object.grid, g, task_of[togt],
+                                                              stability);
+          std::vector<StudyCandidate> rows(sample.size());
+          core::parallel_for(sample.size(), [&](std::size_t i) {
+            auto& r = rows[i];
+            r.object = ob.id, r.source = ob.source, r.category = ob.category, r.task = task;
+            r.view = v, r.task_score = task_of["togt"][i], r.stability = stability[i];
+            r.truth_score = togts.size() > 1 ? task_of["togt-truth"][i] : -1.f;
+            r.on_task = fingers_on_task(ob.mesh, sample[i].T_object_gripper, rule, gripper, box);
+            r.held = r.on_task && lift.run(sample[i].T_object_gripper).stable;
+          });
+          o.study->insert(o.study->end(), rows.begin(), rows.end());
+        }
         progress.tick();
       }
     }

@@ -54,6 +54,14 @@ struct Trial {
   geometry::Pose T_object_gripper = geometry::Pose::Identity();  // the grasp executed (success)
 };
 
+// One feasible candidate of a view, for comparing ranking rules offline (bench tog --study).
+struct StudyCandidate {
+  std::string object, source, category, task;
+  int view = 0;
+  float task_score = 0, truth_score = -1, stability = 0;  // truth: -1 without togt-truth/
+  bool on_task = false, held = false;  // held: lifted only when on the task's parts
+};
+
 struct ExecutionOptions {
   int views = 8;            // per object and task, each with its own yaw
   double max_yaw_deg = 30;  // placing error: yaw uniform in [-max, max]
@@ -66,6 +74,8 @@ struct ExecutionOptions {
   // table. The robot side is told so by the tag box's bottom.
   double rest_height = 0.04;
   std::vector<std::string> on_rest = {"knife", "spoon"};
+  // Non-null: every view's oracle sample, scored and executed in full, is appended here.
+  std::vector<StudyCandidate>* study = nullptr;
 };
 
 // Runs every object x task x view x method; `models` holds togt/, togs/ (Gripper::folder) and

@@ -1,0 +1,97 @@
+#!/usr/bin/env python3
+"""Ranking rules compared offline on `tograsp bench tog --study` output (candidates.jsonl).
+
+Each view's oracle sample (up to 200 feasible candidates, each scored by TOG-T and TOG-S and
+lifted in MuJoCo when its fingers are on the task's parts) is ranked by every rule below; a
+rule succeeds on a view when its best valid candidate is on the task's parts and held. The
+sample is a part of the view's candidates, so the figures approximate the benchmark's: the
+paper's rule here is to be read beside `ours` in execution.md.
+
+    bench/rank_rules.py OUT/candidates.jsonl [--min-oracle 0.6]
+"""
+import argparse
+import collections
+import json
+import math
+import sys
+
+
+def wilson(k, n):
+    if n == 0:
+        return 0.0, 1.0
+    z, p = 1.96, k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return max(0.0, c - h), min(1.0, c + h)
+
+
+def rules(task_key):
+    """name -> (valid(c), score(c)); task_key picks the TOG-T (task_score or truth_score)."""
+    t = lambda c: c[task_key]
+    both = lambda c: t(c) >= 0.5 and c["stability"] >= 0.5
+    out = {
+        "product (paper)": (both, lambda c: t(c) * c["stability"]),
+        "gated: stability": (both, lambda c: c["stability"]),
+    }
+    for a in (0.25, 0.5, 2.0):
+        out[f"task^{a:g} x stability"] = (both, lambda c, a=a: t(c) ** a * c["stability"])
+    for tau in (0.6, 0.7):
+        out[f"task >= {tau:g}, stability"] = (
+            lambda c, tau=tau: t(c) >= tau and c["stability"] >= 0.5,
+            lambda c: c["stability"],
+        )
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("candidates")
+    ap.add_argument("--min-oracle", type=float, default=0.6,
+                    help="headline: tasks whose sample oracle reaches this share")
+    args = ap.parse_args()
+    views = collections.defaultdict(list)
+    try:
+        with open(args.candidates) as f:
+            for n, line in enumerate(f, 1):
+                c = json.loads(line)
+                views[(c["source"], c["category"], c["task"], c["object"], c["view"])].append(c)
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"{args.candidates}: expected candidates.jsonl of bench tog --study ({e})")
+    if not views:
+        sys.exit(f"{args.candidates}: expected candidates, found none")
+    truth = all(c["truth_score"] >= 0 for cs in views.values() for c in cs)
+    methods = {"stability alone": (lambda c: c["stability"] >= 0.5, lambda c: c["stability"])}
+    methods.update({"ours " + k: v for k, v in rules("task_score").items()})
+    if truth:
+        methods.update({"truth " + k: v for k, v in rules("truth_score").items()})
+
+    wins = collections.defaultdict(lambda: collections.Counter())  # task -> rule -> successes
+    count = collections.Counter()
+    for key, cs in views.items():
+        task = key[:3]
+        count[task] += 1
+        wins[task]["oracle (sample)"] += any(c["on_task"] and c["held"] for c in cs)
+        for name, (valid, score) in methods.items():
+            ok = [c for c in cs if valid(c)]
+            if ok:
+                best = max(ok, key=score)
+                wins[task][name] += best["on_task"] and best["held"]
+    head = [t for t in count if wins[t]["oracle (sample)"] >= args.min_oracle * count[t]]
+    names = ["oracle (sample)"] + list(methods)
+    for source in sorted({t[0] for t in count}):
+        tasks = sorted(t for t in head if t[0] == source)
+        print(f"\n{source}: headline {', '.join(t[1] + '/' + t[2] for t in tasks)}\n")
+        print("| rule | " + " | ".join(t[1] + "/" + t[2] for t in tasks) + " | headline | 95 % |")
+        print("|---|" + "---|" * (len(tasks) + 2))
+        n = sum(count[t] for t in tasks)
+        for name in names:
+            k = sum(wins[t][name] for t in tasks)
+            lo, hi = wilson(k, n)
+            cells = " | ".join(f"{100 * wins[t][name] / count[t]:.0f} %" for t in tasks)
+            print(f"| {name} | {cells} | {100 * k / max(1, n):.0f} % | "
+                  f"{100 * lo:.0f}–{100 * hi:.0f} % |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+#!/bin/bash
+# bench/rank_rules.py on hand-made views: where the paper's product and TOG-S's ranking choose
+# different candidates, each rule is credited with its own choice only.
+set -euo pipefail
+script=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+row() {  # view task_score stability on_task held
+  printf '{"object":"k","source":"procedural","category":"knife","task":"cut","view":%s,"task_score":%s,"truth_score":-1,"stability":%s,"on_task":%s,"held":%s}\n' "$@"
+}
+{
+  # View 0: the product picks the first (0.9 x 0.6), TOG-S the second (0.55 x 0.9), which drops.
+  row 0 0.9 0.6 true true
+  row 0 0.55 0.9 true false
+  # View 1: the product picks the first, off the task's parts; TOG-S the second, held.
+  row 1 0.95 0.7 false false
+  row 1 0.6 0.95 true true
+  # View 2: nothing valid (stability below 0.5), though the oracle holds one.
+  row 2 0.9 0.3 true true
+} > "$work/c.jsonl"
+out=$(python3 "$script" "$work/c.jsonl")
+expect() {
+  grep -qF -- "$1" <<< "$out" || { echo "FAIL: no row '$1' in:"; echo "$out"; exit 1; }
+}
+expect "| oracle (sample) | 100 % | 100 % | 44–100 % |"
+expect "| ours product (paper) | 33 % | 33 % |"
+expect "| ours gated: stability | 33 % | 33 % |"
+expect "| ours task >= 0.7, stability | 33 % | 33 % |"  # view 1: only the off-task one passes
+expect "| ours task >= 0.6, stability | 67 % | 67 % |"  # views 0 and 1
+expect "| stability alone | 33 % | 33 % |"
+printf 'not json\n' > "$work/bad.jsonl"
+if python3 "$script" "$work/bad.jsonl" 2> "$work/err"; then echo "FAIL: bad file accepted"; exit 1; fi
+grep -q "expected candidates.jsonl" "$work/err" || { echo "FAIL: message"; cat "$work/err"; exit 1; }
+echo "ok: rules credited with their own choices; a bad file refused"
