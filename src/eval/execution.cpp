@@ -24,23 +24,6 @@ using Eigen::Vector3d;
 
 namespace {
 
-// Both closing rays, from each open finger towards the TCP, meet the mesh on parts the task
-// allows. (The rules' approach terms are for the human palm and do not apply to the gripper.)
-bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
-                     const grasp::PartRule& rule, const grasp::Gripper& gripper,
-                     const Eigen::AlignedBox3d& box) {
-  const Vector3d x = T.linear().col(0);
-  for (const double side : {-1.0, 1.0}) {
-    const Vector3d from = T.translation() + side * gripper.max_opening / 2 * x;
-    std::size_t face = 0;
-    const double t = geometry::first_hit(mesh, from, -side * x, &face);
-    if (t < 0 || t > gripper.max_opening) return false;
-    if (!rule.allows(mesh.face_parts[face], from - side * t * x, box.min(), box.max()))
-      return false;
-  }
-  return true;
-}
-
 // Candidates whose closing region holds at least 3 visible points with a normal within the
 // friction cone (mu = 0.5) of the closing axis: a GPD-like antipodal look on one view.
 // vector<char>, not vector<bool>: the threads write neighbouring entries.
@@ -65,6 +48,30 @@ std::vector<char> antipodal_looking(const robot::ObjectGrid& obj,
 }
 
 }  // namespace
+
+// The nearest hit of five rays across the pad (a thin handle passes between some of them).
+// The rules' approach terms are for the human palm and do not apply to the gripper.
+bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
+                     const grasp::PartRule& rule, const grasp::Gripper& gripper,
+                     const Eigen::AlignedBox3d& box) {
+  const Vector3d x = T.linear().col(0), z = T.linear().col(2);
+  for (const double side : {-1.0, 1.0}) {
+    double nearest = gripper.max_opening;
+    std::size_t contact = mesh.faces.size();
+    Vector3d at;
+    for (int k = 0; k <= 4; ++k) {
+      const Vector3d from = T.translation() + side * gripper.max_opening / 2 * x +
+                            gripper.pad_depth * (k / 4.0 - 0.5) * z;
+      std::size_t face = 0;
+      const double t = geometry::first_hit(mesh, from, -side * x, &face);
+      if (t >= 0 && t <= nearest) nearest = t, contact = face, at = from - side * t * x;
+    }
+    if (contact == mesh.faces.size() ||
+        !rule.allows(mesh.face_parts[contact], at, box.min(), box.max()))
+      return false;
+  }
+  return true;
+}
 
 void label_parts(geometry::Mesh& mesh, const objects::Category& category,
                  const std::vector<PartBox>& boxes, const std::string& rest,

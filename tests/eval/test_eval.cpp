@@ -41,6 +41,38 @@ TEST(LabelParts, BoxesAlongAnAxisThenTheRest) {
                core::InputError);
 }
 
+// A 3 mm thin handle, 10 mm wide across the closing axis, the TCP 5 mm below its middle: the
+// ray at the TCP passes under it, a pad's upper rays meet it.
+TEST(FingersOnTask, ThePadsRaysMeetAThinHandle) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  const auto& knife = reg.get("knife");
+  // Two 10 cm boxes end to end, so that no face spans both parts.
+  auto mesh =
+      geometry::box_mesh(Eigen::Vector3d(-0.05, 0, 0), Eigen::Vector3d(0.05, 0.005, 0.0015));
+  const auto blade =
+      geometry::box_mesh(Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0.05, 0.005, 0.0015));
+  const int n = static_cast<int>(mesh.vertices.size());
+  mesh.vertices.insert(mesh.vertices.end(), blade.vertices.begin(), blade.vertices.end());
+  for (auto f : blade.faces) mesh.faces.push_back({f[0] + n, f[1] + n, f[2] + n});
+  eval::label_parts(mesh, knife, {{"handle", 0, 0.0, 0.5}}, "blade_edge", "test");
+  const auto rules = grasp::Rules::builtin(reg);
+  const auto& cut = rules.get(knife, "cut");
+  const auto& handover = rules.get(knife, "handover");
+  const auto gripper = grasp::Gripper::builtin();
+  const auto box = geometry::bounds(mesh);
+  // Approach along -z (the gripper's z down), closing along the object's y, over the handle.
+  geometry::Pose T = geometry::Pose::Identity();
+  T.linear() << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  T.translation() << -0.05, 0, -0.005;
+  EXPECT_TRUE(eval::fingers_on_task(mesh, T, cut, gripper, box));
+  EXPECT_FALSE(eval::fingers_on_task(mesh, T, handover, gripper, box));
+  T.translation().x() = 0.05;  // over the blade
+  EXPECT_FALSE(eval::fingers_on_task(mesh, T, cut, gripper, box));
+  EXPECT_TRUE(eval::fingers_on_task(mesh, T, handover, gripper, box));
+  T.translation() << -0.05, 0, -0.02;  // the pads entirely below it
+  EXPECT_FALSE(eval::fingers_on_task(mesh, T, cut, gripper, box));
+}
+
 TEST(ExecutionMarkdown, CountsSuccessOnlyWhenHeldOnTheTaskParts) {
   std::vector<eval::Trial> trials;
   for (int i = 0; i < 4; ++i) {

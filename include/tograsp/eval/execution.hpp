@@ -85,6 +85,12 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& options);
 
+// Success's part test: each finger of the open gripper at T (object frame), closing towards
+// the TCP, first meets `mesh` on a part `rule` allows; `box` is the mesh's bounds.
+bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
+                     const grasp::PartRule& rule, const grasp::Gripper& gripper,
+                     const Eigen::AlignedBox3d& box);
+
 // Wilson score interval (95 %) of k successes in n trials.
 std::pair<double, double> wilson(int k, int n);
 
