@@ -39,6 +39,6 @@ target_compile_definitions(test_eval PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURC
 # scripts/slurm on a single-node Slurm this test starts (skipped without Slurm or root).
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm.sh $<TARGET_FILE:tograsp>)
 set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
-# bench/rank_rules.py (the ranking rules compared on bench tog --study output) on hand-made views.
+# bench/rank_rules.py and diagnose_study.py (on bench tog --study output) on hand-made views.
 add_test(NAME bench.rank_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/rank_rules.sh
-                                       ${PROJECT_SOURCE_DIR}/bench/rank_rules.py)
+                                       ${PROJECT_SOURCE_DIR}/bench)

@@ -1,8 +1,9 @@
 #!/bin/bash
 # bench/rank_rules.py on hand-made views: where the paper's product and TOG-S's ranking choose
-# different candidates, each rule is credited with its own choice only.
+# different candidates, each rule is credited with its own choice only; and
+# bench/diagnose_study.py's shares on the same views.
 set -euo pipefail
-script=$1
+script=$1/rank_rules.py
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 row() {  # view task_score stability on_task held
@@ -31,4 +32,12 @@ expect "| stability alone | 33 % | 33 % |"
 printf 'not json\n' > "$work/bad.jsonl"
 if python3 "$script" "$work/bad.jsonl" 2> "$work/err"; then echo "FAIL: bad file accepted"; exit 1; fi
 grep -q "expected candidates.jsonl" "$work/err" || { echo "FAIL: message"; cat "$work/err"; exit 1; }
-echo "ok: rules credited with their own choices; a bad file refused"
+# 4 of 5 candidates on the task's parts; TOG-T >= 0.5 on all 5; held: 3 of the 4 on them,
+# TOG-S >= 0.9: the two at 0.9 and 0.95 (one held).
+diag=$(python3 "$1/diagnose_study.py" "$work/c.jsonl")
+grep -qF "| procedural | knife | cut | 80 % (5) | 80 % (5) | – | 75 % (4) | 67 % (3) | 50 % (2) |" \
+  <<< "$diag" || { echo "FAIL: diagnosis"; echo "$diag"; exit 1; }
+if python3 "$1/diagnose_study.py" "$work/bad.jsonl" 2> /dev/null; then
+  echo "FAIL: diagnosis of a bad file"; exit 1
+fi
+echo "ok: rules credited with their own choices; the diagnosis's shares; bad files refused"

@@ -1,0 +1,47 @@
+#!/usr/bin/env python3
+"""Which network a task's choice fails on, from `tograsp bench tog --study` (candidates.jsonl):
+per (source, category, task), the share of candidates on the task's parts among those each
+TOG-T calls suitable (>= 0.5), and the share held among the on-task ones TOG-S rates >= 0.5
+and >= 0.9. Markdown on stdout.
+
+    bench/diagnose_study.py OUT/candidates.jsonl
+"""
+import collections
+import json
+import sys
+
+
+def share(items, test):
+    items = list(items)
+    return f"{100 * sum(map(test, items)) / len(items):.0f} % ({len(items)})" if items else "–"
+
+
+def main():
+    if len(sys.argv) != 2:
+        sys.exit("usage: diagnose_study.py candidates.jsonl")
+    tasks = collections.defaultdict(list)
+    try:
+        with open(sys.argv[1]) as f:
+            for line in f:
+                c = json.loads(line)
+                tasks[(c["source"], c["category"], c["task"])].append(c)
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"{sys.argv[1]}: expected candidates.jsonl of bench tog --study ({e})")
+    if not tasks:
+        sys.exit(f"{sys.argv[1]}: expected candidates, found none")
+    print("| objects | category | task | on the task's parts: all | TOG-T >= 0.5 | "
+          "truth TOG-T >= 0.5 | held when on them: all | TOG-S >= 0.5 | TOG-S >= 0.9 |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    on = lambda c: c["on_task"]
+    held = lambda c: c["held"]
+    for (source, cat, task), cs in sorted(tasks.items()):
+        o = [c for c in cs if c["on_task"]]
+        print(f"| {source} | {cat} | {task} | {share(cs, on)} | "
+              f"{share((c for c in cs if c['task_score'] >= 0.5), on)} | "
+              f"{share((c for c in cs if c['truth_score'] >= 0.5), on)} | {share(o, held)} | "
+              f"{share((c for c in o if c['stability'] >= 0.5), held)} | "
+              f"{share((c for c in o if c['stability'] >= 0.9), held)} |")
+
+
+if __name__ == "__main__":
+    main()
