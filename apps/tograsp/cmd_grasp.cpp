@@ -227,9 +227,11 @@ GraspArgs grasp_request(const nlohmann::json& r, const std::string& models) {
     if (text.count(k)) {
       if (!v.is_string()) throw InputError("request", k, "a string");
       *text.at(k) = v.get<std::string>();
-    } else if (k == "cluster" || k == "fallback") {
+    } else if (k == "cluster" || k == "fallback" || k == "gated") {
       if (!v.is_boolean()) throw InputError("request", k, "true or false");
-      (k == "cluster" ? a.cluster : a.candidates.fallback) = v.get<bool>();
+      (k == "cluster"    ? a.cluster
+       : k == "fallback" ? a.candidates.fallback
+                         : a.candidates.gate) = v.get<bool>();
     } else if (k == "tag_size") {
       a.tag_size = number(k, v, 1e-4, 10);
     } else if (k == "top") {
@@ -323,6 +325,8 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
   g->add_option("--top", a.candidates.top_k, "Grasps kept")->check(CLI::Range(1, 1000));
   g->add_flag("--fallback", a.candidates.fallback,
               "No valid grasp: the best task-suitable one, TOG-S's threshold ignored");
+  g->add_flag("--gated", a.candidates.gate,
+              "Rank the valid grasps by TOG-S alone, TOG-T a gate (docs/results.md)");
   g->callback([&ctx, g] { ctx.action = [&ctx, g] { std::cout << grasp_view(*g, ctx, a); }; });
 
   static SimulateArgs s;
