@@ -1,8 +1,7 @@
 #!/usr/bin/env bash
 # `tograsp serve` (shipped models): a simulated view answered as `tograsp grasp` answers it
 # (the same grasps.json but for the timings), twice with the models loaded once, and gated;
-# bad request
-# lines each answered with "ok": false and a message, the service carrying on.
+# bad request lines each answered with "ok": false and a message, the service carrying on.
 set -euo pipefail
 tograsp=$1
 work=$(mktemp -d)
