@@ -138,11 +138,11 @@ std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
 }
 
 // The oracle of one view: `chosen` (the methods' trials) first, then the feasible sample's
-// candidates with both fingers on the task's parts, executed in batches until one holds.
-Trial oracle_trial(Trial o, const std::vector<Trial>& chosen, const robot::SimulatedView& sim,
-                   const robot::Segmentation& seg, const ExecutionOptions& opt,
-                   const sim::LiftTrial& lift, const geometry::Mesh& mesh,
-                   const grasp::PartRule& rule, const Eigen::AlignedBox3d& box, core::Rng rng) {
+// candidates with both fingers on the task's parts (`on_task`), executed in batches until one
+// holds; `any`: some candidate was feasible.
+Trial oracle_trial(Trial o, const std::vector<Trial>& chosen,
+                   const std::vector<robot::RankedGrasp>& sample, const std::vector<char>& on_task,
+                   bool any, const sim::LiftTrial& lift) {
   o.method = "oracle";
   for (const auto& t : chosen)
     if (t.held && t.on_task) {
@@ -150,22 +150,22 @@ Trial oracle_trial(Trial o, const std::vector<Trial>& chosen, const robot::Simul
       o.outcome = "held", o.T_object_gripper = t.T_object_gripper;
       return o;
     }
-  std::vector<geometry::Pose> on_task;
-  for (const auto& g : feasible_sample(sim, seg, opt, rng, o.selected))
-    if (fingers_on_task(mesh, g.T_object_gripper, rule, opt.gripper, box))
-      on_task.push_back(g.T_object_gripper);
-  o.outcome = o.selected ? "none held" : "no feasible candidate";
+  std::vector<geometry::Pose> candidates;
+  for (std::size_t i = 0; i < sample.size(); ++i)
+    if (on_task[i]) candidates.push_back(sample[i].T_object_gripper);
+  o.selected = any;
+  o.outcome = any ? "none held" : "no feasible candidate";
   // Batches of a few per thread: the order of execution, hence the result, is fixed.
   const std::size_t batch = 4 * static_cast<std::size_t>(core::default_threads());
-  for (std::size_t from = 0; from < on_task.size() && !o.held; from += batch) {
-    const std::size_t n = std::min(batch, on_task.size() - from);
+  for (std::size_t from = 0; from < candidates.size() && !o.held; from += batch) {
+    const std::size_t n = std::min(batch, candidates.size() - from);
     std::vector<char> held(n, 0);
-    core::parallel_for(n, [&](std::size_t k) { held[k] = lift.run(on_task[from + k]).stable; });
+    core::parallel_for(n, [&](std::size_t k) { held[k] = lift.run(candidates[from + k]).stable; });
     o.executed += static_cast<int>(n);
     for (std::size_t k = 0; k < n && !o.held; ++k)
       if (held[k]) {
         o.held = o.on_task = true;
-        o.outcome = "held", o.T_object_gripper = on_task[from + k];
+        o.outcome = "held", o.T_object_gripper = candidates[from + k];
       }
   }
   return o;
@@ -181,6 +181,9 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
   // TOG-T folders by method family; the truth rows only where their TOG-T exists.
   std::vector<std::string> togts = {"togt"};
   if (std::filesystem::exists(models / "togt-truth")) togts.push_back("togt-truth");
+  const auto runs = [&](const std::string& m) {
+    return (m.rfind("truth", 0) != 0 || togts.size() > 1) && (m != "oracle" || o.oracle_sample);
+  };
   std::map<std::string, robot::Scorer> scorers;
   std::vector<Trial> trials;
   std::size_t total = 0;
@@ -225,9 +228,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         }
         if (!seg) {
           for (const auto& m : kMethods) {
-            if ((m.rfind("truth", 0) == 0 && togts.size() < 2) ||
-                (m == "oracle" && o.oracle_sample == 0))
-              continue;
+            if (!runs(m)) continue;
             Trial t = base;
             t.method = m, t.outcome = tags.empty() ? "no tag" : "no object";
             trials.push_back(t);
@@ -251,7 +252,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         core::Rng pick = rng.derive("random");
         std::vector<Trial> chosen;
         for (const auto& m : kMethods) {
-          if (m == "oracle" || (m.rfind("truth", 0) == 0 && togts.size() < 2)) continue;
+          if (m == "oracle" || !runs(m)) continue;
           robot::Scorer method = cached(m.rfind("truth", 0) == 0 ? "togt-truth" : "togt");
           auto candidates = o.candidates;
           candidates.fallback = m.find("+fallback") != std::string::npos;
@@ -290,13 +291,25 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           chosen.push_back(t);
         }
         trials.insert(trials.end(), chosen.begin(), chosen.end());
+        // One feasible sample per view serves the oracle and the study; the oracle needs none
+        // when a method succeeded.
+        const bool solved = std::any_of(chosen.begin(), chosen.end(),
+                                        [](const Trial& t) { return t.held && t.on_task; });
+        if (!o.study && (o.oracle_sample == 0 || solved)) {
+          if (o.oracle_sample > 0) trials.push_back(oracle_trial(base, chosen, {}, {}, true, lift));
+          progress.tick();
+          continue;
+        }
+        bool any = false;
+        const auto sample = feasible_sample(sim, *seg, o, rng.derive("oracle"), any);
+        std::vector<char> on_task(sample.size());
+        core::parallel_for(sample.size(), [&](std::size_t i) {
+          on_task[i] = fingers_on_task(ob.mesh, sample[i].T_object_gripper, rule, gripper, box);
+        });
         if (o.oracle_sample > 0)
-          trials.push_back(oracle_trial(base, chosen, sim, *seg, o, lift, ob.mesh, rule, box,
-                                        rng.derive("oracle")));
+          trials.push_back(oracle_trial(base, chosen, sample, on_task, any, lift));
         if (o.study) {
-          // The oracle's sample again, each candidate scored, and lifted when on the task's parts.
-          bool any = false;
-          const auto sample = feasible_sample(sim, *seg, o, rng.derive("oracle"), any);
+          // Each candidate of the sample scored, and lifted when on the task's parts.
           std::vector<grasp::SurfaceGrasp> g;
           for (const auto& r : sample) g.push_back(r.g);
           std::map<std::string, std::vector<float>> task_of;
@@ -304,13 +317,15 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           for (const auto& togt : togts)
             scorers.at(togt + "/" + ob.category + "/" + task)(object.grid, g, task_of[togt],
                                                               stability);
+          const auto& ours = task_of.at("togt");
+          const auto* truth = togts.size() > 1 ? &task_of.at("togt-truth") : nullptr;
           std::vector<StudyCandidate> rows(sample.size());
           core::parallel_for(sample.size(), [&](std::size_t i) {
             auto& r = rows[i];
             r.object = ob.id, r.source = ob.source, r.category = ob.category, r.task = task;
-            r.view = v, r.task_score = task_of["togt"][i], r.stability = stability[i];
-            r.truth_score = togts.size() > 1 ? task_of["togt-truth"][i] : -1.f;
-            r.on_task = fingers_on_task(ob.mesh, sample[i].T_object_gripper, rule, gripper, box);
+            r.view = v, r.task_score = ours[i], r.stability = stability[i];
+            r.truth_score = truth ? (*truth)[i] : -1.f;
+            r.on_task = on_task[i];
             r.held = r.on_task && lift.run(sample[i].T_object_gripper).stable;
           });
           o.study->insert(o.study->end(), rows.begin(), rows.end());
