@@ -25,6 +25,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(PNG REQUIRED)   # image headers checked before decoding (core::read_image)
 find_package(JPEG REQUIRED)
 find_package(Torch REQUIRED)
+find_package(FlatBuffers REQUIRED)  # TFLite model files (the MediaPipe Hands models)
 # Debian's Ceres exports ATLAS (libf77blas, libatlas) as link libraries, and its SuiteSparse
 # lookup prefers ATLAS too when it is installed. Linked into our executables they come first in
 # symbol lookup, and LibTorch's sgemm_ then binds to ATLAS instead of OpenBLAS.

@@ -93,3 +93,8 @@ tograsp_module(eval
   SOURCES eval/execution.cpp
   PUBLIC_DEPS tograsp::robot tograsp::grasp
   PRIVATE_DEPS tograsp::sim)
+
+tograsp_module(tflite
+  SOURCES tflite/model.cpp
+  PUBLIC_DEPS tograsp::core
+  PRIVATE_DEPS ${TORCH_LIBRARIES} flatbuffers::flatbuffers)

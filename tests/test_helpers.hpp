@@ -27,12 +27,23 @@ inline fs::path shared_data(const std::string& relative) {
   const auto var = ::tograsp::testing::shared_data(relative); \
   if (var.empty()) GTEST_SKIP() << "../shared/data/" << relative << " absent"
 
-// A fresh directory removed at the end of the test.
+// Expects `statement` to throw `type` whose what() contains `substring`.
+#define TOGRASP_EXPECT_THROW_MSG(statement, type, substring)                             \
+  do {                                                                                   \
+    try {                                                                                \
+      statement;                                                                         \
+      ADD_FAILURE() << #statement " did not throw";                                      \
+    } catch (const type& e_) {                                                           \
+      EXPECT_NE(std::string(e_.what()).find(substring), std::string::npos) << e_.what(); \
+    }                                                                                    \
+  } while (0)
+
 // An axis-aligned box centred at the origin, outward (CCW) faces.
 inline ::tograsp::geometry::Mesh box_mesh(double sx = 1, double sy = 1, double sz = 1) {
   return ::tograsp::geometry::box_mesh(Eigen::Vector3d::Zero(), Eigen::Vector3d(sx, sy, sz) / 2);
 }
 
+// A fresh directory removed at the end of the test.
 class TempDir {
  public:
   TempDir() {
