@@ -98,3 +98,8 @@ tograsp_module(tflite
   SOURCES tflite/model.cpp
   PUBLIC_DEPS tograsp::core
   PRIVATE_DEPS ${TORCH_LIBRARIES} flatbuffers::flatbuffers)
+
+tograsp_module(hands
+  SOURCES hands/detect.cpp
+  PUBLIC_DEPS tograsp::core Eigen3::Eigen opencv_core
+  PRIVATE_DEPS tograsp::tflite tograsp::render opencv_imgproc)

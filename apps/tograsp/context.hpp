@@ -184,6 +184,7 @@ void add_grasps_commands(CLI::App& app, Context& ctx);
 void add_synth_commands(CLI::App& app, Context& ctx);
 void add_hops_commands(CLI::App& app, Context& ctx);
 void add_seg_commands(CLI::App& app, Context& ctx);
+void add_hands_commands(CLI::App& app, Context& ctx);
 void add_mine_command(CLI::App& app, Context& ctx);
 void add_stability_commands(CLI::App& app, Context& ctx);
 void add_tog_commands(CLI::App& app, Context& ctx);

@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
   cli::add_synth_commands(app, ctx);
   cli::add_hops_commands(app, ctx);
   cli::add_seg_commands(app, ctx);
+  cli::add_hands_commands(app, ctx);
   cli::add_mine_command(app, ctx);
   cli::add_stability_commands(app, ctx);
   cli::add_tog_commands(app, ctx);

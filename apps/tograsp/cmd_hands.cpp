@@ -1,0 +1,126 @@
+// tograsp hands: real-image hand detection (MediaPipe Hands' models through our TFLite loader).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <iostream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "context.hpp"
+#include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/hands/detect.hpp"
+
+namespace tograsp::cli {
+
+namespace fs = std::filesystem;
+using core::InputError;
+
+namespace {
+
+nlohmann::json to_json(const hands::Hand& h) {
+  auto points = [](const auto& ps) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& p : ps) a.push_back({p.x(), p.y(), p.z()});
+    return a;
+  };
+  nlohmann::json keypoints = nlohmann::json::array();
+  for (const auto& k : h.palm.keypoints) keypoints.push_back({k.x(), k.y()});
+  return {{"presence", h.presence},
+          {"hand", h.right ? "right" : "left"},
+          {"handedness", h.handedness},
+          {"palm",
+           {{"score", h.palm.score},
+            {"center", {h.palm.center.x(), h.palm.center.y()}},
+            {"size", {h.palm.size.x(), h.palm.size.y()}},
+            {"keypoints", keypoints}}},
+          {"crop",
+           {{"center", {h.crop.center.x(), h.crop.center.y()}},
+            {"size", {h.crop.size.x(), h.crop.size.y()}},
+            {"rotation_rad", h.crop.rotation}}},
+          {"landmarks_px", points(h.landmarks)},
+          {"world_m", points(h.world)}};
+}
+
+}  // namespace
+
+void add_hands_commands(CLI::App& app, Context& ctx) {
+  CLI::App* hands = app.add_subcommand(
+      "hands", "Real-image hands: MediaPipe Hands' palm and landmark models (docs/hands.md)");
+  hands->require_subcommand(1);
+  static std::vector<std::string> images;
+  static std::string out, models;
+  static hands::DetectorOptions o;
+  static bool lite = false;
+  auto* d = hands->add_subcommand("detect", "Palms, then 21 landmarks per hand, per image");
+  d->add_option("--image", images, "Images (PNG or JPEG)")->required();
+  d->add_option("--out", out, "Output folder: <image stem>.json and .png per image, overlays.png, hands.md")
+      ->required();
+  add_models_option(d, models, "mediapipe/ (scripts/install-deps.sh installs it)");
+  d->add_flag("--lite", lite, "The lite models (faster, less accurate)");
+  d->add_option("--max-hands", o.max_hands, "Hands kept per image")->check(CLI::Range(1, 16));
+  d->callback([&ctx, d] {
+    ctx.action = [&ctx, d] {
+      o.full = !lite;
+      // Every image read (and its name checked) before anything is written.
+      std::set<std::string> stems;
+      std::vector<cv::Mat> bgr;
+      for (const auto& file : images) {
+        if (!stems.insert(fs::path(file).stem().string()).second)
+          throw InputError(file, "--image", "images with distinct file names (outputs by stem)");
+        bgr.push_back(core::read_image(file, cv::IMREAD_COLOR));
+      }
+      const hands::Detector detector(fs::path(models) / "mediapipe", o);
+      fs::create_directories(out);
+      std::string md = fmt::format(
+          "Hands found by MediaPipe Hands ({} models) through tograsp's TFLite loader.\n\n"
+          "| image | hands | presence | hand (handedness) | palm score | ms |\n|---|---|---|---|---|---|\n",
+          lite ? "lite" : "full");
+      int found = 0;
+      std::vector<cv::Mat> tiles;  // every overlay at the first one's size, for overlays.png
+      for (std::size_t i = 0; i < images.size(); ++i) {
+        const auto start = std::chrono::steady_clock::now();
+        const auto hs = detector.detect(bgr[i]);
+        const double ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        nlohmann::json j = {{"image", images[i]},
+                            {"width", bgr[i].cols},
+                            {"height", bgr[i].rows},
+                            {"models", lite ? "lite" : "full"},
+                            {"hands", nlohmann::json::array()}};
+        std::string presence, side, palm;
+        for (const auto& h : hs) {
+          j["hands"].push_back(to_json(h));
+          presence += fmt::format("{}{:.2f}", presence.empty() ? "" : ", ", h.presence);
+          side += fmt::format("{}{} ({:.2f})", side.empty() ? "" : ", ", h.right ? "right" : "left",
+                              h.handedness);
+          palm += fmt::format("{}{:.2f}", palm.empty() ? "" : ", ", h.palm.score);
+        }
+        found += !hs.empty();
+        const std::string stem = fs::path(images[i]).stem().string();
+        core::write_file_atomic(fs::path(out) / (stem + ".json"), j.dump(1) + "\n");
+        const cv::Mat overlay = hands::draw_hands(bgr[i], hs);
+        core::write_png(fs::path(out) / (stem + ".png"), overlay);
+        cv::Mat tile;
+        const double scale = 320.0 / bgr[0].cols;
+        cv::resize(overlay, tile, cv::Size(320, std::max(1, static_cast<int>(bgr[0].rows * scale))));
+        cv::putText(tile, stem, cv::Point(4, tile.rows - 6), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                    cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+        tiles.push_back(tile);
+        md += fmt::format("| {} | {} | {} | {} | {} | {:.0f} |\n", stem, hs.size(),
+                          hs.empty() ? "-" : presence, hs.empty() ? "-" : side,
+                          hs.empty() ? "-" : palm, ms);
+      }
+      md += fmt::format("\nA hand in {} of {} images.\n", found, images.size());
+      core::write_png(fs::path(out) / "overlays.png", core::tile_grid(tiles, 5));
+      core::write_file_atomic(fs::path(out) / "hands.md", md);
+      ctx.save_settings(*d, fs::path(out) / "settings.json");
+      std::cout << md;
+    };
+  });
+}
+
+}  // namespace tograsp::cli
