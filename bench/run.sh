@@ -38,6 +38,10 @@ echo "## LibTorch sgemm"
 "$build/bench/bench_blas" --benchmark_counters_tabular=true
 
 echo
+echo "## Real-image hands: MediaPipe Hands through the TFLite loader (2 threads; target <= 60 ms)"
+"$build/bench/bench_hands" --benchmark_counters_tabular=true
+
+echo
 echo "## Mining (all cores)"
 bench/bench_mine.sh "$build"
 

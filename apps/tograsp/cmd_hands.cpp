@@ -57,7 +57,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
   static bool lite = false;
   auto* d = hands->add_subcommand("detect", "Palms, then 21 landmarks per hand, per image");
   d->add_option("--image", images, "Images (PNG or JPEG)")->required();
-  d->add_option("--out", out, "Output folder: <image stem>.json and .png per image, overlays.png, hands.md")
+  d->add_option("--out", out,
+                "Output folder: <image stem>.json and .png per image, overlays.png, hands.md")
       ->required();
   add_models_option(d, models, "mediapipe/ (scripts/install-deps.sh installs it)");
   d->add_flag("--lite", lite, "The lite models (faster, less accurate)");
@@ -77,7 +78,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
       fs::create_directories(out);
       std::string md = fmt::format(
           "Hands found by MediaPipe Hands ({} models) through tograsp's TFLite loader.\n\n"
-          "| image | hands | presence | hand (handedness) | palm score | ms |\n|---|---|---|---|---|---|\n",
+          "| image | hands | presence | hand (handedness) | palm score | ms "
+          "|\n|---|---|---|---|---|---|\n",
           lite ? "lite" : "full");
       int found = 0;
       std::vector<cv::Mat> tiles;  // every overlay at the first one's size, for overlays.png
@@ -85,7 +87,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         const auto start = std::chrono::steady_clock::now();
         const auto hs = detector.detect(bgr[i]);
         const double ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+                .count();
         nlohmann::json j = {{"image", images[i]},
                             {"width", bgr[i].cols},
                             {"height", bgr[i].rows},
@@ -106,7 +109,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         core::write_png(fs::path(out) / (stem + ".png"), overlay);
         cv::Mat tile;
         const double scale = 320.0 / bgr[0].cols;
-        cv::resize(overlay, tile, cv::Size(320, std::max(1, static_cast<int>(bgr[0].rows * scale))));
+        cv::resize(overlay, tile,
+                   cv::Size(320, std::max(1, static_cast<int>(bgr[0].rows * scale))));
         cv::putText(tile, stem, cv::Point(4, tile.rows - 6), cv::FONT_HERSHEY_SIMPLEX, 0.4,
                     cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
         tiles.push_back(tile);

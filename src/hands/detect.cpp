@@ -131,8 +131,9 @@ Rect hand_rect(const Palm& palm, int width, int height) {
   r.rotation -= 2 * M_PI * std::floor((r.rotation + M_PI) / (2 * M_PI));  // into [-pi, pi)
   // The shift is along the rectangle's own (rotated) y axis, in pixels.
   const double shift = kRoiShiftY * palm.size.y() * height;
-  r.center = palm.center +
-             Eigen::Vector2d(-shift * std::sin(r.rotation), shift * std::cos(r.rotation)).cwiseQuotient(px);
+  r.center =
+      palm.center + Eigen::Vector2d(-shift * std::sin(r.rotation), shift * std::cos(r.rotation))
+                        .cwiseQuotient(px);
   const double side = std::max(palm.size.x() * width, palm.size.y() * height) * kRoiScale;
   r.size = Eigen::Vector2d(side / width, side / height);
   return r;
@@ -169,9 +170,8 @@ std::vector<Palm> Detector::palms(const cv::Mat& bgr) const {
   const auto out = impl_->palm.run({to_input(in, kPalmInput)});
   if (out.size() != 2) throw InputError("palm detector", "outputs", "two tensors");
   const bool boxes_first = out[0].data.size() > out[1].data.size();
-  std::vector<Palm> palms =
-      decode_palms(out[boxes_first ? 0 : 1].data, out[boxes_first ? 1 : 0].data,
-                   impl_->options.min_palm_score);
+  std::vector<Palm> palms = decode_palms(
+      out[boxes_first ? 0 : 1].data, out[boxes_first ? 1 : 0].data, impl_->options.min_palm_score);
   // From the letterboxed input back to the image's own normalized coordinates.
   const Eigen::Vector2d offset(tx, ty), px(bgr.cols, bgr.rows);
   auto unbox = [&](const Eigen::Vector2d& p) {
@@ -192,9 +192,9 @@ Hand Detector::landmarks(const cv::Mat& bgr, const Rect& crop) const {
   const double cs = std::cos(crop.rotation), sn = std::sin(crop.rotation);
   // Crop pixel (u, v) -> image pixel: the rectangle's axes scaled to 224 pixels.
   const double ax = size.x() / kLandmarkInput, ay = size.y() / kLandmarkInput;
-  const cv::Mat to_image = (cv::Mat_<double>(2, 3) << cs * ax, -sn * ay,
-                            c.x() - (cs * size.x() - sn * size.y()) / 2, sn * ax, cs * ay,
-                            c.y() - (sn * size.x() + cs * size.y()) / 2);
+  const cv::Mat to_image =
+      (cv::Mat_<double>(2, 3) << cs * ax, -sn * ay, c.x() - (cs * size.x() - sn * size.y()) / 2,
+       sn * ax, cs * ay, c.y() - (sn * size.x() + cs * size.y()) / 2);
   cv::Mat in;
   cv::warpAffine(bgr, in, to_image, cv::Size(kLandmarkInput, kLandmarkInput),
                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
@@ -216,11 +216,10 @@ Hand Detector::landmarks(const cv::Mat& bgr, const Rect& crop) const {
   h.handedness = std::max(left, 1 - left);
   for (int k = 0; k < kLandmarks; ++k) {
     const double u = screen.data[3 * k], v = screen.data[3 * k + 1], z = screen.data[3 * k + 2];
-    h.landmarks[k] = Eigen::Vector3d(to_image.at<double>(0, 0) * u + to_image.at<double>(0, 1) * v +
-                                         to_image.at<double>(0, 2),
-                                     to_image.at<double>(1, 0) * u + to_image.at<double>(1, 1) * v +
-                                         to_image.at<double>(1, 2),
-                                     z / kLandmarkInput / kNormalizeZ * size.x());
+    h.landmarks[k] = Eigen::Vector3d(
+        to_image.at<double>(0, 0) * u + to_image.at<double>(0, 1) * v + to_image.at<double>(0, 2),
+        to_image.at<double>(1, 0) * u + to_image.at<double>(1, 1) * v + to_image.at<double>(1, 2),
+        z / kLandmarkInput / kNormalizeZ * size.x());
     const Eigen::Vector3d w(world.data[3 * k], world.data[3 * k + 1], world.data[3 * k + 2]);
     h.world[k] = Eigen::Vector3d(cs * w.x() - sn * w.y(), sn * w.x() + cs * w.y(), w.z());
   }
@@ -252,7 +251,8 @@ cv::Mat draw_hands(const cv::Mat& bgr, const std::vector<Hand>& hands) {
       cv::line(out, corners[k], corners[(k + 1) % 4], cv::Scalar(255, 160, 0), 1, cv::LINE_AA);
     const Eigen::Vector2d lo = (h.palm.center - h.palm.size / 2).cwiseProduct(px);
     const Eigen::Vector2d hi = (h.palm.center + h.palm.size / 2).cwiseProduct(px);
-    cv::rectangle(out, cv::Point(lo.x(), lo.y()), cv::Point(hi.x(), hi.y()), cv::Scalar(0, 200, 255), 1);
+    cv::rectangle(out, cv::Point(lo.x(), lo.y()), cv::Point(hi.x(), hi.y()),
+                  cv::Scalar(0, 200, 255), 1);
     std::array<Eigen::Vector2d, hand::kKeypoints> uv;
     for (int k = 0; k < kLandmarks; ++k) uv[kFhbOfLandmark[k]] = h.landmarks[k].head<2>();
     render::draw_hand(out, uv, cv::Scalar(0, 255, 0));

@@ -108,6 +108,17 @@ python3 -c "import struct, sys, zlib
 chunk = lambda t, d: struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
 ihdr = struct.pack('>IIBBBBB', 60000, 60000, 8, 2, 0, 0, 0)
 sys.stdout.buffer.write(b'\x89PNG\r\n\x1a\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', b'') + chunk(b'IEND', b''))" > "$IN/huge.png"
+# An 8 x 8 white PNG, and two models folders for `hands detect`: a non-TFLite palm model, and
+# a TFLite one with an operator the loader does not run (tests/data/unsupported_op.tflite).
+python3 -c "import struct, sys, zlib
+chunk = lambda t, d: struct.pack('>I', len(d)) + t + d + struct.pack('>I', zlib.crc32(t + d))
+ihdr = struct.pack('>IIBBBBB', 8, 8, 8, 2, 0, 0, 0)
+rows = b''.join(b'\\x00' + b'\\xff' * 24 for _ in range(8))
+sys.stdout.buffer.write(b'\\x89PNG\\r\\n\\x1a\\n' + chunk(b'IHDR', ihdr) + chunk(b'IDAT', zlib.compress(rows)) + chunk(b'IEND', b''))" > "$IN/white.png"
+mkdir -p "$IN/same" "$IN/mpbad/mediapipe" "$IN/mpop/mediapipe"
+cp "$IN/white.png" "$IN/same/white.png"
+echo "not a model" > "$IN/mpbad/mediapipe/palm_detection_full.tflite"
+cp "$(dirname "$0")/../data/unsupported_op.tflite" "$IN/mpop/mediapipe/palm_detection_full.tflite"
 printf 'fx: -1\nfy: 500\ncx: 320\ncy: 240\nwidth: 640\nheight: 480\n' > "$IN/badk.yaml"
 printf 'fx: 250\nfy: 250\ncx: 160\ncy: 120\nwidth: 320\nheight: 240\n' > "$IN/smallk.yaml"
 printf 'objects:\n  mug: {file: box.obj, category: cup, rest: body, parts: {}}\n' > "$IN/badparts.yaml"

@@ -32,10 +32,10 @@ struct Rect {
 
 struct Hand {
   Palm palm;
-  Rect crop;               // the region the landmark model saw
-  double presence = 0;     // the landmark model's hand score in [0, 1]
-  bool right = false;      // the person's right hand (for an unmirrored photo)
-  double handedness = 0;   // confidence of `right` in [0.5, 1]
+  Rect crop;              // the region the landmark model saw
+  double presence = 0;    // the landmark model's hand score in [0, 1]
+  bool right = false;     // the person's right hand (for an unmirrored photo)
+  double handedness = 0;  // confidence of `right` in [0.5, 1]
   // MediaPipe's 21 landmarks (wrist, then 4 per finger from thumb to little finger): x, y in
   // image pixels, z the depth relative to the wrist in the same pixel scale (smaller: nearer).
   std::array<Eigen::Vector3d, 21> landmarks{};
@@ -44,12 +44,12 @@ struct Hand {
 };
 
 // MediaPipe's landmark k is keypoint kFhbOfLandmark[k] of our hand (hand::keypoint_names()).
-inline constexpr std::array<int, 21> kFhbOfLandmark = {0, 1,  6,  7,  8,  2,  9,  10, 11, 3, 12,
+inline constexpr std::array<int, 21> kFhbOfLandmark = {0,  1,  6, 7,  8,  2,  9, 10, 11, 3, 12,
                                                        13, 14, 4, 15, 16, 17, 5, 18, 19, 20};
 
 struct DetectorOptions {
-  bool full = true;            // the full models (false: the lite ones)
-  int max_hands = 2;           // hands kept, highest palm score first
+  bool full = true;             // the full models (false: the lite ones)
+  int max_hands = 2;            // hands kept, highest palm score first
   double min_palm_score = 0.5;  // MediaPipe's palm threshold
   double min_presence = 0.5;    // MediaPipe's landmark presence threshold
 };
