@@ -100,6 +100,6 @@ tograsp_module(tflite
   PRIVATE_DEPS ${TORCH_LIBRARIES} flatbuffers::flatbuffers)
 
 tograsp_module(hands
-  SOURCES hands/detect.cpp
-  PUBLIC_DEPS tograsp::core Eigen3::Eigen opencv_core
-  PRIVATE_DEPS tograsp::tflite tograsp::render opencv_imgproc)
+  SOURCES hands/detect.cpp hands/fit.cpp
+  PUBLIC_DEPS tograsp::hand tograsp::render opencv_core
+  PRIVATE_DEPS tograsp::tflite opencv_imgproc)

@@ -12,7 +12,11 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/hand/ik.hpp"
 #include "tograsp/hands/detect.hpp"
+#include "tograsp/hands/fit.hpp"
+#include "tograsp/render/overlay.hpp"
+#include "tograsp/robot/view.hpp"
 
 namespace tograsp::cli {
 
@@ -45,6 +49,34 @@ nlohmann::json to_json(const hands::Hand& h) {
           {"world_m", points(h.world)}};
 }
 
+nlohmann::json to_json(const hands::HandFit& f) {
+  nlohmann::json pose = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) pose.push_back(f.T_camera_hand.matrix()(r, c));
+  return {{"T_camera_hand", pose},
+          {"p_hand_m",
+           {f.T_camera_hand.translation().x(), f.T_camera_hand.translation().y(),
+            f.T_camera_hand.translation().z()}},
+          {"beta_rad", std::vector<double>(f.beta.data(), f.beta.data() + f.beta.size())},
+          {"landmark_scale", f.landmark_scale},
+          {"mirrored", f.mirrored},
+          {"keypoint_error_m", f.keypoint_error_m},
+          {"reprojection_px", f.reprojection_px}};
+}
+
+// The fitted hand's keypoints projected into the image, for the overlay.
+std::array<Eigen::Vector2d, hand::kKeypoints> projected(const hand::HandModel& model,
+                                                        const hands::HandFit& f,
+                                                        const render::Camera& cam) {
+  const auto kp = hand::posed_keypoints(model, f.T_camera_hand, f.beta);
+  std::array<Eigen::Vector2d, hand::kKeypoints> uv;
+  for (int k = 0; k < hand::kKeypoints; ++k) {
+    const Eigen::Vector3d p(f.mirrored ? -kp[k].x() : kp[k].x(), kp[k].y(), kp[k].z());
+    uv[k] = Eigen::Vector2d(cam.fx * p.x() / p.z() + cam.cx, cam.fy * p.y() / p.z() + cam.cy);
+  }
+  return uv;
+}
+
 }  // namespace
 
 void add_hands_commands(CLI::App& app, Context& ctx) {
@@ -55,6 +87,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
   static std::string out, models;
   static hands::DetectorOptions o;
   static bool lite = false;
+  static double fov_deg = 0;
+  static std::string intrinsics;
   auto* d = hands->add_subcommand("detect", "Palms, then 21 landmarks per hand, per image");
   d->add_option("--image", images, "Images (PNG or JPEG)")->required();
   d->add_option("--out", out,
@@ -63,6 +97,12 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
   add_models_option(d, models, "mediapipe/ (scripts/install-deps.sh installs it)");
   d->add_flag("--lite", lite, "The lite models (faster, less accurate)");
   d->add_option("--max-hands", o.max_hands, "Hands kept per image")->check(CLI::Range(1, 16));
+  auto* fov = d->add_option("--fov", fov_deg,
+                            "Horizontal field of view (degrees): also fit our hand (pose, beta)")
+                  ->check(CLI::Range(1.0, 179.0));
+  d->add_option("--intrinsics", intrinsics,
+                "Camera intrinsics YAML (as for grasp): also fit our hand")
+      ->excludes(fov);
   d->callback([&ctx, d] {
     ctx.action = [&ctx, d] {
       o.full = !lite;
@@ -75,6 +115,9 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         bgr.push_back(core::read_image(file, cv::IMREAD_COLOR));
       }
       const hands::Detector detector(fs::path(models) / "mediapipe", o);
+      const robot::Intrinsics k =
+          intrinsics.empty() ? robot::Intrinsics{} : robot::load_intrinsics(intrinsics);
+      const hand::HandModel hand_model;
       fs::create_directories(out);
       std::string md = fmt::format(
           "Hands found by MediaPipe Hands ({} models) through tograsp's TFLite loader.\n\n"
@@ -95,8 +138,18 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
                             {"models", lite ? "lite" : "full"},
                             {"hands", nlohmann::json::array()}};
         std::string presence, side, palm;
+        cv::Mat overlay = hands::draw_hands(bgr[i], hs);
+        // The camera: the intrinsics as given, or a pinhole of --fov centred on this image.
+        render::Camera cam = k.camera;
+        if (fov_deg > 0)
+          cam = render::Camera::with_fov(bgr[i].cols, bgr[i].rows, fov_deg * M_PI / 180);
         for (const auto& h : hs) {
           j["hands"].push_back(to_json(h));
+          if (cam.fx > 0) {
+            const hands::HandFit f = hands::fit_hand(hand_model, h, cam);
+            j["hands"].back()["fit"] = to_json(f);
+            render::draw_hand(overlay, projected(hand_model, f, cam), cv::Scalar(255, 120, 0));
+          }
           presence += fmt::format("{}{:.2f}", presence.empty() ? "" : ", ", h.presence);
           side += fmt::format("{}{} ({:.2f})", side.empty() ? "" : ", ", h.right ? "right" : "left",
                               h.handedness);
@@ -105,7 +158,6 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         found += !hs.empty();
         const std::string stem = fs::path(images[i]).stem().string();
         core::write_file_atomic(fs::path(out) / (stem + ".json"), j.dump(1) + "\n");
-        const cv::Mat overlay = hands::draw_hands(bgr[i], hs);
         core::write_png(fs::path(out) / (stem + ".png"), overlay);
         cv::Mat tile;
         const double scale = 320.0 / bgr[0].cols;

@@ -8,7 +8,9 @@
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
+#include "tograsp/hand/ik.hpp"
 #include "tograsp/hands/detect.hpp"
+#include "tograsp/hands/fit.hpp"
 
 using namespace tograsp;
 using hands::Palm;
@@ -129,4 +131,42 @@ TEST(Detector, FindsTheHandsOfTheRealPhotos) {
   EXPECT_GE(found, 9);
   EXPECT_TRUE(detector.detect(cv::Mat(240, 320, CV_8UC3, cv::Scalar::all(255))).empty());
   TOGRASP_EXPECT_THROW_MSG(detector.detect(cv::Mat()), core::InputError, "8-bit BGR image");
+}
+
+// Landmarks made from a posed hand of ours (2-D by projection, 3-D about their centroid, as
+// MediaPipe gives them): the fit finds its position, keypoints and joints again; the mirror
+// image of the same hand, called a left hand, is fitted as that mirror.
+TEST(FitHand, RecoversAPosedHandFromItsLandmarks) {
+  const hand::HandModel model;
+  render::Camera cam;
+  cam.fx = cam.fy = 600, cam.cx = 320, cam.cy = 240, cam.width = 640, cam.height = 480;
+  hand::Beta beta = hand::Beta::Constant(0.35);
+  beta(2) = 0.2;  // thumb rotation: a value the keypoints pin down
+  const geometry::Pose T =
+      geometry::make_pose(geometry::rotation_from_euler(Eigen::Vector3d(0.4, -0.3, 1.2)),
+                          Eigen::Vector3d(0.04, -0.03, 0.5));
+  const hand::Keypoints kp = hand::posed_keypoints(model, T, beta);
+  for (const bool right : {true, false}) {
+    const Eigen::Vector3d flip(right ? 1 : -1, 1, 1);
+    hands::Hand h;
+    h.right = right;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (const auto& p : kp) centroid += p.cwiseProduct(flip) / 21;
+    for (int k = 0; k < 21; ++k) {
+      const Eigen::Vector3d p = kp[hands::kFhbOfLandmark[k]].cwiseProduct(flip);
+      h.landmarks[k] =
+          Eigen::Vector3d(cam.fx * p.x() / p.z() + cam.cx, cam.fy * p.y() / p.z() + cam.cy, 0);
+      h.world[k] = 0.8 * (p - centroid);  // MediaPipe's palm smaller than ours
+    }
+    const hands::HandFit fit = hands::fit_hand(model, h, cam);
+    EXPECT_EQ(fit.mirrored, !right);
+    EXPECT_LT(fit.keypoint_error_m, 1e-3);
+    EXPECT_LT(fit.reprojection_px, 1.0);
+    EXPECT_LT((fit.T_camera_hand.translation() - T.translation()).norm(), 2e-3);
+    EXPECT_NEAR(fit.landmark_scale, 1 / 0.8, 1e-9);
+    EXPECT_LT((fit.beta - beta).cwiseAbs().mean() * 180 / M_PI, 3.0);
+  }
+  render::Camera none;
+  TOGRASP_EXPECT_THROW_MSG(hands::fit_hand(model, hands::Hand{}, none), core::InputError,
+                           "positive focal lengths");
 }
