@@ -12,6 +12,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
+#include "tograsp/dataset/writer.hpp"
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/hands/detect.hpp"
 #include "tograsp/hands/fit.hpp"
@@ -75,6 +76,15 @@ std::array<Eigen::Vector2d, hand::kKeypoints> projected(const hand::HandModel& m
     uv[k] = Eigen::Vector2d(cam.fx * p.x() / p.z() + cam.cx, cam.fy * p.y() / p.z() + cam.cy);
   }
   return uv;
+}
+
+// beta from a sample record (a list, or a list written as a string).
+hand::Beta record_beta(const nlohmann::json& r) {
+  const nlohmann::json b = r.at("beta").is_string() ? nlohmann::json::parse(r.at("beta").get<std::string>())
+                                                     : r.at("beta");
+  hand::Beta beta;
+  for (int i = 0; i < hand::kJoints; ++i) beta(i) = b.at(i).get<double>();
+  return beta;
 }
 
 }  // namespace
@@ -174,6 +184,73 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
       core::write_png(fs::path(out) / "overlays.png", core::tile_grid(tiles, 5));
       core::write_file_atomic(fs::path(out) / "hands.md", md);
       ctx.save_settings(*d, fs::path(out) / "settings.json");
+      std::cout << md;
+    };
+  });
+
+  static std::string data, split = "val", eval_out;
+  static int limit = 0;
+  auto* ev = hands->add_subcommand(
+      "eval", "On a synthetic set, where the truth is known: detection, handedness, fitted hand");
+  ev->add_option("--data", data, "Dataset directory (from 'synth generate')")->required();
+  ev->add_option("--split", split, "Split to evaluate");
+  ev->add_option("--limit", limit, "At most this many samples of the split (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  ev->add_option("--out", eval_out, "Output folder (eval.md, eval.json, examples.png)")->required();
+  add_models_option(ev, models, "mediapipe/ (scripts/install-deps.sh installs it)");
+  ev->add_flag("--lite", lite, "The lite models");
+  ev->callback([&ctx, ev] {
+    ctx.action = [&ctx, ev] {
+      o.full = !lite;
+      o.max_hands = 1;
+      const hands::Detector detector(fs::path(models) / "mediapipe", o);
+      const hand::HandModel hand_model;
+      int samples = 0, found = 0, right = 0;
+      double position_mm = 0, joints_deg = 0, reprojection = 0;
+      std::vector<cv::Mat> tiles;
+      for (const auto& r : dataset::read_samples(data)) {
+        if (r.value("split", "") != split || !r.contains("files")) continue;
+        if (limit > 0 && samples >= limit) break;
+        ++samples;
+        const fs::path shard = r.at("shard_dir").get<std::string>();
+        const cv::Mat x = core::read_image(shard / r["files"]["x"].get<std::string>(), cv::IMREAD_COLOR);
+        const auto hs = detector.detect(x);
+        if (tiles.size() < 20) tiles.push_back(hands::draw_hands(x, hs));
+        if (hs.empty()) continue;
+        ++found;
+        right += hs[0].right;
+        const auto k = r.at("intrinsics");
+        render::Camera cam;
+        cam.fx = k.at(0), cam.fy = k.at(1), cam.cx = k.at(2), cam.cy = k.at(3);
+        cam.width = x.cols, cam.height = x.rows;
+        const hands::HandFit f = hands::fit_hand(hand_model, hs[0], cam);
+        const auto p = r.at("p_H");
+        const Eigen::Vector3d truth(p.at(0), p.at(1), p.at(2));
+        // As hops eval measures: mean absolute coordinate error, mean absolute joint error.
+        position_mm += 1000 * (f.T_camera_hand.translation() - truth).cwiseAbs().mean();
+        joints_deg += 180 / M_PI * (f.beta - record_beta(r)).cwiseAbs().mean();
+        reprojection += f.reprojection_px;
+      }
+      if (samples == 0) throw InputError(data, "--split " + split, "samples of that split");
+      const double n = std::max(found, 1);
+      const nlohmann::json j = {{"data", data},        {"split", split},
+                                {"samples", samples},  {"detected", found},
+                                {"right_hand", right}, {"position_mae_mm", position_mm / n},
+                                {"joint_mae_deg", joints_deg / n},
+                                {"reprojection_px", reprojection / n}};
+      const std::string md = fmt::format(
+          "MediaPipe Hands ({}) on `{}`, split `{}` ({} images): hand found in {} ({:.1f} %), "
+          "called right (all are) in {} of those.\n\n"
+          "| fitted hand (found images) | value |\n|---|---|\n"
+          "| position MAE (mm, per coordinate, as hops eval) | {:.1f} |\n"
+          "| joint-angle MAE (deg) | {:.1f} |\n| reprojection (px) | {:.1f} |\n",
+          lite ? "lite" : "full", data, split, samples, found, 100.0 * found / samples, right,
+          position_mm / n, joints_deg / n, reprojection / n);
+      fs::create_directories(eval_out);
+      core::write_file_atomic(fs::path(eval_out) / "eval.md", md);
+      core::write_file_atomic(fs::path(eval_out) / "eval.json", j.dump(1) + "\n");
+      core::write_png(fs::path(eval_out) / "examples.png", core::tile_grid(tiles, 5));
+      ctx.save_settings(*ev, fs::path(eval_out) / "settings.json");
       std::cout << md;
     };
   });
