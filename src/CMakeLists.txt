@@ -68,9 +68,19 @@ tograsp_module(nets
   PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
+tograsp_module(tflite
+  SOURCES tflite/model.cpp
+  PUBLIC_DEPS tograsp::core
+  PRIVATE_DEPS ${TORCH_LIBRARIES} flatbuffers::flatbuffers)
+
+tograsp_module(hands
+  SOURCES hands/detect.cpp hands/fit.cpp hands/object.cpp
+  PUBLIC_DEPS tograsp::hand tograsp::render opencv_core
+  PRIVATE_DEPS tograsp::tflite opencv_imgproc)
+
 tograsp_module(mine
   SOURCES mine/preprocess.cpp mine/mining.cpp mine/distribution.cpp mine/evaluate.cpp
-  PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
+  PUBLIC_DEPS tograsp::grasp tograsp::render tograsp::hands opencv_core
   PRIVATE_DEPS tograsp::nets tograsp::dataset opencv_dnn opencv_imgproc
                opencv_imgcodecs)
 
@@ -94,12 +104,3 @@ tograsp_module(eval
   PUBLIC_DEPS tograsp::robot tograsp::grasp
   PRIVATE_DEPS tograsp::sim)
 
-tograsp_module(tflite
-  SOURCES tflite/model.cpp
-  PUBLIC_DEPS tograsp::core
-  PRIVATE_DEPS ${TORCH_LIBRARIES} flatbuffers::flatbuffers)
-
-tograsp_module(hands
-  SOURCES hands/detect.cpp hands/fit.cpp
-  PUBLIC_DEPS tograsp::hand tograsp::render opencv_core
-  PRIVATE_DEPS tograsp::tflite opencv_imgproc)

@@ -44,5 +44,5 @@ add_test(NAME bench.rank_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/ra
                                        ${PROJECT_SOURCE_DIR}/bench)
 tograsp_test(tflite SOURCES tflite/test_tflite.cpp DEPS flatbuffers::flatbuffers)
 target_compile_definitions(test_tflite PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
-tograsp_test(hands SOURCES hands/test_hands.cpp DEPS opencv_imgcodecs)
+tograsp_test(hands SOURCES hands/test_hands.cpp DEPS opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_hands PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

@@ -16,6 +16,8 @@
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/hands/detect.hpp"
 #include "tograsp/hands/fit.hpp"
+#include "tograsp/hands/object.hpp"
+#include "tograsp/mine/preprocess.hpp"
 #include "tograsp/render/overlay.hpp"
 #include "tograsp/robot/view.hpp"
 
@@ -87,18 +89,138 @@ hand::Beta record_beta(const nlohmann::json& r) {
   return beta;
 }
 
+// The labelled photos (tests/data/photos-ho3d.json's format): per image the hand box and the
+// object's polygons, drawn into a mask of the image's size.
+struct LabelledPhoto {
+  std::string name, object, category;
+  cv::Rect hand_box;
+  std::vector<std::vector<cv::Point>> polygons;
+};
+
+std::vector<LabelledPhoto> read_labels(const fs::path& file) {
+  const auto j = nlohmann::json::parse(core::read_file(file, core::kMaxConfigBytes), nullptr, false);
+  if (j.is_discarded() || !j.contains("images") || !j["images"].is_object())
+    throw InputError(file.string(), "images", "a JSON object of labelled images");
+  std::vector<LabelledPhoto> out;
+  for (const auto& [name, a] : j["images"].items()) {
+    try {
+      LabelledPhoto p{name, a.at("object"), a.at("category"), {}, {}};
+      const auto b = a.at("hand_box").get<std::vector<int>>();
+      if (b.size() != 4 || b[2] <= b[0] || b[3] <= b[1]) throw std::runtime_error("hand_box");
+      p.hand_box = cv::Rect(cv::Point(b[0], b[1]), cv::Point(b[2], b[3]));
+      for (const auto& poly : a.at("polygons")) {
+        std::vector<cv::Point> pts;
+        for (const auto& xy : poly) pts.emplace_back(xy.at(0).get<int>(), xy.at(1).get<int>());
+        if (pts.size() < 3) throw std::runtime_error("polygons");
+        p.polygons.push_back(pts);
+      }
+      out.push_back(p);
+    } catch (const std::exception&) {
+      throw InputError(file.string(), "images." + name,
+                       "object, category, hand_box [x0, y0, x1, y1] and polygons of [x, y] points");
+    }
+  }
+  return out;
+}
+
+double mask_iou(const cv::Mat& a, const cv::Mat& b) {
+  const double inter = cv::countNonZero(a & b), uni = cv::countNonZero(a | b);
+  return uni > 0 ? inter / uni : 0;
+}
+
 }  // namespace
 
 void add_hands_commands(CLI::App& app, Context& ctx) {
-  CLI::App* hands = app.add_subcommand(
-      "hands", "Real-image hands: MediaPipe Hands' palm and landmark models (docs/hands.md)");
-  hands->require_subcommand(1);
   static std::vector<std::string> images;
   static std::string out, models;
   static hands::DetectorOptions o;
   static bool lite = false;
   static double fov_deg = 0;
   static std::string intrinsics;
+  static std::string data, split = "val", eval_out, photos, photo_labels;
+  static int limit = 0;
+  // The real-photo mode of `hands eval`: the hand against its box, the held object's mask
+  // against its polygons.
+  static const auto eval_photos = [&ctx](const CLI::App& cmd) {
+    if (photo_labels.empty()) throw InputError("hands eval", "--labels", "the photos' labels");
+    const auto labelled = read_labels(photo_labels);
+    const hands::Detector detector(fs::path(models) / "mediapipe", o);
+    // The segmentation network of the release models, for comparison, when it is there.
+    const fs::path seg_dir = fs::path(models) / "seg";
+    const auto seg = fs::exists(seg_dir / "seg.pt")
+                         ? mine::open_preprocessor(seg_dir, ctx.categories().names())
+                         : nullptr;
+    std::string md = fmt::format(
+        "MediaPipe Hands ({}) and the held object's mask grown from the hand, on `{}` against "
+        "`{}`; the last column is the object mask of the segmentation network (`{}`) for "
+        "comparison.\n\n| image | object | hand found | landmarks in the hand box | object mask "
+        "IoU | segmentation's IoU |\n|---|---|---|---|---|---|\n",
+        lite ? "lite" : "full", photos, photo_labels, seg ? seg_dir.string() : "absent");
+    double seg_sum = 0, seg_bottles = 0;
+    int found = 0, on_hand = 0;
+    double iou_sum = 0, bottle_iou = 0;
+    int bottles = 0;
+    nlohmann::json rows = nlohmann::json::array();
+    std::vector<cv::Mat> tiles;
+    for (const auto& p : labelled) {
+      const cv::Mat bgr = core::read_image(fs::path(photos) / p.name, cv::IMREAD_COLOR);
+      cv::Mat truth = cv::Mat::zeros(bgr.size(), CV_8U);
+      cv::fillPoly(truth, p.polygons, cv::Scalar(255));
+      const auto hs = detector.detect(bgr);
+      bool inside = false;
+      double iou = 0;
+      cv::Mat overlay = hands::draw_hands(bgr, hs);
+      if (!hs.empty()) {
+        Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+        for (const auto& l : hs[0].landmarks) centre += l.head<2>() / 21;
+        inside = p.hand_box.contains(cv::Point(centre.x(), centre.y()));
+        const cv::Mat mask = hands::held_object_mask(bgr, hs[0]);
+        if (!mask.empty()) {
+          iou = mask_iou(mask, truth);
+          std::vector<std::vector<cv::Point>> contours;
+          cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+          cv::drawContours(overlay, contours, -1, cv::Scalar(255, 255, 0), 2);
+        }
+      }
+      double seg_iou = 0;
+      if (seg) {
+        const mine::Detection d = seg->detect(bgr);
+        if (d.has_object()) seg_iou = mask_iou(d.object_mask, truth);
+      }
+      seg_sum += seg_iou;
+      if (p.category == "bottle") seg_bottles += seg_iou;
+      cv::polylines(overlay, p.polygons, true, cv::Scalar(255, 0, 255), 1, cv::LINE_AA);
+      cv::rectangle(overlay, p.hand_box, cv::Scalar(0, 255, 0), 1);
+      tiles.push_back(overlay);
+      found += !hs.empty(), on_hand += inside, iou_sum += iou;
+      if (p.category == "bottle") bottle_iou += iou, ++bottles;
+      md += fmt::format("| {} | {} ({}) | {} | {} | {:.2f} | {:.2f} |\n", p.name, p.object,
+                        p.category, hs.empty() ? "no" : "yes", inside ? "yes" : "no", iou, seg_iou);
+      rows.push_back(nlohmann::json{{"image", p.name},
+                                    {"hand_found", !hs.empty()},
+                                    {"on_hand", inside},
+                                    {"object_iou", iou},
+                                    {"segmentation_iou", seg_iou},
+                                    {"category", p.category}});
+    }
+    const double n = std::max<double>(1, labelled.size());
+    md += fmt::format(
+        "\nHand found in {} of {} ({} with its landmarks in the labelled hand box); object mask "
+        "IoU {:.2f} on average, {:.2f} on the {} bottle photos (0 where no hand was found); the "
+        "segmentation network's {:.2f} and {:.2f}.\n",
+        found, labelled.size(), on_hand, iou_sum / n, bottles ? bottle_iou / bottles : 0.0, bottles,
+        seg_sum / n, bottles ? seg_bottles / bottles : 0.0);
+    fs::create_directories(eval_out);
+    core::write_file_atomic(fs::path(eval_out) / "eval.md", md);
+    core::write_file_atomic(fs::path(eval_out) / "eval.json", nlohmann::json{{"images", rows}}.dump(1) + "\n");
+    core::write_png(fs::path(eval_out) / "examples.png", core::tile_grid(tiles, 5));
+    ctx.save_settings(cmd, fs::path(eval_out) / "settings.json");
+    std::cout << md;
+  };
+
+  CLI::App* hands = app.add_subcommand(
+      "hands", "Real-image hands: MediaPipe Hands' palm and landmark models (docs/hands.md)");
+  hands->require_subcommand(1);
   auto* d = hands->add_subcommand("detect", "Palms, then 21 landmarks per hand, per image");
   d->add_option("--image", images, "Images (PNG or JPEG)")->required();
   d->add_option("--out", out,
@@ -188,11 +310,14 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
     };
   });
 
-  static std::string data, split = "val", eval_out;
-  static int limit = 0;
   auto* ev = hands->add_subcommand(
       "eval", "On a synthetic set, where the truth is known: detection, handedness, fitted hand");
-  ev->add_option("--data", data, "Dataset directory (from 'synth generate')")->required();
+  auto* data_opt = ev->add_option("--data", data, "Dataset directory (from 'synth generate')");
+  auto* photos_opt = ev->add_option("--photos", photos, "Or a folder of real photos, with --labels")
+                         ->excludes(data_opt);
+  ev->add_option("--labels", photo_labels,
+                 "The photos' labels (hand box, object polygons; tests/data/photos-ho3d.json)")
+      ->needs(photos_opt);
   ev->add_option("--split", split, "Split to evaluate");
   ev->add_option("--limit", limit, "At most this many samples of the split (0: all)")
       ->check(CLI::NonNegativeNumber);
@@ -203,6 +328,9 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
     ctx.action = [&ctx, ev] {
       o.full = !lite;
       o.max_hands = 1;
+      if (data.empty() == photos.empty())
+        throw InputError("hands eval", "--data, --photos", "one of them");
+      if (!photos.empty()) return eval_photos(*ev);
       const hands::Detector detector(fs::path(models) / "mediapipe", o);
       const hand::HandModel hand_model;
       int samples = 0, found = 0, right = 0;

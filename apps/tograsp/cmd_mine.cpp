@@ -25,6 +25,13 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
   o.preprocessor = !a.preprocess.empty()                    ? fs::path(a.preprocess)
                    : fs::exists(models / "preprocess.yaml") ? models / "preprocess.yaml"
                                                             : models / "seg";
+  if (a.hand == "mediapipe") {
+    if (!a.preprocess.empty())
+      throw InputError("mine", "--preprocess", "no pre-processor with --hand mediapipe (it has its own)");
+    o.mediapipe = models / "mediapipe";
+  } else if (a.hand != "hops") {
+    throw InputError("mine", "--hand " + a.hand, "hops or mediapipe");
+  }
   o.library = a.lib.empty() ? models / "library" : fs::path(a.lib);
   if (!fs::is_directory(o.library))
     throw InputError(o.library.string(), "--lib",
@@ -80,6 +87,12 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->add_option("--lib", a.lib, "Mesh library to retrieve from (default <models>/library)");
   m->add_option("--preprocess", a.preprocess,
                 "Segmentation model folder or ONNX description (default from --models)");
+  m->add_option("--hand", a.hand,
+                "hops: HOPS's hand, masks from --preprocess (renders); mediapipe: MediaPipe "
+                "Hands' hand (<models>/mediapipe) fitted with our hand and given to HOPS's object "
+                "branch, the object grown from it, the category from the task (real photos; "
+                "docs/hands.md)")
+      ->capture_default_str();
   m->add_option("--truth", a.truth,
                 "Ground truth (an activity set's ground_truth.jsonl): evaluate into eval.md");
   m->add_option("--fov", a.options.fov_deg, "Horizontal field of view of the images (degrees)");

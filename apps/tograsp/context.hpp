@@ -114,6 +114,7 @@ void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& ar
 struct MineArgs {
   mine::MineOptions options;
   std::string models, lib, preprocess, truth, shard = "0/1";
+  std::string hand = "hops";  // or "mediapipe" (real photos)
 };
 // Mining an activity set, shared by its subcommand and the demo; with `truth`, also eval.md.
 void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& args);

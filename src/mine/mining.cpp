@@ -6,6 +6,7 @@
 #include <chrono>
 #include <limits>
 #include <map>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -21,6 +22,7 @@
 #include "tograsp/geometry/sampling.hpp"
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/hand/ik.hpp"
+#include "tograsp/hands/fit.hpp"
 #include "tograsp/mine/distribution.hpp"
 #include "tograsp/mine/preprocess.hpp"
 #include "tograsp/nets/hops_predict.hpp"
@@ -57,6 +59,8 @@ json run_description(const MineOptions& o) {
            fs::exists(ckpt) ? fmt::format("{:016x}", core::stable_hash(core::read_file(ckpt)))
                             : std::string()},
           {"preprocessor", fs::absolute(o.preprocessor).lexically_normal().string()},
+          {"mediapipe", o.mediapipe.empty() ? std::string()
+                                            : fs::absolute(o.mediapipe).lexically_normal().string()},
           {"library", fs::absolute(o.library).lexically_normal().string()},
           {"fov_deg", o.fov_deg},
           {"min_probability", o.min_probability},
@@ -73,7 +77,8 @@ class Miner {
       : o_(o),
         reg_(reg),
         predictor_(o.hops_model, o.library),
-        pre_(open_preprocessor(o.preprocessor, reg.names())) {
+        pre_(o.mediapipe.empty() ? open_preprocessor(o.preprocessor, reg.names())
+                                 : open_mediapipe_preprocessor(o.mediapipe)) {
     spdlog::info("mine: pre-processing with {}", pre_->describe());
   }
 
@@ -119,24 +124,50 @@ class Miner {
         reject(rec, "no_object", "no object found");
         continue;
       }
-      rec["category"] = d.category;
+      std::string category = d.category;
+      if (category.empty()) {  // the pre-processor does not tell: the task must
+        std::vector<std::string> with;
+        for (const auto& c : reg_.all())
+          if (std::find(c.tasks.begin(), c.tasks.end(), a.task) != c.tasks.end()) with.push_back(c.name);
+        if (with.size() != 1) {
+          reject(rec, "no_category",
+                 fmt::format("the task '{}' is not one category's and the pre-processor names none",
+                             a.task));
+          continue;
+        }
+        category = with[0];
+        rec["category_from"] = "task";
+      }
+      rec["category"] = category;
       rec["object_box"] = box_json(d.object_box);
       rec["object_score"] = d.object_score;
-      const auto& tasks = reg_.get(d.category, "detected category").tasks;
+      const auto& tasks = reg_.get(category, "detected category").tasks;
       if (std::find(tasks.begin(), tasks.end(), a.task) == tasks.end()) {
         reject(rec, "task_mismatch",
-               fmt::format("the detected {} has no task '{}'", d.category, a.task));
+               fmt::format("the detected {} has no task '{}'", category, a.task));
         continue;
       }
       const auto camera = render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180);
+      std::optional<hands::HandFit> fit;
+      if (d.landmarks) {
+        if (!d.landmarks->right) {
+          reject(rec, "left_hand", "a left hand (the hand model is a right hand)");
+          continue;
+        }
+        fit = hands::fit_hand(predictor_.hand(), *d.landmarks, camera);
+        rec["hand_fit"] = {{"keypoint_error_m", fit->keypoint_error_m},
+                           {"reprojection_px", fit->reprojection_px},
+                           {"landmark_scale", fit->landmark_scale}};
+      }
       const auto n = dataset::network_input(image, d.object_mask, d.hand_box, camera,
                                             opt.image_size, opt.crop_size);
       dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+      append_hand(batch, fit, n.camera);
       ++batch.size;
       waiting.push_back(at);
-      categories.push_back(d.category);
+      categories.push_back(category);
       cameras.push_back(n.camera);
-      seen.push_back({camera, d.object_mask, d.tip});
+      seen.push_back({camera, d.object_mask, d.tip, fit});
     }
     if (!waiting.empty()) settle(records, batch, waiting, categories, cameras, seen);
     for (std::size_t i = 0; i < images.size(); ++i)
@@ -181,18 +212,50 @@ class Miner {
   struct Seen {
     render::Camera camera;  // the image's
     cv::Mat object_mask, tip;
+    std::optional<hands::HandFit> fit;  // our hand fitted to MediaPipe's (image camera)
   };
+
+  // The batch's hand labels, which HOPS's object branch reads in place of its own hand
+  // (HopsPredictor::predict's true_hand): the fitted hand moved into the camera HOPS was
+  // trained with (its pixel kept), or zeros without one.
+  void append_hand(dataset::Batch& b, const std::optional<hands::HandFit>& fit,
+                   const render::Camera& input_camera) const {
+    nets::HopsPrediction h;
+    if (fit) {
+      h.T_camera_hand = fit->T_camera_hand;
+      h.T_camera_hand_refined = fit->T_camera_hand;
+      h.T_camera_object = fit->T_camera_hand;
+      h = nets::for_camera(h, input_camera, predictor_.camera());
+    }
+    const Eigen::Vector3d p = fit ? Eigen::Vector3d(h.T_camera_hand.translation()) : Eigen::Vector3d::Zero();
+    const Eigen::Matrix3d w = fit ? Eigen::Matrix3d(h.T_camera_hand.linear()) : Eigen::Matrix3d::Zero();
+    const hand::Beta beta = fit ? fit->beta : hand::Beta::Zero();
+    for (int r = 0; r < 3; ++r) b.p_hand.push_back(static_cast<float>(p(r)));
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) b.w_hand.push_back(static_cast<float>(w(r, c)));
+    for (int j = 0; j < hand::kJoints; ++j) b.beta.push_back(static_cast<float>(beta(j)));
+    const auto k = hand::posed_keypoints(predictor_.hand(), h.T_camera_hand, beta);
+    for (const auto& q : k)
+      for (int c = 0; c < 3; ++c) b.keypoints.push_back(fit ? static_cast<float>(q(c)) : 0.f);
+    for (int c = 0; c < 3; ++c) b.p_object.push_back(0.f);
+    for (int c = 0; c < 9; ++c) b.w_object.push_back(0.f);
+  }
 
   // HOPS over the batch, then g for each record that reached it.
   void settle(std::vector<json>& records, const dataset::Batch& batch,
               const std::vector<std::size_t>& waiting, const std::vector<std::string>& categories,
               const std::vector<render::Camera>& cameras, const std::vector<Seen>& seen) {
     Clock clock(seconds_[3]);
-    const auto predictions = predictor_.predict(batch, categories);
+    const bool given_hand = !o_.mediapipe.empty();
+    const auto predictions = predictor_.predict(batch, categories, given_hand);
     clock.next(seconds_[4]);
     for (std::size_t i = 0; i < waiting.size(); ++i) {
       json& rec = records[waiting[i]];
-      const auto p = nets::for_camera(predictions[i], predictor_.camera(), cameras[i]);
+      nets::HopsPrediction p = nets::for_camera(predictions[i], predictor_.camera(), cameras[i]);
+      if (seen[i].fit) {  // the grasp is made of the real-image hand, not HOPS's
+        p.T_camera_hand_refined = seen[i].fit->T_camera_hand;
+        p.beta_refined = seen[i].fit->beta;
+      }
       rec["mesh_id"] = p.mesh_id;
       rec["probability"] = p.probability;
       rec["T_camera_object_hops"] = geometry::pose_to_json(p.T_camera_object);
@@ -243,6 +306,13 @@ class Miner {
       rec["beta"] =
           std::vector<double>(p.beta_refined.data(), p.beta_refined.data() + hand::kJoints);
       rec["grasp"] = grasp::to_json(g);
+      if (m.mesh.has_parts()) {  // the part of the retrieved mesh the grasp holds
+        std::size_t face = 0;
+        geometry::nearest_surface_point(m.mesh, g.point, &face);
+        const auto& parts = reg_.get(p.category).parts;
+        const int part = m.mesh.face_parts[face];
+        if (part >= 0 && part < static_cast<int>(parts.size())) rec["part"] = parts[part];
+      }
       if (std::abs(g.offset) > o_.max_offset) {
         reject(rec, "far_from_object",
                fmt::format("palm centre {:.0f} mm from the retrieved mesh (at most {:.0f})",

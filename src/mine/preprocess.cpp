@@ -7,6 +7,7 @@
 #include "tograsp/core/config.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/dataset/network_input.hpp"
+#include "tograsp/hands/object.hpp"
 #include "tograsp/nets/seg.hpp"
 
 namespace tograsp::mine {
@@ -211,6 +212,43 @@ OnnxConfig OnnxConfig::load(const fs::path& yaml) {
   if (!fs::is_regular_file(o.model))
     throw InputError(c.where("model"), o.model.string(), "an existing file");
   return o;
+}
+
+namespace {
+
+class MediaPipePreprocessor : public Preprocessor {
+ public:
+  explicit MediaPipePreprocessor(const fs::path& dir) : dir_(dir), detector_(dir) {}
+
+  Detection detect(const cv::Mat& bgr) const override {
+    Detection d;
+    const auto hands = detector_.detect(bgr);
+    if (hands.empty()) return d;
+    const hands::Hand& h = hands[0];
+    d.landmarks = h;
+    d.hand_mask = hands::hand_mask(h, bgr.size());
+    d.hand_box = cv::boundingRect(d.hand_mask);
+    d.hand_score = h.presence;
+    const cv::Mat object = hands::held_object_mask(bgr, h);
+    if (object.empty()) return d;
+    d.object_mask = object;
+    d.object_box = cv::boundingRect(object);
+    d.object_score = 1;  // GrabCut gives no probability
+    return d;
+  }
+  std::string describe() const override {
+    return "MediaPipe Hands (" + dir_.string() + ") and the held object grown from the hand";
+  }
+
+ private:
+  fs::path dir_;
+  hands::Detector detector_;
+};
+
+}  // namespace
+
+std::unique_ptr<Preprocessor> open_mediapipe_preprocessor(const fs::path& dir) {
+  return std::make_unique<MediaPipePreprocessor>(dir);
 }
 
 std::unique_ptr<Preprocessor> open_preprocessor(const fs::path& path,

@@ -5,12 +5,14 @@
 
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/hands/detect.hpp"
 #include "tograsp/hands/fit.hpp"
+#include "tograsp/hands/object.hpp"
 
 using namespace tograsp;
 using hands::Palm;
@@ -169,4 +171,39 @@ TEST(FitHand, RecoversAPosedHandFromItsLandmarks) {
   render::Camera none;
   TOGRASP_EXPECT_THROW_MSG(hands::fit_hand(model, hands::Hand{}, none), core::InputError,
                            "positive focal lengths");
+}
+
+// A hand drawn from landmarks closing from the left on a red disc over a grey, noisy
+// background: the hand's mask covers its landmarks and not the disc; the held object's mask
+// is the disc.
+TEST(HeldObject, GrowsTheObjectTheFingersCloseOn) {
+  cv::Mat img(200, 200, CV_8UC3);
+  cv::randn(img, cv::Scalar::all(128), cv::Scalar::all(12));
+  const cv::Point centre(125, 100);
+  cv::circle(img, centre, 30, cv::Scalar(30, 30, 200), cv::FILLED);
+  hands::Hand h;
+  h.landmarks[0] = {40, 100, 0};  // wrist
+  // Thumb above, four fingers below: knuckles near x = 75, tips on the disc's edge.
+  const double knuckle_y[4] = {86, 96, 106, 116};
+  h.landmarks[1] = {55, 85, 0}, h.landmarks[2] = {68, 76, 0}, h.landmarks[3] = {82, 72, 0};
+  h.landmarks[4] = {96, 75, 0};
+  for (int f = 0; f < 4; ++f) {
+    const int base = 5 + 4 * f;
+    for (int j = 0; j < 4; ++j) h.landmarks[base + j] = {75.0 + 6 * j, knuckle_y[f] + 3 * j, 0};
+  }
+  for (int k = 0; k < 21; ++k) h.world[k].setZero();
+  // The hand's region as MediaPipe's rectangle would give it: around hand and disc.
+  h.crop.center = {0.45, 0.5};
+  h.crop.size = {0.7, 0.7};
+  h.crop.rotation = M_PI / 2;
+  const cv::Mat hand = hands::hand_mask(h, img.size());
+  for (const auto& l : h.landmarks) EXPECT_GT(hand.at<uint8_t>(cv::Point(l.x(), l.y())), 0);
+  EXPECT_EQ(hand.at<uint8_t>(centre), 0);
+  const cv::Mat object = hands::held_object_mask(img, h);
+  ASSERT_FALSE(object.empty());
+  cv::Mat truth = cv::Mat::zeros(img.size(), CV_8U);
+  cv::circle(truth, centre, 30, cv::Scalar(255), cv::FILLED);
+  const double iou = cv::countNonZero(object & truth) / static_cast<double>(cv::countNonZero(object | truth));
+  EXPECT_GT(iou, 0.7);
+  TOGRASP_EXPECT_THROW_MSG(hands::held_object_mask(cv::Mat(), h), core::InputError, "8-bit BGR");
 }

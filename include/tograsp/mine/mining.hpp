@@ -25,6 +25,11 @@ struct MineOptions {
   std::filesystem::path images, labels, out;
   std::filesystem::path hops_model;    // a HOPS model directory (last.pt)
   std::filesystem::path preprocessor;  // a segmentation model directory or an ONNX .yaml
+  // Real photos: MediaPipe Hands' models (models/mediapipe). When set, the hand comes from
+  // MediaPipe (our hand fitted to its landmarks is what HOPS's object branch sees and what the
+  // grasp is made of), the object mask is grown from it, and the category is the one the task
+  // names (`preprocessor` unused). docs/hands.md.
+  std::filesystem::path mediapipe;
   std::filesystem::path library;       // the meshes to retrieve from
   double fov_deg = 50;                 // horizontal field of view of the images
   double min_probability = 0.05;       // retrieval probability below which an image is rejected

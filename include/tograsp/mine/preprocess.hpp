@@ -7,8 +7,11 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "tograsp/hands/detect.hpp"
 
 namespace tograsp::mine {
 
@@ -21,6 +24,9 @@ struct Detection {
   // tip half (the tip classes' share of the object classes, nets::tip_class); empty when the
   // model has no tip classes.
   cv::Mat tip;
+  // The real-image hand (MediaPipe's landmarks), from the MediaPipe pre-processor; HOPS's object
+  // branch is then given our hand fitted to it instead of HOPS's own.
+  std::optional<hands::Hand> landmarks;
 
   bool has_hand() const { return !hand_mask.empty(); }
   bool has_object() const { return !object_mask.empty(); }
@@ -59,6 +65,11 @@ struct OnnxConfig {
   // Throws InputError naming the file and key for a missing or malformed field.
   static OnnxConfig load(const std::filesystem::path& yaml);
 };
+
+// Real photos (docs/hands.md): the hand from MediaPipe Hands (`mediapipe_dir` holds its models),
+// the held object's mask grown from it (hands::held_object_mask). It does not name the category
+// (""): mining takes it from the task. Throws InputError for missing models.
+std::unique_ptr<Preprocessor> open_mediapipe_preprocessor(const std::filesystem::path& mediapipe_dir);
 
 // `path` is a segmentation model directory (seg.pt) or an ONNX description (.yaml). Throws
 // InputError when it is neither, or cannot be loaded.
