@@ -42,7 +42,8 @@ set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # bench/rank_rules.py and diagnose_study.py (on bench tog --study output) on hand-made views.
 add_test(NAME bench.rank_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/rank_rules.sh
                                        ${PROJECT_SOURCE_DIR}/bench)
-tograsp_test(tflite SOURCES tflite/test_tflite.cpp DEPS flatbuffers::flatbuffers)
-target_compile_definitions(test_tflite PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+tograsp_test(tflite SOURCES tflite/test_tflite.cpp DEPS flatbuffers::flatbuffers tograsp::core opencv_imgcodecs opencv_imgproc)
+target_compile_definitions(test_tflite PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+                                              TOGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tograsp_test(hands SOURCES hands/test_hands.cpp DEPS opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_hands PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")

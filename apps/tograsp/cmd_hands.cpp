@@ -82,8 +82,9 @@ std::array<Eigen::Vector2d, hand::kKeypoints> projected(const hand::HandModel& m
 
 // beta from a sample record (a list, or a list written as a string).
 hand::Beta record_beta(const nlohmann::json& r) {
-  const nlohmann::json b = r.at("beta").is_string() ? nlohmann::json::parse(r.at("beta").get<std::string>())
-                                                     : r.at("beta");
+  const nlohmann::json b = r.at("beta").is_string()
+                               ? nlohmann::json::parse(r.at("beta").get<std::string>())
+                               : r.at("beta");
   hand::Beta beta;
   for (int i = 0; i < hand::kJoints; ++i) beta(i) = b.at(i).get<double>();
   return beta;
@@ -98,7 +99,8 @@ struct LabelledPhoto {
 };
 
 std::vector<LabelledPhoto> read_labels(const fs::path& file) {
-  const auto j = nlohmann::json::parse(core::read_file(file, core::kMaxConfigBytes), nullptr, false);
+  const auto j =
+      nlohmann::json::parse(core::read_file(file, core::kMaxConfigBytes), nullptr, false);
   if (j.is_discarded() || !j.contains("images") || !j["images"].is_object())
     throw InputError(file.string(), "images", "a JSON object of labelled images");
   std::vector<LabelledPhoto> out;
@@ -212,7 +214,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         seg_sum / n, bottles ? seg_bottles / bottles : 0.0);
     fs::create_directories(eval_out);
     core::write_file_atomic(fs::path(eval_out) / "eval.md", md);
-    core::write_file_atomic(fs::path(eval_out) / "eval.json", nlohmann::json{{"images", rows}}.dump(1) + "\n");
+    core::write_file_atomic(fs::path(eval_out) / "eval.json",
+                            nlohmann::json{{"images", rows}}.dump(1) + "\n");
     core::write_png(fs::path(eval_out) / "examples.png", core::tile_grid(tiles, 5));
     ctx.save_settings(cmd, fs::path(eval_out) / "settings.json");
     std::cout << md;
@@ -341,7 +344,8 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         if (limit > 0 && samples >= limit) break;
         ++samples;
         const fs::path shard = r.at("shard_dir").get<std::string>();
-        const cv::Mat x = core::read_image(shard / r["files"]["x"].get<std::string>(), cv::IMREAD_COLOR);
+        const cv::Mat x =
+            core::read_image(shard / r["files"]["x"].get<std::string>(), cv::IMREAD_COLOR);
         const auto hs = detector.detect(x);
         if (tiles.size() < 20) tiles.push_back(hands::draw_hands(x, hs));
         if (hs.empty()) continue;
@@ -361,9 +365,12 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
       }
       if (samples == 0) throw InputError(data, "--split " + split, "samples of that split");
       const double n = std::max(found, 1);
-      const nlohmann::json j = {{"data", data},        {"split", split},
-                                {"samples", samples},  {"detected", found},
-                                {"right_hand", right}, {"position_mae_mm", position_mm / n},
+      const nlohmann::json j = {{"data", data},
+                                {"split", split},
+                                {"samples", samples},
+                                {"detected", found},
+                                {"right_hand", right},
+                                {"position_mae_mm", position_mm / n},
                                 {"joint_mae_deg", joints_deg / n},
                                 {"reprojection_px", reprojection / n}};
       const std::string md = fmt::format(

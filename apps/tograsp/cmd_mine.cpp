@@ -27,7 +27,8 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
                                                             : models / "seg";
   if (a.hand == "mediapipe") {
     if (!a.preprocess.empty())
-      throw InputError("mine", "--preprocess", "no pre-processor with --hand mediapipe (it has its own)");
+      throw InputError("mine", "--preprocess",
+                       "no pre-processor with --hand mediapipe (it has its own)");
     o.mediapipe = models / "mediapipe";
   } else if (a.hand != "hops") {
     throw InputError("mine", "--hand " + a.hand, "hops or mediapipe");

@@ -39,7 +39,8 @@ cv::Mat held_object_mask(const cv::Mat& bgr, const Hand& h, const ObjectMaskOpti
   // Outside the box: background.
   cv::Mat labels(size, CV_8U, cv::Scalar(cv::GC_BGD));
   const Eigen::Vector2d px(size.width, size.height);
-  const Eigen::Vector2d c = h.crop.center.cwiseProduct(px), s = h.crop.size.cwiseProduct(px) * o.box_scale;
+  const Eigen::Vector2d c = h.crop.center.cwiseProduct(px),
+                        s = h.crop.size.cwiseProduct(px) * o.box_scale;
   cv::Point2f corners[4];
   cv::RotatedRect(cv::Point2f(c.x(), c.y()), cv::Size2f(s.x(), s.y()),
                   static_cast<float>(h.crop.rotation * 180 / M_PI))

@@ -6,9 +6,9 @@
 #include <chrono>
 #include <limits>
 #include <map>
-#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 #include "tograsp/core/error.hpp"
@@ -50,25 +50,26 @@ json box_json(const cv::Rect& b) {
 // runs never mix.
 json run_description(const MineOptions& o) {
   const std::string ckpt = (o.hops_model / "last.pt.json").string();
-  return {{"format", kMineFormat},
-          {"images", fs::absolute(o.images).lexically_normal().string()},
-          {"labels", fs::absolute(o.labels).lexically_normal().string()},
-          {"labels_hash", fmt::format("{:016x}", core::stable_hash(core::read_file(o.labels)))},
-          {"hops_model", fs::absolute(o.hops_model).lexically_normal().string()},
-          {"hops_checkpoint_hash",
-           fs::exists(ckpt) ? fmt::format("{:016x}", core::stable_hash(core::read_file(ckpt)))
-                            : std::string()},
-          {"preprocessor", fs::absolute(o.preprocessor).lexically_normal().string()},
-          {"mediapipe", o.mediapipe.empty() ? std::string()
-                                            : fs::absolute(o.mediapipe).lexically_normal().string()},
-          {"library", fs::absolute(o.library).lexically_normal().string()},
-          {"fov_deg", o.fov_deg},
-          {"min_probability", o.min_probability},
-          {"max_offset", o.max_offset},
-          {"contact_depth", o.contact_depth},
-          {"turn_ends", o.turn_ends},
-          {"image_ends", o.image_ends},
-          {"chunk", o.chunk}};
+  return {
+      {"format", kMineFormat},
+      {"images", fs::absolute(o.images).lexically_normal().string()},
+      {"labels", fs::absolute(o.labels).lexically_normal().string()},
+      {"labels_hash", fmt::format("{:016x}", core::stable_hash(core::read_file(o.labels)))},
+      {"hops_model", fs::absolute(o.hops_model).lexically_normal().string()},
+      {"hops_checkpoint_hash",
+       fs::exists(ckpt) ? fmt::format("{:016x}", core::stable_hash(core::read_file(ckpt)))
+                        : std::string()},
+      {"preprocessor", fs::absolute(o.preprocessor).lexically_normal().string()},
+      {"mediapipe",
+       o.mediapipe.empty() ? std::string() : fs::absolute(o.mediapipe).lexically_normal().string()},
+      {"library", fs::absolute(o.library).lexically_normal().string()},
+      {"fov_deg", o.fov_deg},
+      {"min_probability", o.min_probability},
+      {"max_offset", o.max_offset},
+      {"contact_depth", o.contact_depth},
+      {"turn_ends", o.turn_ends},
+      {"image_ends", o.image_ends},
+      {"chunk", o.chunk}};
 }
 
 class Miner {
@@ -128,7 +129,8 @@ class Miner {
       if (category.empty()) {  // the pre-processor does not tell: the task must
         std::vector<std::string> with;
         for (const auto& c : reg_.all())
-          if (std::find(c.tasks.begin(), c.tasks.end(), a.task) != c.tasks.end()) with.push_back(c.name);
+          if (std::find(c.tasks.begin(), c.tasks.end(), a.task) != c.tasks.end())
+            with.push_back(c.name);
         if (with.size() != 1) {
           reject(rec, "no_category",
                  fmt::format("the task '{}' is not one category's and the pre-processor names none",
@@ -227,8 +229,10 @@ class Miner {
       h.T_camera_object = fit->T_camera_hand;
       h = nets::for_camera(h, input_camera, predictor_.camera());
     }
-    const Eigen::Vector3d p = fit ? Eigen::Vector3d(h.T_camera_hand.translation()) : Eigen::Vector3d::Zero();
-    const Eigen::Matrix3d w = fit ? Eigen::Matrix3d(h.T_camera_hand.linear()) : Eigen::Matrix3d::Zero();
+    const Eigen::Vector3d p =
+        fit ? Eigen::Vector3d(h.T_camera_hand.translation()) : Eigen::Vector3d::Zero();
+    const Eigen::Matrix3d w =
+        fit ? Eigen::Matrix3d(h.T_camera_hand.linear()) : Eigen::Matrix3d::Zero();
     const hand::Beta beta = fit ? fit->beta : hand::Beta::Zero();
     for (int r = 0; r < 3; ++r) b.p_hand.push_back(static_cast<float>(p(r)));
     for (int r = 0; r < 3; ++r)

@@ -203,7 +203,8 @@ TEST(HeldObject, GrowsTheObjectTheFingersCloseOn) {
   ASSERT_FALSE(object.empty());
   cv::Mat truth = cv::Mat::zeros(img.size(), CV_8U);
   cv::circle(truth, centre, 30, cv::Scalar(255), cv::FILLED);
-  const double iou = cv::countNonZero(object & truth) / static_cast<double>(cv::countNonZero(object | truth));
+  const double iou =
+      cv::countNonZero(object & truth) / static_cast<double>(cv::countNonZero(object | truth));
   EXPECT_GT(iou, 0.7);
   TOGRASP_EXPECT_THROW_MSG(hands::held_object_mask(cv::Mat(), h), core::InputError, "8-bit BGR");
 }

@@ -21,6 +21,7 @@ cv::Mat hand_mask(const Hand& hand, cv::Size image_size);
 // The held object's pixels (CV_8U, 255 inside, the image's size): the connected region of
 // GrabCut's foreground that holds the grasp's seed; empty if there is none. Throws InputError
 // for an empty or non-8-bit-BGR image.
-cv::Mat held_object_mask(const cv::Mat& bgr, const Hand& hand, const ObjectMaskOptions& options = {});
+cv::Mat held_object_mask(const cv::Mat& bgr, const Hand& hand,
+                         const ObjectMaskOptions& options = {});
 
 }  // namespace tograsp::hands

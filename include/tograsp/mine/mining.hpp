@@ -30,11 +30,11 @@ struct MineOptions {
   // grasp is made of), the object mask is grown from it, and the category is the one the task
   // names (`preprocessor` unused). docs/hands.md.
   std::filesystem::path mediapipe;
-  std::filesystem::path library;       // the meshes to retrieve from
-  double fov_deg = 50;                 // horizontal field of view of the images
-  double min_probability = 0.05;       // retrieval probability below which an image is rejected
-  double max_offset = 0.05;            // metres: |s| beyond which the hand is not at the object
-  bool contact_depth = true;           // settle the hand's depth on the object (settle_depth)
+  std::filesystem::path library;  // the meshes to retrieve from
+  double fov_deg = 50;            // horizontal field of view of the images
+  double min_probability = 0.05;  // retrieval probability below which an image is rejected
+  double max_offset = 0.05;       // metres: |s| beyond which the hand is not at the object
+  bool contact_depth = true;      // settle the hand's depth on the object (settle_depth)
   // Categories whose ends the hand decides (settle_ends). Knives only: on a validation activity
   // set it put the release HOPS's cut grasps on the handle 84 % of the time instead of 34 %, and
   // turned spoons and bottles the wrong way (docs/mining.md).

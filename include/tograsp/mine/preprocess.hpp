@@ -69,7 +69,8 @@ struct OnnxConfig {
 // Real photos (docs/hands.md): the hand from MediaPipe Hands (`mediapipe_dir` holds its models),
 // the held object's mask grown from it (hands::held_object_mask). It does not name the category
 // (""): mining takes it from the task. Throws InputError for missing models.
-std::unique_ptr<Preprocessor> open_mediapipe_preprocessor(const std::filesystem::path& mediapipe_dir);
+std::unique_ptr<Preprocessor> open_mediapipe_preprocessor(
+    const std::filesystem::path& mediapipe_dir);
 
 // `path` is a segmentation model directory (seg.pt) or an ONNX description (.yaml). Throws
 // InputError when it is neither, or cannot be loaded.
