@@ -16,6 +16,9 @@ add_test(NAME cli.hops COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hops.sh $<TARGET
 add_test(NAME cli.shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.mine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mine.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh $<TARGET_FILE:tograsp>)
+add_test(NAME cli.hands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hands.sh $<TARGET_FILE:tograsp>
+                                  ${TOGRASP_SHARED_DATA})
+set_tests_properties(cli.hands PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli.serve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve.sh $<TARGET_FILE:tograsp>)
 # The CLI links Ceres, whose Debian package drags in ATLAS: LibTorch must still get OpenBLAS.
 add_test(NAME cli.fast_blas
