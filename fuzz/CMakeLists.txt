@@ -2,9 +2,9 @@
 # (corpus/<target>: seeds and the inputs that once failed) under CTest; TOGRASP_FUZZ=ON
 # (clang) also builds the libFuzzer binary that scripts/fuzz.sh runs.
 set(targets pcd ply_cloud obj stl ply_mesh png jpeg binvox grasps categories gripper intrinsics
-            robot urdf graspit_hand)
+            robot urdf graspit_hand tflite)
 add_library(tograsp_fuzz_readers OBJECT readers.cpp)
-target_link_libraries(tograsp_fuzz_readers PUBLIC tograsp::robot tograsp::grasp opencv_imgcodecs
+target_link_libraries(tograsp_fuzz_readers PUBLIC tograsp::robot tograsp::grasp tograsp::tflite opencv_imgcodecs
                                            PRIVATE tograsp_flags)
 add_executable(tograsp_fuzz_replay replay.cpp)
 target_link_libraries(tograsp_fuzz_replay PRIVATE tograsp_fuzz_readers tograsp_flags)

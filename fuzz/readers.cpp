@@ -26,6 +26,7 @@
 #include "tograsp/objects/category.hpp"
 #include "tograsp/robot/select.hpp"
 #include "tograsp/robot/view.hpp"
+#include "tograsp/tflite/model.hpp"
 
 namespace fs = std::filesystem;
 using namespace tograsp;
@@ -58,6 +59,20 @@ const std::map<std::string, Target>& targets() {
       {"robot", {".yaml", [](const fs::path& f) { robot::RobotConfig::load(f); }}},
       {"urdf", {".urdf", [](const fs::path& f) { robot::ArmIk(f, "base_link", "tool0"); }}},
       {"graspit_hand", {".xml", [](const fs::path& f) { hand::load_graspit_hand(f); }}},
+      {"tflite",
+       {".tflite",
+        [](const fs::path& f) {
+          // A model that loads is also run, on zeros, when its inputs are small.
+          const auto m = tflite::Model::load(f);
+          std::vector<tflite::Array> in;
+          for (const auto& info : m.inputs()) {
+            int64_t n = 1;
+            for (const int64_t d : info.shape) n = d > 0 && n <= 100'000 / d ? n * d : 100'001;
+            if (n > 100'000) return;
+            in.push_back({info.shape, std::vector<float>(static_cast<std::size_t>(n), 0.f)});
+          }
+          m.run(in);
+        }}},
   };
   return t;
 }
