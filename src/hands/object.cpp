@@ -66,9 +66,27 @@ cv::Mat held_object_mask(const cv::Mat& bgr, const Hand& h, const ObjectMaskOpti
            std::max(1, static_cast<int>(1.5 * palm)));
   labels.setTo(cv::Scalar(cv::GC_BGD), hand);
   if (cv::countNonZero(labels == cv::GC_PR_FGD) == 0) return {};  // no seed outside the hand
+  // GrabCut on the box and a margin of background around it, at most max_side pixels across:
+  // a camera's full-size photo costs what a thumbnail does, and the background model is the
+  // hand's surroundings rather than the whole room.
+  cv::Rect roi = cv::boundingRect(box);
+  const int margin = std::max(roi.width, roi.height) / 4;
+  roi = cv::Rect(roi.x - margin, roi.y - margin, roi.width + 2 * margin, roi.height + 2 * margin) &
+        cv::Rect(cv::Point(0, 0), size);
+  if (roi.empty()) return {};
+  const double scale = std::min(1.0, o.max_side / std::max(roi.width, roi.height));
+  cv::Mat image = bgr(roi), window = labels(roi).clone();
+  if (scale < 1) {
+    cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+    cv::resize(window, window, image.size(), 0, 0, cv::INTER_NEAREST);
+  }
+  if (cv::countNonZero(window == cv::GC_PR_FGD) == 0) return {};
   cv::Mat bg, fg;
-  cv::grabCut(bgr, labels, cv::Rect(), bg, fg, o.iterations, cv::GC_INIT_WITH_MASK);
-  cv::Mat object = (labels == cv::GC_FGD) | (labels == cv::GC_PR_FGD);
+  cv::grabCut(image, window, cv::Rect(), bg, fg, o.iterations, cv::GC_INIT_WITH_MASK);
+  cv::Mat found = (window == cv::GC_FGD) | (window == cv::GC_PR_FGD);
+  if (scale < 1) cv::resize(found, found, roi.size(), 0, 0, cv::INTER_NEAREST);
+  cv::Mat object = cv::Mat::zeros(size, CV_8U);
+  found.copyTo(object(roi));
   // The region that holds the seed, or failing that the largest.
   cv::Mat components;
   const int n = cv::connectedComponents(object, components, 8, CV_32S);

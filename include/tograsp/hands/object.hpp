@@ -12,6 +12,7 @@ namespace tograsp::hands {
 struct ObjectMaskOptions {
   double box_scale = 1.2;  // the search box: the hand's crop region enlarged this much
   int iterations = 5;      // GrabCut iterations
+  double max_side = 256;   // pixels: larger search regions are cut at a lower resolution
 };
 
 // The hand's pixels (CV_8U, 255 inside, the image's size): the palm's landmark hull and each
