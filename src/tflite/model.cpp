@@ -446,8 +446,10 @@ struct Model::Impl {
     torch::Tensor y;
     try {
       y = apply(n, v);
-    } catch (const c10::Error& e) {  // shapes the file declares that LibTorch cannot combine
-      const std::string why = e.what_without_backtrace();
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::exception& e) {  // shapes the file declares that LibTorch cannot combine
+      const std::string why = e.what();  // its first line: LibTorch appends a backtrace
       throw InputError(name, n.label,
                        "inputs of compatible shapes (" + why.substr(0, why.find('\n')) + ")");
     }
