@@ -67,19 +67,6 @@ nlohmann::json to_json(const hands::HandFit& f) {
           {"reprojection_px", f.reprojection_px}};
 }
 
-// The fitted hand's keypoints projected into the image, for the overlay.
-std::array<Eigen::Vector2d, hand::kKeypoints> projected(const hand::HandModel& model,
-                                                        const hands::HandFit& f,
-                                                        const render::Camera& cam) {
-  const auto kp = hand::posed_keypoints(model, f.T_camera_hand, f.beta);
-  std::array<Eigen::Vector2d, hand::kKeypoints> uv;
-  for (int k = 0; k < hand::kKeypoints; ++k) {
-    const Eigen::Vector3d p(f.mirrored ? -kp[k].x() : kp[k].x(), kp[k].y(), kp[k].z());
-    uv[k] = Eigen::Vector2d(cam.fx * p.x() / p.z() + cam.cx, cam.fy * p.y() / p.z() + cam.cy);
-  }
-  return uv;
-}
-
 // beta from a sample record (a list, or a list written as a string).
 hand::Beta record_beta(const nlohmann::json& r) {
   const nlohmann::json b = r.at("beta").is_string()
@@ -283,7 +270,10 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
           if (cam.fx > 0) {
             const hands::HandFit f = hands::fit_hand(hand_model, h, cam);
             j["hands"].back()["fit"] = to_json(f);
-            render::draw_hand(overlay, projected(hand_model, f, cam), cv::Scalar(255, 120, 0));
+            const auto k = hands::fitted_keypoints(hand_model, f);
+            std::array<Eigen::Vector2d, hand::kKeypoints> uv;
+            for (int j = 0; j < hand::kKeypoints; ++j) uv[j] = cam.project(k[j]);
+            render::draw_hand(overlay, uv, cv::Scalar(255, 120, 0));
           }
           presence += fmt::format("{}{:.2f}", presence.empty() ? "" : ", ", h.presence);
           side += fmt::format("{}{} ({:.2f})", side.empty() ? "" : ", ", h.right ? "right" : "left",

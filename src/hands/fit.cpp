@@ -7,6 +7,13 @@
 
 namespace tograsp::hands {
 
+hand::Keypoints fitted_keypoints(const hand::HandModel& model, const HandFit& fit) {
+  hand::Keypoints k = hand::posed_keypoints(model, fit.T_camera_hand, fit.beta);
+  if (fit.mirrored)
+    for (auto& p : k) p.x() = -p.x();
+  return k;
+}
+
 HandFit fit_hand(const hand::HandModel& model, const Hand& h, const render::Camera& camera) {
   if (!(camera.fx > 0 && camera.fy > 0))
     throw core::InputError("camera", "fx, fy", "positive focal lengths");
@@ -52,13 +59,10 @@ HandFit fit_hand(const hand::HandModel& model, const Hand& h, const render::Came
   fit.T_camera_hand = ik.T_frame_hand;
   fit.beta = ik.beta;
   fit.keypoint_error_m = ik.mean_error;
-  const hand::Keypoints posed = hand::posed_keypoints(model, ik.T_frame_hand, ik.beta);
-  for (int k = 0; k < 21; ++k) {
-    const Eigen::Vector3d p = posed[kFhbOfLandmark[k]].cwiseProduct(flip);
-    const Eigen::Vector2d uv(camera.fx * p.x() / p.z() + camera.cx,
-                             camera.fy * p.y() / p.z() + camera.cy);
-    fit.reprojection_px += (uv - h.landmarks[k].head<2>()).norm() / 21;
-  }
+  const hand::Keypoints posed = fitted_keypoints(model, fit);
+  for (int k = 0; k < 21; ++k)
+    fit.reprojection_px +=
+        (camera.project(posed[kFhbOfLandmark[k]]) - h.landmarks[k].head<2>()).norm() / 21;
   return fit;
 }
 

@@ -164,7 +164,7 @@ class Miner {
       const auto n = dataset::network_input(image, d.object_mask, d.hand_box, camera,
                                             opt.image_size, opt.crop_size);
       dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
-      append_hand(batch, fit, n.camera);
+      if (fit) append_hand(batch, *fit, n.camera);
       ++batch.size;
       waiting.push_back(at);
       categories.push_back(category);
@@ -219,30 +219,22 @@ class Miner {
 
   // The batch's hand labels, which HOPS's object branch reads in place of its own hand
   // (HopsPredictor::predict's true_hand): the fitted hand moved into the camera HOPS was
-  // trained with (its pixel kept), or zeros without one.
-  void append_hand(dataset::Batch& b, const std::optional<hands::HandFit>& fit,
+  // trained with (its pixel kept). Only the MediaPipe path fills them, for every sample.
+  void append_hand(dataset::Batch& b, const hands::HandFit& fit,
                    const render::Camera& input_camera) const {
     nets::HopsPrediction h;
-    if (fit) {
-      h.T_camera_hand = fit->T_camera_hand;
-      h.T_camera_hand_refined = fit->T_camera_hand;
-      h.T_camera_object = fit->T_camera_hand;
-      h = nets::for_camera(h, input_camera, predictor_.camera());
-    }
-    const Eigen::Vector3d p =
-        fit ? Eigen::Vector3d(h.T_camera_hand.translation()) : Eigen::Vector3d::Zero();
-    const Eigen::Matrix3d w =
-        fit ? Eigen::Matrix3d(h.T_camera_hand.linear()) : Eigen::Matrix3d::Zero();
-    const hand::Beta beta = fit ? fit->beta : hand::Beta::Zero();
+    h.T_camera_hand = h.T_camera_hand_refined = h.T_camera_object = fit.T_camera_hand;
+    h = nets::for_camera(h, input_camera, predictor_.camera());
+    const Eigen::Vector3d p = h.T_camera_hand.translation();
+    const Eigen::Matrix3d w = h.T_camera_hand.linear();
     for (int r = 0; r < 3; ++r) b.p_hand.push_back(static_cast<float>(p(r)));
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) b.w_hand.push_back(static_cast<float>(w(r, c)));
-    for (int j = 0; j < hand::kJoints; ++j) b.beta.push_back(static_cast<float>(beta(j)));
-    const auto k = hand::posed_keypoints(predictor_.hand(), h.T_camera_hand, beta);
-    for (const auto& q : k)
-      for (int c = 0; c < 3; ++c) b.keypoints.push_back(fit ? static_cast<float>(q(c)) : 0.f);
-    for (int c = 0; c < 3; ++c) b.p_object.push_back(0.f);
-    for (int c = 0; c < 9; ++c) b.w_object.push_back(0.f);
+    for (int j = 0; j < hand::kJoints; ++j) b.beta.push_back(static_cast<float>(fit.beta(j)));
+    for (const auto& q : hand::posed_keypoints(predictor_.hand(), h.T_camera_hand, fit.beta))
+      for (int c = 0; c < 3; ++c) b.keypoints.push_back(static_cast<float>(q(c)));
+    b.p_object.insert(b.p_object.end(), 3, 0.f);  // unread: the object is what HOPS predicts
+    b.w_object.insert(b.w_object.end(), 9, 0.f);
   }
 
   // HOPS over the batch, then g for each record that reached it.

@@ -27,4 +27,7 @@ struct HandFit {
 // behind the camera.
 HandFit fit_hand(const hand::HandModel& model, const Hand& hand, const render::Camera& camera);
 
+// The fitted hand's 21 keypoints (our order) in the camera frame, mirrored back for a left hand.
+hand::Keypoints fitted_keypoints(const hand::HandModel& model, const HandFit& fit);
+
 }  // namespace tograsp::hands
