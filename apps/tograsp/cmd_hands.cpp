@@ -67,13 +67,10 @@ nlohmann::json to_json(const hands::HandFit& f) {
           {"reprojection_px", f.reprojection_px}};
 }
 
-// beta from a sample record (a list, or a list written as a string).
+// beta from a sample record.
 hand::Beta record_beta(const nlohmann::json& r) {
-  const nlohmann::json b = r.at("beta").is_string()
-                               ? nlohmann::json::parse(r.at("beta").get<std::string>())
-                               : r.at("beta");
   hand::Beta beta;
-  for (int i = 0; i < hand::kJoints; ++i) beta(i) = b.at(i).get<double>();
+  for (int i = 0; i < hand::kJoints; ++i) beta(i) = r.at("beta").at(i).get<double>();
   return beta;
 }
 
