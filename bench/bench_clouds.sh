@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The robot side as a whole process on the real clouds of ../shared/data (`tograsp grasp
 # --cluster`, the shipped models, no --roi): wall time and peak resident memory per run (median
-# of 3), beside the in-process per-stage split the run logs; and `tograsp --help` alone (the
-# start-up). Targets (issue "The robot side on clouds nobody tuned for"): whole process
-# <= 0.5 s and <= 200 MB per view; --help <= 0.1 s and <= 50 MB.
+# of 3), beside the in-process per-stage split the run logs; `tograsp --help` (the launcher
+# alone) and `tograsp hand info` (the start-up every command pays). Targets (issue "The robot
+# side on clouds nobody tuned for"): whole process <= 0.5 s and <= 200 MB per view; --help
+# <= 0.1 s and <= 50 MB.
 # Usage: bench/bench_clouds.sh [build-dir]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,7 +30,10 @@ clouds=(pcd/milk_cartoon_all_small_clorox.pcd pcd/table_scene_mug_stereo_texture
 read -r w m <<< "$(measure "$work/help.log" --help)"
 echo "| command | wall (s) | peak memory (MB) | in-process stages (s) | object points | valid grasps |"
 echo "|---|---|---|---|---|---|"
-echo "| \`tograsp --help\` | $w | $m | | | |"
+echo "| \`tograsp --help\` (the launcher alone) | $w | $m | | | |"
+# The floor of every command: tograsp-cli's libraries (LibTorch alone: about 0.6 s, 150 MB).
+read -r w m <<< "$(measure "$work/info.log" hand info)"
+echo "| \`tograsp hand info\` (loads every library, does nothing) | $w | $m | | | |"
 for cloud in "${clouds[@]}"; do
   name=$(basename "$cloud" .pcd)
   read -r w m <<< "$(measure "$work/$name.log" grasp --cloud "$data/$cloud" --task pour --cluster \

@@ -121,7 +121,7 @@ void Context::save_settings(const CLI::App& command, const std::filesystem::path
 int main(int argc, char** argv) {
   using namespace tograsp;
   cli::Context ctx;
-  CLI::App app{"tograsp: task-oriented grasping learned from human activity images"};
+  CLI::App app{"tograsp: task-oriented grasping learned from human activity images", "tograsp"};
   app.set_version_flag("--version", "tograsp " TOGRASP_VERSION);
   app.require_subcommand(1);
   app.fallthrough();

@@ -23,3 +23,5 @@ add_test(NAME cli.serve COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/serve.sh $<TARG
 # The CLI links Ceres, whose Debian package drags in ATLAS: LibTorch must still get OpenBLAS.
 add_test(NAME cli.fast_blas
          COMMAND bash -c "! $<TARGET_FILE:tograsp> hand info 2>&1 >/dev/null | grep -q 'slow BLAS'")
+add_test(NAME cli.launcher COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/launcher.sh
+                                   $<TARGET_FILE:tograsp> $<TARGET_FILE:tograsp_cli>)

@@ -1,0 +1,40 @@
+// tograsp: the command users type. `tograsp --help` and `--version` are answered from text
+// that tograsp-cli printed at build time, so that they do not load LibTorch, PCL and OpenCV
+// (0.9 s and 240 MB before any work); every other command line is handed, unchanged, to
+// tograsp-cli, the executable beside this one (exec: same process, exit code and streams).
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <string_view>
+
+#include "tograsp_help.hpp"
+
+namespace {
+
+// The folder of this executable, from the kernel (argv[0] may be a bare name found in PATH).
+std::string own_folder() {
+  std::string buf(4096, '\0');
+  const ssize_t n = readlink("/proc/self/exe", buf.data(), buf.size());
+  if (n <= 0 || static_cast<std::size_t>(n) >= buf.size()) return ".";
+  buf.resize(static_cast<std::size_t>(n));
+  const auto slash = buf.rfind('/');
+  return slash == std::string::npos ? "." : buf.substr(0, slash);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 2) {
+    const std::string_view a = argv[1];
+    if (a == "--help" || a == "-h") return std::fputs(tograsp::kHelpText, stdout) < 0;
+    if (a == "--version") return std::fputs(tograsp::kVersionText, stdout) < 0;
+  }
+  const std::string cli = own_folder() + "/tograsp-cli";
+  execv(cli.c_str(), argv);
+  std::fprintf(stderr, "tograsp: error: cannot run %s: %s (build it with scripts/build.sh)\n",
+               cli.c_str(), std::strerror(errno));
+  return 1;
+}
