@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -282,6 +283,41 @@ Scorer tog_scorer(const fs::path& models, const std::string& category, const std
   };
 }
 
+namespace {
+
+// A part thinner than the pads lying on the table (an 8 mm handle): every fixed offset puts the
+// fingertips through the table, and a tilted approach squeezes a round section out from above.
+// So each (point, roll) whose normal rises from the table also gets a grasp approaching along
+// the table's normal, at the offset that lowers the open gripper's lowest corner to the
+// clearance plus kMargin, when all fixed offsets go lower and the fingertips still reach
+// kPadReach past the point.
+void add_table_offsets(const Segmentation& seg, const grasp::Gripper& gripper,
+                       const std::vector<grasp::Gripper::Box>& boxes, const CandidateOptions& opt,
+                       Selection& s) {
+  constexpr double kPadReach = 0.002, kMargin = 0.0002, kMinRise = 0.5;  // rise: cos 60 deg
+  const double highest = *std::max_element(opt.offsets.begin(), opt.offsets.end());
+  const double deepest = gripper.pad_depth / 2 - kPadReach;
+  const Vector3d up = seg.table.head<3>();
+  const Vector3d up_object = seg.T_camera_object.linear().transpose() * up;
+  const std::size_t n = s.candidates.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    grasp::SurfaceGrasp g = s.candidates[k];
+    if (g.offset != highest || up_object.dot(g.normal) < kMinRise) continue;  // one per roll
+    g.normal = up_object;
+    const geometry::Pose T = seg.T_camera_object * grasp::gripper_pose(g);
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto& b : boxes)
+      for (int c = 0; c < 8; ++c) lowest = std::min(lowest, up.dot(T * b.corner(c)) + seg.table[3]);
+    const double offset = g.offset + opt.clearance + kMargin - lowest;
+    if (offset <= highest || offset > deepest) continue;
+    g.offset = offset;
+    s.candidates.push_back(g);
+    s.candidate_point.push_back(s.candidate_point[k]);
+  }
+}
+
+}  // namespace
+
 Selection select_grasps(const View& view, const Segmentation& seg, const Scorer& scorer,
                         const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
                         const CandidateOptions& opt) {
@@ -309,6 +345,8 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
         s.candidates.push_back(g);
         s.candidate_point.push_back(i);
       }
+  const auto boxes = gripper.boxes(gripper.max_opening);
+  if (seg.has_table && opt.table_offsets) add_table_offsets(seg, gripper, boxes, opt, s);
   s.counts.candidates = static_cast<int>(s.candidates.size());
   timer.lap("candidates");
   scorer(s.object.grid, s.candidates, s.task, s.stability);
@@ -329,7 +367,6 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
       if (seg.has_table && seg.table.head<3>().dot(p) + seg.table[3] < opt.table_points) continue;
       scene.push_back(p);
     }
-  const auto boxes = gripper.boxes(gripper.max_opening);
   const double cos_cone = std::cos(robot.approach_cone_deg * M_PI / 180);
 
   enum Verdict : int { kUnstable, kUnsuitable, kCollision, kCone, kWorkspace, kIk, kValid };

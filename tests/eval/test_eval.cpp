@@ -153,4 +153,28 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
   EXPECT_GT(oracle_held, 0);  // stir's handle end can be held
 }
 
+// A knife whose handle is 8 mm thick lying flat on the table (no rest): every fixed offset puts
+// the fingertips through the table; the offsets chosen from the table's height make cutting
+// grasps on the handle that the oracle finds held.
+TEST(Execution, AnEightMillimetreHandleFlatOnTheTableIsHeld) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  core::Rng rng(4);
+  auto knife = objects::generate_object(reg.get("knife"), rng);
+  const double squash = 0.008 / knife.params.at("handle_width").get<double>();
+  for (auto& v : knife.mesh.vertices) v.z() *= squash;
+  const eval::BenchObject flat{"knife_8mm", "knife", "flat", knife.mesh};
+  eval::ExecutionOptions o;
+  o.views = 4, o.oracle_sample = 60, o.rest_height = 0;
+  const auto oracle_cut = [&](const eval::ExecutionOptions& options) {
+    int n = 0;
+    for (const auto& t :
+         eval::run_execution({flat}, reg, grasp::Rules::builtin(reg), TOGRASP_MODELS_DIR, options))
+      n += t.method == "oracle" && t.task == "cut" && t.held && t.on_task;
+    return n;
+  };
+  EXPECT_GE(oracle_cut(o), 3);
+  o.candidates.table_offsets = false;  // the fixed offsets alone
+  EXPECT_EQ(oracle_cut(o), 0);
+}
+
 }  // namespace

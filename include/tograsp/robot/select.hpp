@@ -100,8 +100,14 @@ struct CandidateOptions {
   // TOG-T as a gate only: the valid ones ranked by stability alone (RankedGrasp::score), not by
   // the product (the paper), when TOG-T's scores are not comparable across candidates.
   bool gate = false;
-  double clearance = 0.001;     // the open gripper's lowest corner above the table, m
+  // The open gripper's lowest corner above the table, m. Half a millimetre: the pads touch 3.75 mm
+  // behind the fingertips (sim::LiftTrial), an 8 mm handle lying flat is widest 4 mm up.
+  double clearance = 0.0005;
   double table_points = 0.004;  // scene points lower than this are the table's, not obstacles
+  // Thin parts lying on the table: where every fixed offset hits the table, a candidate also
+  // approaching along the table's normal with the open gripper's lowest corner just above the
+  // clearance (select.cpp, add_table_offsets).
+  bool table_offsets = true;
   int top_k = 5;
   std::uint64_t seed = 1;
 };
