@@ -83,6 +83,22 @@ std::string negatives_markdown(const objects::CategoryRegistry& reg, const fs::p
   return md;
 }
 
+// The thickness along z (up when the object lies flat) of the handle's middle tenth, m.
+double handle_thickness(const geometry::Mesh& mesh, const std::string& id) {
+  const auto it = std::find(mesh.part_names.begin(), mesh.part_names.end(), "handle");
+  std::vector<Eigen::Vector3d> handle;
+  for (std::size_t f = 0; f < mesh.faces.size() && it != mesh.part_names.end(); ++f)
+    if (mesh.face_parts[f] == it - mesh.part_names.begin())
+      for (const int v : mesh.faces[f]) handle.push_back(mesh.vertices[v]);
+  if (handle.empty()) throw InputError(id, "parts", "a handle to make thinner (--flat-handles)");
+  Eigen::AlignedBox3d box;
+  for (const auto& p : handle) box.extend(p);
+  Eigen::AlignedBox1d slice;
+  for (const auto& p : handle)
+    if (std::abs(p.x() - box.center().x()) <= 0.05 * box.sizes().x()) slice.extend(p.segment<1>(2));
+  return slice.isEmpty() ? box.sizes().z() : slice.sizes()(0);
+}
+
 }  // namespace
 
 std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
@@ -97,6 +113,22 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
       objects.push_back({e.id, e.category, "procedural", lib.load(e).mesh});
     }
   }
+  // Thin handles lying flat: each procedural object of a category that goes on a rest, squashed
+  // along z until its handle is that thick.
+  const std::size_t procedural = objects.size();
+  for (const double mm : a.flat_handles)
+    for (std::size_t i = 0; i < procedural; ++i) {
+      const auto& ob = objects[i];
+      const auto& rest = a.options.on_rest;
+      if (std::find(rest.begin(), rest.end(), ob.category) == rest.end()) continue;
+      eval::BenchObject thin = ob;
+      const double squash = mm / 1000 / handle_thickness(ob.mesh, ob.id);
+      for (auto& v : thin.mesh.vertices) v.z() *= squash;
+      thin.id = fmt::format("{}_{}mm", ob.id, mm);
+      thin.source = fmt::format("flat, {} mm handle", mm);
+      thin.flat = true;
+      objects.push_back(std::move(thin));
+    }
   std::string negatives;
   if (!a.ycb.empty()) {
     const auto parts = a.ycb_parts.empty()
@@ -192,6 +224,11 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
   tog->add_option("--rest-height", a.options.rest_height,
                   "Knives and spoons lie on a rest this high, m (0: on the table)")
       ->check(CLI::Range(0.0, 0.5));
+  tog->add_option("--flat-handles", a.flat_handles,
+                  "Also the knives and spoons remade with handles this thick, flat on the "
+                  "table, mm (e.g. 6,8,10)")
+      ->delimiter(',')
+      ->check(CLI::Range(2.0, 40.0));
   tog->add_flag("--study", a.study,
                 "Also every view's oracle sample scored and executed: candidates.jsonl");
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");

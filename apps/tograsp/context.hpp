@@ -171,7 +171,8 @@ void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const 
 
 struct BenchArgs {
   std::string lib, models, out, split = "test", ycb, ycb_parts, gripper;
-  int max_per_category = 4;  // the default benchmark: 4 per category, 8 views, <= 10 min
+  int max_per_category = 4;          // the default benchmark: 4 per category, 8 views, <= 10 min
+  std::vector<double> flat_handles;  // mm: knives and spoons remade this thick, flat on the table
   bool study = false;
   eval::ExecutionOptions options;
 };

@@ -208,7 +208,8 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         scene.yaw_deg = rng.uniform(-o.max_yaw_deg, o.max_yaw_deg);
         scene.depth_noise = 0.001;
         robot::SegmentOptions seg_options;
-        if (std::count(o.on_rest.begin(), o.on_rest.end(), ob.category) && o.rest_height > 0) {
+        if (!ob.flat && std::count(o.on_rest.begin(), o.on_rest.end(), ob.category) &&
+            o.rest_height > 0) {
           scene.rest_height = o.rest_height;
           // The rest's top is hidden under the object; its sides end there, half a mm below.
           seg_options.tag_box.min.z() = o.rest_height + 5e-4;
@@ -422,7 +423,11 @@ std::string execution_markdown(const std::vector<Trial>& trials) {
         s.n += r.n, s.success += r.success;
       }
     }
-    for (const auto& source : {std::string("procedural"), std::string("ycb")})
+    std::vector<std::string> sources;  // in the order of the trials
+    for (const auto& t : trials)
+      if (std::find(sources.begin(), sources.end(), t.source) == sources.end())
+        sources.push_back(t.source);
+    for (const auto& source : sources)
       for (const auto& which : {std::string("headline"), std::string("all")})
         for (const auto& m : methods) {
           const auto it = sums.find({source, which, m});

@@ -162,9 +162,9 @@ TEST(Execution, AnEightMillimetreHandleFlatOnTheTableIsHeld) {
   auto knife = objects::generate_object(reg.get("knife"), rng);
   const double squash = 0.008 / knife.params.at("handle_width").get<double>();
   for (auto& v : knife.mesh.vertices) v.z() *= squash;
-  const eval::BenchObject flat{"knife_8mm", "knife", "flat", knife.mesh};
+  const eval::BenchObject flat{"knife_8mm", "knife", "flat", knife.mesh, true};
   eval::ExecutionOptions o;
-  o.views = 4, o.oracle_sample = 60, o.rest_height = 0;
+  o.views = 4, o.oracle_sample = 60;  // flat: not on the rest knives go on
   const auto oracle_cut = [&](const eval::ExecutionOptions& options) {
     int n = 0;
     for (const auto& t :

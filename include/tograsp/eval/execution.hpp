@@ -41,6 +41,7 @@ inline constexpr double kFeasibleOracle = 0.6;
 struct BenchObject {
   std::string id, category, source;  // source: "procedural" or "ycb"
   geometry::Mesh mesh;               // canonical frame, part labels of the category
+  bool flat = false;                 // on the table even if its category lies on a rest
 };
 
 struct Trial {
