@@ -1,6 +1,8 @@
 # Writes OUT, a header holding what CLI prints for --help and --version (run at build time).
 foreach(what help version)
-  execute_process(COMMAND ${CLI} --${what} OUTPUT_VARIABLE text_${what} RESULT_VARIABLE rc)
+  # A sanitizer build's leak report at exit would fail the build, not tell of a leak in --help.
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0 ${CLI} --${what}
+                  OUTPUT_VARIABLE text_${what} RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "${CLI} --${what} exited with ${rc}")
   endif()
