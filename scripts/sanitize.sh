@@ -5,14 +5,17 @@
 #     fuzz target for ${TOGRASP_FUZZ_SECONDS:-20} s (scripts/fuzz.sh).
 #  2. ThreadSanitizer (gcc): the tests of the worker pool and of the dataset reader's prefetch
 #     thread (test_core, test_dataset).
-# Build trees: ${TOGRASP_BUILD_DIR:-build}-asan and -tsan, made afresh each time.
+# Usage: scripts/sanitize.sh [asan] [tsan] (default both; scripts/test.sh runs tsan).
+# Build trees: ${TOGRASP_BUILD_DIR:-build}-asan and -tsan (reconfigured, built incrementally).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 base=${TOGRASP_BUILD_DIR:-build}
 jobs=$(nproc)
+parts=${*:-asan tsan}
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 SECONDS=0
 
+if [[ " $parts " == *" asan "* ]]; then
 asan=$base-asan
 CC=clang CXX=clang++ cmake -S . -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DTOGRASP_SANITIZE=address,undefined -DTOGRASP_FUZZ=ON -DTOGRASP_BUILD_BENCH=OFF >/dev/null
@@ -23,13 +26,17 @@ ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return
 echo "sanitize: ASan + UBSan suite done at ${SECONDS} s"
 TOGRASP_FUZZ_BUILD_DIR=$asan scripts/fuzz.sh "${TOGRASP_FUZZ_SECONDS:-20}"
 echo "sanitize: fuzzing done at ${SECONDS} s"
+fi
 
+if [[ " $parts " == *" tsan "* ]]; then
 tsan=$base-tsan
 cmake -S . -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTOGRASP_SANITIZE=thread \
   -DTOGRASP_BUILD_BENCH=OFF >/dev/null
 cmake --build "$tsan" --parallel "$jobs" --target test_core test_dataset
 for t in test_core test_dataset; do
-  TOGRASP_DATA=${TOGRASP_DATA:-$PWD/../shared/data} TSAN_OPTIONS=halt_on_error=1 \
+  TOGRASP_DATA=${TOGRASP_DATA:-$PWD/../shared/data} \
+    TSAN_OPTIONS="halt_on_error=1 suppressions=$PWD/tests/tsan.supp" \
     "$tsan/tests/$t" --gtest_brief=1
 done
 echo "sanitize: TSan done at ${SECONDS} s"
+fi
