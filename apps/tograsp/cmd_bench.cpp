@@ -83,22 +83,6 @@ std::string negatives_markdown(const objects::CategoryRegistry& reg, const fs::p
   return md;
 }
 
-// The thickness along z (up when the object lies flat) of the handle's middle tenth, m.
-double handle_thickness(const geometry::Mesh& mesh, const std::string& id) {
-  const auto it = std::find(mesh.part_names.begin(), mesh.part_names.end(), "handle");
-  std::vector<Eigen::Vector3d> handle;
-  for (std::size_t f = 0; f < mesh.faces.size() && it != mesh.part_names.end(); ++f)
-    if (mesh.face_parts[f] == it - mesh.part_names.begin())
-      for (const int v : mesh.faces[f]) handle.push_back(mesh.vertices[v]);
-  if (handle.empty()) throw InputError(id, "parts", "a handle to make thinner (--flat-handles)");
-  Eigen::AlignedBox3d box;
-  for (const auto& p : handle) box.extend(p);
-  Eigen::AlignedBox1d slice;
-  for (const auto& p : handle)
-    if (std::abs(p.x() - box.center().x()) <= 0.05 * box.sizes().x()) slice.extend(p.segment<1>(2));
-  return slice.isEmpty() ? box.sizes().z() : slice.sizes()(0);
-}
-
 }  // namespace
 
 std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
@@ -113,21 +97,13 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
       objects.push_back({e.id, e.category, "procedural", lib.load(e).mesh});
     }
   }
-  // Thin handles lying flat: each procedural object of a category that goes on a rest, squashed
-  // along z until its handle is that thick.
+  // Thin handles lying flat: each procedural object of a category that goes on a rest.
   const std::size_t procedural = objects.size();
   for (const double mm : a.flat_handles)
     for (std::size_t i = 0; i < procedural; ++i) {
-      const auto& ob = objects[i];
       const auto& rest = a.options.on_rest;
-      if (std::find(rest.begin(), rest.end(), ob.category) == rest.end()) continue;
-      eval::BenchObject thin = ob;
-      const double squash = mm / 1000 / handle_thickness(ob.mesh, ob.id);
-      for (auto& v : thin.mesh.vertices) v.z() *= squash;
-      thin.id = fmt::format("{}_{}mm", ob.id, mm);
-      thin.source = fmt::format("flat, {} mm handle", mm);
-      thin.flat = true;
-      objects.push_back(std::move(thin));
+      if (std::find(rest.begin(), rest.end(), objects[i].category) != rest.end())
+        objects.push_back(eval::flatten_handle(objects[i], mm / 1000));
     }
   std::string negatives;
   if (!a.ycb.empty()) {

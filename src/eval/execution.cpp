@@ -73,6 +73,30 @@ bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
   return true;
 }
 
+BenchObject flatten_handle(const BenchObject& object, double thickness) {
+  const auto& m = object.mesh;
+  const auto it = std::find(m.part_names.begin(), m.part_names.end(), "handle");
+  std::vector<Vector3d> handle;
+  for (std::size_t f = 0; f < m.faces.size() && it != m.part_names.end(); ++f)
+    if (m.face_parts[f] == it - m.part_names.begin())
+      for (const int v : m.faces[f]) handle.push_back(m.vertices[v]);
+  if (handle.empty()) throw InputError(object.id, "parts", "a handle to make thinner");
+  Eigen::AlignedBox3d box;
+  for (const auto& p : handle) box.extend(p);
+  Eigen::AlignedBox1d middle;
+  for (const auto& p : handle)
+    if (std::abs(p.x() - box.center().x()) <= 0.05 * box.sizes().x())
+      middle.extend(p.segment<1>(2));
+  const double now = middle.isEmpty() ? box.sizes().z() : middle.sizes()(0);
+  BenchObject flat = object;
+  for (auto& v : flat.mesh.vertices) v.z() *= thickness / now;
+  const double mm = 1000 * thickness;
+  flat.id = fmt::format("{}_{:g}mm", object.id, mm);
+  flat.source = fmt::format("flat, {:g} mm handle", mm);
+  flat.flat = true;
+  return flat;
+}
+
 void label_parts(geometry::Mesh& mesh, const objects::Category& category,
                  const std::vector<PartBox>& boxes, const std::string& rest,
                  const std::string& where) {

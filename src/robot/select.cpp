@@ -285,6 +285,16 @@ Scorer tog_scorer(const fs::path& models, const std::string& category, const std
 
 namespace {
 
+// The height above the table (camera frame, n.x + d) of the lowest corner of `boxes` at T.
+double lowest_corner(const Eigen::Vector4d& table, const geometry::Pose& T_camera_gripper,
+                     const std::vector<grasp::Gripper::Box>& boxes) {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& b : boxes)
+    for (int c = 0; c < 8; ++c)
+      lowest = std::min(lowest, table.head<3>().dot(T_camera_gripper * b.corner(c)) + table[3]);
+  return lowest;
+}
+
 // A part thinner than the pads lying on the table (an 8 mm handle): every fixed offset puts the
 // fingertips through the table, and a tilted approach squeezes a round section out from above.
 // So each (point, roll) whose normal rises from the table also gets a grasp approaching along
@@ -297,17 +307,14 @@ void add_table_offsets(const Segmentation& seg, const grasp::Gripper& gripper,
   constexpr double kPadReach = 0.002, kMargin = 0.0002, kMinRise = 0.5;  // rise: cos 60 deg
   const double highest = *std::max_element(opt.offsets.begin(), opt.offsets.end());
   const double deepest = gripper.pad_depth / 2 - kPadReach;
-  const Vector3d up = seg.table.head<3>();
-  const Vector3d up_object = seg.T_camera_object.linear().transpose() * up;
+  const Vector3d up_object = seg.T_camera_object.linear().transpose() * seg.table.head<3>();
   const std::size_t n = s.candidates.size();
   for (std::size_t k = 0; k < n; ++k) {
     grasp::SurfaceGrasp g = s.candidates[k];
     if (g.offset != highest || up_object.dot(g.normal) < kMinRise) continue;  // one per roll
     g.normal = up_object;
-    const geometry::Pose T = seg.T_camera_object * grasp::gripper_pose(g);
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const auto& b : boxes)
-      for (int c = 0; c < 8; ++c) lowest = std::min(lowest, up.dot(T * b.corner(c)) + seg.table[3]);
+    const double lowest =
+        lowest_corner(seg.table, seg.T_camera_object * grasp::gripper_pose(g), boxes);
     const double offset = g.offset + opt.clearance + kMargin - lowest;
     if (offset <= highest || offset > deepest) continue;
     g.offset = offset;
@@ -382,13 +389,8 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
     g.T_camera_gripper = seg.T_camera_object * g.T_object_gripper;
     const geometry::Pose T_gripper_camera = g.T_camera_gripper.inverse();
     // The table: no corner of the open gripper below the clearance.
-    if (seg.has_table)
-      for (const auto& b : boxes)
-        for (int k = 0; k < 8; ++k) {
-          const Vector3d corner = g.T_camera_gripper * b.corner(k);
-          if (seg.table.head<3>().dot(corner) + seg.table[3] < opt.clearance)
-            return void(v = kCollision);
-        }
+    if (seg.has_table && lowest_corner(seg.table, g.T_camera_gripper, boxes) < opt.clearance)
+      return void(v = kCollision);
     double reach = 0;
     for (const auto& p : scene) {
       const Vector3d q = T_gripper_camera * p;

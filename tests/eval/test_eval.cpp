@@ -159,10 +159,9 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
 TEST(Execution, AnEightMillimetreHandleFlatOnTheTableIsHeld) {
   const auto reg = objects::CategoryRegistry::builtin();
   core::Rng rng(4);
-  auto knife = objects::generate_object(reg.get("knife"), rng);
-  const double squash = 0.008 / knife.params.at("handle_width").get<double>();
-  for (auto& v : knife.mesh.vertices) v.z() *= squash;
-  const eval::BenchObject flat{"knife_8mm", "knife", "flat", knife.mesh, true};
+  const auto flat = eval::flatten_handle(
+      {"knife", "knife", "procedural", objects::generate_object(reg.get("knife"), rng).mesh},
+      0.008);
   eval::ExecutionOptions o;
   o.views = 4, o.oracle_sample = 60;  // flat: not on the rest knives go on
   const auto oracle_cut = [&](const eval::ExecutionOptions& options) {

@@ -39,10 +39,15 @@ inline const std::vector<std::string> kMethods = {"ours",   "ours+fallback",  "o
 inline constexpr double kFeasibleOracle = 0.6;
 
 struct BenchObject {
-  std::string id, category, source;  // source: "procedural" or "ycb"
+  std::string id, category, source;  // source: "procedural", "ycb", "flat, 8 mm handle", …
   geometry::Mesh mesh;               // canonical frame, part labels of the category
   bool flat = false;                 // on the table even if its category lies on a rest
 };
+
+// `object` squashed along z (up when it lies flat) until its handle's middle tenth is
+// `thickness` m thick, flat on the table, its id and source naming the thickness (bench tog
+// --flat-handles). Throws InputError (naming the object) when it has no handle part.
+BenchObject flatten_handle(const BenchObject& object, double thickness);
 
 struct Trial {
   std::string object, category, source, task, method;
