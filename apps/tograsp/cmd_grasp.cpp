@@ -103,10 +103,13 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   // The networks last: every input is checked before the slowest load.
   const auto gripper = grasp::Gripper::load(a.gripper);
   const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
-  const robot::Scorer scorer = session && session->scorers.count(key)
-                                   ? session->scorers.at(key)
-                                   : robot::tog_scorer(a.models, category, a.task, gripper);
-  if (session) session->scorers.emplace(key, scorer);
+  const bool cached = session && session->scorers.count(key);
+  const robot::Scorer scorer =
+      cached ? session->scorers.at(key) : robot::tog_scorer(a.models, category, a.task, gripper);
+  if (session && !cached) {
+    session->scorers.emplace(key, scorer);
+    spdlog::info("serve: models loaded for {} / {} ({})", category, a.task, a.models);
+  }
   robot::CandidateOptions co = a.candidates;
   co.seed = ctx.seed;
   timer.lap("load models");

@@ -27,7 +27,9 @@ req() {  # req ID OUT [EXTRA JSON]
   req 6 s6
   req 7 s7 ', "gated": true'
   req 8 s8 ', "gated": "yes"'
-} | "$tograsp" $q serve > replies.jsonl
+} | "$tograsp" --log-level info serve > replies.jsonl 2> serve.log
+[[ $(grep -c "serve: models loaded for knife / cut" serve.log) == 1 ]] ||
+  { echo "the models were not loaded exactly once:"; cat serve.log; exit 1; }
 python3 - <<'PY'
 import json, sys
 replies = [json.loads(l) for l in open("replies.jsonl")]
@@ -54,7 +56,6 @@ assert strip(json.load(open("s7/grasps.json"))) == gated
 st = [g["stability"] for g in gated["grasps"]]
 assert st == sorted(st, reverse=True) and gated["counts"] == cli["counts"], gated["grasps"]
 assert [g["score"] for g in gated["grasps"]] == st
-assert ok[1]["wall_seconds"] < ok[0]["wall_seconds"], "the second view loaded the models again"
 print(f"serve: {len(replies)} lines answered, {len(cli['grasps'])} grasps as tograsp grasp's, "
       f"{ok[0]['wall_seconds']:.2f} s then {ok[1]['wall_seconds']:.2f} s")
 PY
