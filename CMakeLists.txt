@@ -7,6 +7,7 @@ endif()
 
 option(TOGRASP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TOGRASP_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(TOGRASP_BUILD_PYTHON "Build the Python module (python/, pybind11)" ON)
 set(TOGRASP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data"
     CACHE PATH "Third-party test data (tests skip when absent)")
 
@@ -50,10 +51,26 @@ find_package(urdfdom REQUIRED)
 find_library(TOGRASP_KDL_PARSER kdl_parser REQUIRED)
 find_path(TOGRASP_KDL_PARSER_INCLUDE kdl_parser/kdl_parser.hpp REQUIRED)
 
+# The Python module is a shared object that links the static module libraries.
+if(TOGRASP_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 include(cmake/TograspModule.cmake)
 
 add_subdirectory(src)
 add_subdirectory(apps/tograsp)
+
+if(TOGRASP_BUILD_PYTHON)
+  # Debian's interpreter, not one a version manager puts first on PATH: the module is built for
+  # the python3 that apt installed numpy, pytest and Open3D for.
+  if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.10 REQUIRED CONFIG)
+  add_subdirectory(python)
+endif()
 
 if(TOGRASP_BUILD_TESTS)
   enable_testing()

@@ -58,6 +58,10 @@ echo "## Robot side: one 640 x 480 view to ranked grasps, seconds per stage (2 t
 "$build/bench/bench_robot" --benchmark_counters_tabular=true
 
 echo
+echo "## Robot side from Python: the binding's overhead over the C++ stages"
+PYTHONPATH=$build/python /usr/bin/python3 bench/bench_python.py
+
+echo
 echo "## Robot side: whole processes on the real clouds, wall and peak memory"
 bench/bench_clouds.sh "$build"
 

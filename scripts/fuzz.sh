@@ -14,7 +14,8 @@ build=${TOGRASP_FUZZ_BUILD_DIR:-build-fuzz}
 out=${TOGRASP_FUZZ_OUT:-fuzz-out}
 data=${TOGRASP_DATA:-../shared/data}
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DTOGRASP_FUZZ=ON -DTOGRASP_SANITIZE=address,undefined -DTOGRASP_BUILD_BENCH=OFF >/dev/null
+  -DTOGRASP_FUZZ=ON -DTOGRASP_SANITIZE=address,undefined -DTOGRASP_BUILD_BENCH=OFF \
+  -DTOGRASP_BUILD_PYTHON=OFF >/dev/null
 cmake --build "$build" --parallel "$(nproc)" --target tograsp_fuzz >&2
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=($(ls fuzz/corpus))

@@ -18,7 +18,8 @@ SECONDS=0
 if [[ " $parts " == *" asan "* ]]; then
 asan=$base-asan
 CC=clang CXX=clang++ cmake -S . -B "$asan" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DTOGRASP_SANITIZE=address,undefined -DTOGRASP_FUZZ=ON -DTOGRASP_BUILD_BENCH=OFF >/dev/null
+  -DTOGRASP_SANITIZE=address,undefined -DTOGRASP_FUZZ=ON -DTOGRASP_BUILD_BENCH=OFF \
+  -DTOGRASP_BUILD_PYTHON=OFF >/dev/null
 cmake --build "$asan" --parallel "$jobs"
 echo "sanitize: ASan + UBSan build ${SECONDS} s"
 ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1 \
@@ -30,7 +31,7 @@ fi
 
 if [[ " $parts " == *" tsan "* ]]; then
 tsan=$base-tsan
-cmake -S . -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTOGRASP_SANITIZE=thread \
+cmake -S . -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=Release -DTOGRASP_SANITIZE=thread -DTOGRASP_BUILD_PYTHON=OFF \
   -DTOGRASP_BUILD_BENCH=OFF >/dev/null
 cmake --build "$tsan" --parallel "$jobs" --target test_core test_dataset
 for t in test_core test_dataset; do

@@ -91,6 +91,7 @@ tograsp_module(sim
 
 tograsp_module(robot
   SOURCES robot/view.cpp robot/tag.cpp robot/simulate.cpp robot/segment.cpp robot/select.cpp
+          robot/pipeline.cpp
           robot/report.cpp
   PUBLIC_DEPS tograsp::render tograsp::grasp opencv_core
   PRIVATE_DEPS tograsp::nets tograsp::mine apriltag::apriltag ${PCL_LIBRARIES} ${orocos_kdl_LIBRARIES}

@@ -47,3 +47,12 @@ target_compile_definitions(test_tflite PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOU
                                               TOGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tograsp_test(hands SOURCES hands/test_hands.cpp DEPS opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_hands PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+
+# The Python module (tests/python, pytest) against the CLI on the same inputs.
+if(TOGRASP_BUILD_PYTHON)
+  add_test(NAME python.pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TOGRASP_CLI=$<TARGET_FILE:tograsp>;TOGRASP_DATA=${TOGRASP_SHARED_DATA}"
+    TIMEOUT 600)
+endif()

@@ -17,3 +17,4 @@ add_custom_command(OUTPUT ${help_header}
 add_executable(tograsp launcher.cpp ${help_header})
 target_link_libraries(tograsp PRIVATE tograsp_flags)
 target_include_directories(tograsp PRIVATE ${PROJECT_BINARY_DIR}/generated)
+install(TARGETS tograsp tograsp_cli RUNTIME DESTINATION bin)

@@ -16,6 +16,7 @@
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/robot/pipeline.hpp"
 #include "tograsp/robot/report.hpp"
 #include "tograsp/robot/simulate.hpp"
 
@@ -24,42 +25,24 @@ namespace tograsp::cli {
 namespace fs = std::filesystem;
 using core::InputError;
 
-namespace {
-
-// The category of the task: --category, or the only category that has the task.
-std::string task_category(const objects::CategoryRegistry& reg, const std::string& task,
-                          const std::string& category) {
-  if (!category.empty()) {
-    const auto& c = reg.get(category);
-    if (std::find(c.tasks.begin(), c.tasks.end(), task) == c.tasks.end())
-      throw InputError("--task " + task, "", fmt::format("a task of a {}", category));
-    return category;
-  }
-  std::vector<std::string> with;
-  for (const auto& n : reg.names()) {
-    const auto& t = reg.get(n).tasks;
-    if (std::find(t.begin(), t.end(), task) != t.end()) with.push_back(n);
-  }
-  if (with.empty()) throw InputError("--task " + task, "", "a task of some category");
-  if (with.size() > 1)
-    throw InputError("--task " + task, "",
-                     fmt::format("--category: the task belongs to {}", fmt::join(with, ", ")));
-  return with[0];
-}
-
-}  // namespace
-
 std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs& a,
                        GraspSession* session) {
   std::vector<std::pair<std::string, double>> seconds;
   core::LapTimer timer(seconds);
   const auto reg = ctx.categories();
-  const std::string category = task_category(reg, a.task, a.category);
+  reg.category_of_task(a.task, a.category);
   if (a.cloud.empty() == (a.depth.empty() && a.rgb.empty()))
     throw InputError("grasp", "inputs", "--cloud FILE, or --depth FILE with --rgb FILE");
   if (a.cloud.empty() && (a.depth.empty() || a.rgb.empty() || a.intrinsics.empty()))
     throw InputError("grasp", "--depth, --rgb, --intrinsics", "all three together");
   if (!a.roi.empty() && a.cluster) throw InputError("grasp", "--roi, --cluster", "one of them");
+  robot::GraspRequest rq;
+  rq.task = a.task, rq.category = a.category, rq.cluster = a.cluster;
+  if (!a.roi.empty()) rq.roi = robot::parse_box(a.roi, "--roi");
+  if (!a.tag_box.empty()) rq.tag_box = robot::parse_box(a.tag_box, "--tag-box");
+  rq.tag_family = a.tag_family, rq.tag_size = a.tag_size;
+  rq.candidates = a.candidates;
+  rq.candidates.seed = ctx.seed;
   std::optional<robot::Intrinsics> k;
   if (!a.intrinsics.empty()) k = robot::load_intrinsics(a.intrinsics);
   const robot::View view = a.cloud.empty() ? robot::load_depth(a.depth, a.rgb, *k)
@@ -76,45 +59,22 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
     ik = std::make_unique<robot::ArmIk>(robot.urdf, robot.base_link, robot.tip_link);
   }
   timer.lap("load view");
-
-  robot::GraspRun run{category, a.task, source, std::nullopt};
-  std::optional<robot::Box> roi;
-  std::optional<geometry::Pose> tag_pose;
-  if (!a.roi.empty()) {
-    roi = robot::parse_box(a.roi, "--roi");
-  } else if (!a.cluster) {
-    auto tags = robot::detect_tags(view.rgb, view.camera, a.tag_family, a.tag_size);
-    if (tags.empty())
-      throw InputError(source, "tag",
-                       fmt::format("a visible {} tag (or --roi BOX, or --cluster)", a.tag_family));
-    robot::refine_tag_pose(tags[0], view);
-    run.tag = tags[0];
-    tag_pose = tags[0].T_camera_tag;
-  }
-  timer.lap("tag");
-  robot::SegmentOptions so;
-  if (!a.tag_box.empty()) so.tag_box = robot::parse_box(a.tag_box, "--tag-box");
-  so.main_axis = geometry::main_axis(reg.get(category).symmetry);
-  const auto seg = robot::segment_object(view, tag_pose, roi, so, source);
-  if (seg.touches_border)
-    spdlog::warn("{}: the object touches the image's border: part of it may be out of view",
-                 source);
-  timer.lap("segment");
-  // The networks last: every input is checked before the slowest load.
   const auto gripper = grasp::Gripper::load(a.gripper);
-  const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
-  const bool cached = session && session->scorers.count(key);
-  const robot::Scorer scorer =
-      cached ? session->scorers.at(key) : robot::tog_scorer(a.models, category, a.task, gripper);
-  if (session && !cached) {
-    session->scorers.emplace(key, scorer);
-    spdlog::info("serve: models loaded for {} / {} ({})", category, a.task, a.models);
-  }
-  robot::CandidateOptions co = a.candidates;
-  co.seed = ctx.seed;
-  timer.lap("load models");
-  auto sel = robot::select_grasps(view, seg, scorer, gripper, robot, ik.get(), co);
+  auto scorer_for = [&](const std::string& category) {
+    const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
+    if (session && session->scorers.count(key)) return session->scorers.at(key);
+    const robot::Scorer scorer = robot::tog_scorer(a.models, category, a.task, gripper);
+    if (session) {
+      session->scorers.emplace(key, scorer);
+      spdlog::info("serve: models loaded for {} / {} ({})", category, a.task, a.models);
+    }
+    return scorer;
+  };
+  auto outcome = robot::grasp_in_view(view, rq, reg, gripper, robot, ik.get(), scorer_for, source);
+  auto& sel = outcome.selection;
   sel.seconds.insert(sel.seconds.begin(), seconds.begin(), seconds.end());
+  const robot::GraspRun run{outcome.category, a.task, source, outcome.tag};
+  const auto& seg = outcome.segmentation;
   std::string md;
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     md = robot::write_selection(tmp, view, seg, sel, gripper, run);

@@ -126,7 +126,8 @@ struct PredictInput {
   render::Camera camera;  // of x
   std::string category;
   nlohmann::json source;
-  std::optional<hand::Keypoints> truth;  // dataset samples: the true hand
+  std::optional<hand::Keypoints> truth;            // dataset samples: the true hand
+  std::optional<nets::HopsPrediction> prediction;  // a user's image: predicted as it is read
 };
 
 std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ctx,
@@ -142,15 +143,12 @@ std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ct
     PredictInput in = start();
     in.category = a.category;
     ctx.categories().get(a.category, "--category");
-    if (!(a.fov_deg > 5 && a.fov_deg < 150))
-      throw InputError("--fov", std::to_string(a.fov_deg), "5 to 150 degrees");
     const cv::Mat image = core::read_image(a.image, cv::IMREAD_COLOR);
     const cv::Mat mask = core::read_image(a.mask, cv::IMREAD_GRAYSCALE);
-    const auto n = dataset::network_input(
+    dataset::NetworkInput n;
+    in.prediction = predictor.predict_image(
         image, mask, cv::Rect(a.hand_box[0], a.hand_box[1], a.hand_box[2], a.hand_box[3]),
-        render::Camera::with_fov(image.cols, image.rows, a.fov_deg * M_PI / 180), o.image_size,
-        o.crop_size);
-    dataset::append_images(in.batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+        a.fov_deg, a.category, &n);
     in.x = n.x, in.camera = n.camera;
     in.source = {{"image", a.image}, {"mask", a.mask}, {"hand_box", a.hand_box}};
     inputs.push_back(std::move(in));
@@ -240,8 +238,8 @@ void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a)
   nlohmann::json list = nlohmann::json::array();
   std::vector<cv::Mat> tiles;
   for (const auto& in : inputs) {
-    nets::HopsPrediction p = predictor.predict(in.batch, {in.category})[0];
-    if (!from_data) p = nets::for_camera(p, predictor.camera(), in.camera);
+    const nets::HopsPrediction p =
+        in.prediction ? *in.prediction : predictor.predict(in.batch, {in.category})[0];
     const auto& model = predictor.hand();
     const auto& c = in.camera;
     list.push_back({{"input", in.source},
@@ -310,7 +308,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   pr->add_option("--object-mask", pa.mask, "Object mask image (non-zero: object)");
   pr->add_option("--category", pa.category, "Object category, to retrieve its meshes");
   pr->add_option("--lib", pa.lib, "Library to retrieve from (default for --data: its own)");
-  pr->add_option("--fov", pa.fov_deg, "Horizontal field of view of --image (degrees)");
+  pr->add_option("--fov", pa.fov_deg, "Horizontal field of view of --image (degrees)")
+      ->check(CLI::Range(5.0, 150.0));
   pr->callback([&ctx, pr] { ctx.action = [&ctx, pr] { hops_predict(*pr, ctx, pa); }; });
 
   auto* tr = hops->add_subcommand(

@@ -92,6 +92,24 @@ const objects::Library& HopsPredictor::library() const {
   return impl_->library;
 }
 
+HopsPrediction HopsPredictor::predict_image(const cv::Mat& image, const cv::Mat& mask,
+                                            const cv::Rect& hand_box, double fov_deg,
+                                            const std::string& category,
+                                            dataset::NetworkInput* input) const {
+  if (!(fov_deg >= 5 && fov_deg <= 150))
+    throw core::InputError("fov", std::to_string(fov_deg), "5 to 150 degrees");
+  const HopsOptions& o = impl_->options;
+  const auto n = dataset::network_input(
+      image, mask, hand_box, render::Camera::with_fov(image.cols, image.rows, fov_deg * M_PI / 180),
+      o.image_size, o.crop_size);
+  dataset::Batch batch;
+  batch.size = 1, batch.image_size = o.image_size, batch.crop_size = o.crop_size;
+  dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+  const HopsPrediction p = for_camera(predict(batch, {category})[0], camera(), n.camera);
+  if (input) *input = n;
+  return p;
+}
+
 std::vector<HopsPrediction> HopsPredictor::predict(const dataset::Batch& b,
                                                    const std::vector<std::string>& categories,
                                                    bool true_hand) const {

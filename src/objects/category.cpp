@@ -74,6 +74,24 @@ const Category& CategoryRegistry::get(const std::string& name, const std::string
   throw InputError(where, "category '" + name + "'", "one of " + join(names()));
 }
 
+std::string CategoryRegistry::category_of_task(const std::string& task, const std::string& category,
+                                               const std::string& where) const {
+  auto has = [&](const Category& c) {
+    return std::find(c.tasks.begin(), c.tasks.end(), task) != c.tasks.end();
+  };
+  if (!category.empty()) {
+    if (!has(get(category))) throw InputError(where + " " + task, "", "a task of a " + category);
+    return category;
+  }
+  std::vector<std::string> with;
+  for (const auto& c : categories_)
+    if (has(c)) with.push_back(c.name);
+  if (with.empty()) throw InputError(where + " " + task, "", "a task of some category");
+  if (with.size() > 1)
+    throw InputError(where + " " + task, "", "--category: the task belongs to " + join(with));
+  return with[0];
+}
+
 std::vector<std::string> CategoryRegistry::names() const {
   std::vector<std::string> out;
   for (const auto& c : categories_) out.push_back(c.name);

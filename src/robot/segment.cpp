@@ -20,7 +20,7 @@
 
 namespace tograsp::robot {
 
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+using PclCloud = pcl::PointCloud<pcl::PointXYZ>;
 using core::InputError;
 using Eigen::Vector3d;
 
@@ -48,8 +48,8 @@ Box parse_box(const std::string& text, const std::string& what) {
 
 namespace {
 
-Cloud::Ptr to_cloud(const std::vector<Vector3d>& pts) {
-  Cloud::Ptr c(new Cloud);
+PclCloud::Ptr to_cloud(const std::vector<Vector3d>& pts) {
+  PclCloud::Ptr c(new PclCloud);
   c->reserve(pts.size());
   for (const auto& p : pts) c->emplace_back(p.x(), p.y(), p.z());
   return c;
@@ -76,7 +76,7 @@ struct Surfaces {
 Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<geometry::Pose>& tag,
                         double threshold) {
   const auto all = to_cloud(pts);
-  Cloud::Ptr sparse(new Cloud);
+  PclCloud::Ptr sparse(new PclCloud);
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   grid.setInputCloud(all);
   grid.setLeafSize(0.01f, 0.01f, 0.01f);
@@ -97,7 +97,7 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
   }
   std::vector<Eigen::Vector4d> planes;
   std::vector<std::vector<Vector3d>> members;  // each plane's inliers
-  Cloud::Ptr rest(new Cloud(*sparse));
+  PclCloud::Ptr rest(new PclCloud(*sparse));
   for (int k = 0; k < 3 && rest->size() >= 10; ++k) {
     sac.setInputCloud(rest);
     pcl::PointIndices inliers;
@@ -115,7 +115,7 @@ Surfaces support_planes(const std::vector<Vector3d>& pts, const std::optional<ge
       members.back().push_back(
           (*rest)[static_cast<std::size_t>(i)].getVector3fMap().cast<double>());
     }
-    Cloud::Ptr next(new Cloud);
+    PclCloud::Ptr next(new PclCloud);
     for (std::size_t i = 0; i < rest->size(); ++i)
       if (!used[i]) next->push_back((*rest)[i]);
     rest = next;
@@ -214,7 +214,7 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   pcl::Indices inlier_idx;
   sor.filter(inlier_idx);
   s.counts.outliers = static_cast<int>(kept.size() - inlier_idx.size());
-  Cloud::Ptr clean(new Cloud);
+  PclCloud::Ptr clean(new PclCloud);
   pcl::copyPointCloud(*cloud, inlier_idx, *clean);
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
   tree->setInputCloud(clean);
@@ -230,7 +230,7 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
                      fmt::format("a cluster of at least {} points in {}", o.min_points, box_name));
   const auto& best = clusters[0].indices;
   s.counts.other_clusters = static_cast<int>(clean->size() - best.size());
-  Cloud::Ptr object(new Cloud);
+  PclCloud::Ptr object(new PclCloud);
   pcl::copyPointCloud(*clean, best, *object);
   for (const int i : best) {
     const int k = inlier_idx[static_cast<std::size_t>(i)];
@@ -253,6 +253,11 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   ne.compute(normals);
   for (std::size_t i = 0; i < normals.size(); ++i) {
     Vector3d n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
+    if (!view.normals.empty()) {  // the cloud's own normals, where it has them, towards the camera
+      const auto& g = view.normals.at<cv::Vec3f>(s.pixels[i]);
+      const Vector3d m(g[0], g[1], g[2]);
+      if (m.allFinite() && m.norm() > 0.5) n = m.dot(s.points[i]) > 0 ? Vector3d(-m) : m;
+    }
     if (!n.allFinite() || n.norm() < 0.5) n = -s.points[i].normalized();
     s.normals.push_back(n.normalized());
   }

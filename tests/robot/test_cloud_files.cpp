@@ -173,4 +173,70 @@ TEST(CloudFiles, AScanAroundItsOriginIsSeenFromOutside) {
   fs::remove_all(dir);
 }
 
+// A cloud in memory is read as its file is (the Python module's path): the same view of a
+// file with a VIEWPOINT; normals follow the points into the camera frame, one per pixel; the
+// caller's arrays stay as they were; wrong sizes and non-rigid viewpoints are refused.
+TEST(CloudFiles, ACloudInMemoryIsReadAsItsFile) {
+  const fs::path dir = fs::temp_directory_path() / "tograsp_cloud_memory";
+  fs::create_directories(dir);
+  auto world = plane();
+  Eigen::Isometry3f T = Eigen::Isometry3f::Identity();
+  T.linear() = Eigen::AngleAxisf(0.5f, Eigen::Vector3f(1, 0.4f, 0).normalized()).matrix();
+  T.translation() = Eigen::Vector3f(-0.2f, 0.3f, 0.9f);
+  for (auto& p : world) p.getVector3fMap() = T * p.getVector3fMap();
+  world.sensor_origin_ << T.translation(), 0;
+  world.sensor_orientation_ = Eigen::Quaternionf(T.linear());
+  ASSERT_EQ(pcl::io::savePCDFileBinary((dir / "w.pcd").string(), world), 0);
+  const auto k = camera();
+  const robot::View file = robot::load_cloud(dir / "w.pcd", &k);
+
+  robot::Cloud cloud;
+  cloud.points = cv::Mat(12, 16, CV_32FC3);
+  cloud.colours = cv::Mat(12, 16, CV_8UC3);
+  cloud.normals = cv::Mat(12, 16, CV_32FC3);
+  const Eigen::Vector3f normal_camera(0, 0.6f, -0.8f), normal = T.linear() * normal_camera;
+  for (int i = 0; i < 12 * 16; ++i) {
+    const auto& p = world[static_cast<std::size_t>(i)];
+    cloud.points.at<cv::Vec3f>(i) = cv::Vec3f(p.x, p.y, p.z);
+    cloud.colours.at<cv::Vec3b>(i) = cv::Vec3b(p.b, p.g, p.r);
+    cloud.normals.at<cv::Vec3f>(i) = cv::Vec3f(normal.x(), normal.y(), normal.z());
+  }
+  cloud.T_input_sensor = T.cast<double>();
+  const cv::Mat before = cloud.points.clone();
+  const robot::View v = robot::view_of_cloud(cloud, &k, "memory");
+  EXPECT_EQ(cv::norm(before, cloud.points, cv::NORM_INF), 0);
+  // The file's VIEWPOINT is text of 6-7 digits: the same view to that precision.
+  EXPECT_TRUE(v.T_input_camera.isApprox(file.T_input_camera, 1e-5));
+  EXPECT_LT(cv::norm(v.points, file.points, cv::NORM_INF), 1e-5);
+  EXPECT_EQ(cv::norm(v.rgb, file.rgb, cv::NORM_INF), 0);
+  ASSERT_EQ(v.normals.size(), v.points.size());
+  const auto& n = v.normals.at<cv::Vec3f>(5, 7);
+  EXPECT_NEAR(n[0], normal_camera.x(), 1e-5);
+  EXPECT_NEAR(n[1], normal_camera.y(), 1e-5);
+  EXPECT_NEAR(n[2], normal_camera.z(), 1e-5);
+  EXPECT_TRUE(file.normals.empty());  // files: normals are estimated
+
+  auto refused = [&](robot::Cloud c, const std::string& want) {
+    try {
+      robot::view_of_cloud(c, &k, "memory");
+      ADD_FAILURE() << "accepted: " << want;
+    } catch (const core::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+    }
+  };
+  robot::Cloud bad = cloud;
+  bad.colours = cv::Mat(1, 5, CV_8UC3);
+  refused(bad, "memory: colours: expected one 8-bit colour per point");
+  bad = cloud;
+  bad.normals = cv::Mat(12, 16, CV_8UC3);
+  refused(bad, "memory: normals: expected one normal per point");
+  bad = cloud;
+  bad.T_input_sensor.linear() *= 2;
+  refused(bad, "memory: viewpoint: expected a rigid pose");
+  bad = cloud;
+  bad.points = cv::Mat(12, 16, CV_64FC3);
+  refused(bad, "memory: points: expected a non-empty array of float 3-vectors");
+  fs::remove_all(dir);
+}
+
 }  // namespace

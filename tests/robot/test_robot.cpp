@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <map>
 
@@ -93,6 +95,32 @@ TEST(Segment, KeepsTheObjectAndDropsTableAndTag) {
     for (std::size_t i = 0; i < seg.points.size(); i += 50)
       EXPECT_LT(seg.normals[i].dot(seg.points[i]), 0) << category;
   }
+}
+
+// Normals given with the view are the segmentation's, turned to face the camera; where the
+// view has none (NaN) they are estimated.
+TEST(Segment, NormalsGivenWithTheViewAreUsed) {
+  const auto sim = robot::simulate_view(make("bottle"), {}, 2);
+  robot::View view = sim.view;
+  const cv::Vec3f given(0.6f, 0, 0.8f);  // pointing away from the camera: turned round
+  view.normals = cv::Mat(view.points.size(), CV_32FC3, given);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int c = 0; c < view.normals.cols / 2; ++c)
+    for (int r = 0; r < view.normals.rows; ++r) view.normals.at<cv::Vec3f>(r, c) = {nan, nan, nan};
+  const auto estimated = robot::segment_object(sim.view, sim.T_camera_tag, std::nullopt, {}, "sim");
+  const auto seg = robot::segment_object(view, sim.T_camera_tag, std::nullopt, {}, "sim");
+  ASSERT_EQ(seg.pixels, estimated.pixels);
+  int taken = 0, kept = 0;
+  for (std::size_t i = 0; i < seg.pixels.size(); ++i) {
+    if (seg.pixels[i] % view.normals.cols < view.normals.cols / 2) {
+      kept += seg.normals[i].isApprox(estimated.normals[i]);
+    } else {
+      taken += seg.normals[i].isApprox(Vector3d(-0.6, 0, -0.8), 1e-6);
+    }
+  }
+  EXPECT_EQ(taken + kept, static_cast<int>(seg.pixels.size()));
+  EXPECT_GT(taken, 0);
+  EXPECT_GT(kept, 0);
 }
 
 TEST(Segment, TheYawOfAnElongatedObjectComesFromItsPoints) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "tograsp/dataset/network_input.hpp"
 #include "tograsp/dataset/reader.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/geometry/voxel.hpp"
@@ -50,6 +51,14 @@ class HopsPredictor {
   std::vector<HopsPrediction> predict(const dataset::Batch& batch,
                                       const std::vector<std::string>& categories,
                                       bool true_hand = false) const;
+  // One photo: `image` BGR, `object_mask` 8-bit of its size (non-zero: the object), the hand's
+  // box in its pixels, a horizontal field of view `fov_deg` (5 to 150); the prediction in that
+  // camera's frame (for_camera), and in `input` what the network saw. Throws InputError for
+  // sizes that do not fit, a field of view out of range or a category without meshes.
+  HopsPrediction predict_image(const cv::Mat& image, const cv::Mat& object_mask,
+                               const cv::Rect& hand_box, double fov_deg,
+                               const std::string& category,
+                               dataset::NetworkInput* input = nullptr) const;
   // The voxel grid of a library mesh; throws InputError when the library lacks it.
   const geometry::VoxelGrid& voxels(const std::string& category, const std::string& id) const;
 

@@ -35,6 +35,10 @@ class CategoryRegistry {
 
   // Throws InputError "<where>: category '<name>': expected one of bottle, knife, spoon".
   const Category& get(const std::string& name, const std::string& where = "--category") const;
+  // The category of `task`: `category` when it has the task, or, when `category` is empty, the
+  // only category that has it. Throws InputError naming `where` otherwise.
+  std::string category_of_task(const std::string& task, const std::string& category,
+                               const std::string& where = "--task") const;
   const std::vector<Category>& all() const { return categories_; }
   std::vector<std::string> names() const;
 

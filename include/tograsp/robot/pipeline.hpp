@@ -1,0 +1,43 @@
+#pragma once
+// The robot side on one view, as `tograsp grasp`, `tograsp serve` and the Python module run it:
+// the object found (a tag, a camera-frame box, or the largest cluster), segmented, scored and
+// its grasps selected (docs/robot.md).
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "tograsp/objects/category.hpp"
+#include "tograsp/robot/select.hpp"
+#include "tograsp/robot/tag.hpp"
+
+namespace tograsp::robot {
+
+struct GraspRequest {
+  std::string task, category;  // category empty: the only category that has the task
+  std::optional<Box> roi;      // the object's box in the camera frame (m): no tag
+  bool cluster = false;        // no tag, no box: the largest cluster above the table
+  std::string tag_family = "tag36h11";
+  double tag_size = 0.06;      // the tag's black square, m
+  std::optional<Box> tag_box;  // where the object stands in the tag frame (default: segment's)
+  CandidateOptions candidates;
+};
+
+struct GraspOutcome {
+  std::string category;
+  std::optional<TagDetection> tag;
+  Segmentation segmentation;
+  Selection selection;  // seconds: tag, segment, load models, then select_grasps' stages
+};
+
+// The scorer for a category (the models' loading, or a cache of them).
+using ScorerFor = std::function<Scorer(const std::string& category)>;
+
+// Every input is checked before `scorer_for` is called (the slowest step). Throws InputError
+// naming `where` for an unknown task or category, both a roi and cluster, no visible tag, and
+// as segment_object and select_grasps.
+GraspOutcome grasp_in_view(const View& view, const GraspRequest& request,
+                           const objects::CategoryRegistry& categories,
+                           const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
+                           const ScorerFor& scorer_for, const std::string& where);
+
+}  // namespace tograsp::robot
