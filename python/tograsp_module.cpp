@@ -516,11 +516,11 @@ PYBIND11_MODULE(tograsp, m) {
   py::class_<robot::Intrinsics>(m, "Intrinsics", "A pinhole camera (pixels; OpenCV's convention).")
       .def(py::init([](double fx, double fy, double cx, double cy, int width, int height,
                        double depth_scale) {
-             if (!(fx > 0 && fy > 0) || width < 1 || height < 1 || !(depth_scale > 0) ||
-                 !std::isfinite(cx) || !std::isfinite(cy))
+             if (!(fx > 0 && fy > 0) || width < 1 || height < 1 || width > 16384 ||
+                 height > 16384 || !(depth_scale > 0) || !std::isfinite(cx) || !std::isfinite(cy))
                throw core::InputError(
-                   "Intrinsics: expected positive fx, fy, width, height and depth_scale, "
-                   "finite cx, cy");
+                   "Intrinsics: expected positive fx, fy and depth_scale, width and height from 1 "
+                   "to 16384 pixels (as intrinsics files), finite cx, cy");
              robot::Intrinsics k;
              k.camera.fx = fx, k.camera.fy = fy, k.camera.cx = cx, k.camera.cy = cy;
              k.camera.width = width, k.camera.height = height, k.depth_scale = depth_scale;
@@ -624,6 +624,7 @@ PYBIND11_MODULE(tograsp, m) {
             self.categories().category_of_task(rq.task, rq.category, "task");
             rq.roi = box6(roi, "roi"), rq.tag_box = box6(tag_box, "tag_box");
             rq.cluster = cluster;
+            rq.roi_name = "roi=", rq.cluster_name = "cluster=True";
             if (tag) rq.tag_family = *tag;
             if (!(tag_size > 0)) throw core::InputError("tag_size: expected a positive size, m");
             auto& c = rq.candidates;

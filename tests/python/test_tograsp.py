@@ -172,6 +172,8 @@ def test_bad_arrays_are_refused_with_their_name(models, scene):
         models.grasp(points, colors=np.zeros((5, 3), np.uint8), task="pour", roi=roi)
     with pytest.raises(ValueError, match="normals: expected one normal per point"):
         models.grasp(points, np.zeros((5, 3), np.float32), task="pour", roi=roi)
+    with pytest.raises(ValueError, match="width and height from 1 to 16384"):
+        tograsp.Intrinsics(500, 500, 320, 240, 1_000_000, 1_000_000)
     with pytest.raises(ValueError, match="depth: expected a depth image"):
         models.grasp(depth=np.zeros((4, 4), np.int64), rgb=np.zeros((4, 4, 3), np.uint8),
                      intrinsics=tograsp.Intrinsics(1, 1, 0, 0, 4, 4), task="pour")

@@ -20,6 +20,8 @@ struct GraspRequest {
   double tag_size = 0.06;      // the tag's black square, m
   std::optional<Box> tag_box;  // where the object stands in the tag frame (default: segment's)
   CandidateOptions candidates;
+  // How the caller spells roi and cluster, for the messages ("--roi", "--cluster" in the CLI).
+  std::string roi_name = "--roi", cluster_name = "--cluster";
 };
 
 struct GraspOutcome {
