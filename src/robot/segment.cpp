@@ -10,13 +10,16 @@
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <spdlog/spdlog.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/core/progress.hpp"
 
 namespace tograsp::robot {
 
@@ -176,7 +179,10 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   s.counts.valid = static_cast<int>(pts.size());
   if (pts.empty()) throw InputError(where, "points", "a view with finite points");
 
+  std::vector<std::pair<std::string, double>> seconds;
+  core::LapTimer timer(seconds);
   const Surfaces surfaces = support_planes(pts, T_camera_tag, o.plane_threshold);
+  timer.lap("planes");
   if (surfaces.table) s.table = *surfaces.table, s.has_table = true;
   if (T_camera_tag) s.rest_height = std::max(0.0, o.tag_box.min.z());
   const geometry::Pose T_tag_camera =
@@ -213,18 +219,45 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   sor.setStddevMulThresh(o.outlier_std);
   pcl::Indices inlier_idx;
   sor.filter(inlier_idx);
+  timer.lap("outliers");
   s.counts.outliers = static_cast<int>(kept.size() - inlier_idx.size());
   PclCloud::Ptr clean(new PclCloud);
   pcl::copyPointCloud(*cloud, inlier_idx, *clean);
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  tree->setInputCloud(clean);
+  // The clusters of the points are those of their 4 mm voxels' centroids (a third of the
+  // tolerance, so that a voxel's points always join): on dense clouds a point has hundreds of
+  // neighbours within the tolerance, a centroid a few dozen, and clustering ran 10x longer.
+  // Radius searches unsorted: a cluster is a set.
+  pcl::VoxelGrid<pcl::PointXYZ> voxels;
+  const float leaf = static_cast<float>(o.cluster_tolerance / 3);
+  voxels.setLeafSize(leaf, leaf, leaf);
+  voxels.setSaveLeafLayout(true);
+  voxels.setInputCloud(clean);
+  PclCloud::Ptr centroids(new PclCloud);
+  voxels.filter(*centroids);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
+  tree->setInputCloud(centroids);
   pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
   ec.setClusterTolerance(o.cluster_tolerance);
   ec.setMinClusterSize(1);
   ec.setSearchMethod(tree);
-  ec.setInputCloud(clean);
-  std::vector<pcl::PointIndices> clusters;
-  ec.extract(clusters);  // sorted by size, largest first
+  ec.setInputCloud(centroids);
+  std::vector<pcl::PointIndices> voxel_clusters;
+  ec.extract(voxel_clusters);
+  std::vector<int> cluster_of_voxel(centroids->size(), -1);
+  for (std::size_t c = 0; c < voxel_clusters.size(); ++c)
+    for (const int v : voxel_clusters[c].indices)
+      cluster_of_voxel[static_cast<std::size_t>(v)] = static_cast<int>(c);
+  std::vector<pcl::PointIndices> clusters(voxel_clusters.size());
+  for (std::size_t i = 0; i < clean->size(); ++i) {
+    const int v = voxels.getCentroidIndex((*clean)[i]);
+    if (v >= 0)
+      clusters[cluster_of_voxel[static_cast<std::size_t>(v)]].indices.push_back(
+          static_cast<int>(i));
+  }
+  std::stable_sort(clusters.begin(), clusters.end(), [](const auto& x, const auto& y) {
+    return x.indices.size() > y.indices.size();
+  });
+  timer.lap("clusters");
   if (clusters.empty() || static_cast<int>(clusters[0].indices.size()) < o.min_points)
     throw InputError(where, "object points",
                      fmt::format("a cluster of at least {} points in {}", o.min_points, box_name));
@@ -251,6 +284,7 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   ne.setViewPoint(0, 0, 0);  // the camera: normals face it
   pcl::PointCloud<pcl::Normal> normals;
   ne.compute(normals);
+  timer.lap("normals");
   for (std::size_t i = 0; i < normals.size(); ++i) {
     Vector3d n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
     if (!view.normals.empty()) {  // the cloud's own normals, where it has them, towards the camera
@@ -299,6 +333,10 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
     s.T_camera_object.linear() << x, z.cross(x), z;
     s.T_camera_object.translation() = mean;
   }
+  timer.lap("frame");
+  std::string split;
+  for (const auto& [stage, t] : seconds) split += fmt::format(" {} {:.3f}", stage, t);
+  spdlog::debug("{}: segmentation s:{}", where, split);
   return s;
 }
 
