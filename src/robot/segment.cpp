@@ -15,7 +15,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
+#include <unordered_map>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/parallel.hpp"
@@ -226,14 +228,29 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   // The clusters of the points are those of their 4 mm voxels' centroids (a third of the
   // tolerance, so that a voxel's points always join): on dense clouds a point has hundreds of
   // neighbours within the tolerance, a centroid a few dozen, and clustering ran 10x longer.
-  // Radius searches unsorted: a cluster is a set.
-  pcl::VoxelGrid<pcl::PointXYZ> voxels;
-  const float leaf = static_cast<float>(o.cluster_tolerance / 3);
-  voxels.setLeafSize(leaf, leaf, leaf);
-  voxels.setSaveLeafLayout(true);
-  voxels.setInputCloud(clean);
+  // Radius searches unsorted: a cluster is a set. The voxels are hashed here: PCL's VoxelGrid
+  // keeps a leaf layout as large as the view's bounding box in voxels (a gigabyte for a room).
+  const double leaf = o.cluster_tolerance / 3;
+  std::unordered_map<std::int64_t, int> voxel_at;
+  std::vector<int> voxel_of(clean->size());
+  std::vector<Vector3d> sums;
+  std::vector<int> sizes;
+  for (std::size_t i = 0; i < clean->size(); ++i) {
+    const Eigen::Vector3f& p = (*clean)[i].getVector3fMap();
+    std::int64_t key = 0;
+    for (int a = 0; a < 3; ++a)  // 21 bits an axis: +-4 km at 4 mm
+      key = (key << 21) | (static_cast<std::int64_t>(std::floor(p[a] / leaf)) & 0x1FFFFF);
+    const auto [it, fresh] = voxel_at.emplace(key, static_cast<int>(sums.size()));
+    if (fresh) sums.emplace_back(Vector3d::Zero()), sizes.push_back(0);
+    voxel_of[i] = it->second;
+    sums[static_cast<std::size_t>(it->second)] += p.cast<double>();
+    ++sizes[static_cast<std::size_t>(it->second)];
+  }
   PclCloud::Ptr centroids(new PclCloud);
-  voxels.filter(*centroids);
+  for (std::size_t v = 0; v < sums.size(); ++v) {
+    const Eigen::Vector3f c = (sums[v] / sizes[v]).cast<float>();
+    centroids->push_back(pcl::PointXYZ(c.x(), c.y(), c.z()));
+  }
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>(false));
   tree->setInputCloud(centroids);
   pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
@@ -248,12 +265,9 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
     for (const int v : voxel_clusters[c].indices)
       cluster_of_voxel[static_cast<std::size_t>(v)] = static_cast<int>(c);
   std::vector<pcl::PointIndices> clusters(voxel_clusters.size());
-  for (std::size_t i = 0; i < clean->size(); ++i) {
-    const int v = voxels.getCentroidIndex((*clean)[i]);
-    if (v >= 0)
-      clusters[cluster_of_voxel[static_cast<std::size_t>(v)]].indices.push_back(
-          static_cast<int>(i));
-  }
+  for (std::size_t i = 0; i < clean->size(); ++i)
+    clusters[static_cast<std::size_t>(cluster_of_voxel[static_cast<std::size_t>(voxel_of[i])])]
+        .indices.push_back(static_cast<int>(i));
   std::stable_sort(clusters.begin(), clusters.end(), [](const auto& x, const auto& y) {
     return x.indices.size() > y.indices.size();
   });
