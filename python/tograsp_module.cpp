@@ -231,15 +231,7 @@ class Models {
     r.category = out.category, r.task = rq.task;
     r.fallback = out.selection.fallback;
     r.seconds = out.selection.seconds;
-    const auto& c = out.selection.counts;
-    r.counts = {{"candidates", c.candidates},
-                {"unstable", c.unstable},
-                {"unsuitable", c.unsuitable},
-                {"collision", c.collision},
-                {"outside_cone", c.outside_cone},
-                {"outside_workspace", c.outside_workspace},
-                {"no_ik", c.no_ik},
-                {"valid", c.valid}};
+    r.counts = out.selection.counts.named();
     r.T_input_camera = view.T_input_camera.matrix();
     r.T_camera_object = out.segmentation.T_camera_object.matrix();
     r.object_points = static_cast<int>(out.segmentation.points.size());

@@ -259,14 +259,7 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
     j["tag"] = {{"id", run.tag->id},
                 {"T_camera_tag", geometry::pose_to_json(run.tag->T_camera_tag)}};
   const auto& c = s.counts;
-  j["counts"] = {{"candidates", c.candidates},
-                 {"unstable", c.unstable},
-                 {"unsuitable", c.unsuitable},
-                 {"collision", c.collision},
-                 {"outside_cone", c.outside_cone},
-                 {"outside_workspace", c.outside_workspace},
-                 {"no_ik", c.no_ik},
-                 {"valid", c.valid}};
+  for (const auto& [name, n] : c.named()) j["counts"][name] = n;
   for (const auto& [stage, sec] : s.seconds) j["seconds"][stage] = sec;
   j["grasps"] = nlohmann::json::array();
   std::string md = fmt::format(

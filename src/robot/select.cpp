@@ -325,6 +325,17 @@ void add_table_offsets(const Segmentation& seg, const grasp::Gripper& gripper,
 
 }  // namespace
 
+std::vector<std::pair<std::string, int>> Selection::Counts::named() const {
+  return {{"candidates", candidates},
+          {"unstable", unstable},
+          {"unsuitable", unsuitable},
+          {"collision", collision},
+          {"outside_cone", outside_cone},
+          {"outside_workspace", outside_workspace},
+          {"no_ik", no_ik},
+          {"valid", valid}};
+}
+
 Selection select_grasps(const View& view, const Segmentation& seg, const Scorer& scorer,
                         const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
                         const CandidateOptions& opt) {

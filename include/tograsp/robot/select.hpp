@@ -132,6 +132,8 @@ struct Selection {
   struct Counts {
     int candidates = 0, unstable = 0, unsuitable = 0, collision = 0, outside_cone = 0,
         outside_workspace = 0, no_ik = 0, valid = 0;
+    // Each count with its name (grasps.json's), in this order.
+    std::vector<std::pair<std::string, int>> named() const;
   } counts;
   std::vector<std::pair<std::string, double>> seconds;  // per stage
 };
