@@ -53,11 +53,18 @@ const std::array<std::string, kKeypoints>& keypoint_names() {
 }
 
 const std::array<std::string, kLinks>& link_names() {
-  static const std::array<std::string, kLinks> n = {
-      "palm",           "thumb_metacarpal", "thumb_proximal", "thumb_distal",
-      "index_proximal", "index_middle",     "index_distal",   "middle_proximal",
-      "middle_middle",  "middle_distal",    "ring_proximal",  "ring_middle",
-      "ring_distal",    "pinky_proximal",   "pinky_middle",   "pinky_distal"};
+  // Filled from literals: GCC's -fsanitize=thread build warned (-Wmaybe-uninitialized) on the
+  // unwinding path of a braced array of 16 strings.
+  static const std::array<std::string, kLinks> n = [] {
+    constexpr std::array<const char*, kLinks> names = {
+        "palm",           "thumb_metacarpal", "thumb_proximal", "thumb_distal",
+        "index_proximal", "index_middle",     "index_distal",   "middle_proximal",
+        "middle_middle",  "middle_distal",    "ring_proximal",  "ring_middle",
+        "ring_distal",    "pinky_proximal",   "pinky_middle",   "pinky_distal"};
+    std::array<std::string, kLinks> a;
+    for (int i = 0; i < kLinks; ++i) a[i] = names[i];
+    return a;
+  }();
   return n;
 }
 
