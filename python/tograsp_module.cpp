@@ -28,6 +28,7 @@
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/hands/detect.hpp"
+#include "tograsp/mine/mining.hpp"
 #include "tograsp/nets/hops_predict.hpp"
 #include "tograsp/nets/runtime.hpp"
 #include "tograsp/nets/tog.hpp"
@@ -275,6 +276,25 @@ class Models {
     return *hops_;
   }
 
+  // A miner per set of options, the models loaded once each.
+  mine::ImageMiner& miner(const std::string& hand, double fov, double min_probability,
+                          double max_offset, const std::optional<fs::path>& library) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const fs::path lib = existing(library ? *library : dir_ / "library", "an object library");
+    const std::string key =
+        fmt::format("{}\n{}\n{}\n{}\n{}", hand, fov, min_probability, max_offset, lib.string());
+    auto& m = miners_[key];
+    if (!m) {
+      mine::MineOptions o;
+      mine::use_models(o, dir_, hand);
+      o.library = lib, o.fov_deg = fov;
+      o.min_probability = min_probability, o.max_offset = max_offset;
+      existing(o.hops_model, "HOPS");
+      m = std::make_unique<mine::ImageMiner>(o, categories_);
+    }
+    return *m;
+  }
+
   const hands::Detector& detector(bool full, int max_hands) {
     std::lock_guard<std::mutex> lock(mutex_);
     auto& d = detectors_[{full, max_hands}];
@@ -297,6 +317,7 @@ class Models {
   std::unique_ptr<nets::HopsPredictor> hops_;
   fs::path hops_library_;
   std::map<std::pair<bool, int>, std::unique_ptr<hands::Detector>> detectors_;
+  std::map<std::string, std::unique_ptr<mine::ImageMiner>> miners_;
 };
 
 // The models `tograsp.hands.detect` uses without a Models: the shipped ones, loaded once.
@@ -739,7 +760,36 @@ the input's frame. ValueError for bad input, FileNotFoundError for missing files
           "HOPS on one photo (`tograsp hops predict`): `image` (H, W, 3) uint8 RGB, the hand's "
           "box (x, y, w, h pixels), the object's mask (H, W), the horizontal field of view in "
           "degrees. Returns the hand (4x4 pose in the camera frame, 21 joint angles in radians), "
-          "the object's pose and the library mesh retrieved (`library`: default models/library).");
+          "the object's pose and the library mesh retrieved (`library`: default models/library).")
+      .def(
+          "mine",
+          [](Models& self, const py::list& images, const std::vector<std::string>& tasks,
+             const std::string& hand, double fov, double min_probability, double max_offset,
+             const std::optional<fs::path>& library) {
+            if (!(fov >= 5 && fov <= 150)) throw core::InputError("fov: expected 5 to 150 degrees");
+            std::vector<cv::Mat> bgr;
+            for (std::size_t i = 0; i < images.size(); ++i)
+              bgr.push_back(image_bgr(images[i], fmt::format("images[{}]", i)));
+            std::vector<nlohmann::json> records;
+            {
+              py::gil_scoped_release nogil;
+              records =
+                  self.miner(hand, fov, min_probability, max_offset, library).mine(bgr, tasks);
+            }
+            const py::object loads = py::module_::import("json").attr("loads");
+            py::list out;
+            for (const auto& r : records) out.append(loads(r.dump()));
+            return out;
+          },
+          py::arg("images"), py::arg("tasks"), py::arg("hand") = "hops", py::arg("fov") = 50.0,
+          py::arg("min_probability") = 0.05, py::arg("max_offset") = 0.05,
+          py::arg("library") = py::none(),
+          "Task-oriented human grasps mined from images in memory (`tograsp mine`, "
+          "docs/mining.md): `images` a list of (H, W, 3) uint8 RGB arrays, `tasks` one per image; "
+          "`hand` 'hops' (the segmentation and HOPS) or 'mediapipe' (real photos). One dict per "
+          "image, as `mine` records them: 'status' 'mined' with 'grasp' (g = point, normal, "
+          "roll, offset in the retrieved mesh's frame), 'category', 'mesh_id', 'part', poses; "
+          "or 'rejected' with 'rejection' and 'reason'.");
 
   auto hands_m = m.def_submodule("hands", "Real-image hand detection (MediaPipe Hands).");
   py::class_<hands::Hand>(hands_m, "Hand", "A hand found in an image.")

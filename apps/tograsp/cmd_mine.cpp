@@ -21,18 +21,7 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
   const Shard shard = parse_shard(a.shard);
   o.shard_index = shard.index, o.shard_count = shard.count;
   const fs::path models(a.models);
-  o.hops_model = models / "hops";
-  o.preprocessor = !a.preprocess.empty()                    ? fs::path(a.preprocess)
-                   : fs::exists(models / "preprocess.yaml") ? models / "preprocess.yaml"
-                                                            : models / "seg";
-  if (a.hand == "mediapipe") {
-    if (!a.preprocess.empty())
-      throw InputError("mine", "--preprocess",
-                       "no pre-processor with --hand mediapipe (it has its own)");
-    o.mediapipe = models / "mediapipe";
-  } else if (a.hand != "hops") {
-    throw InputError("mine", "--hand " + a.hand, "hops or mediapipe");
-  }
+  mine::use_models(o, models, a.hand, a.preprocess);
   o.library = a.lib.empty() ? models / "library" : fs::path(a.lib);
   if (!fs::is_directory(o.library))
     throw InputError(o.library.string(), "--lib",

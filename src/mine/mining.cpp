@@ -84,7 +84,9 @@ class Miner {
   }
 
   // The records of one chunk, one per image, in order.
-  std::vector<json> run(const std::vector<dataset::ActivityImage>& images) {
+  // `pixels`: the images themselves, instead of reading them (one per image).
+  std::vector<json> run(const std::vector<dataset::ActivityImage>& images,
+                        const std::vector<cv::Mat>* pixels = nullptr) {
     const auto& opt = predictor_.options();
     std::vector<json> records;
     dataset::Batch batch;
@@ -96,7 +98,8 @@ class Miner {
     std::vector<cv::Mat> originals(images.size());  // kept for overlays
     std::vector<Detection> detections(images.size());
     for (const auto& a : images) {
-      json r = {{"image", a.image.lexically_relative(o_.images).generic_string()},
+      json r = {{"image", pixels ? a.image.generic_string()
+                                 : a.image.lexically_relative(o_.images).generic_string()},
                 {"line", a.line},
                 {"task", a.task},
                 {"grasp_type", a.grasp_type}};
@@ -106,7 +109,7 @@ class Miner {
       Clock clock(seconds_[0]);
       cv::Mat image;
       try {
-        image = core::read_image(a.image, cv::IMREAD_COLOR);
+        image = pixels ? (*pixels)[at] : core::read_image(a.image, cv::IMREAD_COLOR);
       } catch (const InputError& e) {
         reject(rec, "unreadable", e.what());
         continue;
@@ -568,6 +571,53 @@ std::vector<double> end_agreement(const std::vector<Eigen::Vector3d>& surface, i
     out.push_back(n >= 10 ? sum / n : std::numeric_limits<double>::quiet_NaN());
   }
   return out;
+}
+
+void use_models(MineOptions& o, const fs::path& models, const std::string& hand,
+                const fs::path& preprocess) {
+  o.hops_model = models / "hops";
+  o.preprocessor = !preprocess.empty()                      ? preprocess
+                   : fs::exists(models / "preprocess.yaml") ? models / "preprocess.yaml"
+                                                            : models / "seg";
+  if (hand == "mediapipe") {
+    if (!preprocess.empty())
+      throw InputError("mine", "--preprocess",
+                       "no pre-processor with --hand mediapipe (it has its own)");
+    o.mediapipe = models / "mediapipe";
+  } else if (hand != "hops") {
+    throw InputError("mine", "--hand " + hand, "hops or mediapipe");
+  }
+}
+
+struct ImageMiner::Impl {
+  MineOptions options;
+  objects::CategoryRegistry categories;
+  Miner miner{options, categories};
+};
+
+ImageMiner::ImageMiner(const MineOptions& o, const objects::CategoryRegistry& reg)
+    : impl_(new Impl{o, reg}) {
+  impl_->options.overlay_every = 0;
+}
+ImageMiner::~ImageMiner() = default;
+
+std::vector<json> ImageMiner::mine(const std::vector<cv::Mat>& images,
+                                   const std::vector<std::string>& tasks,
+                                   const std::vector<std::string>& names) {
+  if (tasks.size() != images.size() || (!names.empty() && names.size() != images.size()))
+    throw InputError("mine", "tasks",
+                     fmt::format("one task (and name) per image, {} of them", images.size()));
+  std::vector<dataset::ActivityImage> listed(images.size());
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    bool known = false;
+    for (const auto& c : impl_->categories.all())
+      known = known || std::count(c.tasks.begin(), c.tasks.end(), tasks[i]);
+    if (!known) throw InputError("mine", "task " + tasks[i], "a task of some category");
+    listed[i].image = names.empty() ? fmt::format("image {}", i) : names[i];
+    listed[i].task = tasks[i];
+    listed[i].line = static_cast<int>(i) + 1;
+  }
+  return impl_->miner.run(listed, &images);
 }
 
 MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {

@@ -297,3 +297,34 @@ def test_hops_on_a_photo(models, library):
         models.hops(image, [40, 13, 130, 100], mask, "cup", library=library)
     with pytest.raises(FileNotFoundError):
         models.hops(image, [40, 13, 130, 100], mask, "bottle", library=library / "none")
+
+
+@pytest.mark.skipif(not (DATA / "photos-ho3d").is_dir() or not (MODELS / "mediapipe").is_dir(),
+                    reason="needs ../shared/data/photos-ho3d and the MediaPipe models")
+def test_mine_equals_the_cli(models, library, tmp_path):
+    names = ["train_ABF10_0878.png", "evaluation_SM1_0623.png", "train_SMu1_1585.png"]
+    (tmp_path / "labels.txt").write_text("".join(f"{n} 0 pour\n" for n in names))
+    cli("mine", "--images", DATA / "photos-ho3d", "--labels", tmp_path / "labels.txt",
+        "--hand", "mediapipe", "--fov", 60, "--lib", library, "--out", tmp_path / "mined")
+    ref = {}
+    for f in (tmp_path / "mined").glob("**/*.jsonl"):
+        for line in f.read_text().splitlines():
+            r = json.loads(line)
+            ref[Path(r["image"]).name] = r
+    images = [tograsp.read_image(DATA / "photos-ho3d" / n) for n in names]
+    got = models.mine(images, ["pour"] * 3, hand="mediapipe", fov=60, library=library)
+    assert len(got) == 3 and len(ref) == 3
+    assert any(r["status"] == "mined" for r in got)
+    for n, r in zip(names, got):
+        assert r["status"] == ref[n]["status"], n
+        assert r.get("rejection") == ref[n].get("rejection"), n
+        if r["status"] == "mined":
+            assert r["mesh_id"] == ref[n]["mesh_id"]
+            for k in ("point", "normal"):
+                assert np.allclose(r["grasp"][k], ref[n]["grasp"][k], atol=1e-6), n
+    with pytest.raises(ValueError, match="task fly: expected a task of some category"):
+        models.mine(images[:1], ["fly"], hand="mediapipe", library=library)
+    with pytest.raises(ValueError, match="one task"):
+        models.mine(images, ["pour"], hand="mediapipe", library=library)
+    with pytest.raises(ValueError, match=r"images\[0\]: expected a uint8 RGB image"):
+        models.mine([images[0][..., 0]], ["pour"], library=library)

@@ -6,6 +6,7 @@
 // Every image ends as a mined grasp or a rejection with its reason (docs/mining.md).
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <set>
@@ -57,6 +58,35 @@ struct MineStats {
   int images = 0, chunks = 0, chunks_written = 0, chunks_skipped = 0;
   int mined = 0, rejected = 0;  // over the whole set, once complete
   bool complete = false;        // every chunk is there and the outputs are written
+};
+
+// The models of a models folder (`--models`): <models>/hops, `preprocess` if given, else
+// <models>/preprocess.yaml or <models>/seg, and with `hand` "mediapipe" <models>/mediapipe.
+// Throws InputError for another hand than "hops" or "mediapipe", or a pre-processor with it.
+void use_models(MineOptions& options, const std::filesystem::path& models, const std::string& hand,
+                const std::filesystem::path& preprocess = {});
+
+// Mining images held in memory (the Python module's Models.mine): the models loaded once, each
+// call a batch through HOPS. Uses the options' models, library, fov_deg, thresholds and ends
+// (not images, labels, out, overlays, chunks or shards). One record per image, as a run's
+// chunks hold them (docs/formats.md): "status" "mined" with "grasp", "part", "category",
+// "mesh_id", poses; or "rejected" with "rejection" and "reason".
+class ImageMiner {
+ public:
+  // Throws InputError as mine does for missing or mismatched models.
+  ImageMiner(const MineOptions& options, const objects::CategoryRegistry& categories);
+  ~ImageMiner();
+  ImageMiner(const ImageMiner&) = delete;
+  ImageMiner& operator=(const ImageMiner&) = delete;
+  // `images` BGR 8-bit, `tasks` one per image, `names` (optional) the records' "image".
+  // Throws InputError when the counts differ or a task is no category's.
+  std::vector<nlohmann::json> mine(const std::vector<cv::Mat>& images,
+                                   const std::vector<std::string>& tasks,
+                                   const std::vector<std::string>& names = {});
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // Runs the chunks of this shard, then, when every chunk of the set is present (from any
