@@ -473,6 +473,30 @@ PYBIND11_MODULE(tograsp, m) {
       "An image file as an array (sizes checked before decoding): 'rgb' (H, W, 3) uint8, 'gray' "
       "(H, W) uint8, or 'depth' (H, W) uint16 or float32 as stored.");
 
+  m.def(
+      "import_mesh",
+      [](const fs::path& file, const std::string& category, double scale, bool repair, bool force,
+         bool flip) {
+        const auto reg = objects::CategoryRegistry::builtin();
+        const auto& c = reg.get(category, "category");
+        geometry::MeshLoadOptions o;
+        o.scale = scale, o.repair = repair;
+        existing(file, "a mesh file");
+        objects::Imported im;
+        {
+          py::gil_scoped_release nogil;
+          im = objects::import_mesh(file, c, o, force, flip);
+        }
+        return py::make_tuple(im.mesh, Eigen::Matrix4d(im.T_canonical_file.matrix()),
+                              im.end_contrast);
+      },
+      py::arg("path"), py::arg("category"), py::arg("scale") = 1.0, py::arg("repair") = false,
+      py::arg("force") = false, py::arg("flip") = false,
+      "A mesh file brought into the category's canonical frame (`tograsp objects import`, "
+      "docs/objects.md): (mesh, T_canonical_file 4x4, end_contrast). ValueError when its size "
+      "does not fit the category (naming the scale it needs) or, unless force, its shape does "
+      "not (a fork as a spoon); `flip` turns it end for end.");
+
   py::class_<geometry::VoxelGrid>(m, "VoxelGrid", "A binary occupancy grid (n^3), the paper's M_V.")
       .def_property_readonly("n", &geometry::VoxelGrid::n)
       .def_property_readonly(

@@ -328,3 +328,19 @@ def test_mine_equals_the_cli(models, library, tmp_path):
         models.mine(images, ["pour"], hand="mediapipe", library=library)
     with pytest.raises(ValueError, match=r"images\[0\]: expected a uint8 RGB image"):
         models.mine([images[0][..., 0]], ["pour"], library=library)
+
+
+@pytest.mark.skipif(not (DATA / "ycb").is_dir(), reason="needs ../shared/data/ycb")
+def test_import_mesh_equals_the_cli(tmp_path):
+    obj = DATA / "ycb" / "knife" / "textured.obj"
+    mesh, T, contrast = tograsp.import_mesh(obj, "knife")
+    cli("objects", "import", "--category", "knife", "--in", obj, "--out", tmp_path / "lib")
+    (ref_file,) = (tmp_path / "lib" / "knife").glob("*/mesh.ply")
+    ref = tograsp.load_mesh(ref_file)
+    assert len(mesh.faces) == len(ref.faces)
+    extent = mesh.vertices.max(axis=0) - mesh.vertices.min(axis=0)
+    assert np.allclose(extent, ref.vertices.max(axis=0) - ref.vertices.min(axis=0), atol=1e-6)
+    assert extent[0] == extent.max()  # a knife's length along x
+    assert T.shape == (4, 4) and contrast > 1
+    with pytest.raises(ValueError, match="shape"):  # a fork is no spoon
+        tograsp.import_mesh(DATA / "ycb" / "fork" / "textured.obj", "spoon")
