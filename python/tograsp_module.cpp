@@ -333,14 +333,17 @@ py::dict pose_dict(const geometry::Pose& T, const hand::Beta& beta) {
   return d;
 }
 
-// A view of a C++ object's vector of fixed-size rows as a NumPy array, no copy: `owner` keeps
-// the object alive while the array lives.
-template <class T, class V>
-py::array rows_view(V& rows, int cols, const py::handle& owner) {
-  return py::array_t<T>(
-      {static_cast<py::ssize_t>(rows.size()), static_cast<py::ssize_t>(cols)},
-      {static_cast<py::ssize_t>(sizeof(rows[0])), static_cast<py::ssize_t>(sizeof(T))},
-      reinterpret_cast<T*>(rows.data()), owner);
+// A mesh's vector of fixed-size rows (vertices, faces) as an (N, 3) NumPy array, no copy: the
+// array keeps the mesh alive.
+template <class T, class Rows>
+auto rows_property(Rows geometry::Mesh::*rows) {
+  return [rows](const py::object& self) {
+    auto& v = self.cast<geometry::Mesh&>().*rows;
+    return py::array_t<T>(
+        {static_cast<py::ssize_t>(v.size()), py::ssize_t{3}},
+        {static_cast<py::ssize_t>(sizeof(v[0])), static_cast<py::ssize_t>(sizeof(T))},
+        reinterpret_cast<T*>(v.data()), self);
+  };
 }
 
 }  // namespace
@@ -406,20 +409,10 @@ PYBIND11_MODULE(tograsp, m) {
            py::arg("vertices"), py::arg("faces"),
            "From vertices (N, 3) in metres and faces (M, 3) of vertex indices; ValueError "
            "for non-finite vertices, indices out of range or zero-area faces.")
-      .def_property_readonly(
-          "vertices",
-          [](py::object self) {
-            auto& mesh = self.cast<geometry::Mesh&>();
-            return rows_view<double>(mesh.vertices, 3, self);
-          },
-          "(N, 3) float64 view of the vertices, metres (no copy)")
-      .def_property_readonly(
-          "faces",
-          [](py::object self) {
-            auto& mesh = self.cast<geometry::Mesh&>();
-            return rows_view<int>(mesh.faces, 3, self);
-          },
-          "(M, 3) int32 view of the faces (no copy)")
+      .def_property_readonly("vertices", rows_property<double>(&geometry::Mesh::vertices),
+                             "(N, 3) float64 view of the vertices, metres (no copy)")
+      .def_property_readonly("faces", rows_property<int>(&geometry::Mesh::faces),
+                             "(M, 3) int32 view of the faces (no copy)")
       .def_property_readonly(
           "face_parts",
           [](const geometry::Mesh& mesh) {
@@ -658,10 +651,9 @@ PYBIND11_MODULE(tograsp, m) {
              std::uint64_t seed) {
             robot::GraspRequest rq;
             rq.task = task, rq.category = category.value_or("");
-            self.categories().category_of_task(rq.task, rq.category, "task");
             rq.roi = box6(roi, "roi"), rq.tag_box = box6(tag_box, "tag_box");
             rq.cluster = cluster;
-            rq.roi_name = "roi=", rq.cluster_name = "cluster=True";
+            rq.names = {"task", "roi=", "cluster=True"};
             if (tag) rq.tag_family = *tag;
             if (!(tag_size > 0)) throw core::InputError("tag_size: expected a positive size, m");
             auto& c = rq.candidates;

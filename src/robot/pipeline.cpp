@@ -18,16 +18,16 @@ GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
   GraspOutcome out;
   std::vector<std::pair<std::string, double>> seconds;
   core::LapTimer timer(seconds);
-  out.category = categories.category_of_task(rq.task, rq.category);
+  out.category = categories.category_of_task(rq.task, rq.category, rq.names.task);
   if (rq.roi && rq.cluster)
-    throw InputError(where, rq.roi_name + ", " + rq.cluster_name, "one of them");
+    throw InputError(where, rq.names.roi + ", " + rq.names.cluster, "one of them");
   std::optional<geometry::Pose> tag_pose;
   if (!rq.roi && !rq.cluster) {
     auto tags = detect_tags(view.rgb, view.camera, rq.tag_family, rq.tag_size);
     if (tags.empty())
       throw InputError(where, "tag",
                        fmt::format("a visible {} tag (or {} BOX, or {})", rq.tag_family,
-                                   rq.roi_name, rq.cluster_name));
+                                   rq.names.roi, rq.names.cluster));
     refine_tag_pose(tags[0], view);
     out.tag = tags[0];
     tag_pose = tags[0].T_camera_tag;

@@ -290,25 +290,35 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
     s.touches_border =
         s.touches_border || p % w == 0 || p % w == w - 1 || p / w == 0 || p / w == h - 1;
 
-  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(core::default_threads());
-  ne.setInputCloud(object);
-  ne.setSearchMethod(
-      pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
-  ne.setKSearch(o.normal_neighbours);
-  ne.setViewPoint(0, 0, 0);  // the camera: normals face it
-  pcl::PointCloud<pcl::Normal> normals;
-  ne.compute(normals);
-  timer.lap("normals");
-  for (std::size_t i = 0; i < normals.size(); ++i) {
-    Vector3d n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
-    if (!view.normals.empty()) {  // the cloud's own normals, where it has them, towards the camera
-      const auto& g = view.normals.at<cv::Vec3f>(s.pixels[i]);
-      const Vector3d m(g[0], g[1], g[2]);
-      if (m.allFinite() && m.norm() > 0.5) n = m.dot(s.points[i]) > 0 ? Vector3d(-m) : m;
-    }
-    if (!n.allFinite() || n.norm() < 0.5) n = -s.points[i].normalized();
-    s.normals.push_back(n.normalized());
+  // The cloud's own normals where it has them (turned towards the camera); estimated for the
+  // rest, and only when there is a rest.
+  s.normals.assign(s.points.size(), Vector3d::Constant(std::nan("")));
+  bool estimate = view.normals.empty();
+  for (std::size_t i = 0; i < s.points.size() && !view.normals.empty(); ++i) {
+    const auto& g = view.normals.at<cv::Vec3f>(s.pixels[i]);
+    const Vector3d m(g[0], g[1], g[2]);
+    if (m.allFinite() && m.norm() > 0.5)
+      s.normals[i] = (m.dot(s.points[i]) > 0 ? -m : m).normalized();
+    else
+      estimate = true;
   }
+  if (estimate) {
+    pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> ne(core::default_threads());
+    ne.setInputCloud(object);
+    ne.setSearchMethod(
+        pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    ne.setKSearch(o.normal_neighbours);
+    ne.setViewPoint(0, 0, 0);  // the camera: normals face it
+    pcl::PointCloud<pcl::Normal> normals;
+    ne.compute(normals);
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+      if (s.normals[i].allFinite()) continue;
+      const Vector3d n(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
+      s.normals[i] =
+          n.allFinite() && n.norm() >= 0.5 ? n.normalized() : Vector3d(-s.points[i].normalized());
+    }
+  }
+  timer.lap("normals");
 
   // The principal axis of the points in the table plane (z = the tag's face or the table).
   Vector3d mean = Vector3d::Zero();

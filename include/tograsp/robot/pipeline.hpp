@@ -20,8 +20,10 @@ struct GraspRequest {
   double tag_size = 0.06;      // the tag's black square, m
   std::optional<Box> tag_box;  // where the object stands in the tag frame (default: segment's)
   CandidateOptions candidates;
-  // How the caller spells roi and cluster, for the messages ("--roi", "--cluster" in the CLI).
-  std::string roi_name = "--roi", cluster_name = "--cluster";
+  // How the caller spells task, roi and cluster, for the messages (the CLI's options here).
+  struct Names {
+    std::string task = "--task", roi = "--roi", cluster = "--cluster";
+  } names;
 };
 
 struct GraspOutcome {
