@@ -346,6 +346,15 @@ auto rows_property(Rows geometry::Mesh::*rows) {
   };
 }
 
+// A hand's 21 points (landmarks, world) as a (21, 3) array.
+auto points21(std::array<Eigen::Vector3d, 21> hands::Hand::*points) {
+  return [points](const hands::Hand& h) {
+    Eigen::Matrix<double, 21, 3, Eigen::RowMajor> a;
+    for (int i = 0; i < 21; ++i) a.row(i) = (h.*points)[i];
+    return a;
+  };
+}
+
 }  // namespace
 
 PYBIND11_MODULE(tograsp, m) {
@@ -809,22 +818,10 @@ the input's frame. ValueError for bad input, FileNotFoundError for missing files
 
   auto hands_m = m.def_submodule("hands", "Real-image hand detection (MediaPipe Hands).");
   py::class_<hands::Hand>(hands_m, "Hand", "A hand found in an image.")
-      .def_property_readonly(
-          "landmarks",
-          [](const hands::Hand& h) {
-            Eigen::Matrix<double, 21, 3, Eigen::RowMajor> a;
-            for (int i = 0; i < 21; ++i) a.row(i) = h.landmarks[i];
-            return a;
-          },
-          "(21, 3): x, y in pixels, z relative depth (MediaPipe's order)")
-      .def_property_readonly(
-          "world",
-          [](const hands::Hand& h) {
-            Eigen::Matrix<double, 21, 3, Eigen::RowMajor> a;
-            for (int i = 0; i < 21; ++i) a.row(i) = h.world[i];
-            return a;
-          },
-          "(21, 3) metres about the hand's centre")
+      .def_property_readonly("landmarks", points21(&hands::Hand::landmarks),
+                             "(21, 3): x, y in pixels, z relative depth (MediaPipe's order)")
+      .def_property_readonly("world", points21(&hands::Hand::world),
+                             "(21, 3) metres about the hand's centre")
       .def_readonly("right", &hands::Hand::right, "the person's right hand")
       .def_readonly("handedness", &hands::Hand::handedness)
       .def_readonly("presence", &hands::Hand::presence)
