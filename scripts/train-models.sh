@@ -31,6 +31,7 @@ SEG_HANDOVER=${TOGRASP_SEG_HANDOVER:-2}     # handover grasps per train object i
 STABILITY=${TOGRASP_STABILITY:-500}         # MuJoCo-labelled candidates per object
 STABILITY_WIDE=${TOGRASP_STABILITY_WIDE:-100}  # the same for the wide gripper, on half the objects
 TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
+TOGS_WIDE_EPOCHS=${TOGRASP_TOGS_WIDE_EPOCHS:-20}
 TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
 SEED=${TOGRASP_SEED:-1}
 
@@ -154,7 +155,7 @@ stage_stability_wide() {
 }
 stage_togs_wide() {
   "$T" "${g[@]}" togs train --lib "$lib" --gripper "$wide" --out "$out/models/togs-robotiq-2f-140" \
-    --epochs 20 $(resume_if "$out/models/togs-robotiq-2f-140/tog.pt")
+    --epochs "$TOGS_WIDE_EPOCHS" $(resume_if "$out/models/togs-robotiq-2f-140/tog.pt")
 }
 stage_togt_mined() {
   "$T" "${g[@]}" togt train --lib "$lib" --mined "$out/mined" --out "$out/models/togt" \

@@ -1,6 +1,8 @@
 #include "tograsp/core/rng.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace tograsp::core {
 namespace {
@@ -56,6 +58,9 @@ double Rng::uniform(double lo, double hi) {
 }
 
 int Rng::uniform_int(int lo, int hi) {
+  if (hi < lo)  // an empty range is the caller's bug: refuse it rather than divide by zero
+    throw std::invalid_argument("Rng::uniform_int: empty range [" + std::to_string(lo) + ", " +
+                                std::to_string(hi) + "]");
   const auto span = static_cast<std::uint64_t>(static_cast<std::int64_t>(hi) - lo + 1);
   return static_cast<int>(lo + static_cast<std::int64_t>(next_u64() % span));
 }

@@ -68,9 +68,11 @@ TaskGrasps planned_task_grasps(const objects::Library& lib, const fs::path& dir,
     for (const auto& task : cat.tasks) {
       const fs::path f = dir / task / e.category / (e.id + ".jsonl");
       if (!fs::exists(f)) continue;
+      const auto planned = grasp::read_grasps(f, cat);
+      if (planned.empty()) continue;  // the planner found none for this object and task
       if (!mesh) mesh = lib.load(e).mesh;
       auto& list = out[e.category + "/" + e.id][task];
-      for (const auto& h : grasp::read_grasps(f, cat))
+      for (const auto& h : planned)
         list.push_back(grasp::surface_grasp(hand, *mesh, h.T_object_hand));
     }
   }

@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Killed and resumed equals one run: grasps plan and stability label (per-object outputs, byte
-# for byte; timings and summaries aside), and a trainer (togs train: the weights and the loss
-# log byte for byte; LibTorch keys an optimizer's state by tensor addresses, so its file
-# differs). Each run is killed with SIGKILL once it has written part of its outputs.
+# Killed and resumed equals one run: objects generate, grasps plan and stability label
+# (per-object outputs, byte for byte; timings and summaries aside), and every trainer (togs,
+# togt, hops and seg train: the weights and the loss log byte for byte; LibTorch keys an
+# optimizer's state by tensor addresses, so its file differs). Each run is killed with SIGKILL
+# once it has written part of its outputs.
 set -euo pipefail
 tograsp=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 q="--log-level error --seed 3"
-"$tograsp" $q objects generate --count 4 --out "$work/lib"
 
 # What a run has written so far: .jsonl files under a folder, or lines of a file.
 files_in() { find "$1" -name '*.jsonl' 2>/dev/null | wc -l || true; }
+meshes_in() { find "$1" -name 'mesh.ply' 2>/dev/null | wc -l || true; }
 lines_of() { cat "$1" 2>/dev/null | wc -l || true; }
 # kill_after AT COUNTER PATH CMD…: runs CMD in the background, kills it once `COUNTER PATH`
 # reaches AT and prints the count left after the kill.
@@ -33,6 +34,14 @@ same() {  # same files, same bytes (settings aside: they record the run)
   diff -r -x 'settings*' -x '*.stats.json' -x 'summary*' -x '.*' "$1" "$2" || { echo "FAIL: $3: $1 and $2 differ"; exit 1; }
 }
 
+gen="objects generate --count 40"
+"$tograsp" $q $gen --out "$work/big"
+n0=$(kill_after 2 meshes_in "$work/big-k" $gen --out "$work/big-k")
+"$tograsp" $q $gen --out "$work/big-k" --resume
+((n0 < 120)) || { echo "FAIL: objects generate ended before the kill"; exit 1; }
+same "$work/big" "$work/big-k" "objects generate killed after $n0 objects"
+"$tograsp" $q objects generate --count 4 --out "$work/lib"
+
 plan="grasps plan --lib $work/lib --per-object 2 --steps 400 --max-attempts 40"
 "$tograsp" $q $plan --out "$work/g1"
 n=$(kill_after 3 files_in "$work/g2" $plan --out "$work/g2")
@@ -48,14 +57,33 @@ n2=$(kill_after 3 files_in "$work/lib2/stability" $label --lib "$work/lib2")
 ((n2 < 12)) || { echo "FAIL: stability label ended before the kill"; exit 1; }
 same "$work/lib/stability" "$work/lib2/stability" "stability label killed after $n2 objects"
 
-train="togs train --lib $work/lib --epochs 12 --batch 16 --grasps-per-object 4"
-"$tograsp" $q $train --out "$work/t1" >/dev/null
-n3=$(kill_after 3 lines_of "$work/t2/metrics.jsonl" $train --out "$work/t2")
-((n3 < 12)) || { echo "FAIL: togs train ended before the kill"; exit 1; }
-"$tograsp" $q $train --out "$work/t2" --resume >/dev/null
-for f in tog.pt metrics.jsonl; do
-  cmp "$work/t1/$f" "$work/t2/$f" || { echo "FAIL: togs train killed after $n3 epochs: $f"; exit 1; }
+# A trainer killed after some epochs and resumed: the weights and the loss log equal an
+# uninterrupted run's. trained NAME WEIGHTS EPOCHS CMD…
+trained() {
+  local name=$1 weights=$2 epochs=$3
+  shift 3
+  "$tograsp" $q "$@" --out "$work/$name-1" >/dev/null
+  local k
+  k=$(kill_after 2 lines_of "$work/$name-2/metrics.jsonl" "$@" --out "$work/$name-2")
+  ((k < epochs)) || { echo "FAIL: $name ended before the kill"; exit 1; }
+  "$tograsp" $q "$@" --out "$work/$name-2" --resume >/dev/null
+  for f in "$weights" metrics.jsonl; do
+    cmp "$work/$name-1/$f" "$work/$name-2/$f" || { echo "FAIL: $name killed after $k epochs: $f"; exit 1; }
+  done
+  echo "$name:$k"
+}
+done_at=$(trained togs tog.pt 12 togs train --lib "$work/lib" --epochs 12 --batch 16 --grasps-per-object 4)
+for t in cut handover; do
+  "$tograsp" $q grasps plan --lib "$work/lib" --task $t --per-object 1 --steps 400 --max-attempts 40 >/dev/null
 done
+# An object the planner found no grasp for (an empty file) is left out, not a crash.
+: > "$work/lib/grasps/handover/bottle/bottle_0000.jsonl"
+done_at+=" $(trained togt tog.pt 8 togt train --lib "$work/lib" --epochs 8 --batch 16 --grasps-per-object 4)"
+"$tograsp" $q grasps plan --lib "$work/lib" --per-object 1 --steps 400 --max-attempts 40 --out "$work/gr" >/dev/null
+"$tograsp" $q synth generate --lib "$work/lib" --grasps "$work/gr" --count 48 --image-size 32 \
+  --crop-size 16 --out "$work/data"
+done_at+=" $(trained hops last.pt 6 hops train --data "$work/data" --batch 8 --epochs 6)"
+done_at+=" $(trained seg seg.pt 6 seg train --data "$work/data" --batch 8 --epochs 6 --size 32 --width 8)"
 
-echo "ok: grasps plan killed after $n objects, stability label after $n2, togs train after"
-echo "ok: $n3 epochs, then resumed: equal to uninterrupted runs byte for byte"
+echo "ok: objects generate killed after $n0 objects, grasps plan after $n, stability label after"
+echo "ok: $n2, trainers after (name:epochs) $done_at, then resumed: equal to uninterrupted runs"

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+#include <stdexcept>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/config.hpp"
@@ -36,6 +37,12 @@ TEST(Rng, SameSeedSameStreamAndDerivedStreamsDiffer) {
   Rng root(5);
   EXPECT_EQ(root.derive("knife/3").next_u64(), Rng(5).derive("knife/3").next_u64());
   EXPECT_NE(root.derive("knife/3").next_u64(), root.derive("knife/4").next_u64());
+}
+
+TEST(Rng, UniformIntRefusesAnEmptyRange) {
+  Rng rng(3);
+  EXPECT_EQ(rng.uniform_int(4, 4), 4);
+  EXPECT_THROW(rng.uniform_int(0, -1), std::invalid_argument);
 }
 
 TEST(Rng, UniformAndNormalHaveTheRightMoments) {

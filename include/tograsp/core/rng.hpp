@@ -20,7 +20,7 @@ class Rng {
   std::uint64_t next_u64();
   double uniform();                      // [0, 1)
   double uniform(double lo, double hi);  // [lo, hi)
-  int uniform_int(int lo, int hi);       // [lo, hi], inclusive
+  int uniform_int(int lo, int hi);       // [lo, hi], inclusive; std::invalid_argument if hi < lo
   double normal(double mean = 0.0, double stddev = 1.0);
   bool bernoulli(double p);
   // Fisher-Yates: a uniformly random order of `items`, the same for the same stream state.
