@@ -10,6 +10,7 @@
 #
 #   scripts/train-models.sh [OUT]              # the release run
 #   TOGRASP_OBJECTS=20 TOGRASP_SYNTH=2000 … scripts/train-models.sh small-run
+#   TOGRASP_UNTIL=seg scripts/train-models.sh OUT   # stop after that stage
 #   scripts/install-models.sh OUT [NAME…]       # then copy chosen models into models/
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -34,6 +35,7 @@ TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
 TOGS_WIDE_EPOCHS=${TOGRASP_TOGS_WIDE_EPOCHS:-20}
 TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
 SEED=${TOGRASP_SEED:-1}
+UNTIL=${TOGRASP_UNTIL:-}                    # the last stage to run (default: all of them)
 
 mkdir -p "$out/.done"
 lib=$out/lib
@@ -43,6 +45,8 @@ stages=(objects grasps-realistic grasps-task synth activity hops seg-data seg mi
         stability-wide togs-wide togt-mined grasps-truth togt-truth eval)
 n=${#stages[@]}
 i=0
+[[ -z $UNTIL || " ${stages[*]} " == *" $UNTIL "* ]] ||
+  { echo "train-models: TOGRASP_UNTIL=$UNTIL: expected one of: ${stages[*]}" >&2; exit 2; }
 
 # run STAGE CMD…: skipped when done; otherwise timed, its log in <out>/logs/STAGE.log.
 run() {
@@ -51,8 +55,14 @@ run() {
   i=$((i + 1))
   if [[ -f $out/.done/$stage ]]; then
     echo "[$i/$n] $stage: done earlier"
-    return
+  else
+    run_stage "$stage" "$@"
   fi
+  [[ $stage != "$UNTIL" ]] || { echo "train-models: stopped after $stage (TOGRASP_UNTIL)"; exit 0; }
+}
+run_stage() {
+  local stage=$1
+  shift
   mkdir -p "$out/logs"
   echo "[$i/$n] $stage: running ($(date +%H:%M:%S), log $out/logs/$stage.log)"
   local t0=$SECONDS

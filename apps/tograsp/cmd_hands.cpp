@@ -196,7 +196,7 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
         "segmentation network's {:.2f} and {:.2f}.\n",
         found, labelled.size(), on_hand, iou_sum / n, bottles ? bottle_iou / bottles : 0.0, bottles,
         seg_sum / n, bottles ? seg_bottles / bottles : 0.0);
-    fs::create_directories(eval_out);
+    core::make_directories(eval_out);
     core::write_file_atomic(fs::path(eval_out) / "eval.md", md);
     core::write_file_atomic(fs::path(eval_out) / "eval.json",
                             nlohmann::json{{"images", rows}}.dump(1) + "\n");
@@ -237,7 +237,7 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
       const robot::Intrinsics k =
           intrinsics.empty() ? robot::Intrinsics{} : robot::load_intrinsics(intrinsics);
       const hand::HandModel hand_model;
-      fs::create_directories(out);
+      core::make_directories(out);
       std::string md = fmt::format(
           "Hands found by MediaPipe Hands ({} models) through tograsp's TFLite loader.\n\n"
           "| image | hands | presence | hand (handedness) | palm score | ms "
@@ -368,7 +368,7 @@ void add_hands_commands(CLI::App& app, Context& ctx) {
           "| joint-angle MAE (deg) | {:.1f} |\n| reprojection (px) | {:.1f} |\n",
           lite ? "lite" : "full", data, split, samples, found, 100.0 * found / samples, right,
           position_mm / n, joints_deg / n, reprojection / n);
-      fs::create_directories(eval_out);
+      core::make_directories(eval_out);
       core::write_file_atomic(fs::path(eval_out) / "eval.md", md);
       core::write_file_atomic(fs::path(eval_out) / "eval.json", j.dump(1) + "\n");
       core::write_png(fs::path(eval_out) / "examples.png", core::tile_grid(tiles, 5));

@@ -261,7 +261,7 @@ void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a)
   }
   const nlohmann::json j = {{"model", a.model}, {"predictions", list}};
   const fs::path out(a.out);
-  fs::create_directories(out);
+  core::make_directories(out);
   core::write_file_atomic(out / "prediction.json", j.dump(1) + "\n");
   core::write_png(out / "overlay.png", core::tile_grid(tiles, 2));
   ctx.save_settings(cmd, out / "settings-predict.json");

@@ -67,7 +67,7 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
     area += s, suit_area += s * (suit[f] >= 0.5f), valid_area += s * valid[f];
   }
   const fs::path out(a.out);
-  fs::create_directories(out);
+  core::make_directories(out);
   cv::Mat pic;
   cv::vconcat(
       std::vector<cv::Mat>{

@@ -121,7 +121,7 @@ void add_seg_commands(CLI::App& app, Context& ctx) {
                                 {"iou", metrics.iou},
                                 {"category_accuracy", metrics.category_accuracy},
                                 {"end_accuracy", metrics.end_accuracy}};
-      fs::create_directories(out);
+      core::make_directories(out);
       core::write_file_atomic(fs::path(out) / "eval.md", md);
       core::write_file_atomic(fs::path(out) / "eval.json", j.dump(1) + "\n");
       core::write_png(fs::path(out) / "examples.png", examples(m, data, split, 8));

@@ -72,7 +72,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     std::string lines;
     for (const auto& l : sim::label_candidates(lib.load(e).mesh, gripper, a.per_object, rng))
       lines += sim::to_json(l).dump() + "\n";
-    fs::create_directories(out / e.category);
+    core::make_directories(out / e.category);
     core::write_file_atomic(out / e.category / (e.id + ".jsonl"), lines);
     progress.tick();
   });

@@ -143,7 +143,7 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
     for (const auto& t : c.tasks) add(c.name, t, subset(data, c.name, model.task_index(c.name, t)));
   }
   add("", "", data);
-  fs::create_directories(a.out);
+  core::make_directories(a.out);
   core::write_file_atomic(fs::path(a.out) / "eval.md", md);
   core::write_file_atomic(fs::path(a.out) / "eval.json", j.dump(1) + "\n");
   ctx.save_settings(cmd, fs::path(a.out) / "settings-eval.json");

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "context.hpp"
@@ -175,6 +176,9 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const core::IoError& e) {
     std::cerr << "tograsp: error: " << e.what() << "\n";
+    return 3;
+  } catch (const std::filesystem::filesystem_error& e) {  // a call not wrapped in core's helpers
+    std::cerr << "tograsp: error: " << e.path1().string() << ": " << e.code().message() << "\n";
     return 3;
   } catch (const std::exception& e) {
     std::cerr << "tograsp: internal error: " << e.what() << "\n";

@@ -20,11 +20,7 @@ fs::path temporary_sibling(const fs::path& path) {
 }
 
 void ensure_parent(const fs::path& path) {
-  const fs::path parent = path.parent_path();
-  if (parent.empty()) return;
-  std::error_code ec;
-  fs::create_directories(parent, ec);
-  if (ec) throw IoError(parent.string() + ": cannot create directory: " + ec.message());
+  if (!path.parent_path().empty()) make_directories(path.parent_path());
 }
 
 void rename_into_place(const fs::path& tmp, const fs::path& path) {
@@ -66,14 +62,28 @@ void write_file_atomic(const fs::path& path, std::string_view data) {
   });
 }
 
+void make_directories(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw IoError(dir.string() + ": cannot create directory: " + ec.message());
+}
+
 void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::path&)>& fill) {
   ensure_parent(dir);
   const fs::path tmp = temporary_sibling(dir);
   std::error_code ec;
   fs::create_directories(tmp, ec);
-  if (ec) throw IoError(tmp.string() + ": cannot create directory: " + ec.message());
+  if (ec) throw IoError(dir.string() + ": cannot create directory: " + ec.message());
   try {
     fill(tmp);
+  } catch (const IoError& e) {
+    fs::remove_all(tmp, ec);
+    // Name the file as the user will look for it, not inside the temporary folder.
+    std::string message = e.what();
+    for (auto at = message.find(tmp.string()); at != std::string::npos;
+         at = message.find(tmp.string(), at + dir.string().size()))
+      message.replace(at, tmp.string().size(), dir.string());
+    throw IoError(message);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

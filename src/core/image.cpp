@@ -85,9 +85,16 @@ cv::Mat read_image(const std::filesystem::path& file, int flags) {
 }
 
 void write_png(const std::filesystem::path& file, const cv::Mat& image) {
-  write_atomic_with(file, [&](const std::filesystem::path& tmp) {
-    if (!cv::imwrite(tmp.string(), image)) throw IoError(file.string() + ": cannot write PNG");
-  });
+  // Encoded in memory, then written as any file: libpng's own writer prints its errors (a full
+  // disk) to stderr before OpenCV reports them.
+  std::vector<uchar> png;
+  bool encoded = false;
+  try {
+    encoded = cv::imencode(".png", image, png);
+  } catch (const cv::Exception&) {
+  }
+  if (!encoded) throw IoError(file.string() + ": cannot encode this image as PNG");
+  write_file_atomic(file, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 cv::Mat tile_grid(const std::vector<cv::Mat>& tiles, int columns) {

@@ -163,30 +163,30 @@ std::unique_ptr<aiScene> make_scene(const Mesh& mesh, const std::vector<Eigen::V
 
 }  // namespace
 
+namespace {
+// The file's bytes in Assimp's `format`, encoded in memory (a full disk then fails in
+// core::write_file_atomic with one message, not inside Assimp's writer); `name` for messages.
+std::string encode_mesh(const Mesh& mesh, const std::string& name, const char* format,
+                        const std::vector<Eigen::Vector3f>& vertex_colours) {
+  validate(mesh, name);
+  if (!vertex_colours.empty() && vertex_colours.size() != mesh.vertices.size())
+    throw InputError(name, "vertex colours", "one per vertex");
+  const auto scene = make_scene(mesh, vertex_colours);
+  Assimp::Exporter exporter;
+  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format);
+  if (!blob) throw core::IoError(name + ": cannot encode mesh (" + exporter.GetErrorString() + ")");
+  return std::string(static_cast<const char*>(blob->data), blob->size);
+}
+}  // namespace
+
 void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
                const std::vector<Eigen::Vector3f>& vertex_colours) {
-  const char* format = export_format(file);
-  validate(mesh, file.string());
-  if (!vertex_colours.empty() && vertex_colours.size() != mesh.vertices.size())
-    throw InputError(file.string(), "vertex colours", "one per vertex");
-  const auto scene = make_scene(mesh, vertex_colours);
-  core::write_atomic_with(file, [&](const std::filesystem::path& tmp) {
-    Assimp::Exporter exporter;
-    if (exporter.Export(scene.get(), format, tmp.string()) != AI_SUCCESS) {
-      throw core::IoError(file.string() + ": cannot write mesh (" + exporter.GetErrorString() +
-                          ")");
-    }
-  });
+  core::write_file_atomic(file,
+                          encode_mesh(mesh, file.string(), export_format(file), vertex_colours));
 }
 
 std::string mesh_file_bytes(const Mesh& mesh, const std::string& extension) {
-  const char* format = export_format("mesh" + extension);
-  validate(mesh, "mesh" + extension);
-  const auto scene = make_scene(mesh, {});
-  Assimp::Exporter exporter;
-  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format);
-  if (!blob) throw core::IoError(std::string("cannot encode mesh: ") + exporter.GetErrorString());
-  return std::string(static_cast<const char*>(blob->data), blob->size);
+  return encode_mesh(mesh, "mesh" + extension, export_format("mesh" + extension), {});
 }
 
 }  // namespace tograsp::geometry

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/grasp/representation.hpp"
@@ -94,7 +95,7 @@ std::map<std::pair<std::string, std::string>, std::string> write_distributions(
         mesh, face_density, heat_colour, category,
         fmt::format("{} / {}: {} grasps on {}", category, task, records.size(), id));
     const std::string stem = category + "_" + task;
-    fs::create_directories(dir);
+    core::make_directories(dir);
     core::write_png(dir / (stem + ".png"), pic);
     geometry::save_mesh(mesh, dir / (stem + ".ply"), vertex_colours);
     out[pair] = (dir.filename() / (stem + ".png")).generic_string();

@@ -429,7 +429,7 @@ MineStats write_outputs(const MineOptions& o, const std::vector<json>& records,
     for (const auto& t : c.tasks) {
       std::string lines;
       for (const json* r : mined[{c.name, t}]) lines += r->dump() + "\n";
-      fs::create_directories(o.out / "grasps" / c.name);
+      core::make_directories(o.out / "grasps" / c.name);
       core::write_file_atomic(o.out / "grasps" / c.name / (t + ".jsonl"), lines);
     }
   }
@@ -669,8 +669,8 @@ MineStats mine(const MineOptions& o, const objects::CategoryRegistry& reg) {
     }
     todo.push_back(k);
   }
-  fs::create_directories(chunks);
-  if (o.overlay_every > 0) fs::create_directories(o.out / "overlays");
+  core::make_directories(chunks);
+  if (o.overlay_every > 0) core::make_directories(o.out / "overlays");
   core::write_file_atomic(run_file, description.dump(1) + "\n");
   if (!todo.empty()) {
     Miner miner(o, reg);

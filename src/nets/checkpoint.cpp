@@ -56,9 +56,8 @@ std::string validation_text(double val_loss) {
 void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ckpt,
                const std::filesystem::path& optimizer, const nlohmann::json& meta, int epoch,
                double train_loss, double val_loss, std::string& log, std::vector<double>& train,
-               std::vector<double>& val,
-               const std::function<void(const std::filesystem::path&)>& save_weights,
-               const std::function<void(const std::filesystem::path&)>& save_optimizer) {
+               std::vector<double>& val, const std::string& weights,
+               const std::string& optimizer_state) {
   train.push_back(train_loss);
   val.push_back(val_loss);
   const bool validated = std::isfinite(val_loss);
@@ -67,9 +66,9 @@ void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ck
                         {"val_loss", validated ? nlohmann::json(val_loss) : nlohmann::json()}}
              .dump() +
          "\n";
-  core::write_atomic_with(ckpt, save_weights);
+  core::write_file_atomic(ckpt, weights);
   core::write_file_atomic(std::filesystem::path(ckpt.string() + ".json"), meta.dump(1) + "\n");
-  core::write_atomic_with(optimizer, save_optimizer);
+  core::write_file_atomic(optimizer, optimizer_state);
   core::write_file_atomic(out / "metrics.jsonl", log);
   core::write_curves_png(out / "training.png", train, val);
   spdlog::info("epoch {}: train loss {:.4f}, {}", epoch, train_loss, validation_text(val_loss));

@@ -3,9 +3,8 @@
 #include <torch/serialize.h>
 
 #include <filesystem>
-#include <fstream>
-#include <functional>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,25 +29,24 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
 std::string validation_text(double val_loss);
 
 // The end of a training epoch of the seg and TOG trainers: the losses appended to the curves
-// and the log text; then the weights (save_weights into a temporary path), <ckpt>.json = meta,
-// the optimizer, <out>/metrics.jsonl and <out>/training.png written atomically; a log line.
+// and the log text; then the weights (torch_bytes), <ckpt>.json = meta, the optimizer's state,
+// <out>/metrics.jsonl and <out>/training.png written atomically; a log line.
 // A NaN val_loss means no validation data: null in metrics.jsonl, said so in the log.
 void end_epoch(const std::filesystem::path& out, const std::filesystem::path& ckpt,
                const std::filesystem::path& optimizer, const nlohmann::json& meta, int epoch,
                double train_loss, double val_loss, std::string& log, std::vector<double>& train,
-               std::vector<double>& val,
-               const std::function<void(const std::filesystem::path&)>& save_weights,
-               const std::function<void(const std::filesystem::path&)>& save_optimizer);
+               std::vector<double>& val, const std::string& weights,
+               const std::string& optimizer_state);
 
-// torch::save through a stream: the archive inside is named "archive", not after the temporary
-// file, so that equal weights make equal bytes (a resumed run's checkpoint = an uninterrupted
-// run's). Throws IoError when the file cannot be written.
+// torch::save into memory, for core::write_file_atomic: the archive inside is named "archive",
+// not after a file, so that equal weights make equal bytes (a resumed run's checkpoint = an
+// uninterrupted run's); and LibTorch's zip writer never meets a full disk, where it throws from
+// a destructor and aborts the process.
 template <class T>
-void save_torch(const T& value, const std::filesystem::path& file) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+std::string torch_bytes(const T& value) {
+  std::ostringstream out(std::ios::binary);
   torch::save(value, out);
-  out.close();
-  if (!out) throw core::IoError(file.string() + ": cannot write");
+  return out.str();
 }
 
 }  // namespace tograsp::nets

@@ -137,7 +137,7 @@ void save_checkpoint(const fs::path& file, HopsNet& net, const std::vector<std::
                                {"options", options_json(net->options())},
                                {"categories", categories},
                                {"epoch", epoch}};
-  core::write_atomic_with(file, [&](const fs::path& tmp) { save_torch(net, tmp); });
+  core::write_file_atomic(file, torch_bytes(net));
   core::write_file_atomic(fs::path(file.string() + ".json"), meta.dump(1) + "\n");
 }
 

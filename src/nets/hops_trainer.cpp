@@ -323,7 +323,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     }
     log += entry.dump() + "\n";
     save_checkpoint(ckpt, net, categories, epoch);
-    core::write_atomic_with(opt_file, [&](const fs::path& tmp) { save_torch(adam, tmp); });
+    core::write_file_atomic(opt_file, torch_bytes(adam));
     core::write_file_atomic(log_file, log);
     core::write_curves_png(o.out / "training.png", train_curve, val_curve);
     spdlog::info("epoch {}: train loss {:.4f}, {} ({})", epoch, train_loss,

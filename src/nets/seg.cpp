@@ -211,7 +211,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
     log = read_metrics_log(log_file, train_curve, val_curve);
     spdlog::info("resuming after epoch {}", start - 1);
   }
-  if (o.dist.rank == 0) fs::create_directories(o.out);
+  if (o.dist.rank == 0) core::make_directories(o.out);
   const SegData train = load_split(o.data, "train", o.input_size, o.limit, classes);
   if (!(train.y >= static_cast<int64_t>(2 + categories.size())).any().item<bool>())
     throw InputError(o.data.string(), "masks",
@@ -287,10 +287,9 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
       }
       val_loss = vs / std::max(1, vb);
     }
-    end_epoch(
-        o.out, ckpt, opt_file, seg_meta(o.input_size, o.width, classes, epoch), epoch, train_loss,
-        val_loss, log, train_curve, val_curve, [&](const fs::path& tmp) { save_torch(net, tmp); },
-        [&](const fs::path& tmp) { save_torch(adam, tmp); });
+    end_epoch(o.out, ckpt, opt_file, seg_meta(o.input_size, o.width, classes, epoch), epoch,
+              train_loss, val_loss, log, train_curve, val_curve, torch_bytes(net),
+              torch_bytes(adam));
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

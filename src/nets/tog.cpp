@@ -200,7 +200,7 @@ TogTrainSummary train_tog(
     start = epoch + 1;
     log = read_metrics_log(log_file, train_curve, val_curve);
   }
-  fs::create_directories(o.out);
+  core::make_directories(o.out);
   auto tensors = [](const TogData& d) {
     std::vector<torch::Tensor> t;
     for (const auto& g : d.grids) t.push_back(grid_tensor(g));
@@ -269,10 +269,8 @@ TogTrainSummary train_tog(
     }
     nlohmann::json meta = meta_base;
     meta["epoch"] = epoch;
-    end_epoch(
-        o.out, ckpt, opt_file, meta, epoch, train_loss, val_loss, log, train_curve, val_curve,
-        [&](const fs::path& tmp) { save_torch(net, tmp); },
-        [&](const fs::path& tmp) { save_torch(adam, tmp); });
+    end_epoch(o.out, ckpt, opt_file, meta, epoch, train_loss, val_loss, log, train_curve, val_curve,
+              torch_bytes(net), torch_bytes(adam));
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? seen / seconds : 0;

@@ -172,7 +172,7 @@ cv::Mat value_panel(const View& view, const Segmentation& seg, const std::vector
 std::string write_selection(const fs::path& dir, const View& view, const Segmentation& seg,
                             const Selection& s, const grasp::Gripper& gripper,
                             const GraspRun& run) {
-  fs::create_directories(dir);
+  core::make_directories(dir);
   // grasps.png: the segmented object tinted, the tag's axes, the grasps (best drawn last); and
   // beside the view, the object and its grasps enlarged to the view's height.
   cv::Mat base = view.rgb.clone(), tint = view.rgb.clone();

@@ -387,9 +387,7 @@ void save_depth_png(const View& view, const fs::path& png) {
       if (std::isfinite(z))
         d.at<std::uint16_t>(r, c) = static_cast<std::uint16_t>(std::lround(z * 1000));
     }
-  core::write_atomic_with(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), d)) throw core::IoError(png.string() + ": cannot write");
-  });
+  core::write_png(png, d);
 }
 
 }  // namespace tograsp::robot

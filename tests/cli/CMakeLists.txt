@@ -16,6 +16,10 @@ add_test(NAME cli.hops COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hops.sh $<TARGET
 add_test(NAME cli.shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shards.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.mine COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mine.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resume.sh $<TARGET_FILE:tograsp>)
+add_test(NAME cli.disk_full COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full.sh $<TARGET_FILE:tograsp>)
+set_tests_properties(cli.disk_full PROPERTIES SKIP_RETURN_CODE 77)
+add_test(NAME cli.train_models
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/train_models.sh $<TARGET_FILE:tograsp>)
 add_test(NAME cli.hands COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hands.sh $<TARGET_FILE:tograsp>
                                   ${TOGRASP_SHARED_DATA})
 set_tests_properties(cli.hands PROPERTIES SKIP_RETURN_CODE 77)

@@ -26,6 +26,9 @@ void write_atomic_with(const fs::path& path, const std::function<void(const fs::
 // replacing an existing one. The temporary is removed if `fill` throws. Throws IoError.
 void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::path&)>& fill);
 
+// fs::create_directories that throws IoError naming `dir` (read-only or full disks).
+void make_directories(const fs::path& dir);
+
 // The file opened in binary mode. Throws InputError naming the file if it is missing, a
 // directory or unreadable.
 std::ifstream open_for_reading(const fs::path& path);
