@@ -5,6 +5,7 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
 ctest --test-dir "${TOGRASP_BUILD_DIR:-build}" --output-on-failure --parallel "$(nproc)" --timeout 600
-# ThreadSanitizer on the worker pool and the dataset reader's prefetch thread (docs/testing.md;
-# about 5 minutes on 2 cores). The ASan + UBSan half of scripts/sanitize.sh is too slow for CI.
-scripts/sanitize.sh tsan
+# Then the sanitizers (docs/testing.md): ASan + UBSan on the CLI's bad-input harness, the fuzz
+# corpora, test_core and 30 s of fuzzing per reader; ThreadSanitizer on the worker pool and the
+# dataset reader's prefetch thread.
+TOGRASP_FUZZ_SECONDS=${TOGRASP_FUZZ_SECONDS:-30} scripts/sanitize.sh asan-ci tsan
