@@ -34,28 +34,27 @@ same() {  # same files, same bytes (settings aside: they record the run)
   diff -r -x 'settings*' -x '*.stats.json' -x 'summary*' -x '.*' "$1" "$2" || { echo "FAIL: $3: $1 and $2 differ"; exit 1; }
 }
 
-gen="objects generate --count 40"
-"$tograsp" $q $gen --out "$work/big"
-n0=$(kill_after 2 meshes_in "$work/big-k" $gen --out "$work/big-k")
-"$tograsp" $q $gen --out "$work/big-k" --resume
-((n0 < 120)) || { echo "FAIL: objects generate ended before the kill"; exit 1; }
-same "$work/big" "$work/big-k" "objects generate killed after $n0 objects"
+# resumed NAME TOTAL COUNTER FLAG DIR1 DIR2 SUB CMD…: CMD FLAG DIR1 uninterrupted; CMD FLAG DIR2
+# killed once COUNTER DIR2/SUB reaches 3 (of TOTAL), then resumed; DIR1/SUB and DIR2/SUB equal.
+resumed() {
+  local name=$1 total=$2 counter=$3 flag=$4 one=$5 two=$6 sub=$7
+  shift 7
+  "$tograsp" $q "$@" $flag "$one" >/dev/null
+  local k
+  k=$(kill_after 3 $counter "$two/$sub" "$@" $flag "$two")
+  "$tograsp" $q "$@" $flag "$two" --resume >/dev/null
+  ((k < total)) || { echo "FAIL: $name ended before the kill"; exit 1; }
+  same "$one/$sub" "$two/$sub" "$name killed after $k objects"
+  echo "$name:$k"
+}
+done_at=$(resumed "objects generate" 120 meshes_in --out "$work/big" "$work/big-k" . \
+  objects generate --count 40)
 "$tograsp" $q objects generate --count 4 --out "$work/lib"
-
-plan="grasps plan --lib $work/lib --per-object 2 --steps 400 --max-attempts 40"
-"$tograsp" $q $plan --out "$work/g1"
-n=$(kill_after 3 files_in "$work/g2" $plan --out "$work/g2")
-"$tograsp" $q $plan --out "$work/g2" --resume
-((n < 12)) || { echo "FAIL: grasps plan ended before the kill"; exit 1; }
-same "$work/g1" "$work/g2" "grasps plan killed after $n objects"
-
+done_at+=" $(resumed "grasps plan" 12 files_in --out "$work/g1" "$work/g2" . \
+  grasps plan --lib "$work/lib" --per-object 2 --steps 400 --max-attempts 40)"
 cp -r "$work/lib" "$work/lib2"
-label="stability label --per-object 6"
-"$tograsp" $q $label --lib "$work/lib" >/dev/null
-n2=$(kill_after 3 files_in "$work/lib2/stability" $label --lib "$work/lib2")
-"$tograsp" $q $label --lib "$work/lib2" --resume >/dev/null
-((n2 < 12)) || { echo "FAIL: stability label ended before the kill"; exit 1; }
-same "$work/lib/stability" "$work/lib2/stability" "stability label killed after $n2 objects"
+done_at+=" $(resumed "stability label" 12 files_in --lib "$work/lib" "$work/lib2" stability \
+  stability label --per-object 6)"
 
 # A trainer killed after some epochs and resumed: the weights and the loss log equal an
 # uninterrupted run's. trained NAME WEIGHTS EPOCHS CMD…
@@ -72,7 +71,7 @@ trained() {
   done
   echo "$name:$k"
 }
-done_at=$(trained togs tog.pt 12 togs train --lib "$work/lib" --epochs 12 --batch 16 --grasps-per-object 4)
+done_at+=" $(trained togs tog.pt 12 togs train --lib "$work/lib" --epochs 12 --batch 16 --grasps-per-object 4)"
 for t in cut handover; do
   "$tograsp" $q grasps plan --lib "$work/lib" --task $t --per-object 1 --steps 400 --max-attempts 40 >/dev/null
 done
@@ -85,5 +84,4 @@ done_at+=" $(trained togt tog.pt 8 togt train --lib "$work/lib" --epochs 8 --bat
 done_at+=" $(trained hops last.pt 6 hops train --data "$work/data" --batch 8 --epochs 6)"
 done_at+=" $(trained seg seg.pt 6 seg train --data "$work/data" --batch 8 --epochs 6 --size 32 --width 8)"
 
-echo "ok: objects generate killed after $n0 objects, grasps plan after $n, stability label after"
-echo "ok: $n2, trainers after (name:epochs) $done_at, then resumed: equal to uninterrupted runs"
+echo "ok: killed after (stage:objects or epochs) $done_at, then resumed: equal to uninterrupted runs"
