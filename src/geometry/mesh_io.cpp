@@ -164,29 +164,47 @@ std::unique_ptr<aiScene> make_scene(const Mesh& mesh, const std::vector<Eigen::V
 }  // namespace
 
 namespace {
-// The file's bytes in Assimp's `format`, encoded in memory (a full disk then fails in
-// core::write_file_atomic with one message, not inside Assimp's writer); `name` for messages.
-std::string encode_mesh(const Mesh& mesh, const std::string& name, const char* format,
-                        const std::vector<Eigen::Vector3f>& vertex_colours) {
+// Assimp's export of `mesh` into memory (`name` for messages). A format that writes one file
+// then fails on a full disk in core::write_file_atomic with one message, not inside Assimp's
+// writer; formats of several files (OBJ with its .mtl, glTF with its .bin) come as blobs whose
+// cross references are placeholders, so save_mesh lets Assimp write those itself.
+struct Encoded {
+  std::unique_ptr<Assimp::Exporter> exporter = std::make_unique<Assimp::Exporter>();
+  std::unique_ptr<aiScene> scene;
+  const aiExportDataBlob* blob = nullptr;
+};
+Encoded encode_mesh(const Mesh& mesh, const std::string& name, const char* format,
+                    const std::vector<Eigen::Vector3f>& vertex_colours) {
   validate(mesh, name);
   if (!vertex_colours.empty() && vertex_colours.size() != mesh.vertices.size())
     throw InputError(name, "vertex colours", "one per vertex");
-  const auto scene = make_scene(mesh, vertex_colours);
-  Assimp::Exporter exporter;
-  const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), format);
-  if (!blob) throw core::IoError(name + ": cannot encode mesh (" + exporter.GetErrorString() + ")");
-  return std::string(static_cast<const char*>(blob->data), blob->size);
+  Encoded e;
+  e.scene = make_scene(mesh, vertex_colours);
+  e.blob = e.exporter->ExportToBlob(e.scene.get(), format);
+  if (!e.blob)
+    throw core::IoError(name + ": cannot encode mesh (" + e.exporter->GetErrorString() + ")");
+  return e;
+}
+std::string_view bytes(const aiExportDataBlob& blob) {
+  return {static_cast<const char*>(blob.data), blob.size};
 }
 }  // namespace
 
 void save_mesh(const Mesh& mesh, const std::filesystem::path& file,
                const std::vector<Eigen::Vector3f>& vertex_colours) {
-  core::write_file_atomic(file,
-                          encode_mesh(mesh, file.string(), export_format(file), vertex_colours));
+  const char* format = export_format(file);
+  const Encoded e = encode_mesh(mesh, file.string(), format, vertex_colours);
+  if (!e.blob->next) return core::write_file_atomic(file, bytes(*e.blob));
+  core::write_atomic_with(file, [&](const std::filesystem::path& tmp) {
+    if (e.exporter->Export(e.scene.get(), format, tmp.string()) != AI_SUCCESS)
+      throw core::IoError(file.string() + ": cannot write mesh (" + e.exporter->GetErrorString() +
+                          ")");
+  });
 }
 
 std::string mesh_file_bytes(const Mesh& mesh, const std::string& extension) {
-  return encode_mesh(mesh, "mesh" + extension, export_format("mesh" + extension), {});
+  return std::string(
+      bytes(*encode_mesh(mesh, "mesh" + extension, export_format("mesh" + extension), {}).blob));
 }
 
 }  // namespace tograsp::geometry
