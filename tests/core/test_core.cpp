@@ -101,6 +101,21 @@ TEST(Files, FailedWriterLeavesNothing) {
   EXPECT_EQ(read_file(tmp / "obj" / "x"), "1");
 }
 
+TEST(Files, WriteFailuresNameTheFinalPathAndDirectoriesThrowIoError) {
+  TempDir tmp;
+  try {
+    write_dir_atomic(tmp / "view", [](const fs::path& d) {
+      throw IoError((d / "rgb.png").string() + ": cannot write");
+    });
+    FAIL() << "no exception";
+  } catch (const IoError& e) {
+    EXPECT_EQ(std::string(e.what()), (tmp / "view" / "rgb.png").string() + ": cannot write");
+  }
+  EXPECT_TRUE(fs::is_empty(tmp.path()));
+  write_file_atomic(tmp / "plain", "x");
+  EXPECT_THROW(make_directories(tmp / "plain" / "sub"), IoError);  // a file in the way
+}
+
 TEST(Files, ReadFileNamesMissingFile) {
   try {
     read_file("/nonexistent/file.yaml");
