@@ -6,7 +6,8 @@
 # (crash, sanitizer report, an exception other than InputError, > 5 s or > 256 MB for one
 # input) leaves its input in fuzz-out/<target>/ and fails the script; commit it to
 # fuzz/corpus/<target>/ with the fix, where CTest replays it. TOGRASP_FUZZ_JOBS targets run at
-# a time (default 1; each is one process on one core).
+# a time (default 1; each is one process on one core). TOGRASP_FUZZ_SEED fixes libFuzzer's
+# random seed (0, the default: a new one each run), so that a run repeats its inputs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-30}
@@ -41,6 +42,7 @@ fuzz_one() {
   ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1 TOGRASP_FUZZ_TARGET=$t \
     "$build/fuzz/tograsp_fuzz" "$corpus" -max_total_time="$seconds" -max_len=65536 -timeout=5 \
     -rss_limit_mb=2048 -malloc_limit_mb=256 -artifact_prefix="$out/$t/" -print_final_stats=1 \
+    -seed="${TOGRASP_FUZZ_SEED:-0}" \
     >"$log" 2>&1 || status=$?
   local runs findings
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)

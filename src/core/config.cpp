@@ -187,7 +187,11 @@ std::vector<std::string> Config::keys() const {
     // YAML allows a mapping or a list as a key ("? a: b"); a config never has one.
     if (!kv.first.IsScalar())
       throw InputError(where(), "a key", "plain text, not a mapping or list");
-    out.push_back(kv.first.Scalar());
+    // A dot separates the levels of a key path (objects.count), so it cannot be inside a key.
+    const std::string& key = kv.first.Scalar();
+    if (key.empty() || key.find('.') != std::string::npos)
+      throw InputError(where(), "key '" + key.substr(0, 40) + "'", "a non-empty key without '.'");
+    out.push_back(key);
   }
   return out;
 }

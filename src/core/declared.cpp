@@ -57,7 +57,9 @@ std::vector<std::string> header_lines(const std::string& head, const std::string
     if (!line.empty() && line.back() == '\r') line.pop_back();
     pos = nl + 1;
     lines.push_back(line);
-    if (line.rfind(last, 0) == 0) {
+    // The whole first word: Assimp's PLY reader loops on a header ended by 'end_headerex'.
+    const auto w = words(line);
+    if (!w.empty() && w[0] == last) {
       *end = pos;
       return lines;
     }

@@ -225,6 +225,19 @@ View load_cloud(const fs::path& file, const Intrinsics* intrinsics) {
   }
   if (!ok || blob.width * blob.height == 0)
     throw InputError(where, "", "a readable, non-empty PCD or PLY point cloud");
+  // PCL can return a cloud whose data is shorter than its points, or without x, y and z (a
+  // PLY whose header lies, found by fuzz/): its conversions then read past the data.
+  const auto has_float = [&](const char* name) {
+    for (const auto& f : blob.fields)
+      if (f.name == name && f.datatype == pcl::PCLPointField::FLOAT32 && f.count >= 1 &&
+          std::uint64_t{f.offset} + 4 <= blob.point_step)
+        return true;
+    return false;
+  };
+  if (!has_float("x") || !has_float("y") || !has_float("z") ||
+      std::uint64_t{blob.point_step} * blob.width > blob.row_step ||
+      std::uint64_t{blob.row_step} * blob.height > blob.data.size())
+    throw InputError(where, "points", "float x, y and z fields and data for every point");
   const double qn = orientation.coeffs().norm();
   if (!origin.head<3>().allFinite() || origin.head<3>().norm() > 1e3 || !(std::abs(qn - 1) < 0.01))
     throw InputError(where, "VIEWPOINT",

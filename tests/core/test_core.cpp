@@ -355,6 +355,9 @@ TEST(Config, RejectsWrongTypesUnknownKeysAndBadYaml) {
   EXPECT_THROW(odd.check_keys({"a"}), InputError);
   EXPECT_THROW(odd.section("sub").keys(), InputError);
   // Keys with a JSON pointer's escape characters are recorded as they are.
+  // A dot separates key levels; keys of dots once crashed the settings record (fuzz/).
+  EXPECT_THROW(Config::parse("categories:\n  a..b: 1\n", "dots.yaml").section("categories").keys(),
+               InputError);
   const Config tilde = Config::parse("\"a~b/c\": 4\n", "tilde.yaml");
   EXPECT_EQ(tilde.get_or<int>("a~b/c", 0), 4);
   EXPECT_EQ(tilde.get_or<int>("x~y", 5), 5);
