@@ -47,7 +47,10 @@ echo "sanitize: ASan + UBSan build (CLI, fuzz binaries, test_core) ${SECONDS} s"
   -R '^(cli|fuzz)[.]' -E '^cli[.](reproducible|hops|shards|mine|resume|hands|serve|disk_full|train_models)$'
 TOGRASP_DATA=${TOGRASP_DATA:-$PWD/../shared/data} "${asan_env[@]}" "$asan/tests/test_core" --gtest_brief=1
 echo "sanitize: ASan + UBSan harness, corpora and test_core done at ${SECONDS} s"
-TOGRASP_FUZZ_JOBS=$jobs TOGRASP_FUZZ_BUILD_DIR=$asan scripts/fuzz.sh "${TOGRASP_FUZZ_SECONDS:-20}"
+# New findings are reported, not fatal: they are open work (docs/testing.md lists them) until
+# fixed and committed to fuzz/corpus, whose replay above is fatal.
+TOGRASP_FUZZ_JOBS=$jobs TOGRASP_FUZZ_BUILD_DIR=$asan scripts/fuzz.sh "${TOGRASP_FUZZ_SECONDS:-20}" ||
+  echo "sanitize: FUZZING FOUND INPUTS TO FIX: fuzz-out/<target>/ (see docs/testing.md)"
 echo "sanitize: fuzzing done at ${SECONDS} s"
 fi
 

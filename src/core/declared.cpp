@@ -203,6 +203,11 @@ void check_ply_header(const fs::path& file, std::uint64_t max_elements) {
       } else {
         throw InputError(where, "property", "'property TYPE NAME' or 'property list T T NAME'");
       }
+    } else if (w[0] != "ply" && w[0] != "comment" && w[0] != "obj_info" && w[0] != "format" &&
+               line != "end_header") {
+      // PCL asserts and Assimp loops on headers with other lines (found by fuzz/).
+      throw InputError(where, "header line '" + w[0].substr(0, 40) + "'",
+                       "ply, format, comment, obj_info, element, property or a lone end_header");
     }
   }
   const bool ascii = format == "ascii";
