@@ -1,5 +1,7 @@
 #include "tograsp/core/declared.hpp"
 
+#include <cctype>
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -191,6 +193,10 @@ void check_ply_header(const fs::path& file, std::uint64_t max_elements) {
       format = w[1];
     } else if (w[0] == "element") {
       if (w.size() != 3) throw InputError(where, "element", "'element NAME COUNT'");
+      // Assimp takes a count glued to a name ('element 2222face 8') for a size (found by fuzz/).
+      if (!std::isalpha(static_cast<unsigned char>(w[1][0])) && w[1][0] != '_')
+        throw InputError(where, "element '" + w[1].substr(0, 40) + "'",
+                         "a name starting with a letter");
       elements.push_back({w[1], parse_count(w[2], max_elements, where, "element " + w[1])});
     } else if (w[0] == "property") {
       if (elements.empty()) throw InputError(where, "property", "a property after an element");
