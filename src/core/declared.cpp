@@ -189,8 +189,8 @@ void check_ply_header(const fs::path& file, std::uint64_t max_elements) {
   for (const auto& line : lines) {
     const auto w = words(line);
     if (w.empty()) continue;
-    if (w[0] == "format" && w.size() >= 2) {
-      format = w[1];
+    if (w[0] == "format") {
+      format = w.size() >= 2 ? w[1] : "";
     } else if (w[0] == "element") {
       if (w.size() != 3) throw InputError(where, "element", "'element NAME COUNT'");
       // Assimp takes a count glued to a name ('element 2222face 8') for a size (found by fuzz/).
@@ -209,8 +209,7 @@ void check_ply_header(const fs::path& file, std::uint64_t max_elements) {
       } else {
         throw InputError(where, "property", "'property TYPE NAME' or 'property list T T NAME'");
       }
-    } else if (w[0] != "ply" && w[0] != "comment" && w[0] != "obj_info" && w[0] != "format" &&
-               line != "end_header") {
+    } else if (w[0] != "ply" && w[0] != "comment" && w[0] != "obj_info" && line != "end_header") {
       // PCL asserts and Assimp loops on headers with other lines (found by fuzz/).
       throw InputError(where, "header line '" + w[0].substr(0, 40) + "'",
                        "ply, format, comment, obj_info, element, property or a lone end_header");
