@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <csetjmp>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -87,6 +88,14 @@ cv::Mat read_image(const std::filesystem::path& file, int flags) {
 void write_png(const std::filesystem::path& file, const cv::Mat& image) {
   // Encoded in memory, then written as any file: libpng's own writer prints its errors (a full
   // disk) to stderr before OpenCV reports them.
+  // OpenCV's PNG encoder fills function-local statics on its first call; their guards' fast path
+  // is not instrumented, so ThreadSanitizer would see later calls from other threads read them
+  // unordered. The first encode, once and under std::call_once, makes that order visible.
+  static std::once_flag first;
+  std::call_once(first, [] {
+    std::vector<uchar> warm;
+    cv::imencode(".png", cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)), warm);
+  });
   std::vector<uchar> png;
   bool encoded = false;
   try {
