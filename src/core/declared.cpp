@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <vector>
@@ -69,6 +70,36 @@ std::vector<std::string> header_lines(const std::string& head, const std::string
   throw InputError(where, "header",
                    fmt::format("a header ended by a '{}' line within its first {} bytes", last,
                                kMaxHeaderBytes));
+}
+
+// PCL's reader goes on parsing the lines after DATA as header for as long as they are empty,
+// comments or start with a key (matched as a prefix; COLUMNS is FIELDS' old name): a body that
+// starts like that would redefine the fields and sizes the checks above passed.
+void check_pcd_body_start(const fs::path& file, std::size_t end, const std::string& where) {
+  static const std::vector<std::string> kKeys = {"VERSION",   "FIELDS", "COLUMNS", "SIZE",
+                                                 "TYPE",      "COUNT",  "WIDTH",   "HEIGHT",
+                                                 "VIEWPOINT", "POINTS", "DATA"};
+  const auto blank = [](int c) {
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+  };
+  std::ifstream in = open_for_reading(file);
+  in.seekg(static_cast<std::streamoff>(end));
+  for (int c = in.get(); c != EOF; c = in.get()) {
+    if (c == '\n') continue;
+    while (blank(c)) c = in.get();
+    std::string word;
+    for (; c != EOF && c != '\n' && !blank(c) && word.size() < 9; c = in.get())
+      word += static_cast<char>(c);
+    if (word.empty() || word[0] != '#') {
+      for (const auto& key : kKeys)
+        if (word.rfind(key, 0) == 0)
+          throw InputError(where, "DATA",
+                           "the data right after the DATA line, not a line starting with '" + key +
+                               "' (PCL would read it as header)");
+      return;
+    }
+    if (c != '\n') in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+  }
 }
 
 }  // namespace
@@ -135,6 +166,7 @@ void check_pcd_header(const fs::path& file) {
   if (width * height != points)
     throw InputError(where, "POINTS",
                      fmt::format("WIDTH x HEIGHT = {} (declared {})", width * height, points));
+  check_pcd_body_start(file, end, where);
   const std::uint64_t body = fs::file_size(file) - end;
   const std::string& data = keys["DATA"][0];
   std::uint64_t need = 0;

@@ -213,6 +213,17 @@ TEST(Declared, PcdFieldsCountsAndCompressedBlock) {
   write_file_atomic(tmp / "type.pcd", odd);
   EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "type.pcd"); }),
                        "TYPE / SIZE of rgb: expected F of 4 or 8 bytes, or I / U of 1, 2, 4 or 8"));
+  // PCL parses the lines after DATA as header while they are empty, comments or start with a key
+  // (fuzz/corpus/pcd/oom-pcl-allocation.pcd: 'COLUMNS' and binary made it allocate 106 TB).
+  const std::string head = fields + "WIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA binary\n";
+  write_file_atomic(tmp / "columns.pcd", head + "\n# note\n COLUMNS" + std::string(25, 'x'));
+  EXPECT_TRUE(contains(refusal([&] { check_pcd_header(tmp / "columns.pcd"); }),
+                       "DATA: expected the data right after the DATA line, not a line starting "
+                       "with 'COLUMNS'"));
+  write_file_atomic(tmp / "hash.pcd", head + "#" + std::string(31, 'x'));
+  EXPECT_EQ(refusal([&] { check_pcd_header(tmp / "hash.pcd"); }), "");
+  write_file_atomic(tmp / "col.pcd", head + "COLUMN" + std::string(26, 'x'));
+  EXPECT_EQ(refusal([&] { check_pcd_header(tmp / "col.pcd"); }), "");
 }
 
 TEST(Declared, StlTriangleCountMatchesTheFile) {
