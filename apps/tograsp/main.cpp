@@ -36,6 +36,22 @@ std::string loss_text(double loss) {
 }
 
 namespace {
+// Every command's path and --help text, each record "path\ntext" ended by an ASCII record
+// separator: embed_help.cmake builds them into the launcher, which then answers
+// `tograsp <command> --help` without loading the libraries this executable needs.
+void print_help_records(CLI::App& app, const CLI::App& parent, const std::string& path) {
+  for (const CLI::App* sub : parent.get_subcommands([](const CLI::App*) { return true; })) {
+    const std::string p = path.empty() ? sub->get_name() : path + " " + sub->get_name();
+    app.clear();
+    try {
+      app.parse(p + " --help", false);
+    } catch (const CLI::CallForHelp&) {
+    }
+    std::cout << p << '\n' << app.help() << '\x1e';
+    print_help_records(app, *sub, p);
+  }
+}
+
 CLI::Validator number_check(bool (*ok)(double), const std::string& expected,
                             const std::string& name) {
   return CLI::Validator(
@@ -148,6 +164,10 @@ int main(int argc, char** argv) {
   cli::add_bench_commands(app, ctx);
   cli::add_merge_command(app, ctx);
   cli::add_demo_command(app, ctx);
+  if (argc == 2 && std::string(argv[1]) == "--help-records") {  // for the build only
+    cli::print_help_records(app, app, "");
+    return 0;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
