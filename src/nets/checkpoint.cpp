@@ -48,6 +48,22 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
   return log;
 }
 
+TrainingStart start_training(const std::filesystem::path& ckpt,
+                             const std::filesystem::path& optimizer_file,
+                             const std::filesystem::path& log_file, bool resume,
+                             torch::optim::Optimizer& optimizer,
+                             const std::function<int()>& load_weights) {
+  TrainingStart start;
+  if (!std::filesystem::exists(ckpt)) return start;
+  if (!resume)
+    throw core::InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
+  start.epoch = load_weights() + 1;
+  torch::load(optimizer, optimizer_file.string());
+  start.log = read_metrics_log(log_file, start.train, start.val);
+  spdlog::info("resuming after epoch {}", start.epoch - 1);
+  return start;
+}
+
 std::string validation_text(double val_loss) {
   return std::isfinite(val_loss) ? fmt::format("validation loss {:.4f}", val_loss)
                                  : "no validation data";

@@ -1,8 +1,10 @@
 #pragma once
 // Checkpoint bookkeeping shared by the trainers of the nets module (not installed).
+#include <torch/optim/optimizer.h>
 #include <torch/serialize.h>
 
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -24,6 +26,23 @@ nlohmann::json read_checkpoint_meta(const std::filesystem::path& file, const std
 // returns the file's text, to which later epochs are appended.
 std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<double>& train,
                              std::vector<double>& val);
+
+// Where a trainer starts: the first epoch to run, and the metrics log and curves so far.
+struct TrainingStart {
+  int epoch = 0;
+  std::string log;
+  std::vector<double> train, val;
+};
+
+// Epoch 0 when `ckpt` does not exist; with it and `resume`, the epoch after the one that
+// load_weights (which loads the network and checks its options) returns, the optimizer's state
+// read from `optimizer_file` and the curves from `log_file`. Throws InputError naming `ckpt`
+// when it exists without `resume`.
+TrainingStart start_training(const std::filesystem::path& ckpt,
+                             const std::filesystem::path& optimizer_file,
+                             const std::filesystem::path& log_file, bool resume,
+                             torch::optim::Optimizer& optimizer,
+                             const std::function<int()>& load_weights);
 
 // "validation loss 0.1234", or "no validation data" for a NaN: every trainer's log line.
 std::string validation_text(double val_loss);

@@ -108,17 +108,8 @@ TrainSummary train_hops(const TrainOptions& o) {
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   const fs::path ckpt = o.out / "last.pt", opt_file = o.out / "last.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  int start = 0;
-  std::vector<double> train_curve, val_curve;
-  std::string log;
-  if (o.resume && fs::exists(ckpt)) {
-    start = load_checkpoint(ckpt, net, categories) + 1;
-    torch::load(adam, opt_file.string());
-    log = read_metrics_log(log_file, train_curve, val_curve);
-    spdlog::info("resuming after epoch {}", start - 1);
-  } else if (fs::exists(ckpt)) {
-    throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
-  }
+  TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam,
+                                    [&] { return load_checkpoint(ckpt, net, categories); });
   dataset::ReaderOptions ro;
   ro.batch_size = o.batch_size;
   ro.seed = o.seed;
@@ -293,7 +284,7 @@ TrainSummary train_hops(const TrainOptions& o) {
   TrainSummary summary;
   std::size_t samples = 0;
   double seconds = 0;
-  for (int epoch = start; epoch < o.epochs; ++epoch) {
+  for (int epoch = at.epoch; epoch < o.epochs; ++epoch) {
     const double rate =
         o.cosine_rate ? cosine_learning_rate(o.learning_rate, epoch, o.epochs) : o.learning_rate;
     for (auto& group : adam.param_groups())
@@ -309,8 +300,8 @@ TrainSummary train_hops(const TrainOptions& o) {
     Validation v;
     const double val_loss =
         val ? run(*val, 0, false, nullptr, &v) : std::numeric_limits<double>::quiet_NaN();
-    train_curve.push_back(train_loss);
-    val_curve.push_back(val_loss);
+    at.train.push_back(train_loss);
+    at.val.push_back(val_loss);
     nlohmann::json entry = {{"epoch", epoch}, {"lr", rate}, {"train_loss", train_loss}};
     entry["val_loss"] = std::isfinite(val_loss) ? nlohmann::json(val_loss) : nlohmann::json();
     if (v.hands) {
@@ -321,11 +312,11 @@ TrainSummary train_hops(const TrainOptions& o) {
       entry["val_object_position_mm"] = v.object_mm / v.objects;
       entry["val_object_orientation_deg"] = v.object_deg / v.objects;
     }
-    log += entry.dump() + "\n";
+    at.log += entry.dump() + "\n";
     save_checkpoint(ckpt, net, categories, epoch);
     core::write_file_atomic(opt_file, torch_bytes(adam));
-    core::write_file_atomic(log_file, log);
-    core::write_curves_png(o.out / "training.png", train_curve, val_curve);
+    core::write_file_atomic(log_file, at.log);
+    core::write_curves_png(o.out / "training.png", at.train, at.val);
     spdlog::info("epoch {}: train loss {:.4f}, {} ({})", epoch, train_loss,
                  validation_text(val_loss), entry.dump());
     summary.last_val_loss = val_loss;

@@ -192,12 +192,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   o.dist.check();
   SegNet net = seeded<SegNet>(o.seed, o.width, static_cast<int>(classes.size()));
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
-  int start = 0;
-  std::string log;
-  std::vector<double> train_curve, val_curve;
-  if (fs::exists(ckpt) && !o.resume)
-    throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
-  if (fs::exists(ckpt)) {
+  TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam, [&] {
     const auto meta = read_seg_meta(ckpt);
     if (meta.at("options") != seg_meta(o.input_size, o.width, classes, 0).at("options") ||
         meta.at("classes") != nlohmann::json(classes)) {
@@ -206,11 +201,8 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
                            seg_meta(o.input_size, o.width, classes, 0).dump());
     }
     load_weights(ckpt, net);
-    torch::load(adam, opt_file.string());
-    start = meta.at("epoch").get<int>() + 1;
-    log = read_metrics_log(log_file, train_curve, val_curve);
-    spdlog::info("resuming after epoch {}", start - 1);
-  }
+    return meta.at("epoch").get<int>();
+  });
   if (o.dist.rank == 0) core::make_directories(o.out);
   const SegData train = load_split(o.data, "train", o.input_size, o.limit, classes);
   if (!(train.y >= static_cast<int64_t>(2 + categories.size())).any().item<bool>())
@@ -237,7 +229,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
   double seconds = 0;
   std::size_t samples = 0;
   const int64_t n = train.x.size(0), bs = o.batch_size;
-  for (int epoch = start; epoch < o.epochs; ++epoch) {
+  for (int epoch = at.epoch; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
     seed_epoch(o.seed, "seg", epoch, o.dist.rank);
@@ -288,8 +280,7 @@ SegTrainSummary train_seg(const SegTrainOptions& o) {
       val_loss = vs / std::max(1, vb);
     }
     end_epoch(o.out, ckpt, opt_file, seg_meta(o.input_size, o.width, classes, epoch), epoch,
-              train_loss, val_loss, log, train_curve, val_curve, torch_bytes(net),
-              torch_bytes(adam));
+              train_loss, val_loss, at.log, at.train, at.val, torch_bytes(net), torch_bytes(adam));
     summary.last_val_loss = val_loss;
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

@@ -183,12 +183,7 @@ TogTrainSummary train_tog(
   TogNet net = seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0,
                               o.size_input);
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
-  int start = 0;
-  std::string log;
-  std::vector<double> train_curve, val_curve;
-  if (fs::exists(ckpt) && !o.resume)
-    throw InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
-  if (fs::exists(ckpt)) {
+  TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam, [&] {
     auto meta = read_checkpoint_meta(ckpt, kind_name(kind), kTogFormat, kind_name(kind));
     const int epoch = meta.value("epoch", 0);
     meta.erase("epoch");
@@ -196,10 +191,8 @@ TogTrainSummary train_tog(
       throw InputError(ckpt.string() + ".json", "tasks",
                        "the tasks of this run: " + meta_base.dump());
     torch::load(net, ckpt.string());
-    torch::load(adam, opt_file.string());
-    start = epoch + 1;
-    log = read_metrics_log(log_file, train_curve, val_curve);
-  }
+    return epoch;
+  });
   core::make_directories(o.out);
   auto tensors = [](const TogData& d) {
     std::vector<torch::Tensor> t;
@@ -231,7 +224,7 @@ TogTrainSummary train_tog(
   TogTrainSummary summary;
   double seconds = 0;
   std::size_t seen = 0;
-  for (int epoch = start; epoch < o.epochs; ++epoch) {
+  for (int epoch = at.epoch; epoch < o.epochs; ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     net->train();
     seed_epoch(o.seed, "tog", epoch, o.dist.rank);
@@ -269,7 +262,7 @@ TogTrainSummary train_tog(
     }
     nlohmann::json meta = meta_base;
     meta["epoch"] = epoch;
-    end_epoch(o.out, ckpt, opt_file, meta, epoch, train_loss, val_loss, log, train_curve, val_curve,
+    end_epoch(o.out, ckpt, opt_file, meta, epoch, train_loss, val_loss, at.log, at.train, at.val,
               torch_bytes(net), torch_bytes(adam));
     summary.last_val_loss = val_loss;
   }
