@@ -236,6 +236,13 @@ void check_ply_header(const fs::path& file, std::uint64_t max_elements) {
       if (w.size() == 5 && w[1] == "list") {
         e.bytes += bytes_of(w[2]), e.values += 1;  // its count; the list may be empty
         bytes_of(w[3]);
+        // Assimp takes a negative count of a signed type for a size near 2^32 and allocates
+        // for it (found by fuzz/: 'list char int', count -125, 32 GB).
+        static const std::vector<std::string> kCountTypes = {"uchar",  "uint8", "ushort",
+                                                             "uint16", "uint",  "uint32"};
+        if (std::find(kCountTypes.begin(), kCountTypes.end(), w[2]) == kCountTypes.end())
+          throw InputError(where, "property list " + w[2],
+                           "an unsigned count type: uchar, ushort or uint (uint8, uint16, uint32)");
       } else if (w.size() == 3) {
         e.bytes += bytes_of(w[1]), e.values += 1;
       } else {
@@ -280,6 +287,31 @@ void check_stl_size(const fs::path& file) {
                    fmt::format("84 + 50 bytes per triangle = the file's {} bytes (declared {} "
                                "triangles)",
                                size, n));
+}
+
+void check_utf8(const std::string& text, const std::string& where) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = b[i];
+    // The sequence's length and the range of its second byte (RFC 3629, section 4).
+    int length = 1;
+    unsigned char lo = 0x80, hi = 0xBF;
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    } else if (c >= 0x80) {
+      length = 0;
+    }
+    bool ok = length > 0 && i + length <= n;
+    for (int k = 1; ok && k < length; ++k)
+      ok = k == 1 ? b[i + 1] >= lo && b[i + 1] <= hi : b[i + k] >= 0x80 && b[i + k] <= 0xBF;
+    if (!ok) throw InputError(where, fmt::format("byte {}", i), "UTF-8 text");
+    i += static_cast<std::size_t>(length);
+  }
 }
 
 }  // namespace tograsp::core

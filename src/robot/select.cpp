@@ -18,7 +18,9 @@
 #include <numeric>
 
 #include "tograsp/core/config.hpp"
+#include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/files.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
@@ -85,7 +87,9 @@ ArmIk::ArmIk(const fs::path& urdf, const std::string& base, const std::string& t
     : impl_(std::make_unique<Impl>()) {
   const std::string f = urdf.string();
   if (!fs::is_regular_file(urdf)) throw InputError(f, "", "an existing URDF file");
-  const auto model = urdf::parseURDFFile(f);
+  const std::string text = core::read_file(urdf);
+  core::check_utf8(text, f);
+  const auto model = urdf::parseURDF(text);
   if (!model) throw InputError(f, "", "a valid URDF robot description");
   KDL::Tree tree;
   if (!kdl_parser::treeFromUrdfModel(*model, tree))

@@ -164,6 +164,28 @@ TEST(Declared, PlySizesAgainstTheFileAndTheCap) {
                     "ply\nformat ascii 1.0\nelement vertex 1\nproperty quad x\nend_header\n1\n");
   EXPECT_TRUE(contains(refusal([&] { check_ply_header(tmp / "type.ply", 100); }),
                        "a PLY type, not 'quad'"));
+  // A signed list count (fuzz/corpus/ply_mesh/oom-assimp-negative-list-count.ply: Assimp
+  // allocated 32 GB for a count of -125).
+  std::string signed_count = head;
+  signed_count.replace(signed_count.find("list uchar"), 10, "list char");
+  write_file_atomic(tmp / "signed.ply", signed_count + std::string(36 + 13, '\0'));
+  EXPECT_TRUE(contains(refusal([&] { check_ply_header(tmp / "signed.ply", 100); }),
+                       "property list char: expected an unsigned count type"));
+}
+
+TEST(Declared, Utf8IsCheckedByteByByte) {
+  const auto at = [](const std::string& text) { return refusal([&] { check_utf8(text, "t"); }); };
+  EXPECT_EQ(at(""), "");
+  EXPECT_EQ(at("<robot name=\"arm\"/>\n"), "");
+  EXPECT_EQ(at("\xc3\xbc \xe2\x82\xac \xf0\x9d\x84\x9e \xf4\x8f\xbf\xbf"), "");  // ü € 𝄞 U+10FFFF
+  EXPECT_TRUE(contains(at("</robot\xcf"), "t: byte 7: expected UTF-8 text"));  // lead at the end
+  EXPECT_TRUE(contains(at("ab\xa0"), "byte 2"));                               // stray continuation
+  EXPECT_TRUE(contains(at("\xc0\xaf"), "byte 0"));                             // overlong '/'
+  EXPECT_TRUE(contains(at("x\xe0\x80\xaf"), "byte 1"));                        // overlong, 3 bytes
+  EXPECT_TRUE(contains(at("\xed\xa0\x80"), "byte 0"));                         // a surrogate
+  EXPECT_TRUE(contains(at("\xf4\x90\x80\x80"), "byte 0"));                     // above U+10FFFF
+  EXPECT_TRUE(contains(at("\xe2\x82"), "byte 0"));                             // truncated
+  EXPECT_TRUE(contains(at("\xe2\x28\xa1"), "byte 0"));                         // not a continuation
 }
 
 TEST(Declared, PcdFieldsCountsAndCompressedBlock) {

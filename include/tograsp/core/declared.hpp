@@ -34,4 +34,10 @@ void check_ply_header(const std::filesystem::path& file, std::uint64_t max_eleme
 // the binary size) passes. Throws InputError naming file and field.
 void check_stl_size(const std::filesystem::path& file);
 
+// `text` is well-formed UTF-8 (RFC 3629: no stray continuation bytes, no truncated, overlong
+// or surrogate sequences). TinyXML, under urdfdom, steps over the terminating NUL after a lead
+// byte without its continuation and reads past the end. Throws InputError naming `where` and
+// the byte's offset.
+void check_utf8(const std::string& text, const std::string& where);
+
 }  // namespace tograsp::core
