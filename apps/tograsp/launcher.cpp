@@ -1,5 +1,5 @@
-// tograsp: the command users type. `tograsp --help`, `--version` and `tograsp <command> --help`
-// are answered from text that tograsp-cli printed at build time, so that they do not load
+// tograsp: the command users type. `tograsp --version` and `tograsp [<command>] --help` are
+// answered from text that tograsp-cli printed at build time, so that they do not load
 // LibTorch, PCL and OpenCV (0.9 s and 240 MB before any work); every other command line is
 // handed, unchanged, to tograsp-cli, the executable beside this one (exec: same process, exit
 // code and streams).
@@ -26,14 +26,15 @@ std::string own_folder() {
   return slash == std::string::npos ? "." : buf.substr(0, slash);
 }
 
-// The help text of `tograsp <words> --help`, or null. With TOGRASP_MODELS set, tograsp-cli
-// answers: its help shows that folder as --models' default.
+// The help text of `tograsp [<words>] --help`, or null. With TOGRASP_MODELS set, tograsp-cli
+// answers for a command: its help shows that folder as --models' default.
 const char* command_help(int argc, char** argv) {
+  if (argc < 2) return nullptr;
   const std::string_view last = argv[argc - 1];
-  if (argc < 3 || (last != "--help" && last != "-h") || std::getenv("TOGRASP_MODELS"))
-    return nullptr;
-  std::string path = argv[1];
-  for (int i = 2; i < argc - 1; ++i) path += std::string(" ") + argv[i];
+  if (last != "--help" && last != "-h") return nullptr;
+  std::string path;
+  for (int i = 1; i < argc - 1; ++i) path.append(i > 1 ? " " : "").append(argv[i]);
+  if (!path.empty() && std::getenv("TOGRASP_MODELS")) return nullptr;
   for (const auto& command : tograsp::kCommandHelp)
     if (path == command.path) return command.text;
   return nullptr;
@@ -42,11 +43,8 @@ const char* command_help(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2) {
-    const std::string_view a = argv[1];
-    if (a == "--help" || a == "-h") return std::fputs(tograsp::kHelpText, stdout) < 0;
-    if (a == "--version") return std::fputs(tograsp::kVersionText, stdout) < 0;
-  }
+  if (argc == 2 && std::string_view(argv[1]) == "--version")
+    return std::fputs(tograsp::kVersionText, stdout) < 0;
   if (const char* help = command_help(argc, argv)) return std::fputs(help, stdout) < 0;
   const std::string cli = own_folder() + "/tograsp-cli";
   execv(cli.c_str(), argv);

@@ -36,20 +36,19 @@ std::string loss_text(double loss) {
 }
 
 namespace {
-// Every command's path and --help text, each record "path\ntext" ended by an ASCII record
-// separator: embed_help.cmake builds them into the launcher, which then answers
-// `tograsp <command> --help` without loading the libraries this executable needs.
-void print_help_records(CLI::App& app, const CLI::App& parent, const std::string& path) {
-  for (const CLI::App* sub : parent.get_subcommands([](const CLI::App*) { return true; })) {
-    const std::string p = path.empty() ? sub->get_name() : path + " " + sub->get_name();
-    app.clear();
-    try {
-      app.parse(p + " --help", false);
-    } catch (const CLI::CallForHelp&) {
-    }
-    std::cout << p << '\n' << app.help() << '\x1e';
-    print_help_records(app, *sub, p);
+// The --help text of `command` (path: its words; empty for the root) and of every command
+// under it, each record "path\ntext" ended by an ASCII record separator: embed_help.cmake
+// builds them into the launcher, which then answers `tograsp [<command>] --help` without
+// loading the libraries this executable needs.
+void print_help_records(CLI::App& app, const CLI::App& command, const std::string& path) {
+  app.clear();
+  try {
+    app.parse(path.empty() ? "--help" : path + " --help", false);
+  } catch (const CLI::CallForHelp&) {
   }
+  std::cout << path << '\n' << app.help() << '\x1e';
+  for (const CLI::App* sub : command.get_subcommands([](const CLI::App*) { return true; }))
+    print_help_records(app, *sub, path.empty() ? sub->get_name() : path + " " + sub->get_name());
 }
 
 CLI::Validator number_check(bool (*ok)(double), const std::string& expected,

@@ -306,9 +306,8 @@ void check_utf8(const std::string& text, const std::string& where) {
     } else if (c >= 0x80) {
       length = 0;
     }
-    bool ok = length > 0 && i + length <= n;
-    for (int k = 1; ok && k < length; ++k)
-      ok = k == 1 ? b[i + 1] >= lo && b[i + 1] <= hi : b[i + k] >= 0x80 && b[i + k] <= 0xBF;
+    bool ok = length > 0 && i + length <= n && (length == 1 || (b[i + 1] >= lo && b[i + 1] <= hi));
+    for (int k = 2; ok && k < length; ++k) ok = b[i + k] >= 0x80 && b[i + k] <= 0xBF;
     if (!ok) throw InputError(where, fmt::format("byte {}", i), "UTF-8 text");
     i += static_cast<std::size_t>(length);
   }

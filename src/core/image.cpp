@@ -86,8 +86,6 @@ cv::Mat read_image(const std::filesystem::path& file, int flags) {
 }
 
 void write_png(const std::filesystem::path& file, const cv::Mat& image) {
-  // Encoded in memory, then written as any file: libpng's own writer prints its errors (a full
-  // disk) to stderr before OpenCV reports them.
   // OpenCV's PNG encoder fills function-local statics on its first call; their guards' fast path
   // is not instrumented, so ThreadSanitizer would see later calls from other threads read them
   // unordered. The first encode, once and under std::call_once, makes that order visible.
@@ -96,6 +94,8 @@ void write_png(const std::filesystem::path& file, const cv::Mat& image) {
     std::vector<uchar> warm;
     cv::imencode(".png", cv::Mat(1, 1, CV_8UC1, cv::Scalar(0)), warm);
   });
+  // Encoded in memory, then written as any file: libpng's own writer prints its errors (a full
+  // disk) to stderr before OpenCV reports them.
   std::vector<uchar> png;
   bool encoded = false;
   try {

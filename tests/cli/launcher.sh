@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The launcher `tograsp`: --help, --version and every command's --help word for word as
-# tograsp-cli prints them, without LibTorch among its libraries; any other command line run by tograsp-cli with its exit code and
-# streams; a launcher without tograsp-cli beside it refuses with one line.
+# tograsp-cli prints them, without LibTorch among its libraries; any other command line run by
+# tograsp-cli with its exit code and streams; a launcher without tograsp-cli beside it refuses
+# with one line.
 set -euo pipefail
 tograsp=$1 cli=$2
 work=$(mktemp -d)
