@@ -478,26 +478,31 @@ PYBIND11_MODULE(tograsp, m) {
   m.def(
       "import_mesh",
       [](const fs::path& file, const std::string& category, double scale, bool repair, bool force,
-         bool flip) {
+         bool flip, std::optional<Eigen::Vector3d> up) {
         const auto reg = objects::CategoryRegistry::builtin();
         const auto& c = reg.get(category, "category");
         geometry::MeshLoadOptions o;
         o.scale = scale, o.repair = repair;
         existing(file, "a mesh file");
+        if (up && flip) throw core::InputError("up", "given with flip", "one of them");
         objects::Imported im;
         {
           py::gil_scoped_release nogil;
-          im = objects::import_mesh(file, c, o, force, flip);
+          im = objects::import_mesh(file, c, o, {force, flip, up});
         }
-        return py::make_tuple(im.mesh, Eigen::Matrix4d(im.T_canonical_file.matrix()),
-                              im.end_contrast);
+        py::dict ends;
+        ends["contrast"] = im.ends.contrast, ends["sure"] = im.ends.sure;
+        ends["cues"] = im.ends.cues, ends["tip_axis"] = im.ends.tip_axis;
+        return py::make_tuple(im.mesh, Eigen::Matrix4d(im.T_canonical_file.matrix()), ends);
       },
       py::arg("path"), py::arg("category"), py::arg("scale") = 1.0, py::arg("repair") = false,
-      py::arg("force") = false, py::arg("flip") = false,
+      py::arg("force") = false, py::arg("flip") = false, py::arg("up") = py::none(),
       "A mesh file brought into the category's canonical frame (`tograsp objects import`, "
-      "docs/objects.md): (mesh, T_canonical_file 4x4, end_contrast). ValueError when its size "
-      "does not fit the category (naming the scale it needs) or, unless force, its shape does "
-      "not (a fork as a spoon); `flip` turns it end for end.");
+      "docs/objects.md): (mesh, T_canonical_file 4x4, ends: dict of contrast, sure, cues, "
+      "tip_axis). ValueError when its size does not fit the category (naming the scale it "
+      "needs), unless force its shape does not (a fork as a spoon), or its ends are unsure and "
+      "neither `up` (the file's 3-vector towards the tip) nor `flip` (turn it end for end) is "
+      "given.");
 
   py::class_<geometry::VoxelGrid>(m, "VoxelGrid", "A binary occupancy grid (n^3), the paper's M_V.")
       .def_property_readonly("n", &geometry::VoxelGrid::n)

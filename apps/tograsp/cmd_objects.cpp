@@ -5,6 +5,7 @@
 #include <iostream>
 #include <mutex>
 #include <set>
+#include <sstream>
 
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
@@ -116,27 +117,45 @@ std::string split_by_hash(const std::string& id) {
   return h == 0 ? "test" : h == 1 ? "val" : "train";
 }
 
+// The file direction an --up names: a signed axis ("+x", "-z") or three numbers ("0.6,0.8,0").
+Eigen::Vector3d up_direction(const std::string& text) {
+  constexpr const char* kExpected = "a signed file axis (+x, -x, +y, -y, +z, -z) or x,y,z";
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  if (text.size() == 2 && (text[0] == '+' || text[0] == '-') && text[1] >= 'x' && text[1] <= 'z') {
+    d[text[1] - 'x'] = text[0] == '+' ? 1 : -1;
+    return d;
+  }
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  if (!(in >> d.x() >> c1 >> d.y() >> c2 >> d.z()) || c1 != ',' || c2 != ',' || !in.eof() ||
+      !d.allFinite() || d.norm() < 1e-9)
+    throw InputError("--up", text, kExpected);
+  return d.normalized();
+}
+
 void import(const CLI::App& cmd, const Context& ctx, const std::string& category,
             const std::vector<std::string>& inputs, const fs::path& out, std::string id,
-            const geometry::MeshLoadOptions& options, const std::string& split, bool force,
-            bool flip) {
+            const geometry::MeshLoadOptions& options, const std::string& split,
+            objects::ImportChoices choices, const std::string& up) {
   const auto reg = ctx.categories();
   const objects::Category& cat = reg.get(category);
   if (!id.empty() && inputs.size() > 1) throw InputError("--id", id, "a single --in file");
   if (!split.empty() && split != "train" && split != "val" && split != "test") {
     throw InputError("--split", split, "train, val or test");
   }
+  if (!up.empty()) choices.up = up_direction(up);
   // Everything is read and aligned before anything is written.
   std::vector<std::pair<std::string, objects::Imported>> done;
   for (const auto& in : inputs) {
     const std::string oid = id.empty() ? default_id(in) : id;
-    done.emplace_back(oid, objects::import_mesh(in, cat, options, force, flip));
-    const double c = done.back().second.end_contrast;
-    if (c > 0 && c < objects::kUnsureEnds)
-      spdlog::warn(
-          "{}: its two ends differ by only {:.0f} %: the {} may be turned end for end; look at "
-          "`objects sheet` and import again with --flip if it is",
-          in, (c - 1) * 100, cat.name);
+    done.emplace_back(oid, objects::import_mesh(in, cat, options, choices));
+    const auto& ends = done.back().second.ends;
+    if (!ends.cues.empty())
+      spdlog::info("{}: the {}'s tip at the file's {} ({}, contrast {:.2f}{})", in, cat.name,
+                   ends.tip_axis, ends.cues, ends.contrast,
+                   choices.up     ? ", by --up"
+                   : choices.flip ? ", then --flip"
+                                  : "");
   }
   const objects::Library lib = objects::Library::create(out);
   ctx.save_settings(cmd, out / "settings" / "objects-import.json");
@@ -253,7 +272,8 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   auto* imp = objects->add_subcommand("import", "Import meshes into a category's canonical frame");
   static std::string i_category, i_out, i_id, i_split;
   static std::vector<std::string> i_inputs;
-  static bool i_force = false, i_flip = false;
+  static objects::ImportChoices i_choices;
+  static std::string i_up;
   static geometry::MeshLoadOptions i_options;
   imp->add_option("--category", i_category, "Target category")->required();
   imp->add_option("--in", i_inputs, "Mesh files (OBJ, OFF, PLY, STL, glTF, ...)")->required();
@@ -262,13 +282,18 @@ void add_objects_commands(CLI::App& app, Context& ctx) {
   add_mesh_load_options(imp, i_options);
   imp->add_option("--split", i_split, "train, val or test (default: by a hash of the id)");
   imp->add_flag(
-      "--force", i_force,
+      "--force", i_choices.force,
       "Import a mesh whose shape is implausible for the category (objects::category_fit)");
-  imp->add_flag("--flip", i_flip,
-                "Turn the aligned mesh end for end (when the category's rule chose the wrong end)");
+  auto* flip = imp->add_flag(
+      "--flip", i_choices.flip,
+      "Turn the aligned mesh end for end (when the category's rules chose the wrong end)");
+  imp->add_option("--up", i_up,
+                  "The file axis towards the tip (a bottle's cap, a knife's blade, a spoon's "
+                  "bowl): +x, -x, +y, -y, +z, -z or x,y,z; decides the ends instead of the rules")
+      ->excludes(flip);
   imp->callback([&ctx, imp] {
     ctx.action = [&ctx, imp] {
-      import(*imp, ctx, i_category, i_inputs, i_out, i_id, i_options, i_split, i_force, i_flip);
+      import(*imp, ctx, i_category, i_inputs, i_out, i_id, i_options, i_split, i_choices, i_up);
     };
   });
 

@@ -44,10 +44,64 @@ double end_fraction_value(const std::vector<Vector3d>& pts, double fraction, boo
 
 }  // namespace
 
-Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category,
-                            double* contrast) {
-  double unused = 0;
-  double& c = contrast ? *contrast : unused;
+namespace {
+
+// How concave the cross-sections near one end are: per slab across the main axis, the slab's
+// spread through the object (z) over its local thickness (the median z spread in narrow bins
+// across it). A spoon's bowl is a curved shell (2-5); a handle is a flat bar (about 1).
+double concavity(const std::vector<Vector3d>& pts, double from, double to) {
+  constexpr int kSlabs = 6, kBins = 10;
+  std::vector<double> per_slab;
+  for (int s = 0; s < kSlabs; ++s) {
+    const double a = from + (to - from) * s / kSlabs, b = from + (to - from) * (s + 1) / kSlabs;
+    std::vector<Vector3d> slab;
+    for (const auto& p : pts)
+      if (p.x() >= std::min(a, b) && p.x() <= std::max(a, b)) slab.push_back(p);
+    auto all = [](const Vector3d&) { return true; };
+    const double width = spread(slab, 1, all), depth = spread(slab, 2, all);
+    if (width <= 0 || depth <= 0) continue;
+    double y0 = 1e9;
+    for (const auto& p : slab) y0 = std::min(y0, p.y());
+    std::vector<double> local;
+    for (int k = 0; k < kBins; ++k) {
+      const double lo = y0 + 0.1 * width + 0.8 * width * k / kBins;
+      const double t = spread(slab, 2, [&](const Vector3d& p) {
+        return p.y() >= lo && p.y() < lo + 0.8 * width / kBins;
+      });
+      if (t > 0) local.push_back(t);
+    }
+    if (local.empty()) continue;
+    std::nth_element(local.begin(), local.begin() + local.size() / 2, local.end());
+    per_slab.push_back(depth / std::max(local[local.size() / 2], 1e-6));
+  }
+  if (per_slab.empty()) return 1;
+  std::nth_element(per_slab.begin(), per_slab.begin() + per_slab.size() / 2, per_slab.end());
+  return per_slab[per_slab.size() / 2];
+}
+
+// The end each category's rules look for.
+const char* tip_name(const Category& category) {
+  return category.name == "bottle" ? "cap" : category.name == "knife" ? "blade" : "bowl";
+}
+
+std::string axis_name(const Vector3d& d) {
+  int a = 0;
+  d.cwiseAbs().maxCoeff(&a);
+  if (std::abs(d[a]) > std::cos(20 * M_PI / 180))
+    return fmt::format("{}{}", d[a] > 0 ? '+' : '-', "xyz"[a]);
+  return fmt::format("{:.2f},{:.2f},{:.2f}", d.x(), d.y(), d.z());
+}
+
+}  // namespace
+
+double sure_ends(const Category& category) {
+  return category.name == "knife" ? 1.3 : 1.4;
+}
+
+Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category, Ends* ends,
+                            const Vector3d* up) {
+  Ends unused;
+  Ends& e = ends ? *ends : unused;
   core::Rng rng(7);
   const auto samples = geometry::sample_surface(mesh, 20000, rng);
   Vector3d mean = Vector3d::Zero();
@@ -71,24 +125,65 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   const double lo15 = end_fraction_value(q, 0.15, false), hi15 = end_fraction_value(q, 0.15, true);
   auto low_end = [&](const Vector3d& p) { return p.x() <= lo15; };
   auto high_end = [&](const Vector3d& p) { return p.x() >= hi15; };
+  const bool ruled =
+      category.name == "bottle" || category.name == "knife" || category.name == "spoon";
+  e = Ends{};
+  if (ruled) {
+    // Each cue: its measure at the +x and the -x end of the principal frame, and its weight.
+    // The vote > 0 says the +x end is the category's tip (cap, blade, bowl).
+    struct Cue {
+      const char* name;
+      double at_plus, at_minus, weight;  // weight < 0: the tip is where the measure is smaller
+    };
+    std::vector<Cue> cues;
+    if (category.name == "bottle") {  // the narrower end (neck, cap)
+      cues.push_back({"width", spread(q, 1, high_end) + spread(q, 2, high_end),
+                      spread(q, 1, low_end) + spread(q, 2, low_end), -1});
+    } else if (category.name == "knife") {  // the thinner end (z spread): the blade
+      cues.push_back({"thickness", spread(q, 2, high_end), spread(q, 2, low_end), -1});
+    } else {  // the more concave (counted twice: it is the bowl's own shape) and wider end
+      const double lo20 = end_fraction_value(q, 0.2, false),
+                   hi20 = end_fraction_value(q, 0.2, true);
+      cues.push_back({"width", spread(q, 1, high_end), spread(q, 1, low_end), 1});
+      cues.push_back({"concavity", concavity(q, hi20, end_fraction_value(q, 0.0, true)),
+                      concavity(q, end_fraction_value(q, 0.0, false), lo20), 2});
+    }
+    double vote = 0;
+    for (const auto& cue : cues)
+      vote += cue.weight * std::log(std::max(cue.at_plus, 1e-12) / std::max(cue.at_minus, 1e-12));
+    e.contrast = std::exp(std::abs(vote));
+    e.sure = e.contrast >= sure_ends(category);
+    const bool tip_at_plus = up ? r.row(0).dot(*up) > 0 : vote > 0;
+    if (!tip_at_plus) flip(r, 0, 1);
+    for (const auto& cue : cues) {
+      const double tip = tip_at_plus ? cue.at_plus : cue.at_minus;
+      const double other = tip_at_plus ? cue.at_minus : cue.at_plus;
+      e.cues += fmt::format("{}{} {:.2f}", e.cues.empty() ? "" : ", ", cue.name,
+                            tip / std::max(other, 1e-12));
+    }
+    e.cues += fmt::format(" ({} end over the other)", tip_name(category));
+    e.tip_direction = r.row(0).transpose();
+    e.tip_axis = axis_name(e.tip_direction);
+    if (up) {
+      const double cosine = r.row(0).dot(up->normalized());
+      if (cosine < std::cos(45 * M_PI / 180))
+        throw core::InputError(
+            "--up", axis_name(*up),
+            fmt::format("an axis within 45 deg of the object's long axis (the file's {}; it is "
+                        "{:.0f} deg from it)",
+                        e.tip_axis, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / M_PI));
+    }
+  }
 
   Matrix3d out;
   if (category.name == "bottle") {
-    // Longest axis first; the narrower end (neck, cap) becomes +z.
-    const double w_hi = spread(q, 1, high_end) + spread(q, 2, high_end);
-    const double w_lo = spread(q, 1, low_end) + spread(q, 2, low_end);
-    c = ratio(w_hi, w_lo);
-    if (w_hi > w_lo) flip(r, 0, 1);
     out.row(2) = r.row(0);
     out.row(0) = r.row(1);
     out.row(1) = out.row(2).cross(out.row(0));
     return out;
   }
   if (category.name == "knife") {
-    // The blade end is the thinner one (z spread); the spine side of the blade is thicker.
-    const double t_hi = spread(q, 2, high_end), t_lo = spread(q, 2, low_end);
-    c = ratio(t_hi, t_lo);
-    if (t_hi > t_lo) flip(r, 0, 1);
+    // The spine side of the blade is thicker.
     q = in_frame(r);
     const double mid = 0.5 * (end_fraction_value(q, 0.0, false) + end_fraction_value(q, 0.0, true));
     auto blade = [&](const Vector3d& p) { return p.x() > mid; };
@@ -106,10 +201,7 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
     return out;
   }
   if (category.name == "spoon") {
-    // The bowl end is the wider one (y spread); the bowl's rim lies above its centre (+z).
-    const double w_hi = spread(q, 1, high_end), w_lo = spread(q, 1, low_end);
-    c = ratio(w_hi, w_lo);
-    if (w_lo > w_hi) flip(r, 0, 1);
+    // The bowl's rim lies above its centre (+z).
     q = in_frame(r);
     const double bowl_start = end_fraction_value(q, 0.25, true);
     const double half_width =
@@ -126,8 +218,7 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
     out.row(1) = out.row(2).cross(out.row(0));
     return out;
   }
-  c = 0;  // no sign rule
-  out = r;
+  out = r;  // principal axes only
   out.row(2) = out.row(0).cross(out.row(1));
   return out;
 }
@@ -213,11 +304,11 @@ void require_category_fit(const geometry::Mesh& canonical, const Category& categ
 }
 
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
-                     const geometry::MeshLoadOptions& options, bool force, bool flip) {
+                     const geometry::MeshLoadOptions& options, const ImportChoices& choices) {
   geometry::Mesh mesh = geometry::load_mesh(file, options);
-  double contrast = 0;
-  Matrix3d rot = canonical_rotation(mesh, category, &contrast);
-  if (flip) rot = geometry::upright_end_turn(category.symmetry) * rot;
+  Ends ends;
+  Matrix3d rot = canonical_rotation(mesh, category, &ends, choices.up ? &*choices.up : nullptr);
+  if (choices.flip) rot = geometry::upright_end_turn(category.symmetry) * rot;
   Eigen::Affine3d t = Eigen::Affine3d::Identity();
   t.linear() = rot * options.scale;
   for (auto& v : mesh.vertices) v = rot * v;
@@ -232,8 +323,19 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
                     "{:.4g} m)",
                     category.name, category.min_length, category.max_length, length));
   }
-  if (!force) require_category_fit(mesh, category, file.string());
-  return {std::move(mesh), t, contrast};
+  if (!choices.force) require_category_fit(mesh, category, file.string());
+  if (!ends.sure && !choices.up && !choices.flip) {
+    const char* tip = tip_name(category);
+    throw core::InputError(
+        file.string(), "frame",
+        fmt::format("ends the {} rules can tell apart (refused: {}, contrast {:.2f} below {:.2f}; "
+                    "the rules take the file's {} for the {}'s {}): look at the mesh, then give "
+                    "--up AXIS, the file's axis towards its {} (--up {} keeps the rules' "
+                    "choice), or --flip to turn it",
+                    category.name, ends.cues, ends.contrast, sure_ends(category), ends.tip_axis,
+                    category.name, tip, tip, ends.tip_axis));
+  }
+  return {std::move(mesh), t, std::move(ends)};
 }
 
 }  // namespace tograsp::objects

@@ -35,7 +35,7 @@ printf '{"split": "train", ' > "$IN/badlib/knife/knife_0000/meta.json"
 mkdir -p "$IN/badgrasps/knife"
 printf '{"rule": "realistic", "T_object_hand": [[1,0]]}\n' > "$IN/badgrasps/knife/knife_0000.jsonl"
 if [[ "$args" == *IN/implib* ]]; then
-  "$tograsp" --log-level off objects import --category knife --in "$IN/box.obj" --scale 0.001 --out "$IN/implib"
+  "$tograsp" --log-level off objects import --category knife --in "$IN/box.obj" --scale 0.001 --up +x --out "$IN/implib"
 fi
 mkdir -p "$IN/emptyfhb/Hand_pose_annotation_v1" "$IN/badfhb/Hand_pose_annotation_v1/S1/pour/1"
 printf '0 1 2 3\n' > "$IN/badfhb/Hand_pose_annotation_v1/S1/pour/1/skeleton.txt"

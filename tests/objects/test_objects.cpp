@@ -7,6 +7,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/geometry/shapes.hpp"
+#include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/objects/generators.hpp"
@@ -270,6 +271,9 @@ TEST_P(YcbImport, LandsInTheCanonicalFrame) {
   TOGRASP_REQUIRE_DATA(file, GetParam().file);
   const Category& cat = reg().get(GetParam().category);
   const Imported imp = import_mesh(file, cat, {1.0, true});
+  EXPECT_TRUE(imp.ends.sure) << imp.ends.cues;
+  std::printf("%s: %s, contrast %.2f\n", cat.name.c_str(), imp.ends.cues.c_str(),
+              imp.ends.contrast);
   const auto& m = imp.mesh;
   const Vector3d ext = geometry::bounds(m).sizes();
   const int long_axis = cat.name == "bottle" ? 2 : 0;
@@ -300,7 +304,7 @@ INSTANTIATE_TEST_SUITE_P(Real, YcbImport,
                          [](const auto& info) { return std::string(info.param.category); });
 
 // --flip turns the aligned mesh end for end about an axis the category is symmetric under; the
-// procedural objects' ends are told apart clearly, a box's are not (the warning's case).
+// procedural objects' ends are told apart clearly, a box's are not (refused without --up).
 TEST(Import, FlipTurnsTheFrameEndForEnd) {
   TempDir tmp;
   for (const auto& name : reg().names()) {
@@ -308,7 +312,9 @@ TEST(Import, FlipTurnsTheFrameEndForEnd) {
     core::Rng rng = core::Rng(9).derive(name);
     geometry::save_mesh(generate_object(cat, rng).mesh, tmp / (name + ".ply"));
     const Imported plain = import_mesh(tmp / (name + ".ply"), cat, {1.0, false});
-    const Imported flipped = import_mesh(tmp / (name + ".ply"), cat, {1.0, false}, false, true);
+    ImportChoices flip;
+    flip.flip = true;
+    const Imported flipped = import_mesh(tmp / (name + ".ply"), cat, {1.0, false}, flip);
     const Vector3d d = name == "bottle"  ? Vector3d(1, -1, -1)
                        : name == "knife" ? Vector3d(-1, 1, -1)
                                          : Vector3d(-1, -1, 1);
@@ -316,13 +322,152 @@ TEST(Import, FlipTurnsTheFrameEndForEnd) {
     for (std::size_t i = 0; i < plain.mesh.vertices.size(); ++i)
       ASSERT_LT((flipped.mesh.vertices[i] - d.asDiagonal() * plain.mesh.vertices[i]).norm(), 1e-9)
           << name << " vertex " << i;
-    EXPECT_GT(plain.end_contrast, kUnsureEnds) << name;
-    EXPECT_DOUBLE_EQ(plain.end_contrast, flipped.end_contrast);
+    EXPECT_TRUE(plain.ends.sure) << name << ": " << plain.ends.cues;
+    EXPECT_DOUBLE_EQ(plain.ends.contrast, flipped.ends.contrast);
   }
   geometry::save_mesh(geometry::box_mesh(Vector3d::Zero(), Vector3d(0.03, 0.03, 0.1)),
                       tmp / "box.ply");
-  EXPECT_LT(import_mesh(tmp / "box.ply", reg().get("bottle"), {1.0, false}).end_contrast,
-            kUnsureEnds);
+  EXPECT_THROW(import_mesh(tmp / "box.ply", reg().get("bottle"), {1.0, false}), core::InputError);
+}
+
+// Shapes built to break the width rule, in the canonical frame of a generated object: t is the
+// position along the main axis from the -end (0) to the tip (1).
+double smoothstep(double from, double to, double t) {
+  const double u = std::clamp((t - from) / (to - from), 0.0, 1.0);
+  return u * u * (3 - 2 * u);
+}
+
+template <class F>
+void along_main_axis(geometry::Mesh& m, int axis, F deform) {
+  const auto b = geometry::bounds(m);
+  for (auto& v : m.vertices) deform(v, (v[axis] - b.min()[axis]) / b.sizes()[axis]);
+}
+
+// A flip-cap bottle standing on its cap: round sections tapering from a cap 5 % wider than the
+// body down to a sealed end 0.8 as wide (radii stay in their order, so no face collapses).
+geometry::Mesh flip_cap_bottle(core::Rng& rng) {
+  geometry::Mesh m = generate_object(reg().get("bottle"), rng).mesh;
+  double r_max = 0;
+  for (const auto& v : m.vertices) r_max = std::max(r_max, std::hypot(v.x(), v.y()));
+  along_main_axis(m, 2, [&](Vector3d& v, double t) {
+    const double rho = std::hypot(v.x(), v.y());
+    if (rho < 1e-9) return;
+    const double target = r_max * (t < 0.9 ? 0.8 + 0.2 * t / 0.9 : 1.05);
+    v.head<2>() *= target * (0.9 + 0.1 * rho / r_max) / rho;
+  });
+  return m;
+}
+
+// A knife whose handle ends in a pommel 1.6 times as thick and 1.4 times as tall.
+geometry::Mesh pommel_knife(core::Rng& rng) {
+  geometry::Mesh m = generate_object(reg().get("knife"), rng).mesh;
+  along_main_axis(m, 0, [](Vector3d& v, double t) {
+    const double k = smoothstep(0.2, 0.08, t);
+    v.z() *= 1 + 0.6 * k, v.y() *= 1 + 0.4 * k;
+  });
+  return m;
+}
+
+// A spoon whose handle ends in a paddle 1.3 times as wide as its bowl.
+geometry::Mesh paddle_spoon(core::Rng& rng) {
+  geometry::Mesh m = generate_object(reg().get("spoon"), rng).mesh;
+  double bowl = 0, end = 0;
+  along_main_axis(m, 0, [&](Vector3d& v, double t) {
+    if (t > 0.6) bowl = std::max(bowl, std::abs(v.y()));
+    if (t < 0.15) end = std::max(end, std::abs(v.y()));
+  });
+  along_main_axis(m, 0, [&](Vector3d& v, double t) {
+    v.y() *= 1 + (1.3 * bowl / end - 1) * smoothstep(0.3, 0.15, t);
+  });
+  return m;
+}
+
+// Width at the two ends of the main axis (last 15 %): {at the tip, at the other end}.
+std::pair<double, double> end_widths(geometry::Mesh m, int axis) {
+  double tip = 0, other = 0;
+  along_main_axis(m, axis, [&](Vector3d& v, double t) {
+    const double w = axis == 2 ? std::hypot(v.x(), v.y()) : std::abs(v.y());
+    if (t > 0.85) tip = std::max(tip, w);
+    if (t < 0.15) other = std::max(other, w);
+  });
+  return {tip, other};
+}
+
+// The rules on shapes built to break "the wider (bottle: narrower) end is the tip": a knife with
+// a pommel and a spoon with a paddle handle wider than its bowl come out right and sure (the
+// knife's rule is thickness, the spoon's bowl is concave); a flip-cap bottle, wider at its cap
+// than at its base, is refused naming --up, and --up then decides. Imported rotated, in mm.
+TEST(Import, EndsHoldOnShapesBuiltToBreakTheWidthRule) {
+  TempDir tmp;
+  for (int i = 0; i < 4; ++i) {
+    for (const std::string name : {"bottle", "knife", "spoon"}) {
+      const Category& cat = reg().get(name);
+      core::Rng rng = core::Rng(31).derive(name + std::to_string(i));
+      const geometry::Mesh m = name == "bottle"  ? flip_cap_bottle(rng)
+                               : name == "knife" ? pommel_knife(rng)
+                                                 : paddle_spoon(rng);
+      const auto [tip, other] = end_widths(m, name == "bottle" ? 2 : 0);
+      if (name == "bottle") {
+        EXPECT_GT(tip, other) << "the cap end must be the wider one";
+      } else if (name == "spoon") {
+        EXPECT_LT(tip, other) << "the handle end must be the wider one";
+      }
+      const Matrix3d r = geometry::rotation_from_euler(
+          Vector3d(rng.uniform(-M_PI, M_PI), rng.uniform(-1.5, 1.5), rng.uniform(-M_PI, M_PI)));
+      geometry::Mesh rotated = m;
+      Eigen::Affine3d t = Eigen::Affine3d::Identity();
+      t.linear() = r * 1000.0;
+      geometry::transform(rotated, t);
+      const auto file = tmp / (name + std::to_string(i) + ".ply");
+      geometry::save_mesh(rotated, file);
+      auto error_deg = [&](const Imported& imp) {
+        return geometry::orientation_error_deg((imp.T_canonical_file.linear() / 0.001) * r,
+                                               Matrix3d::Identity(), cat.symmetry);
+      };
+      if (name != "bottle") {
+        const Imported imp = import_mesh(file, cat, {0.001, false});
+        EXPECT_TRUE(imp.ends.sure) << name << " " << i << ": " << imp.ends.cues;
+        EXPECT_LT(error_deg(imp), 4.0) << name << " " << i << ": " << imp.ends.cues;
+        continue;
+      }
+      try {
+        import_mesh(file, cat, {0.001, false});
+        ADD_FAILURE() << "flip-cap bottle " << i << " taken without --up";
+      } catch (const core::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find(": frame: expected ends the bottle rules can tell"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("--up"), std::string::npos) << e.what();
+        if (i == 0) std::printf("%s\n", e.what());
+      }
+      const Vector3d cap = r * Vector3d::UnitZ();  // the cap's direction in the file
+      ImportChoices up;
+      up.up = cap;
+      EXPECT_LT(error_deg(import_mesh(file, cat, {0.001, false}, up)), 4.0) << i;
+      up.up = -cap;  // the user decides, even against the rules: the cap goes to -z
+      const Imported against = import_mesh(file, cat, {0.001, false}, up);
+      EXPECT_LT((against.T_canonical_file.linear() / 0.001 * cap).z(), -0.99) << i;
+      up.up = r * Vector3d::UnitX();  // across the bottle: no end named
+      EXPECT_THROW(import_mesh(file, cat, {0.001, false}, up), core::InputError);
+    }
+  }
+}
+
+// The threshold's margin: 60 procedural objects per category, all ends right and sure.
+TEST(Import, ProceduralEndsAreSureWithAMargin) {
+  for (const auto& name : reg().names()) {
+    const Category& cat = reg().get(name);
+    double least = 1e9;
+    for (int i = 0; i < 60; ++i) {
+      core::Rng rng = core::Rng(21).derive(name + std::to_string(i));
+      Ends ends;
+      canonical_rotation(generate_object(cat, rng).mesh, cat, &ends);
+      EXPECT_GT(ends.tip_direction[geometry::main_axis(cat.symmetry)], 0.9) << name << " " << i;
+      least = std::min(least, ends.contrast);
+    }
+    EXPECT_GT(least, 1.15 * sure_ends(cat)) << name;
+    std::printf("%s: contrast >= %.2f (sure from %.2f)\n", name.c_str(), least, sure_ends(cat));
+  }
 }
 
 // Every procedural object has its category's shape (30 per category, seeded).
@@ -360,7 +505,9 @@ TEST(CategoryFit, YcbForkAndMugAreRefusedForEveryCategory) {
         std::printf("%s\n", e.what());
       }
     }
-  EXPECT_NO_THROW(import_mesh(fork, reg().get("spoon"), {1.0, true}, true));
+  ImportChoices force;
+  force.force = true;
+  EXPECT_NO_THROW(import_mesh(fork, reg().get("spoon"), {1.0, true}, force));
   for (const auto& [name, rel] :
        {std::pair{"knife", "ycb/knife/textured.obj"}, std::pair{"spoon", "ycb/spoon/textured.obj"},
         std::pair{"bottle", "ycb/bleach_cleanser/textured.obj"}}) {

@@ -333,7 +333,7 @@ def test_mine_equals_the_cli(models, library, tmp_path):
 @pytest.mark.skipif(not (DATA / "ycb").is_dir(), reason="needs ../shared/data/ycb")
 def test_import_mesh_equals_the_cli(tmp_path):
     obj = DATA / "ycb" / "knife" / "textured.obj"
-    mesh, T, contrast = tograsp.import_mesh(obj, "knife")
+    mesh, T, ends = tograsp.import_mesh(obj, "knife")
     cli("objects", "import", "--category", "knife", "--in", obj, "--out", tmp_path / "lib")
     (ref_file,) = (tmp_path / "lib" / "knife").glob("*/mesh.ply")
     ref = tograsp.load_mesh(ref_file)
@@ -341,6 +341,6 @@ def test_import_mesh_equals_the_cli(tmp_path):
     extent = mesh.vertices.max(axis=0) - mesh.vertices.min(axis=0)
     assert np.allclose(extent, ref.vertices.max(axis=0) - ref.vertices.min(axis=0), atol=1e-6)
     assert extent[0] == extent.max()  # a knife's length along x
-    assert T.shape == (4, 4) and contrast > 1
+    assert T.shape == (4, 4) and ends["sure"] and ends["contrast"] > 1
     with pytest.raises(ValueError, match="shape"):  # a fork is no spoon
         tograsp.import_mesh(DATA / "ycb" / "fork" / "textured.obj", "spoon")

@@ -1,12 +1,13 @@
 #pragma once
 // Outside meshes (ShapeNet OBJ, ModelNet OFF, YCB OBJ, ...) brought into a category's
 // canonical frame. Alignment (docs/objects.md): principal axes of area-weighted surface
-// samples, then per-category sign rules — bottle: longest axis = z, narrower end up; knife:
-// longest = x towards the thinner end (the blade), thinnest = z, +y towards the thicker blade
-// side (the spine); spoon: longest = x towards the wider end (the bowl), thinnest = z towards
-// the side the bowl opens to. Other categories: principal axes only.
+// samples, then per-category rules — bottle: longest axis = z, cap up; knife: longest = x
+// towards the blade, thinnest = z, +y towards the thicker blade side (the spine); spoon:
+// longest = x towards the bowl, thinnest = z towards the side the bowl opens to. Other
+// categories: principal axes only.
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "tograsp/geometry/mesh.hpp"
@@ -15,20 +16,33 @@
 
 namespace tograsp::objects {
 
+// How the ends of the main axis were told apart (docs/objects.md, "Which end is the tip").
+// Each category's cues vote for the tip (a bottle's cap, a knife's blade, a spoon's bowl):
+// bottle: the narrower end; knife: the thinner end; spoon: the wider and more concave end.
+struct Ends {
+  double contrast = 0;  // exp |sum of the cues' log ratios|: 1 when the ends look alike; 0: no rule
+  bool sure = true;     // contrast >= sure_ends(category)
+  std::string cues;     // each cue's ratio, for messages
+  Eigen::Vector3d tip_direction = Eigen::Vector3d::Zero();  // file frame, unit; zero: no rule
+  std::string tip_axis;  // tip_direction as --up takes it: "+z", or "0.61,0.79,-0.08"
+};
+
 struct Imported {
   geometry::Mesh mesh;               // canonical frame, bounding-box centre at the origin
   Eigen::Affine3d T_canonical_file;  // maps file coordinates (before scale) to canonical
-  // How clearly the sign rule chose the ends: the larger of the two ends' measures (width for
-  // bottles and spoons, thickness for knives) over the smaller; 0 without a rule. Near 1, the
-  // ends look alike and the frame may be upside down (kUnsureEnds).
-  double end_contrast = 0;
+  Ends ends;
 };
-inline constexpr double kUnsureEnds = 1.15;
+
+// The contrast below which a category's ends are not told apart with confidence, measured on
+// procedural objects, the YCB scans and shapes built to break the rules (docs/objects.md).
+double sure_ends(const Category& category);
 
 // The rotation R_canonical_file for a mesh in metres; throws InputError if it has no area.
-// `contrast` receives Imported::end_contrast.
+// `ends` receives how the ends were decided. `up` (file frame), when given, decides instead:
+// the tip goes to the end it points to; InputError naming --up if it is over 45 deg from the
+// long axis.
 Eigen::Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category,
-                                   double* contrast = nullptr);
+                                   Ends* ends = nullptr, const Eigen::Vector3d* up = nullptr);
 
 // Whether a mesh in a category's canonical frame has that category's shape, from measured
 // extents (5th-95th percentile of surface samples) along the main axis, across it (y) and
@@ -49,13 +63,19 @@ CategoryFit category_fit(const geometry::Mesh& canonical, const Category& catego
 void require_category_fit(const geometry::Mesh& canonical, const Category& category,
                           const std::string& where);
 
-// Loads, scales, aligns and centres `file`. Throws InputError naming the file (see load_mesh)
-// or, when the longest extent falls outside [min/2, 2*max] of the category's length range,
-// naming --scale; or, unless `force`, when category_fit finds it implausible (naming the
-// category, the reason and the features). `flip` turns the result end for end (the user's
-// answer to a frame the rules got wrong: a bottle widest at its cap).
+// What the user says about a mesh's frame and shape (objects import's flags).
+struct ImportChoices {
+  bool force = false;                 // take a shape category_fit finds implausible
+  bool flip = false;                  // turn the result end for end (the rules got the ends wrong)
+  std::optional<Eigen::Vector3d> up;  // file axis towards the tip: decides the ends
+};
+
+// Loads, scales, aligns and centres `file`. Throws InputError naming the file (see load_mesh);
+// or naming --scale when the longest extent falls outside [min/2, 2*max] of the category's
+// length range; or naming "frame" when the ends are not sure and neither `up` nor `flip` was
+// given (the message says which file axis the rule took for the tip); or, unless `force`,
+// when category_fit finds the shape implausible (naming the category, reason and features).
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
-                     const geometry::MeshLoadOptions& options, bool force = false,
-                     bool flip = false);
+                     const geometry::MeshLoadOptions& options, const ImportChoices& choices = {});
 
 }  // namespace tograsp::objects
