@@ -34,6 +34,8 @@ STABILITY_WIDE=${TOGRASP_STABILITY_WIDE:-100}  # the same for the wide gripper, 
 TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-12}
 TOGS_WIDE_EPOCHS=${TOGRASP_TOGS_WIDE_EPOCHS:-20}
 TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
+YCB=${TOGRASP_YCB:-../shared/data/ycb}      # real meshes for the real-mesh evaluations ('none': skip)
+STABILITY_YCB=${TOGRASP_STABILITY_YCB:-500}  # MuJoCo-labelled candidates per real mesh and gripper
 SEED=${TOGRASP_SEED:-1}
 UNTIL=${TOGRASP_UNTIL:-}                    # the last stage to run (default: all of them)
 
@@ -42,7 +44,7 @@ lib=$out/lib
 times=$out/times.md
 [[ -f $times ]] || printf '| stage | wall (s) |\n|---|---|\n' > "$times"
 stages=(objects grasps-realistic grasps-task synth activity hops seg-data seg mine mine-val stability togs
-        stability-wide togs-wide togt-mined grasps-truth togt-truth eval)
+        stability-wide togs-wide stability-ycb togt-mined grasps-truth togt-truth eval)
 n=${#stages[@]}
 i=0
 [[ -z $UNTIL || " ${stages[*]} " == *" $UNTIL "* ]] ||
@@ -167,6 +169,26 @@ stage_togs_wide() {
   "$T" "${g[@]}" togs train --lib "$lib" --gripper "$wide" --out "$out/models/togs-robotiq-2f-140" \
     --epochs "$TOGS_WIDE_EPOCHS" $(resume_if "$out/models/togs-robotiq-2f-140/tog.pt")
 }
+# The real YCB meshes (knife, spoon, bleach bottle) in a library of their own, test split, with
+# MuJoCo labels for both grippers: TOG-S is evaluated on them beside the procedural test split,
+# never trained on them (docs/tog.md).
+ycb_lib=$out/ycb-lib
+stage_stability_ycb() {
+  if [[ $YCB == none || ! -d $YCB ]]; then
+    echo "no real meshes at $YCB: the real-mesh evaluations are skipped"
+    return
+  fi
+  local c name
+  for c in knife:knife spoon:spoon bottle:bleach_cleanser; do
+    name=${c#*:}
+    [[ -d $ycb_lib/${c%%:*}/ycb_$name ]] ||
+      "$T" objects import --category "${c%%:*}" --in "$YCB/$name/textured.obj" --id "ycb_$name" \
+        --split test --repair --out "$ycb_lib"
+  done
+  "$T" "${g[@]}" stability label --lib "$ycb_lib" --per-object "$STABILITY_YCB" --resume
+  "$T" "${g[@]}" stability label --lib "$ycb_lib" --per-object "$STABILITY_YCB" --gripper "$wide" \
+    --resume
+}
 stage_togt_mined() {
   "$T" "${g[@]}" togt train --lib "$lib" --mined "$out/mined" --out "$out/models/togt" \
     --epochs "$TOGT_EPOCHS" $(resume_if "$out/models/togt/tog.pt")
@@ -183,6 +205,11 @@ stage_eval() {
   "$T" "${g[@]}" togs eval --model "$out/models/togs" --lib "$lib" --out "$out/eval/togs"
   "$T" "${g[@]}" togs eval --model "$out/models/togs-robotiq-2f-140" --lib "$lib" \
     --gripper "$wide" --out "$out/eval/togs-robotiq-2f-140"
+  if [[ -d $ycb_lib/stability ]]; then
+    "$T" "${g[@]}" togs eval --model "$out/models/togs" --lib "$ycb_lib" --out "$out/eval/togs-ycb"
+    "$T" "${g[@]}" togs eval --model "$out/models/togs-robotiq-2f-140" --lib "$ycb_lib" \
+      --gripper "$wide" --out "$out/eval/togs-robotiq-2f-140-ycb"
+  fi
   "$T" "${g[@]}" togt eval --model "$out/models/togt" --lib "$lib" --out "$out/eval/togt"
   "$T" "${g[@]}" togt eval --model "$out/models/togt-truth" --lib "$lib" \
     --out "$out/eval/togt-truth"
@@ -202,6 +229,7 @@ run stability stage_stability
 run togs stage_togs
 run stability-wide stage_stability_wide
 run togs-wide stage_togs_wide
+run stability-ycb stage_stability_ycb
 run togt-mined stage_togt_mined
 run grasps-truth stage_truth
 run togt-truth stage_togt_truth
@@ -209,7 +237,8 @@ run eval stage_eval
 
 echo
 cat "$times"
-for f in hops seg togs togs-robotiq-2f-140 togt togt-truth; do
+for f in hops seg togs togs-ycb togs-robotiq-2f-140 togs-robotiq-2f-140-ycb togt togt-truth; do
+  [[ -f $out/eval/$f/eval.md ]] || continue  # the -ycb ones need the real meshes
   echo
   echo "## $f"
   cat "$out/eval/$f/eval.md"
