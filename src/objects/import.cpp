@@ -46,9 +46,10 @@ double end_fraction_value(const std::vector<Vector3d>& pts, double fraction, boo
 
 namespace {
 
-// How concave the cross-sections near one end are: per slab across the main axis, the slab's
-// spread through the object (z) over its local thickness (the median z spread in narrow bins
-// across it). A spoon's bowl is a curved shell (2-5); a handle is a flat bar (about 1).
+// How concave the cross-sections of x in [from, to] are: the median over slabs across the main
+// axis of the slab's spread through the object (z) over its local thickness (the median z
+// spread in narrow bins across it). A spoon's bowl is a curved shell (1.8-2.8 on procedural
+// spoons, 1.13 on the YCB scan); a handle is a flat bar (about 1).
 double concavity(const std::vector<Vector3d>& pts, double from, double to) {
   constexpr int kSlabs = 6, kBins = 10;
   std::vector<double> per_slab;
@@ -56,7 +57,7 @@ double concavity(const std::vector<Vector3d>& pts, double from, double to) {
     const double a = from + (to - from) * s / kSlabs, b = from + (to - from) * (s + 1) / kSlabs;
     std::vector<Vector3d> slab;
     for (const auto& p : pts)
-      if (p.x() >= std::min(a, b) && p.x() <= std::max(a, b)) slab.push_back(p);
+      if (p.x() >= a && p.x() <= b) slab.push_back(p);
     auto all = [](const Vector3d&) { return true; };
     const double width = spread(slab, 1, all), depth = spread(slab, 2, all);
     if (width <= 0 || depth <= 0) continue;
