@@ -159,8 +159,10 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   train.resume = true;
   train.seed = ctx.seed;
   nets::train_hops(train);
-  const std::string hops_md = hops_eval(cmd, ctx, {"demo=" + train.out.string()},
-                                        train.data.string(), "test", train.out.string());
+  nets::EvalOptions eval;
+  eval.data = train.data;
+  const std::string hops_md =
+      hops_eval(cmd, ctx, {"demo=" + train.out.string()}, eval, train.out.string());
   PredictArgs shown;
   shown.model = train.out.string();
   shown.data = train.data.string();

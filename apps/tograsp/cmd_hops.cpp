@@ -29,16 +29,17 @@ using core::InputError;
 
 // Tables shaped like the paper's: one column per model (name=dir), one row per category.
 std::string hops_eval(const CLI::App& cmd, const Context& ctx,
-                      const std::vector<std::string>& models, const std::string& data,
-                      const std::string& split, const std::string& out, bool true_hand) {
+                      const std::vector<std::string>& models, nets::EvalOptions o,
+                      const std::string& out) {
   std::vector<std::pair<std::string, std::map<std::string, nets::HopsMetrics>>> results;
   for (const auto& m : models) {
     const auto eq = m.find('=');
     const std::string name =
         eq == std::string::npos ? std::filesystem::path(m).filename().string() : m.substr(0, eq);
-    const std::string dir = eq == std::string::npos ? m : m.substr(eq + 1);
-    results.emplace_back(name, nets::evaluate_hops({dir, data, split, true_hand}));
+    o.model = eq == std::string::npos ? m : m.substr(eq + 1);
+    results.emplace_back(name, nets::evaluate_hops(o));
   }
+  const std::string split = o.split, data = o.data.string();
   auto hand_json = [](const nets::HandMetrics& h) {
     return nlohmann::json{{"position_mm", h.position_mm},
                           {"orientation_deg", h.orientation_deg},
@@ -58,7 +59,12 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
     }
   }
   std::string md = fmt::format("# HOPS evaluation on the {} split of {}\n", split, data);
-  if (true_hand) md += "\nDiagnostic run: the object predictors were given the true hand.\n";
+  if (o.true_hand) md += "\nDiagnostic run: the object predictors were given the true hand.\n";
+  if (!o.library.empty()) md += fmt::format("\nShapes retrieved from {}.\n", o.library.string());
+  md += o.retrieval_temperature > 0
+            ? fmt::format("\nShapes of the highest expected F1 (retrieval temperature {}).\n",
+                          o.retrieval_temperature)
+            : "\nShapes of the highest match logit (retrieval temperature 0).\n";
   // One row per category and model (models next to each other, as the paper's bars), one
   // column per metric (JSON pointer, heading).
   auto table = [&](const std::string& title,
@@ -277,21 +283,27 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
               absolute = false, metric = false, constant_lr = false;
   static std::vector<std::string> models;
-  static std::string split = "test", eval_out;
-  static bool true_hand = false;
+  static nets::EvalOptions eo;
+  static std::string eval_out;
   auto* ev = hops->add_subcommand(
       "eval", "The paper's metrics per category, one column per model (Markdown + JSON)");
   ev->add_option("--model", models, "Model directory, optionally name=dir (repeatable)")
       ->required();
-  ev->add_option("--data", data, "Dataset directory")->required();
-  ev->add_option("--split", split, "Split to evaluate");
-  ev->add_flag("--true-hand", true_hand,
+  ev->add_option("--data", eo.data, "Dataset directory")->required();
+  ev->add_option("--split", eo.split, "Split to evaluate")->capture_default_str();
+  ev->add_flag("--true-hand", eo.true_hand,
                "Diagnostic: give the object predictors the true hand, not the predicted one");
+  ev->add_option("--library", eo.library,
+                 "Retrieve shapes from this library (default: the data's; it must hold the "
+                 "samples' meshes, e.g. more objects of the same seed)");
+  ev->add_option("--retrieval-temperature", eo.retrieval_temperature,
+                 "Choose the shape of the highest expected F1 under softmax(logits / T); 0: the "
+                 "highest logit (the paper's)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   ev->add_option("--out", eval_out, "Output directory")->required();
   ev->callback([&ctx, ev] {
-    ctx.action = [&ctx, ev] {
-      std::cout << hops_eval(*ev, ctx, models, data, split, eval_out, true_hand);
-    };
+    ctx.action = [&ctx, ev] { std::cout << hops_eval(*ev, ctx, models, eo, eval_out); };
   });
 
   static PredictArgs pa;

@@ -12,6 +12,7 @@
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/mine/mining.hpp"
+#include "tograsp/nets/hops_eval.hpp"
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/robot/select.hpp"
@@ -100,8 +101,8 @@ void synth_sheet(const std::filesystem::path& data, int count, const std::filesy
 // The HOPS stages, shared by their subcommands and the demo. hops_eval writes eval.md and
 // eval.json to `out` and returns the Markdown; models are "name=dir" or "dir".
 std::string hops_eval(const CLI::App& cmd, const Context& ctx,
-                      const std::vector<std::string>& models, const std::string& data,
-                      const std::string& split, const std::string& out, bool true_hand = false);
+                      const std::vector<std::string>& models, nets::EvalOptions options,
+                      const std::string& out);
 struct PredictArgs {
   std::string model, out, data, image, mask, lib, category;
   std::vector<int> hand_box, indices;

@@ -70,7 +70,11 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
   checkpoint_options(o.model / "last.pt");  // a missing model is named before the dataset
   const nlohmann::json manifest = dataset::read_manifest(o.data);
   const auto reg = objects::CategoryRegistry::builtin();
-  const HopsPredictor predictor(o.model, manifest.at("sources").at("library").get<std::string>());
+  const HopsPredictor predictor(
+      o.model,
+      o.library.empty() ? fs::path(manifest.at("sources").at("library").get<std::string>())
+                        : o.library,
+      o.retrieval_temperature);
   dataset::ReaderOptions ro;
   ro.split = o.split;
   ro.shuffle = false;

@@ -32,11 +32,17 @@ struct HopsPredictor::Impl {
     std::vector<std::string> ids;
     std::vector<geometry::VoxelGrid> grids;
     torch::Tensor embedding;  // M x E
+    std::vector<double> f1;   // M x M voxel F1 between the candidates (with a temperature)
   };
   std::map<std::string, Candidates> candidates;
+  double temperature;
 
-  Impl(const fs::path& model, const fs::path& lib)
-      : options(checkpoint_options(model / "last.pt")), library(objects::Library::open(lib)) {
+  Impl(const fs::path& model, const fs::path& lib, double retrieval_temperature)
+      : options(checkpoint_options(model / "last.pt")),
+        library(objects::Library::open(lib)),
+        temperature(retrieval_temperature) {
+    if (!(temperature >= 0))
+      throw InputError("retrieval temperature", std::to_string(temperature), "0 or more");
     net = HopsNet(options);
     load_checkpoint(model / "last.pt", net, objects::CategoryRegistry::builtin().names());
     net->eval();
@@ -52,12 +58,14 @@ struct HopsPredictor::Impl {
       std::vector<torch::Tensor> grids;
       for (const auto& g : c.grids) grids.push_back(voxel_tensor(g));
       c.embedding = net->encode_voxels(torch::stack(grids));
+      if (temperature > 0) c.f1 = pairwise_f1(c.grids);
     }
   }
 };
 
-HopsPredictor::HopsPredictor(const fs::path& model, const fs::path& library)
-    : impl_(std::make_unique<Impl>(model, library)) {}
+HopsPredictor::HopsPredictor(const fs::path& model, const fs::path& library,
+                             double retrieval_temperature)
+    : impl_(std::make_unique<Impl>(model, library, retrieval_temperature)) {}
 HopsPredictor::~HopsPredictor() = default;
 
 const HopsOptions& HopsPredictor::options() const {
@@ -147,10 +155,11 @@ std::vector<HopsPrediction> HopsPredictor::predict(const dataset::Batch& b,
     }
     const auto logits =
         impl_->net->match_logits(out.shape.slice(0, i, i + 1), c->second.embedding)[0];
-    const int64_t best = logits.argmax().item<int64_t>();
+    const torch::Tensor l = logits.to(torch::kFloat64).contiguous();
+    const std::vector<double> values(l.data_ptr<double>(), l.data_ptr<double>() + l.numel());
     r.category = categories[i];
-    r.mesh_id = c->second.ids[static_cast<std::size_t>(best)];
-    r.probability = torch::sigmoid(logits[best]).item<double>();
+    r.mesh_id = c->second.ids[expected_f1_choice(values, c->second.f1, impl_->temperature)];
+    r.probability = 1 / (1 + std::exp(-*std::max_element(values.begin(), values.end())));
   }
   return result;
 }
@@ -163,6 +172,56 @@ const geometry::VoxelGrid& HopsPredictor::voxels(const std::string& category,
     if (it != c->second.ids.end()) return c->second.grids[it - c->second.ids.begin()];
   }
   throw InputError(impl_->library.dir().string(), category + "/" + id, "a mesh of the library");
+}
+
+std::vector<double> pairwise_f1(const std::vector<geometry::VoxelGrid>& grids) {
+  const std::size_t m = grids.size();
+  std::vector<std::vector<uint64_t>> bits(m);  // occupancy packed 64 voxels a word
+  std::vector<std::size_t> counts(m, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    if (grids[k].n() != grids[0].n())
+      throw InputError(
+          "voxel F1", "resolution " + std::to_string(grids[k].n()),
+          "the same resolution as the first grid (" + std::to_string(grids[0].n()) + ")");
+    const auto& occ = grids[k].occupancy;
+    bits[k].assign((occ.size() + 63) / 64, 0);
+    for (std::size_t i = 0; i < occ.size(); ++i)
+      if (occ[i]) bits[k][i / 64] |= uint64_t{1} << (i % 64), ++counts[k];
+  }
+  std::vector<double> f1(m * m, 1.0);
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j) {
+      std::size_t both = 0;
+      for (std::size_t w = 0; w < bits[i].size(); ++w)
+        both += static_cast<std::size_t>(__builtin_popcountll(bits[i][w] & bits[j][w]));
+      const std::size_t total = counts[i] + counts[j];
+      f1[i * m + j] = f1[j * m + i] =
+          total ? 2.0 * static_cast<double>(both) / static_cast<double>(total) : 1.0;
+    }
+  return f1;
+}
+
+std::size_t expected_f1_choice(const std::vector<double>& logits, const std::vector<double>& f1,
+                               double temperature) {
+  const std::size_t m = logits.size();
+  if (m == 0 || (temperature > 0 && f1.size() != m * m))
+    throw InputError("retrieval",
+                     std::to_string(m) + " logits and " + std::to_string(f1.size()) + " F1 values",
+                     "at least one candidate and an M x M F1 matrix");
+  const auto top =
+      static_cast<std::size_t>(std::max_element(logits.begin(), logits.end()) - logits.begin());
+  if (temperature <= 0) return top;
+  // The posterior's normalisation does not move the argmax: left out.
+  std::vector<double> p(m);
+  for (std::size_t k = 0; k < m; ++k) p[k] = std::exp((logits[k] - logits[top]) / temperature);
+  std::size_t best = 0;
+  double best_value = -1;
+  for (std::size_t j = 0; j < m; ++j) {
+    double e = 0;
+    for (std::size_t k = 0; k < m; ++k) e += f1[j * m + k] * p[k];
+    if (e > best_value) best_value = e, best = j;
+  }
+  return best;
 }
 
 }  // namespace tograsp::nets

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tograsp/hand/hand_model.hpp"
+#include "tograsp/nets/hops_predict.hpp"
 
 namespace tograsp::nets {
 
@@ -34,11 +35,14 @@ struct EvalOptions {
   std::filesystem::path model, data;
   std::string split = "test";
   bool true_hand = false;  // see HopsPredictor::predict
+  // Meshes to retrieve from; empty: the dataset's library. It must hold the samples' own meshes
+  // (a superset, e.g. more objects generated with the same seed).
+  std::filesystem::path library;
+  double retrieval_temperature = kRetrievalTemperature;  // see HopsPredictor
 };
 
-// Runs HopsPredictor over the split (the dataset's library for retrieval) and averages the
-// metrics per category ("all" for everything). Throws InputError for a missing or
-// mismatched model or dataset.
+// Runs HopsPredictor over the split and averages the metrics per category ("all" for
+// everything). Throws InputError for a missing or mismatched model, dataset or library.
 std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& options);
 
 }  // namespace tograsp::nets

@@ -25,15 +25,32 @@ struct HopsPrediction {
   hand::Beta beta_refined;
   geometry::Pose T_camera_object;
   std::string category, mesh_id;  // the retrieved library mesh
-  double probability = 0;         // its match probability, sigmoid of the logit
+  double probability = 0;         // the best match's probability, sigmoid of its logit
 };
+
+// How the mesh is chosen among the candidates from their match logits l: with temperature T > 0
+// the one of the highest expected voxel F1 under the posterior softmax(l / T) (F1 against every
+// candidate, precomputed), so that an unsure match falls back on a typical shape; T = 0 the
+// highest logit (the paper's nearest neighbour). docs/hops.md measures T on the val split.
+inline constexpr double kRetrievalTemperature = 1.0;
+
+// The voxel F1 of every pair of `grids` (row-major M x M, 1 on the diagonal): what
+// geometry::f1_score gives, 64 voxels a word. Throws InputError for grids of other resolutions.
+std::vector<double> pairwise_f1(const std::vector<geometry::VoxelGrid>& grids);
+// The candidate retrieval chooses from its match `logits` and their `f1` (pairwise_f1) at
+// `temperature` (above). Throws InputError without candidates or, with a temperature, for an
+// F1 matrix of another size.
+std::size_t expected_f1_choice(const std::vector<double>& logits, const std::vector<double>& f1,
+                               double temperature);
 
 class HopsPredictor {
  public:
   // Loads <model>/last.pt and encodes the voxel grids of `library` outside its test split (the
-  // retrieval candidates: a held-out object is never its own match). Throws InputError for a
-  // missing or mismatched checkpoint or library.
-  HopsPredictor(const std::filesystem::path& model, const std::filesystem::path& library);
+  // retrieval candidates: a held-out object is never its own match), with their pairwise F1
+  // when `retrieval_temperature` > 0. Throws InputError for a missing or mismatched checkpoint
+  // or library, or a negative temperature.
+  HopsPredictor(const std::filesystem::path& model, const std::filesystem::path& library,
+                double retrieval_temperature = kRetrievalTemperature);
   ~HopsPredictor();
   HopsPredictor(const HopsPredictor&) = delete;
   HopsPredictor& operator=(const HopsPredictor&) = delete;
