@@ -484,7 +484,6 @@ PYBIND11_MODULE(tograsp, m) {
         geometry::MeshLoadOptions o;
         o.scale = scale, o.repair = repair;
         existing(file, "a mesh file");
-        if (up && flip) throw core::InputError("up", "given with flip", "one of them");
         objects::Imported im;
         {
           py::gil_scoped_release nogil;
@@ -492,7 +491,7 @@ PYBIND11_MODULE(tograsp, m) {
         }
         py::dict ends;
         ends["contrast"] = im.ends.contrast, ends["sure"] = im.ends.sure;
-        ends["cues"] = im.ends.cues, ends["tip_axis"] = im.ends.tip_axis;
+        ends["cues"] = im.ends.cues, ends["tip_axis"] = objects::axis_text(im.ends.tip_direction);
         return py::make_tuple(im.mesh, Eigen::Matrix4d(im.T_canonical_file.matrix()), ends);
       },
       py::arg("path"), py::arg("category"), py::arg("scale") = 1.0, py::arg("repair") = false,

@@ -39,7 +39,6 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
     o.model = eq == std::string::npos ? m : m.substr(eq + 1);
     results.emplace_back(name, nets::evaluate_hops(o));
   }
-  const std::string split = o.split, data = o.data.string();
   auto hand_json = [](const nets::HandMetrics& h) {
     return nlohmann::json{{"position_mm", h.position_mm},
                           {"orientation_deg", h.orientation_deg},
@@ -58,7 +57,8 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
                       {"hand_without_object", hand_json(r.hand_without_object)}};
     }
   }
-  std::string md = fmt::format("# HOPS evaluation on the {} split of {}\n", split, data);
+  std::string md =
+      fmt::format("# HOPS evaluation on the {} split of {}\n", o.split, o.data.string());
   if (o.true_hand) md += "\nDiagnostic run: the object predictors were given the true hand.\n";
   if (!o.library.empty()) md += fmt::format("\nShapes retrieved from {}.\n", o.library.string());
   md += o.retrieval_temperature > 0

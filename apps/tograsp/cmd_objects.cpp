@@ -152,7 +152,7 @@ void import(const CLI::App& cmd, const Context& ctx, const std::string& category
     const auto& ends = done.back().second.ends;
     if (!ends.cues.empty())
       spdlog::info("{}: the {}'s tip at the file's {} ({}, contrast {:.2f}{})", in, cat.name,
-                   ends.tip_axis, ends.cues, ends.contrast,
+                   objects::axis_text(ends.tip_direction), ends.cues, ends.contrast,
                    choices.up     ? ", by --up"
                    : choices.flip ? ", then --flip"
                                   : "");

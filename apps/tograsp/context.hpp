@@ -12,11 +12,14 @@
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/mine/mining.hpp"
-#include "tograsp/nets/hops_eval.hpp"
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/robot/select.hpp"
 #include "tograsp/robot/simulate.hpp"
+
+namespace tograsp::nets {
+struct EvalOptions;
+}
 
 namespace tograsp::cli {
 

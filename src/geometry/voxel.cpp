@@ -159,11 +159,17 @@ VoxelGrid voxelize_points(const std::vector<Eigen::Vector3d>& points, const Grid
   return grid;
 }
 
-double f1_score(const VoxelGrid& a, const VoxelGrid& b) {
+namespace {
+void require_same_resolution(const VoxelGrid& a, const VoxelGrid& b) {
   if (a.n() != b.n()) {
     throw InputError("voxel F1", "resolution " + std::to_string(b.n()),
                      "the same resolution as the other grid (" + std::to_string(a.n()) + ")");
   }
+}
+}  // namespace
+
+double f1_score(const VoxelGrid& a, const VoxelGrid& b) {
+  require_same_resolution(a, b);
   std::size_t both = 0, na = 0, nb = 0;
   for (std::size_t i = 0; i < a.occupancy.size(); ++i) {
     na += a.occupancy[i];
@@ -172,6 +178,30 @@ double f1_score(const VoxelGrid& a, const VoxelGrid& b) {
   }
   if (na + nb == 0) return 1.0;
   return 2.0 * static_cast<double>(both) / static_cast<double>(na + nb);
+}
+
+std::vector<double> pairwise_f1(const std::vector<VoxelGrid>& grids) {
+  const std::size_t m = grids.size();
+  std::vector<std::vector<std::uint64_t>> bits(m);  // occupancy packed 64 voxels a word
+  std::vector<std::size_t> counts(m, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    require_same_resolution(grids[0], grids[k]);
+    const auto& occ = grids[k].occupancy;
+    bits[k].assign((occ.size() + 63) / 64, 0);
+    for (std::size_t i = 0; i < occ.size(); ++i)
+      if (occ[i]) bits[k][i / 64] |= std::uint64_t{1} << (i % 64), ++counts[k];
+  }
+  std::vector<double> f1(m * m, 1.0);
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t j = i + 1; j < m; ++j) {
+      std::size_t both = 0;
+      for (std::size_t w = 0; w < bits[i].size(); ++w)
+        both += static_cast<std::size_t>(__builtin_popcountll(bits[i][w] & bits[j][w]));
+      const std::size_t total = counts[i] + counts[j];
+      f1[i * m + j] = f1[j * m + i] =
+          total ? 2.0 * static_cast<double>(both) / static_cast<double>(total) : 1.0;
+    }
+  return f1;
 }
 
 namespace {

@@ -58,7 +58,7 @@ struct HopsPredictor::Impl {
       std::vector<torch::Tensor> grids;
       for (const auto& g : c.grids) grids.push_back(voxel_tensor(g));
       c.embedding = net->encode_voxels(torch::stack(grids));
-      if (temperature > 0) c.f1 = pairwise_f1(c.grids);
+      if (temperature > 0) c.f1 = geometry::pairwise_f1(c.grids);
     }
   }
 };
@@ -172,33 +172,6 @@ const geometry::VoxelGrid& HopsPredictor::voxels(const std::string& category,
     if (it != c->second.ids.end()) return c->second.grids[it - c->second.ids.begin()];
   }
   throw InputError(impl_->library.dir().string(), category + "/" + id, "a mesh of the library");
-}
-
-std::vector<double> pairwise_f1(const std::vector<geometry::VoxelGrid>& grids) {
-  const std::size_t m = grids.size();
-  std::vector<std::vector<uint64_t>> bits(m);  // occupancy packed 64 voxels a word
-  std::vector<std::size_t> counts(m, 0);
-  for (std::size_t k = 0; k < m; ++k) {
-    if (grids[k].n() != grids[0].n())
-      throw InputError(
-          "voxel F1", "resolution " + std::to_string(grids[k].n()),
-          "the same resolution as the first grid (" + std::to_string(grids[0].n()) + ")");
-    const auto& occ = grids[k].occupancy;
-    bits[k].assign((occ.size() + 63) / 64, 0);
-    for (std::size_t i = 0; i < occ.size(); ++i)
-      if (occ[i]) bits[k][i / 64] |= uint64_t{1} << (i % 64), ++counts[k];
-  }
-  std::vector<double> f1(m * m, 1.0);
-  for (std::size_t i = 0; i < m; ++i)
-    for (std::size_t j = i + 1; j < m; ++j) {
-      std::size_t both = 0;
-      for (std::size_t w = 0; w < bits[i].size(); ++w)
-        both += static_cast<std::size_t>(__builtin_popcountll(bits[i][w] & bits[j][w]));
-      const std::size_t total = counts[i] + counts[j];
-      f1[i * m + j] = f1[j * m + i] =
-          total ? 2.0 * static_cast<double>(both) / static_cast<double>(total) : 1.0;
-    }
-  return f1;
 }
 
 std::size_t expected_f1_choice(const std::vector<double>& logits, const std::vector<double>& f1,

@@ -42,10 +42,6 @@ double end_fraction_value(const std::vector<Vector3d>& pts, double fraction, boo
   return high ? hi - fraction * (hi - lo) : lo + fraction * (hi - lo);
 }
 
-}  // namespace
-
-namespace {
-
 // How concave the cross-sections of x in [from, to] are: the median over slabs across the main
 // axis of the slab's spread through the object (z) over its local thickness (the median z
 // spread in narrow bins across it). A spoon's bowl is a curved shell (1.8-2.8 on procedural
@@ -80,20 +76,23 @@ double concavity(const std::vector<Vector3d>& pts, double from, double to) {
   return per_slab[per_slab.size() / 2];
 }
 
-// The end each category's rules look for.
+// The end a category's rules look for; null for a category without rules.
 const char* tip_name(const Category& category) {
-  return category.name == "bottle" ? "cap" : category.name == "knife" ? "blade" : "bowl";
+  return category.name == "bottle"  ? "cap"
+         : category.name == "knife" ? "blade"
+         : category.name == "spoon" ? "bowl"
+                                    : nullptr;
 }
 
-std::string axis_name(const Vector3d& d) {
+}  // namespace
+
+std::string axis_text(const Vector3d& d) {
   int a = 0;
   d.cwiseAbs().maxCoeff(&a);
   if (std::abs(d[a]) > std::cos(20 * M_PI / 180))
     return fmt::format("{}{}", d[a] > 0 ? '+' : '-', "xyz"[a]);
   return fmt::format("{:.2f},{:.2f},{:.2f}", d.x(), d.y(), d.z());
 }
-
-}  // namespace
 
 double sure_ends(const Category& category) {
   return category.name == "knife" ? 1.3 : 1.4;
@@ -126,10 +125,8 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
   const double lo15 = end_fraction_value(q, 0.15, false), hi15 = end_fraction_value(q, 0.15, true);
   auto low_end = [&](const Vector3d& p) { return p.x() <= lo15; };
   auto high_end = [&](const Vector3d& p) { return p.x() >= hi15; };
-  const bool ruled =
-      category.name == "bottle" || category.name == "knife" || category.name == "spoon";
   e = Ends{};
-  if (ruled) {
+  if (const char* tip_end = tip_name(category)) {
     // Each cue: its measure at the +x and the -x end of the principal frame, and its weight.
     // The vote > 0 says the +x end is the category's tip (cap, blade, bowl).
     struct Cue {
@@ -162,17 +159,17 @@ Matrix3d canonical_rotation(const geometry::Mesh& mesh, const Category& category
       e.cues += fmt::format("{}{} {:.2f}", e.cues.empty() ? "" : ", ", cue.name,
                             tip / std::max(other, 1e-12));
     }
-    e.cues += fmt::format(" ({} end over the other)", tip_name(category));
+    e.cues += fmt::format(" ({} end over the other)", tip_end);
     e.tip_direction = r.row(0).transpose();
-    e.tip_axis = axis_name(e.tip_direction);
     if (up) {
       const double cosine = r.row(0).dot(up->normalized());
       if (cosine < std::cos(45 * M_PI / 180))
         throw core::InputError(
-            "--up", axis_name(*up),
+            "--up", axis_text(*up),
             fmt::format("an axis within 45 deg of the object's long axis (the file's {}; it is "
                         "{:.0f} deg from it)",
-                        e.tip_axis, std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / M_PI));
+                        axis_text(e.tip_direction),
+                        std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / M_PI));
     }
   }
 
@@ -306,6 +303,8 @@ void require_category_fit(const geometry::Mesh& canonical, const Category& categ
 
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
                      const geometry::MeshLoadOptions& options, const ImportChoices& choices) {
+  if (choices.up && choices.flip)
+    throw core::InputError("--up", "given with --flip", "one of them");
   geometry::Mesh mesh = geometry::load_mesh(file, options);
   Ends ends;
   Matrix3d rot = canonical_rotation(mesh, category, &ends, choices.up ? &*choices.up : nullptr);
@@ -333,8 +332,9 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
                     "the rules take the file's {} for the {}'s {}): look at the mesh, then give "
                     "--up AXIS, the file's axis towards its {} (--up {} keeps the rules' "
                     "choice), or --flip to turn it",
-                    category.name, ends.cues, ends.contrast, sure_ends(category), ends.tip_axis,
-                    category.name, tip, tip, ends.tip_axis));
+                    category.name, ends.cues, ends.contrast, sure_ends(category),
+                    axis_text(ends.tip_direction), category.name, tip, tip,
+                    axis_text(ends.tip_direction)));
   }
   return {std::move(mesh), t, std::move(ends)};
 }

@@ -94,6 +94,25 @@ TEST(Voxel, F1OfSelfIsOneAndOfDisjointShapesIsZero) {
   EXPECT_THROW(f1_score(ga, VoxelGrid(fit_frame(box, 20, 1))), core::InputError);
 }
 
+// The packed pairwise F1 is f1_score on every pair (a 50^3 grid is not a whole number of words).
+TEST(Voxel, PairwiseF1IsTheF1OfEveryPair) {
+  const Mesh a = sphere(0.05, Vector3d(-0.1, 0, 0)), b = sphere(0.05, Vector3d(0.1, 0, 0));
+  const Mesh c = sphere(0.08, Vector3d(-0.05, 0, 0));
+  Eigen::AlignedBox3d box = bounds(a);
+  box.extend(bounds(b));
+  box.extend(bounds(c));
+  const GridFrame f = fit_frame(box, 50, 1);
+  const std::vector<VoxelGrid> grids = {voxelize_solid(a, f), voxelize_solid(b, f),
+                                        voxelize_solid(c, f)};
+  const auto f1 = pairwise_f1(grids);
+  ASSERT_EQ(f1.size(), 9u);
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t j = 0; j < 3; ++j)
+      EXPECT_NEAR(f1[i * 3 + j], f1_score(grids[i], grids[j]), 1e-12) << i << j;
+  EXPECT_GT(f1[2], 0.1);  // a and c overlap
+  EXPECT_THROW(pairwise_f1({grids[0], VoxelGrid(fit_frame(box, 20, 1))}), core::InputError);
+}
+
 TEST(Voxel, PointCloudFitUsesThePointsBox) {
   std::vector<Vector3d> pts = {{0, 0, 0}, {0.1, 0.05, 0.02}, {0.05, 0.025, 0.01}};
   const GridFrame f = fit_frame(

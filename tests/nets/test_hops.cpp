@@ -436,8 +436,8 @@ TEST(HopsPredict, RetrievesFromTheCategoryAndMatchesTheForwardPass) {
   EXPECT_THROW(HopsPredictor(tmp / "hpc", tmp / "lib", -1.0), core::InputError);
 }
 
-// The pairwise F1 is geometry::f1_score's; the expected-F1 choice falls back on the typical
-// shape when the match is unsure, keeps a clear match, and is the plain argmax at T = 0.
+// The expected-F1 choice falls back on the typical shape when the match is unsure, keeps a
+// clear match, and is the plain argmax at T = 0.
 TEST(HopsPredict, ExpectedF1ChoiceFallsBackOnTheTypicalShape) {
   auto box = [](int x0, int x1) {
     geometry::GridFrame frame;
@@ -451,22 +451,13 @@ TEST(HopsPredict, ExpectedF1ChoiceFallsBackOnTheTypicalShape) {
   };
   // Two long boxes alike, a short one unlike them.
   const std::vector<geometry::VoxelGrid> grids = {box(0, 7), box(1, 8), box(3, 5)};
-  const auto f1 = pairwise_f1(grids);
-  ASSERT_EQ(f1.size(), 9u);
-  for (std::size_t i = 0; i < 3; ++i)
-    for (std::size_t j = 0; j < 3; ++j)
-      EXPECT_NEAR(f1[i * 3 + j], geometry::f1_score(grids[i], grids[j]), 1e-12) << i << j;
+  const auto f1 = geometry::pairwise_f1(grids);
   const std::vector<double> unsure = {0.0, 0.0, 0.3};  // the short box barely first
   EXPECT_EQ(expected_f1_choice(unsure, f1, 0.0), 2u);
   EXPECT_LT(expected_f1_choice(unsure, f1, 1.0), 2u);
   EXPECT_EQ(expected_f1_choice({0.0, 0.0, 8.0}, f1, 1.0), 2u);  // a clear match stays
   EXPECT_THROW(expected_f1_choice({}, f1, 1.0), core::InputError);
   EXPECT_THROW(expected_f1_choice(unsure, {1.0}, 1.0), core::InputError);
-  geometry::GridFrame small;
-  small.n = 4;
-  geometry::VoxelGrid coarse(small);
-  coarse.occupancy.assign(64, 1);
-  EXPECT_THROW(pairwise_f1({grids[0], coarse}), core::InputError);
 }
 
 // Re-expressing a prediction for a longer focal length keeps every position on its pixel ray

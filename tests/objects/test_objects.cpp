@@ -2,6 +2,7 @@
 
 #include <fstream>
 #include <set>
+#include <utility>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
@@ -337,10 +338,11 @@ double smoothstep(double from, double to, double t) {
   return u * u * (3 - 2 * u);
 }
 
-template <class F>
-void along_main_axis(geometry::Mesh& m, int axis, F deform) {
+// visit(v, t) for every vertex v of `m` (const or not) at its share t of the main axis.
+template <class M, class F>
+void along_main_axis(M& m, int axis, F visit) {
   const auto b = geometry::bounds(m);
-  for (auto& v : m.vertices) deform(v, (v[axis] - b.min()[axis]) / b.sizes()[axis]);
+  for (auto& v : m.vertices) visit(v, (v[axis] - b.min()[axis]) / b.sizes()[axis]);
 }
 
 // A flip-cap bottle standing on its cap: round sections tapering from a cap 5 % wider than the
@@ -372,7 +374,7 @@ geometry::Mesh pommel_knife(core::Rng& rng) {
 geometry::Mesh paddle_spoon(core::Rng& rng) {
   geometry::Mesh m = generate_object(reg().get("spoon"), rng).mesh;
   double bowl = 0, end = 0;
-  along_main_axis(m, 0, [&](Vector3d& v, double t) {
+  along_main_axis(std::as_const(m), 0, [&](const Vector3d& v, double t) {
     if (t > 0.6) bowl = std::max(bowl, std::abs(v.y()));
     if (t < 0.15) end = std::max(end, std::abs(v.y()));
   });
@@ -383,9 +385,9 @@ geometry::Mesh paddle_spoon(core::Rng& rng) {
 }
 
 // Width at the two ends of the main axis (last 15 %): {at the tip, at the other end}.
-std::pair<double, double> end_widths(geometry::Mesh m, int axis) {
+std::pair<double, double> end_widths(const geometry::Mesh& m, int axis) {
   double tip = 0, other = 0;
-  along_main_axis(m, axis, [&](Vector3d& v, double t) {
+  along_main_axis(m, axis, [&](const Vector3d& v, double t) {
     const double w = axis == 2 ? std::hypot(v.x(), v.y()) : std::abs(v.y());
     if (t > 0.85) tip = std::max(tip, w);
     if (t < 0.15) other = std::max(other, w);

@@ -34,10 +34,7 @@ struct HopsPrediction {
 // highest logit (the paper's nearest neighbour). docs/hops.md measures T on the val split.
 inline constexpr double kRetrievalTemperature = 1.0;
 
-// The voxel F1 of every pair of `grids` (row-major M x M, 1 on the diagonal): what
-// geometry::f1_score gives, 64 voxels a word. Throws InputError for grids of other resolutions.
-std::vector<double> pairwise_f1(const std::vector<geometry::VoxelGrid>& grids);
-// The candidate retrieval chooses from its match `logits` and their `f1` (pairwise_f1) at
+// The candidate retrieval chooses from its match `logits` and their `f1` (geometry::pairwise_f1) at
 // `temperature` (above). Throws InputError without candidates or, with a temperature, for an
 // F1 matrix of another size.
 std::size_t expected_f1_choice(const std::vector<double>& logits, const std::vector<double>& f1,

@@ -24,8 +24,10 @@ struct Ends {
   bool sure = true;     // contrast >= sure_ends(category)
   std::string cues;     // each cue's ratio, for messages
   Eigen::Vector3d tip_direction = Eigen::Vector3d::Zero();  // file frame, unit; zero: no rule
-  std::string tip_axis;  // tip_direction as --up takes it: "+z", or "0.61,0.79,-0.08"
 };
+
+// A file direction as --up takes it: "+z" within 20 deg of an axis, else "0.61,0.79,-0.08".
+std::string axis_text(const Eigen::Vector3d& direction);
 
 struct Imported {
   geometry::Mesh mesh;               // canonical frame, bounding-box centre at the origin
@@ -72,8 +74,9 @@ struct ImportChoices {
 
 // Loads, scales, aligns and centres `file`. Throws InputError naming the file (see load_mesh);
 // or naming --scale when the longest extent falls outside [min/2, 2*max] of the category's
-// length range; or naming "frame" when the ends are not sure and neither `up` nor `flip` was
-// given (the message says which file axis the rule took for the tip); or, unless `force`,
+// length range; or naming --up when both `up` and `flip` are given, or "frame" when the ends
+// are not sure and neither was (the message says which file axis the rule took for the tip);
+// or, unless `force`,
 // when category_fit finds the shape implausible (naming the category, reason and features).
 Imported import_mesh(const std::filesystem::path& file, const Category& category,
                      const geometry::MeshLoadOptions& options, const ImportChoices& choices = {});
