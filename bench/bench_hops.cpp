@@ -1,9 +1,14 @@
 // HOPS inference at batch 1 on 2 threads: hand, object with the hand, refined hand, and
-// retrieval over 300 precomputed library embeddings (target <= 10 ms); training samples per
+// retrieval (the expected-F1 choice) over 300 precomputed library embeddings (target <= 10 ms);
+// the pairwise F1 of a 300-mesh category, computed when a predictor loads; training samples per
 // second at batch 32.
 #include <benchmark/benchmark.h>
 
+#include <random>
+
+#include "tograsp/geometry/voxel.hpp"
 #include "tograsp/nets/hops.hpp"
+#include "tograsp/nets/hops_predict.hpp"
 #include "tograsp/nets/runtime.hpp"
 
 namespace {
@@ -26,13 +31,30 @@ void BM_HopsInference(benchmark::State& state) {
                {},
                {},
                {}};
+  const std::vector<double> f1(300 * 300, 0.5);  // its values do not change the cost
   for (auto _ : state) {
     const HopsOutput out = net->forward(in);
-    benchmark::DoNotOptimize(net->match_logits(out.shape, library).argmax(1).item<int64_t>());
+    const torch::Tensor l = net->match_logits(out.shape, library)[0].to(torch::kFloat64);
+    const std::vector<double> logits(l.data_ptr<double>(), l.data_ptr<double>() + l.numel());
+    benchmark::DoNotOptimize(expected_f1_choice(logits, f1, kRetrievalTemperature));
   }
   state.SetLabel("batch 1, 2 threads, retrieval over 300 meshes");
 }
 BENCHMARK(BM_HopsInference)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The retrieval library's pairwise F1 for one category of 300 meshes of 50^3 voxels, a third
+// occupied at random (HopsPredictor pays it once per category when it loads).
+void BM_RetrievalPairwiseF1(benchmark::State& state) {
+  std::mt19937 rng(1);
+  std::vector<tograsp::geometry::VoxelGrid> grids(300);
+  for (auto& g : grids) {
+    g.occupancy.resize(50 * 50 * 50);
+    for (auto& v : g.occupancy) v = rng() % 3 == 0;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(tograsp::geometry::pairwise_f1(grids));
+  state.SetLabel("300 grids of 50^3, 44 850 pairs");
+}
+BENCHMARK(BM_RetrievalPairwiseF1)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 void BM_HopsTrainStep(benchmark::State& state) {
   set_threads(2);

@@ -9,6 +9,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/parallel.hpp"
 
 namespace tograsp::geometry {
 
@@ -192,7 +193,8 @@ std::vector<double> pairwise_f1(const std::vector<VoxelGrid>& grids) {
       if (occ[i]) bits[k][i / 64] |= std::uint64_t{1} << (i % 64), ++counts[k];
   }
   std::vector<double> f1(m * m, 1.0);
-  for (std::size_t i = 0; i < m; ++i)
+  // Row i writes the pairs (i, j > i) and their mirrors: no two rows touch one entry.
+  core::parallel_for(m, [&](std::size_t i) {
     for (std::size_t j = i + 1; j < m; ++j) {
       std::size_t both = 0;
       for (std::size_t w = 0; w < bits[i].size(); ++w)
@@ -201,6 +203,7 @@ std::vector<double> pairwise_f1(const std::vector<VoxelGrid>& grids) {
       f1[i * m + j] = f1[j * m + i] =
           total ? 2.0 * static_cast<double>(both) / static_cast<double>(total) : 1.0;
     }
+  });
   return f1;
 }
 

@@ -49,7 +49,8 @@ VoxelGrid voxelize_points(const std::vector<Eigen::Vector3d>& points, const Grid
 // if the resolutions differ.
 double f1_score(const VoxelGrid& a, const VoxelGrid& b);
 // f1_score of every pair of `grids` (row-major M x M, 1 on the diagonal), 64 voxels a word:
-// the pairs of a retrieval library at load. Throws InputError if the resolutions differ.
+// the pairs of a retrieval library at load, rows on core::parallel_for. Throws InputError if
+// the resolutions differ.
 std::vector<double> pairwise_f1(const std::vector<VoxelGrid>& grids);
 
 // The largest binvox grid side read (docs/formats.md, "Limits"): 512^3 voxels, 128 MiB.
