@@ -135,6 +135,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
 struct TogArgs {
   std::string lib, grasps, mined, model, out, split = "test", gripper;
   int random = 16;
+  int max_per_object = 30;  // TOG-T training: task grasps kept per object and task (0: all)
   nets::TogTrainOptions train;
 };
 // TOG-T / TOG-S training and evaluation (eval.md, returned), shared by their subcommands and

@@ -77,7 +77,7 @@ class Miner {
   Miner(const MineOptions& o, const objects::CategoryRegistry& reg)
       : o_(o),
         reg_(reg),
-        predictor_(o.hops_model, o.library),
+        predictor_(o.hops_model, o.library, o.retrieval_temperature),
         pre_(o.mediapipe.empty() ? open_preprocessor(o.preprocessor, reg.names())
                                  : open_mediapipe_preprocessor(o.mediapipe)) {
     spdlog::info("mine: pre-processing with {}", pre_->describe());

@@ -98,6 +98,18 @@ TaskGrasps mined_task_grasps(const objects::Library& lib, const fs::path& dir,
   return out;
 }
 
+void cap_task_grasps(TaskGrasps& grasps, int max_per_object, core::Rng& rng) {
+  if (max_per_object < 0)
+    throw InputError("--max-per-object", std::to_string(max_per_object), "0 (all) or more");
+  if (max_per_object == 0) return;
+  for (auto& [object, tasks] : grasps)
+    for (auto& [task, list] : tasks) {
+      if (list.size() <= static_cast<std::size_t>(max_per_object)) continue;
+      rng.shuffle(list);
+      list.resize(static_cast<std::size_t>(max_per_object));
+    }
+}
+
 TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const std::string& split,
                   const objects::CategoryRegistry& reg, const std::vector<std::string>& tasks,
                   int random, core::Rng& rng) {

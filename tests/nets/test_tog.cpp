@@ -4,12 +4,14 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <set>
 #include <thread>
 
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/nets/tog.hpp"
+#include "tograsp/nets/tog_data.hpp"
 
 namespace tograsp::nets {
 namespace {
@@ -34,6 +36,30 @@ TEST(Tog, VoxelDropoutRemovesHalfTheOccupiedVoxelsOnly) {
     kept += y[i] == 1.f;
   }
   EXPECT_NEAR(kept, 5000, 250);  // 5 standard deviations
+}
+
+// A cap keeps a random subset of each object's and task's grasps: every kept grasp is one of
+// the object's, none twice, lists under the cap untouched, and 0 keeps all.
+TEST(Tog, CapKeepsARandomSubsetOfEachObjectsGrasps) {
+  TaskGrasps grasps;
+  for (int i = 0; i < 100; ++i) {
+    grasp::SurfaceGrasp g;
+    g.offset = i;
+    grasps["spoon/a"]["stir"].push_back(g);
+    if (i < 3) grasps["spoon/b"]["stir"].push_back(g);
+  }
+  TaskGrasps all = grasps;
+  core::Rng rng(3);
+  cap_task_grasps(all, 0, rng);
+  EXPECT_EQ(all["spoon/a"]["stir"].size(), 100u);
+  cap_task_grasps(grasps, 10, rng);
+  ASSERT_EQ(grasps["spoon/a"]["stir"].size(), 10u);
+  EXPECT_EQ(grasps["spoon/b"]["stir"].size(), 3u);
+  std::set<double> kept;
+  for (const auto& g : grasps["spoon/a"]["stir"]) kept.insert(g.offset);
+  EXPECT_EQ(kept.size(), 10u);
+  EXPECT_GE(*kept.rbegin(), 10.0);  // not the first ten: a shuffle, not a truncation
+  EXPECT_THROW(cap_task_grasps(grasps, -1, rng), core::InputError);
 }
 
 TEST(Tog, GraspFeaturesAreRelativeToTheGrid) {

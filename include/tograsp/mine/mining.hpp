@@ -17,6 +17,7 @@
 #include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/hand/hand_model.hpp"
+#include "tograsp/nets/hops_options.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/render/renderer.hpp"
 
@@ -33,6 +34,8 @@ struct MineOptions {
   std::filesystem::path mediapipe;
   std::filesystem::path library;  // the meshes to retrieve from
   double fov_deg = 50;            // horizontal field of view of the images
+  // How the mesh is chosen (nets::kRetrievalTemperature; 0: the paper's nearest neighbour).
+  double retrieval_temperature = nets::kRetrievalTemperature;
   double min_probability = 0.05;  // retrieval probability below which an image is rejected
   double max_offset = 0.05;       // metres: |s| beyond which the hand is not at the object
   bool contact_depth = true;      // settle the hand's depth on the object (settle_depth)

@@ -3,6 +3,12 @@
 
 namespace tograsp::nets {
 
+// How the mesh is chosen among the candidates from their match logits l: with temperature T > 0
+// the one of the highest expected voxel F1 under the posterior softmax(l / T) (F1 against every
+// candidate, precomputed), so that an unsure match falls back on a typical shape; T = 0 the
+// highest logit (the paper's nearest neighbour). docs/hops.md measures T on the val split.
+inline constexpr double kRetrievalTemperature = 1.0;
+
 struct HopsOptions {
   int image_size = 128, crop_size = 64, voxel_size = 50;
   int embedding = 128;

@@ -28,15 +28,9 @@ struct HopsPrediction {
   double probability = 0;         // the best match's probability, sigmoid of its logit
 };
 
-// How the mesh is chosen among the candidates from their match logits l: with temperature T > 0
-// the one of the highest expected voxel F1 under the posterior softmax(l / T) (F1 against every
-// candidate, precomputed), so that an unsure match falls back on a typical shape; T = 0 the
-// highest logit (the paper's nearest neighbour). docs/hops.md measures T on the val split.
-inline constexpr double kRetrievalTemperature = 1.0;
-
 // The candidate retrieval chooses from its match `logits` and their `f1` (geometry::pairwise_f1) at
-// `temperature` (above). Throws InputError without candidates or, with a temperature, for an
-// F1 matrix of another size.
+// `temperature` (kRetrievalTemperature, hops_options.hpp). Throws InputError without candidates or,
+// with a temperature, for an F1 matrix of another size.
 std::size_t expected_f1_choice(const std::vector<double>& logits, const std::vector<double>& f1,
                                double temperature);
 

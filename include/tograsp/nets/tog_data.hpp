@@ -31,6 +31,11 @@ TaskGrasps planned_task_grasps(const objects::Library& lib, const std::filesyste
 TaskGrasps mined_task_grasps(const objects::Library& lib, const std::filesystem::path& dir,
                              const objects::CategoryRegistry& categories);
 
+// Keeps at most `max_per_object` grasps of each object and task, a seeded random subset (0:
+// all). Mined grasps pile up on the typical meshes that retrieval favours (one spoon held 546
+// of 3 546); capped, TOG-T learns from more shapes (docs/tog.md). Throws InputError if < 0.
+void cap_task_grasps(TaskGrasps& grasps, int max_per_object, core::Rng& rng);
+
 // TOG-T samples on the objects of `split` ("" for all) that have task grasps. For each object
 // and each task of its category: the task's grasps are positives; negatives are the same
 // object's grasps of its other tasks, and `random` grasps at surface points farther than 3 cm
