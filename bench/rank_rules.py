@@ -7,7 +7,7 @@ rule succeeds on a view when its best valid candidate is on the task's parts and
 sample is a part of the view's candidates, so the figures approximate the benchmark's: the
 paper's rule here is to be read beside `ours` in execution.md.
 
-    bench/rank_rules.py OUT/candidates.jsonl [--min-oracle 0.6]
+    bench/rank_rules.py OUT/candidates.jsonl [--min-oracle 0.6] [--stability-weight 6.70]
 """
 import argparse
 import collections
@@ -26,12 +26,18 @@ def wilson(k, n):
     return max(0.0, c - h), min(1.0, c + h)
 
 
-def rules(task_key):
+def calibrated(p, weight):
+    """A probability from a network trained with positives weighted by `weight`: its odds / weight."""
+    return p / (p + weight * (1 - p)) if p < 1 else 1.0
+
+
+def rules(task_key, weight):
     """name -> (valid(c), score(c)); task_key picks the TOG-T (task_score or truth_score)."""
     t = lambda c: c[task_key]
     both = lambda c: t(c) >= 0.5 and c["stability"] >= 0.5
     out = {
         "product (paper)": (both, lambda c: t(c) * c["stability"]),
+        "product, TOG-S calibrated": (both, lambda c: t(c) * calibrated(c["stability"], weight)),
         "gated: stability": (both, lambda c: c["stability"]),
     }
     for a in (0.25, 0.5, 2.0):
@@ -49,6 +55,9 @@ def main():
     ap.add_argument("candidates")
     ap.add_argument("--min-oracle", type=float, default=0.6,
                     help="headline: tasks whose sample oracle reaches this share")
+    ap.add_argument("--stability-weight", type=float, default=6.70,
+                    help="TOG-S's weight on positives in training (MODELS.md: 6.70 for togs/, "
+                         "5.51 for togs-robotiq-2f-140/)")
     args = ap.parse_args()
     views = collections.defaultdict(list)
     try:
@@ -61,10 +70,15 @@ def main():
     if not views:
         sys.exit(f"{args.candidates}: expected candidates, found none")
     truth = all(c["truth_score"] >= 0 for cs in views.values() for c in cs)
-    methods = {"stability alone": (lambda c: c["stability"] >= 0.5, lambda c: c["stability"])}
-    methods.update({"ours " + k: v for k, v in rules("task_score").items()})
+    methods = {
+        "stability alone": (lambda c: c["stability"] >= 0.5, lambda c: c["stability"]),
+        # The bound of any TOG-T: exactly the candidates on the task's parts, ranked by TOG-S.
+        "a perfect TOG-T, then TOG-S": (lambda c: c["on_task"] and c["stability"] >= 0.5,
+                                        lambda c: c["stability"]),
+    }
+    methods.update({"ours " + k: v for k, v in rules("task_score", args.stability_weight).items()})
     if truth:
-        methods.update({"truth " + k: v for k, v in rules("truth_score").items()})
+        methods.update({"truth " + k: v for k, v in rules("truth_score", args.stability_weight).items()})
 
     wins = collections.defaultdict(lambda: collections.Counter())  # task -> rule -> successes
     count = collections.Counter()
