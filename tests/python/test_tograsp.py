@@ -94,15 +94,17 @@ def scene():
     return bottle_scene()
 
 
+# The tests that compare grasps ask for a bottle handover: the 7 cm body has no stable pour
+# grasp for the Franka Hand's 80 mm (the release TOG-T marks only the body for pour).
 def test_grasp_equals_the_cli(models, scene, tmp_path):
     points, roi = scene
     write_pcd(points, tmp_path / "scene.pcd")
     box = ",".join(f"{v:.9g}" for v in roi)
-    cli("grasp", "--cloud", tmp_path / "scene.pcd", "--roi", box, "--task", "pour",
-        "--out", tmp_path / "out")
+    cli("grasp", "--cloud", tmp_path / "scene.pcd", "--roi", box, "--task", "handover",
+        "--category", "bottle", "--out", tmp_path / "out")
     ref = json.loads((tmp_path / "out" / "grasps.json").read_text())
     roi = [float(v) for v in box.split(",")]
-    got = models.grasp(points, task="pour", roi=roi)
+    got = models.grasp(points, task="handover", category="bottle", roi=roi)
     assert got.category == ref["category"] == "bottle"
     assert dict(got.counts) == ref["counts"]
     assert got.counts["candidates"] > 500
@@ -128,7 +130,8 @@ def test_unorganised_points_with_a_viewpoint_come_back_in_their_frame(models, sc
     flat = points.reshape(-1, 3)
     flat = flat[np.isfinite(flat).all(axis=1)]
     world = (flat @ T[:3, :3].T + T[:3, 3]).astype(np.float32)
-    got = models.grasp(world, task="pour", roi=roi, viewpoint=T, cluster=False)
+    got = models.grasp(world, task="handover", category="bottle", roi=roi, viewpoint=T,
+                       cluster=False)
     assert np.allclose(got.T_input_camera, T, atol=1e-6)
     assert len(got) > 0
     for g in got:
@@ -137,11 +140,12 @@ def test_unorganised_points_with_a_viewpoint_come_back_in_their_frame(models, sc
 
 def test_normals_given_are_used(models, scene):
     points, roi = scene
-    base = models.grasp(points, task="pour", roi=roi)
+    base = models.grasp(points, task="handover", category="bottle", roi=roi)
     # Every normal turned to point along the camera's x: the candidates' approach changes.
     normals = np.zeros_like(points)
     normals[..., 0] = 1
-    turned = models.grasp(points, normals, task="pour", roi=roi, fallback=True)
+    turned = models.grasp(points, normals, task="handover", category="bottle", roi=roi,
+                          fallback=True)
     assert base.counts["candidates"] == turned.counts["candidates"]
     assert [g.normal.tolist() for g in base] != [g.normal.tolist() for g in turned]
 
@@ -153,9 +157,11 @@ def test_depth_image_equals_the_cloud(models, scene):
     k = tograsp.Intrinsics(fx=170, fy=170, cx=w / 2 - 0.5, cy=h / 2 - 0.5, width=w, height=h)
     depth = np.nan_to_num(points[..., 2], nan=0.0).astype(np.float32)
     rgb = np.full((h, w, 3), 160, np.uint8)
-    from_depth = models.grasp(depth=depth, rgb=rgb, intrinsics=k, task="pour", roi=roi)
-    from_cloud = models.grasp(points, task="pour", roi=roi, intrinsics=k)
+    from_depth = models.grasp(depth=depth, rgb=rgb, intrinsics=k, task="handover",
+                              category="bottle", roi=roi)
+    from_cloud = models.grasp(points, task="handover", category="bottle", roi=roi, intrinsics=k)
     assert from_depth.counts == from_cloud.counts
+    assert len(from_cloud) > 0
     for a, b in zip(from_depth, from_cloud):
         assert np.allclose(a.T_camera_gripper, b.T_camera_gripper, atol=1e-5)
 
