@@ -296,11 +296,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   ev->add_option("--library", eo.library,
                  "Retrieve shapes from this library (default: the data's; it must hold the "
                  "samples' meshes, e.g. more objects of the same seed)");
-  ev->add_option("--retrieval-temperature", eo.retrieval_temperature,
-                 "Choose the shape of the highest expected F1 under softmax(logits / T); 0: the "
-                 "highest logit (the paper's)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  add_retrieval_temperature_option(ev, eo.retrieval_temperature);
   ev->add_option("--out", eval_out, "Output directory")->required();
   ev->callback([&ctx, ev] {
     ctx.action = [&ctx, ev] { std::cout << hops_eval(*ev, ctx, models, eo, eval_out); };

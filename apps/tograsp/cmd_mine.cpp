@@ -86,11 +86,7 @@ void add_mine_command(CLI::App& app, Context& ctx) {
   m->add_option("--truth", a.truth,
                 "Ground truth (an activity set's ground_truth.jsonl): evaluate into eval.md");
   m->add_option("--fov", a.options.fov_deg, "Horizontal field of view of the images (degrees)");
-  m->add_option("--retrieval-temperature", a.options.retrieval_temperature,
-                "Choose the shape of the highest expected F1 under softmax(logits / T); 0: the "
-                "highest logit (the paper's)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  add_retrieval_temperature_option(m, a.options.retrieval_temperature);
   m->add_option("--min-probability", a.options.min_probability,
                 "Reject retrievals less probable than this");
   m->add_option("--max-offset", a.options.max_offset,

@@ -68,9 +68,12 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
     throw InputError("togt train", "--grasps, --mined", "one of them");
   // Mined grasps lie on retrieved meshes: those of train-split meshes are trained on; the
   // validation is against the ground-truth task grasps of the val split, whatever the training.
-  nets::TaskGrasps grasps = task ? task_grasps(a, lib, reg) : nets::TaskGrasps{};
-  core::Rng cap_rng = core::Rng(a.train.seed).derive("togt/cap");
-  nets::cap_task_grasps(grasps, a.max_per_object, cap_rng);
+  nets::TaskGrasps grasps;
+  if (task) {
+    grasps = task_grasps(a, lib, reg);
+    core::Rng cap_rng = core::Rng(a.train.seed).derive("togt/cap");
+    nets::cap_task_grasps(grasps, a.max_per_object, cap_rng);
+  }
   const auto gripper = grasp::Gripper::load(a.gripper);
   if (!task) a.train.gripper = gripper.to_json();
   const auto data =
@@ -174,7 +177,7 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
     tr->add_option("--max-per-object", a.max_per_object,
                    "Task grasps kept per object and task, a random subset (0: all; mined grasps "
                    "pile up on typical retrieved meshes)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(non_negative_number());
   }
   tr->add_option("--epochs", a.train.epochs, "Epochs");
   tr->add_option("--batch", a.train.batch_size, "Batch size (grasps)")->check(CLI::Range(1, 4096));

@@ -54,6 +54,8 @@ void sheet(const std::filesystem::path& lib, const std::string& category, int ma
 void add_models_option(CLI::App* command, std::string& models, const std::string& holds);
 // --gripper FILE (a gripper YAML; default the builtin Franka Hand, configs/gripper.yaml).
 void add_gripper_option(CLI::App* command, std::string& file);
+// --retrieval-temperature T (>= 0) of HOPS's shape choice, into `temperature`.
+void add_retrieval_temperature_option(CLI::App* command, double& temperature);
 
 // Number checks with one-line messages (CLI11's PositiveNumber and NonNegativeNumber print
 // their range up to 1.8e308).

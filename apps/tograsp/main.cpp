@@ -31,6 +31,15 @@ void add_gripper_option(CLI::App* command, std::string& file) {
                       "configs/gripper-robotiq-2f-140.yaml for a wide one)");
 }
 
+void add_retrieval_temperature_option(CLI::App* command, double& temperature) {
+  command
+      ->add_option("--retrieval-temperature", temperature,
+                   "Choose the shape of the highest expected F1 under softmax(logits / T); 0: the "
+                   "highest logit (the paper's)")
+      ->capture_default_str()
+      ->check(non_negative_number());
+}
+
 std::string loss_text(double loss) {
   return std::isfinite(loss) ? fmt::format("{:.4f}", loss) : "none";
 }

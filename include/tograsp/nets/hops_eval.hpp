@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "tograsp/hand/hand_model.hpp"
-#include "tograsp/nets/hops_predict.hpp"
+#include "tograsp/nets/hops_options.hpp"
 
 namespace tograsp::nets {
 
