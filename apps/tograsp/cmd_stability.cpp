@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 
 #include "context.hpp"
@@ -15,6 +16,10 @@
 #include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
+#include "tograsp/eval/execution.hpp"
+#include "tograsp/geometry/voxel.hpp"
+#include "tograsp/grasp/representation.hpp"
+#include "tograsp/nets/tog_data.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/sim/stability.hpp"
 
@@ -116,6 +121,101 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   return md;
 }
 
+namespace {
+
+struct ViewArgs {
+  std::string lib, category, split, gripper;
+  int views = 4, per_view = 50;
+  bool resume = false;
+};
+
+// TOG-S labels of what the robot side sees: each object placed and viewed as `bench tog` does,
+// the view's grid and a sample of its feasible candidates lifted on the true mesh.
+std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewArgs& a) {
+  if (a.views < 1) throw InputError("--views", std::to_string(a.views), "at least 1");
+  if (a.per_view < 1) throw InputError("--per-view", std::to_string(a.per_view), "at least 1");
+  const auto reg = ctx.categories();
+  if (!a.category.empty()) reg.get(a.category, "--category");
+  const auto lib = objects::Library::open(a.lib);
+  eval::ExecutionOptions o;
+  o.gripper = grasp::Gripper::load(a.gripper);
+  o.views = a.views, o.seed = ctx.seed;
+  const fs::path out = fs::path(a.lib) / nets::views_folder(o.gripper);
+  o.gripper.check_labels(out);
+  const auto entries = lib.entries(a.category, a.split);
+  if (entries.empty()) throw InputError(a.lib, "", "a library with objects to label");
+  std::vector<objects::ObjectEntry> todo;
+  for (const auto& e : entries) {
+    if (!fs::exists(out / e.category / (e.id + ".jsonl"))) {
+      todo.push_back(e);
+    } else if (!a.resume) {
+      throw InputError((out / e.category / (e.id + ".jsonl")).string(), "",
+                       "no earlier output (use --resume to continue)");
+    }
+  }
+  ctx.save_settings(cmd, out / "settings.json");
+  core::write_file_atomic(out / "gripper.json", o.gripper.to_json().dump(1) + "\n");
+  core::Progress progress("stability views", todo.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  std::size_t labels = 0;
+  // One object at a time: label_views runs the lift trials of a view in parallel.
+  for (const auto& e : todo) {
+    const eval::BenchObject ob{e.id, e.category, "procedural", lib.load(e).mesh};
+    std::string lines;
+    for (const auto& v : eval::label_views(ob, o, a.per_view)) {
+      core::make_directories(out / e.category / e.id);
+      geometry::save_binvox(
+          v.grid, out / e.category / e.id / ("view" + std::to_string(v.view) + ".binvox"));
+      for (const auto& l : v.labels)
+        lines += nlohmann::json{{"view", v.view},
+                                {"grasp", grasp::to_json(l.g)},
+                                {"stable", l.stable},
+                                {"outcome", l.outcome}}
+                     .dump() +
+                 "\n";
+      labels += v.labels.size();
+    }
+    // The labels last: an object counts as done (--resume) once they are written.
+    core::make_directories(out / e.category);
+    core::write_file_atomic(out / e.category / (e.id + ".jsonl"), lines);
+    progress.tick();
+  }
+  progress.finish();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::map<std::string, Counts> counts;
+  std::map<std::string, int> views;
+  for (const auto& e : entries) {
+    std::set<int> seen;
+    for (const auto& j : core::read_jsonl(out / e.category / (e.id + ".jsonl"))) {
+      seen.insert(j.at("view").get<int>());
+      for (Counts* c : {&counts[e.category], &counts["all"]}) {
+        ++c->n, c->physics += j.at("stable").get<bool>();
+        ++c->outcomes[j.at("outcome").get<std::string>()];
+      }
+    }
+    views[e.category] += static_cast<int>(seen.size());
+    views["all"] += static_cast<int>(seen.size());
+  }
+  std::string md = fmt::format(
+      "View stability labels in `{}` ({} objects, {} views each, up to {} candidates a view):\n\n"
+      "| category | views segmented | candidates | held | outcomes |\n|---|---|---|---|---|\n",
+      out.string(), entries.size(), a.views, a.per_view);
+  for (const auto& [name, c] : counts) {
+    std::string outcomes;
+    for (const auto& [k, v] : c.outcomes)
+      outcomes += fmt::format("{}{} {}", outcomes.empty() ? "" : ", ", k, v);
+    md += fmt::format("| {} | {} | {} | {:.0f} % | {} |\n", name, views[name], c.n,
+                      100.0 * c.physics / std::max(1, c.n), outcomes);
+  }
+  if (!todo.empty())
+    md += fmt::format("\n{} labels on {} objects in {:.1f} s\n", labels, todo.size(), seconds);
+  core::write_file_atomic(out / "summary.md", md);
+  return md;
+}
+
+}  // namespace
+
 void add_stability_commands(CLI::App& app, Context& ctx) {
   CLI::App* st = app.add_subcommand("stability", "Physics stability labels of gripper grasps");
   st->require_subcommand(1);
@@ -134,6 +234,21 @@ void add_stability_commands(CLI::App& app, Context& ctx) {
   add_gripper_option(lb, a.gripper);
   lb->callback(
       [&ctx, lb] { ctx.action = [&ctx, lb] { std::cout << stability_label(*lb, ctx, a); }; });
+  static ViewArgs v;
+  auto* vw = st->add_subcommand(
+      "views", "Labels of what the robot side sees: bench views, their grids and candidates");
+  vw->add_option("--lib", v.lib,
+                 "Library directory (labels go to <lib>/stability-views/, or "
+                 "<lib>/stability-views-<name>/ for another --gripper)")
+      ->required();
+  vw->add_option("--views", v.views, "Views per object (placed as bench tog places them)");
+  vw->add_option("--per-view", v.per_view, "Feasible candidates lifted per view");
+  vw->add_option("--category", v.category, "Only this category");
+  vw->add_option("--split", v.split, "Only this split (train, val, test)");
+  vw->add_flag("--resume", v.resume, "Skip objects already labelled");
+  add_gripper_option(vw, v.gripper);
+  vw->callback(
+      [&ctx, vw] { ctx.action = [&ctx, vw] { std::cout << stability_views(*vw, ctx, v); }; });
 }
 
 }  // namespace tograsp::cli

@@ -56,6 +56,16 @@ std::string metrics_row(const std::string& a, const std::string& b, const nets::
                      m.positives, m.accuracy, m.average_precision, m.auc);
 }
 
+// The view labels of `stability views` on `split`; throws InputError when there are none.
+nets::TogData view_labels(const objects::Library& lib, const grasp::Gripper& gripper,
+                          const std::string& split) {
+  auto d = nets::view_stability_data(lib, split, gripper);
+  if (d.samples.empty())
+    throw InputError((lib.dir() / nets::views_folder(gripper)).string(), "split '" + split + "'",
+                     "view stability labels (tograsp stability views)");
+  return d;
+}
+
 }  // namespace
 
 void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind kind) {
@@ -76,8 +86,15 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   }
   const auto gripper = grasp::Gripper::load(a.gripper);
   if (!task) a.train.gripper = gripper.to_json();
-  const auto data =
+  nets::TogData views;
+  if (!task && a.views) {
+    views = view_labels(lib, gripper, "train");
+    spdlog::info("togs train: {} view labels on {} views", views.samples.size(),
+                 views.grids.size());
+  }
+  auto data =
       task ? task_split(a, grasps, lib, reg, "train") : nets::stability_data(lib, "train", gripper);
+  nets::append(data, views);
   std::optional<nets::TogData> val;
   try {
     TogArgs truth = a;
@@ -122,12 +139,14 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
   // TOG-S against the labels of its own gripper.
   const auto gripper = grasp::Gripper::load(a.gripper);
   if (!task) gripper.check_same(model.gripper(), a.model);
-  const auto data = task ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, a.split)
-                         : nets::stability_data(lib, a.split, gripper);
+  const auto data = task      ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, a.split)
+                    : a.views ? view_labels(lib, gripper, a.split)
+                              : nets::stability_data(lib, a.split, gripper);
   std::string md = fmt::format(
-      "{} `{}` on the `{}` split of `{}` ({} objects):\n\n| category | task | samples | positives "
+      "{} `{}` on the `{}` split of `{}` ({} {}):\n\n| category | task | samples | positives "
       "| accuracy | AP | AUC |\n|---|---|---|---|---|---|---|\n",
-      task ? "TOG-T" : "TOG-S", a.model, a.split, a.lib, data.grids.size());
+      task ? "TOG-T" : "TOG-S", a.model, a.split, a.lib, data.grids.size(),
+      a.views ? "views" : "objects");
   nlohmann::json j = nlohmann::json::array();
   auto add = [&](const std::string& c, const std::string& t, const nets::TogData& d) {
     if (d.samples.empty()) return;
@@ -194,7 +213,11 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   tr->add_flag("--no-balance", unbalanced[name],
                "Plain cross-entropy (default: positives weighted by negatives / positives)");
   add_dist_options(tr, a.train.dist);
-  if (!task) add_gripper_option(tr, a.gripper);
+  if (!task) {
+    add_gripper_option(tr, a.gripper);
+    tr->add_flag("--views", a.views,
+                 "Train on the view labels of 'stability views' too (what the robot side sees)");
+  }
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {
       a.train.balance = !unbalanced[name];
@@ -209,7 +232,10 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
   ev->add_option("--split", a.split, "Split to evaluate");
   if (task) ev->add_option("--grasps", a.grasps, "Ground-truth task grasps (default <lib>/grasps)");
   ev->add_option("--out", a.out, "Output directory (eval.md, eval.json)")->required();
-  if (!task) add_gripper_option(ev, a.gripper);
+  if (!task) {
+    add_gripper_option(ev, a.gripper);
+    ev->add_flag("--views", a.views, "On the view labels of 'stability views' instead");
+  }
   ev->callback([&ctx, ev, &a, kind] {
     ctx.action = [&ctx, ev, &a, kind] { std::cout << tog_eval(*ev, ctx, a, kind); };
   });

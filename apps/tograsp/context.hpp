@@ -138,6 +138,7 @@ struct TogArgs {
   std::string lib, grasps, mined, model, out, split = "test", gripper;
   int random = 16;
   int max_per_object = 30;  // TOG-T training: task grasps kept per object and task (0: all)
+  bool views = false;       // TOG-S training: add the view labels of `stability views`
   nets::TogTrainOptions train;
 };
 // TOG-T / TOG-S training and evaluation (eval.md, returned), shared by their subcommands and

@@ -130,10 +130,31 @@ void label_parts(geometry::Mesh& mesh, const objects::Category& category,
   }
 }
 
-namespace {
+BenchView bench_view(const BenchObject& ob, const ExecutionOptions& o, core::Rng& rng) {
+  robot::SceneOptions scene;
+  scene.yaw_deg = rng.uniform(-o.max_yaw_deg, o.max_yaw_deg);
+  scene.depth_noise = 0.001;
+  robot::SegmentOptions seg_options;
+  if (!ob.flat && std::count(o.on_rest.begin(), o.on_rest.end(), ob.category) &&
+      o.rest_height > 0) {
+    scene.rest_height = o.rest_height;
+    // The rest's top is hidden under the object; its sides end there, half a mm below.
+    seg_options.tag_box.min.z() = o.rest_height + 5e-4;
+  }
+  BenchView b{robot::simulate_view(ob.mesh, scene, rng.next_u64()), std::nullopt, "no tag"};
+  auto tags = robot::detect_tags(b.sim.view.rgb, b.sim.view.camera, scene.family, scene.tag_size);
+  if (tags.empty()) return b;
+  b.failure = "no object";
+  robot::refine_tag_pose(tags[0], b.sim.view);
+  try {
+    b.seg =
+        robot::segment_object(b.sim.view, tags[0].T_camera_tag, std::nullopt, seg_options, ob.id);
+  } catch (const InputError& e) {
+    spdlog::debug("{}: {}", ob.id, e.what());
+  }
+  return b;
+}
 
-// Up to oracle_sample of the view's feasible candidates (free of the scene and the table, in
-// the approach cone), in a random order; `any` tells whether there was one at all.
 std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
                                                 const robot::Segmentation& seg,
                                                 const ExecutionOptions& opt, core::Rng rng,
@@ -160,6 +181,8 @@ std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
   }
   return sample;
 }
+
+namespace {
 
 // The oracle of one view: `chosen` (the methods' trials) first, then the feasible sample's
 // candidates with both fingers on the task's parts (`on_task`), executed in batches until one
@@ -228,34 +251,15 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
       }
       for (int v = 0; v < o.views; ++v) {
         core::Rng rng = root.derive(fmt::format("{}/{}/{}", ob.id, task, v));
-        robot::SceneOptions scene;
-        scene.yaw_deg = rng.uniform(-o.max_yaw_deg, o.max_yaw_deg);
-        scene.depth_noise = 0.001;
-        robot::SegmentOptions seg_options;
-        if (!ob.flat && std::count(o.on_rest.begin(), o.on_rest.end(), ob.category) &&
-            o.rest_height > 0) {
-          scene.rest_height = o.rest_height;
-          // The rest's top is hidden under the object; its sides end there, half a mm below.
-          seg_options.tag_box.min.z() = o.rest_height + 5e-4;
-        }
-        const auto sim = robot::simulate_view(ob.mesh, scene, rng.next_u64());
+        const BenchView view = bench_view(ob, o, rng);
+        const auto& sim = view.sim;
+        const auto& seg = view.seg;
         Trial base{ob.id, ob.category, ob.source, task, "", v, false, false, false, "", 0, 0};
-        auto tags = robot::detect_tags(sim.view.rgb, sim.view.camera, scene.family, scene.tag_size);
-        std::optional<robot::Segmentation> seg;
-        if (!tags.empty()) {
-          robot::refine_tag_pose(tags[0], sim.view);
-          try {
-            seg = robot::segment_object(sim.view, tags[0].T_camera_tag, std::nullopt, seg_options,
-                                        ob.id);
-          } catch (const InputError& e) {
-            spdlog::debug("{}: {}", ob.id, e.what());
-          }
-        }
         if (!seg) {
           for (const auto& m : kMethods) {
             if (!runs(m)) continue;
             Trial t = base;
-            t.method = m, t.outcome = tags.empty() ? "no tag" : "no object";
+            t.method = m, t.outcome = view.failure;
             trials.push_back(t);
           }
           progress.tick();
@@ -360,6 +364,30 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
     }
   }
   return trials;
+}
+
+std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOptions& o,
+                                      int per_view) {
+  if (per_view < 1) throw InputError(ob.id, "candidates per view", "at least 1");
+  const sim::LiftTrial lift(ob.mesh, o.gripper);
+  const core::Rng root(o.seed);
+  ExecutionOptions sampled = o;
+  sampled.oracle_sample = per_view;
+  std::vector<LabelledView> out;
+  for (int v = 0; v < o.views; ++v) {
+    core::Rng rng = root.derive(fmt::format("views/{}/{}", ob.id, v));
+    const BenchView b = bench_view(ob, o, rng);
+    if (!b.seg) continue;
+    bool any = false;
+    const auto sample = feasible_sample(b.sim, *b.seg, sampled, rng.derive("sample"), any);
+    LabelledView lv{v, robot::object_grid(*b.seg).grid, std::vector<ViewLabel>(sample.size())};
+    core::parallel_for(sample.size(), [&](std::size_t i) {
+      const auto r = lift.run(sample[i].T_object_gripper);
+      lv.labels[i] = {sample[i].g, r.stable, r.outcome};
+    });
+    out.push_back(std::move(lv));
+  }
+  return out;
 }
 
 std::pair<double, double> wilson(int k, int n) {

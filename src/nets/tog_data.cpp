@@ -58,6 +58,47 @@ TogData stability_data(const objects::Library& lib, const std::string& split,
   return d;
 }
 
+TogData view_stability_data(const objects::Library& lib, const std::string& split,
+                            const grasp::Gripper& gripper) {
+  const fs::path dir = lib.dir() / views_folder(gripper);
+  gripper.check_labels(dir);
+  TogData d;
+  for (const auto& e : lib.entries("", split)) {
+    const fs::path f = dir / e.category / (e.id + ".jsonl");
+    if (!fs::exists(f)) continue;
+    std::map<int, int> grid_of;  // view -> index into d.grids
+    for (const auto& r : core::read_jsonl(f)) {
+      const int view = r.at("view").get<int>();
+      auto it = grid_of.find(view);
+      if (it == grid_of.end()) {
+        d.grids.push_back(geometry::load_binvox(dir / e.category / e.id /
+                                                ("view" + std::to_string(view) + ".binvox")));
+        d.objects.push_back(e.category + "/" + e.id);
+        d.categories.push_back(e.category);
+        it = grid_of.emplace(view, static_cast<int>(d.grids.size()) - 1).first;
+      }
+      TogSample s;
+      s.object = it->second;
+      s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()),
+                           d.grids[static_cast<std::size_t>(s.object)].frame);
+      s.label = r.at("stable").get<bool>() ? 1.f : 0.f;
+      d.samples.push_back(s);
+    }
+  }
+  return d;
+}
+
+void append(TogData& d, const TogData& more) {
+  const int shift = static_cast<int>(d.grids.size());
+  d.grids.insert(d.grids.end(), more.grids.begin(), more.grids.end());
+  d.objects.insert(d.objects.end(), more.objects.begin(), more.objects.end());
+  d.categories.insert(d.categories.end(), more.categories.begin(), more.categories.end());
+  for (auto s : more.samples) {
+    s.object += shift;
+    d.samples.push_back(s);
+  }
+}
+
 TaskGrasps planned_task_grasps(const objects::Library& lib, const fs::path& dir,
                                const objects::CategoryRegistry& reg) {
   TaskGrasps out;

@@ -13,7 +13,7 @@ using core::InputError;
 
 bool is_reserved_folder(const std::string& name) {
   return name == "settings" || name == "grasps" || name == "stability" ||
-         name.rfind("stability-", 0) == 0;  // another gripper's labels (grasp::Gripper::folder)
+         name.rfind("stability-", 0) == 0;  // another gripper's labels, view labels
 }
 
 std::string split_for_index(int index) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Killed and resumed equals one run: objects generate, grasps plan and stability label
+# Killed and resumed equals one run: objects generate, grasps plan, stability label and views
 # (per-object outputs, byte for byte; timings and summaries aside), and every trainer (togs,
 # togt, hops and seg train: the weights and the loss log byte for byte; LibTorch keys an
 # optimizer's state by tensor addresses, so its file differs). Each run is killed with SIGKILL
@@ -55,6 +55,13 @@ done_at+=" $(resumed "grasps plan" 12 files_in --out "$work/g1" "$work/g2" . \
 cp -r "$work/lib" "$work/lib2"
 done_at+=" $(resumed "stability label" 12 files_in --lib "$work/lib" "$work/lib2" stability \
   stability label --per-object 6)"
+cp -r "$work/lib" "$work/lib3"
+done_at+=" $(resumed "stability views" 12 files_in --lib "$work/lib" "$work/lib3" stability-views \
+  stability views --views 1 --per-view 4)"
+# TOG-S takes them beside the mesh labels.
+"$tograsp" $q togs train --lib "$work/lib" --views --epochs 1 --batch 16 --out "$work/togs-views" \
+  >/dev/null
+[[ -f "$work/togs-views/tog.pt" ]] || { echo "FAIL: togs train --views wrote no model"; exit 1; }
 
 # A trainer killed after some epochs and resumed: the weights and the loss log equal an
 # uninterrupted run's. trained NAME WEIGHTS EPOCHS CMD…

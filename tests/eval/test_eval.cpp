@@ -153,6 +153,45 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
   EXPECT_GT(oracle_held, 0);  // stir's handle end can be held
 }
 
+// View labels: the bench's views of a knife on its rest, their grids, and feasible candidates
+// lifted on the true mesh; the same seed gives the same labels, each candidate on its grid.
+TEST(LabelViews, EachViewsCandidatesLieOnItsGridAndRepeat) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  core::Rng rng(5);
+  const eval::BenchObject knife{"knife_v", "knife", "procedural",
+                                objects::generate_object(reg.get("knife"), rng).mesh};
+  eval::ExecutionOptions o;
+  o.views = 2;
+  const auto views = eval::label_views(knife, o, 24);
+  ASSERT_EQ(views.size(), 2u);
+  int held = 0;
+  for (const auto& v : views) {
+    EXPECT_GT(v.grid.count(), 100u);
+    ASSERT_FALSE(v.labels.empty());
+    EXPECT_LE(v.labels.size(), 24u);
+    const double side = v.grid.n() * v.grid.frame.voxel_size;
+    for (const auto& l : v.labels) {
+      const Eigen::Vector3d q = (l.g.point - v.grid.frame.origin) / side;
+      EXPECT_TRUE(q.minCoeff() >= 0 && q.maxCoeff() <= 1) << q.transpose();
+      EXPECT_EQ(l.stable, l.outcome == "held") << l.outcome;
+      held += l.stable;
+    }
+  }
+  EXPECT_GT(held, 0);
+  const auto again = eval::label_views(knife, o, 24);
+  ASSERT_EQ(again.size(), views.size());
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    ASSERT_EQ(again[v].labels.size(), views[v].labels.size());
+    EXPECT_EQ(again[v].grid.occupancy, views[v].grid.occupancy);
+    for (std::size_t i = 0; i < views[v].labels.size(); ++i) {
+      EXPECT_EQ(again[v].labels[i].stable, views[v].labels[i].stable);
+      EXPECT_TRUE(tograsp::testing::near_matrix(again[v].labels[i].g.point,
+                                                views[v].labels[i].g.point, 1e-12));
+    }
+  }
+  TOGRASP_EXPECT_THROW_MSG(eval::label_views(knife, o, 0), core::InputError, "at least 1");
+}
+
 // A knife whose handle is 8 mm thick lying flat on the table (no rest): every fixed offset puts
 // the fingertips through the table; the offsets chosen from the table's height make cutting
 // grasps on the handle that the oracle finds held.

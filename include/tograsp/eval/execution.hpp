@@ -20,10 +20,13 @@
 //                   the approach cone) in a random order, those with both fingers on the task's
 //                   parts executed until one succeeds.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/mesh.hpp"
+#include "tograsp/geometry/voxel.hpp"
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/objects/category.hpp"
 #include "tograsp/robot/select.hpp"
@@ -90,6 +93,42 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& options);
+
+// One view of the benchmark's scene: `ob` beside the tag (on the rest if its category goes on
+// one), turned by a yaw from `rng`, depth noise 1 mm; the object segmented by the tag as the
+// robot side does. `seg` is empty when the tag or the object was not found (`failure` says
+// which: "no tag", "no object").
+struct BenchView {
+  robot::SimulatedView sim;
+  std::optional<robot::Segmentation> seg;
+  std::string failure;
+};
+BenchView bench_view(const BenchObject& ob, const ExecutionOptions& options, core::Rng& rng);
+
+// Up to options.oracle_sample of the view's feasible candidates (free of the scene and the
+// table, in the approach cone) in a random order, T_object_gripper in the true object frame;
+// `any` tells whether there was one at all.
+std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
+                                                const robot::Segmentation& seg,
+                                                const ExecutionOptions& options, core::Rng rng,
+                                                bool& any);
+
+// TOG-S labels on what the robot side sees (`tograsp stability views`): per view of
+// options.views (seeded by options.seed and the object's id), the view's object grid and up to
+// `per_view` of its feasible candidates (object frame of the view, as TOG-S scores them), each
+// lifted on the true mesh. Views without a segmentation are left out.
+struct ViewLabel {
+  grasp::SurfaceGrasp g;
+  bool stable = false;
+  std::string outcome;  // the lift trial's
+};
+struct LabelledView {
+  int view = 0;
+  geometry::VoxelGrid grid;
+  std::vector<ViewLabel> labels;
+};
+std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOptions& options,
+                                      int per_view);
 
 // Success's part test: each finger of the open gripper at T (object frame), closing towards
 // the TCP, first meets `mesh` on a part `rule` allows; `box` is the mesh's bounds.

@@ -19,6 +19,22 @@ namespace tograsp::nets {
 TogData stability_data(const objects::Library& lib, const std::string& split,
                        const grasp::Gripper& gripper = grasp::Gripper::builtin());
 
+// Where `tograsp stability views` writes a gripper's view labels in a library:
+// stability-views/ (stability-views-<name>/ for another gripper; the library skips both).
+inline std::string views_folder(const grasp::Gripper& gripper) {
+  return gripper.folder("stability-views");
+}
+
+// TOG-S on what the robot side sees: the labels of `tograsp stability views`
+// (<lib>/<views_folder>/<category>/<id>.jsonl, each line a view's candidate; <id>/view<k>.binvox
+// that view's object grid) of the objects of `split`, label = held. Empty when there are none;
+// throws InputError for malformed files or labels of another gripper.
+TogData view_stability_data(const objects::Library& lib, const std::string& split,
+                            const grasp::Gripper& gripper = grasp::Gripper::builtin());
+
+// Appends `more`'s grids and samples to `d` (sample grid indices shifted).
+void append(TogData& d, const TogData& more);
+
 // Task grasps per object ("category/id") and task, object frame.
 using TaskGrasps = std::map<std::string, std::map<std::string, std::vector<grasp::SurfaceGrasp>>>;
 
