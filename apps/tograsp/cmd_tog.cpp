@@ -52,8 +52,11 @@ nets::TogData subset(const nets::TogData& d, const std::string& category, int ta
 }
 
 std::string metrics_row(const std::string& a, const std::string& b, const nets::TogMetrics& m) {
-  return fmt::format("| {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3f} |\n", a, b, m.samples,
-                     m.positives, m.accuracy, m.average_precision, m.auc);
+  return fmt::format(
+      "| {} | {} | {} | {} | {:.3f} | {:.3f} | {:.3f} | {} | {:.0f} % | {:.0f} % |\n", a, b,
+      m.samples, m.positives, m.accuracy, m.average_precision, m.auc, m.groups,
+      100.0 * m.groups_with_positive / std::max(1, m.groups),
+      100.0 * m.top_positive / std::max(1, m.groups));
 }
 
 // The view labels of `stability views` on `split`; throws InputError when there are none.
@@ -144,7 +147,8 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
                               : nets::stability_data(lib, a.split, gripper);
   std::string md = fmt::format(
       "{} `{}` on the `{}` split of `{}` ({} {}):\n\n| category | task | samples | positives "
-      "| accuracy | AP | AUC |\n|---|---|---|---|---|---|---|\n",
+      "| accuracy | AP | AUC | grids | with a positive | best-scored positive |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n",
       task ? "TOG-T" : "TOG-S", a.model, a.split, a.lib, data.grids.size(),
       a.views ? "views" : "objects");
   nlohmann::json j = nlohmann::json::array();
@@ -157,7 +161,10 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
                  {"samples", m.samples},
                  {"accuracy", m.accuracy},
                  {"average_precision", m.average_precision},
-                 {"auc", m.auc}});
+                 {"auc", m.auc},
+                 {"grids", m.groups},
+                 {"grids_with_positive", m.groups_with_positive},
+                 {"best_scored_positive", m.top_positive}});
   };
   for (const auto& c : reg.all()) {
     if (!task) {

@@ -380,8 +380,15 @@ TogMetrics evaluate_tog(const TogModel& model, const TogData& d) {
       std::vector<GraspFeatures> g;
       for (const auto i : idx) g.push_back(d.samples[i].g);
       const auto p = model.score(features, g, task);
-      for (std::size_t k = 0; k < idx.size(); ++k)
+      std::size_t best = 0;
+      bool any = false;
+      for (std::size_t k = 0; k < idx.size(); ++k) {
         scored.push_back({p[k], d.samples[idx[k]].label});
+        if (p[k] > p[best]) best = k;
+        any = any || d.samples[idx[k]].label > 0.5f;
+      }
+      ++m.groups, m.groups_with_positive += any;
+      m.top_positive += d.samples[idx[best]].label > 0.5f;
     }
   }
   m.samples = static_cast<int>(scored.size());

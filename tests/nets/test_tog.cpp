@@ -173,6 +173,20 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
   EXPECT_EQ(metrics.positives, 6);
   EXPECT_GE(metrics.auc, 0.0);
   EXPECT_LE(metrics.auc, 1.0);
+  // One grid, two tasks: two groups, each with positives; the best-scored of each task's
+  // samples is a positive or not by the model's own scores.
+  EXPECT_EQ(metrics.groups, 2);
+  EXPECT_EQ(metrics.groups_with_positive, 2);
+  int top = 0;
+  for (int t = 0; t < 2; ++t) {
+    std::vector<GraspFeatures> of_task;
+    std::vector<float> labels;
+    for (const auto& s : d.samples)
+      if (s.task == t) of_task.push_back(s.g), labels.push_back(s.label);
+    const auto p = m.forward(d.grids[0], of_task, t);
+    top += labels[std::max_element(p.begin(), p.end()) - p.begin()] > 0.5f;
+  }
+  EXPECT_EQ(metrics.top_positive, top);
 }
 
 // A free TCP port on localhost (bound and released; the store binds it again at once).

@@ -116,6 +116,10 @@ class TogModel {
 struct TogMetrics {
   int samples = 0, positives = 0;
   double accuracy = 0, average_precision = 0, auc = 0;  // at threshold 0.5
+  // Per grid and task (an object, or one view of `stability views`): how many there are, how
+  // many have a positive, and in how many the best-scored sample is one (what a robot picking
+  // the top grasp of a view gets).
+  int groups = 0, groups_with_positive = 0, top_positive = 0;
 };
 TogMetrics evaluate_tog(const TogModel& model, const TogData& data);
 
