@@ -36,6 +36,20 @@ struct Counts {
   std::map<std::string, int> outcomes;
 };
 
+// "held 12, slipped 3, …" of a category's MuJoCo outcomes.
+std::string outcome_list(const Counts& c) {
+  std::string out;
+  for (const auto& [k, v] : c.outcomes)
+    out += fmt::format("{}{} {}", out.empty() ? "" : ", ", k, v);
+  return out;
+}
+
+// Writes one object's labels; an object counts as done (--resume) once they are written.
+void write_labels(const fs::path& out, const objects::ObjectEntry& e, const std::string& lines) {
+  core::make_directories(out / e.category);
+  core::write_file_atomic(out / e.category / (e.id + ".jsonl"), lines);
+}
+
 }  // namespace
 
 std::string stability_label(const CLI::App& cmd, const Context& ctx, const LabelArgs& a) {
@@ -77,8 +91,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     std::string lines;
     for (const auto& l : sim::label_candidates(lib.load(e).mesh, gripper, a.per_object, rng))
       lines += sim::to_json(l).dump() + "\n";
-    core::make_directories(out / e.category);
-    core::write_file_atomic(out / e.category / (e.id + ".jsonl"), lines);
+    write_labels(out, e, lines);
     progress.tick();
   });
   progress.finish();
@@ -100,15 +113,11 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
       "| category | candidates | stable (MuJoCo) | antipodal (analytic) | agreement | both | "
       "MuJoCo only | analytic only | MuJoCo outcomes |\n|---|---|---|---|---|---|---|---|---|\n",
       out.string(), all.size(), shard.index, shard.count, a.per_object);
-  for (const auto& [name, c] : counts) {
-    std::string outcomes;
-    for (const auto& [k, v] : c.outcomes)
-      outcomes += fmt::format("{}{} {}", outcomes.empty() ? "" : ", ", k, v);
+  for (const auto& [name, c] : counts)
     md += fmt::format("| {} | {} | {:.0f} % | {:.0f} % | {:.0f} % | {} | {} | {} | {} |\n", name,
                       c.n, 100.0 * c.physics / c.n, 100.0 * c.analytic / c.n,
                       100.0 * (c.both + c.neither) / c.n, c.both, c.physics - c.both,
-                      c.analytic - c.both, outcomes);
-  }
+                      c.analytic - c.both, outcome_list(c));
   if (!todo.empty())
     md += fmt::format("\n{} labels in {:.1f} s: {:.1f} labels/s on {} threads\n",
                       todo.size() * a.per_object, seconds, todo.size() * a.per_object / seconds,
@@ -175,9 +184,7 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
                  "\n";
       labels += v.labels.size();
     }
-    // The labels last: an object counts as done (--resume) once they are written.
-    core::make_directories(out / e.category);
-    core::write_file_atomic(out / e.category / (e.id + ".jsonl"), lines);
+    write_labels(out, e, lines);  // after its grids
     progress.tick();
   }
   progress.finish();
@@ -201,13 +208,9 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
       "View stability labels in `{}` ({} objects, {} views each, up to {} candidates a view):\n\n"
       "| category | views segmented | candidates | held | outcomes |\n|---|---|---|---|---|\n",
       out.string(), entries.size(), a.views, a.per_view);
-  for (const auto& [name, c] : counts) {
-    std::string outcomes;
-    for (const auto& [k, v] : c.outcomes)
-      outcomes += fmt::format("{}{} {}", outcomes.empty() ? "" : ", ", k, v);
+  for (const auto& [name, c] : counts)
     md += fmt::format("| {} | {} | {} | {:.0f} % | {} |\n", name, views[name], c.n,
-                      100.0 * c.physics / std::max(1, c.n), outcomes);
-  }
+                      100.0 * c.physics / std::max(1, c.n), outcome_list(c));
   if (!todo.empty())
     md += fmt::format("\n{} labels on {} objects in {:.1f} s\n", labels, todo.size(), seconds);
   core::write_file_atomic(out / "summary.md", md);
