@@ -44,10 +44,23 @@ std::string outcome_list(const Counts& c) {
   return out;
 }
 
-// Writes one object's labels; an object counts as done (--resume) once they are written.
+// One object's labels in a label folder; an object counts as done (--resume) once they exist.
+fs::path labels_file(const fs::path& out, const objects::ObjectEntry& e) {
+  return out / e.category / (e.id + ".jsonl");
+}
+
+// Whether `e` is still to label; one labelled already is skipped with --resume, else refused.
+bool to_label(const fs::path& out, const objects::ObjectEntry& e, bool resume) {
+  if (!fs::exists(labels_file(out, e))) return true;
+  if (!resume)
+    throw InputError(labels_file(out, e).string(), "",
+                     "no earlier output (use --resume to continue)");
+  return false;
+}
+
 void write_labels(const fs::path& out, const objects::ObjectEntry& e, const std::string& lines) {
   core::make_directories(out / e.category);
-  core::write_file_atomic(out / e.category / (e.id + ".jsonl"), lines);
+  core::write_file_atomic(labels_file(out, e), lines);
 }
 
 }  // namespace
@@ -70,13 +83,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     if (!shard.has(all_ids.back())) continue;
     all.push_back(e);
     ids.push_back(all_ids.back());
-    const fs::path f = out / e.category / (e.id + ".jsonl");
-    if (fs::exists(f)) {
-      if (!a.resume)
-        throw InputError(f.string(), "", "no earlier output (use --resume to continue)");
-      continue;
-    }
-    todo.push_back(e);
+    if (to_label(out, e, a.resume)) todo.push_back(e);
   }
   if (all_ids.empty()) throw InputError(a.lib, "", "a library with objects to label");
   const std::string settings = shard.file("settings", ".json"),
@@ -100,7 +107,7 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   // The summary covers every object of this shard, labelled now or before.
   std::map<std::string, Counts> counts;
   for (const auto& e : all) {
-    for (const auto& j : core::read_jsonl(out / e.category / (e.id + ".jsonl"))) {
+    for (const auto& j : core::read_jsonl(labels_file(out, e))) {
       for (Counts* c : {&counts[e.category], &counts["all"]}) {
         const bool p = j.at("stable"), an = j.at("antipodal");
         ++c->n, c->physics += p, c->analytic += an, c->both += p && an, c->neither += !p && !an;
@@ -154,14 +161,8 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
   const auto entries = lib.entries(a.category, a.split);
   if (entries.empty()) throw InputError(a.lib, "", "a library with objects to label");
   std::vector<objects::ObjectEntry> todo;
-  for (const auto& e : entries) {
-    if (!fs::exists(out / e.category / (e.id + ".jsonl"))) {
-      todo.push_back(e);
-    } else if (!a.resume) {
-      throw InputError((out / e.category / (e.id + ".jsonl")).string(), "",
-                       "no earlier output (use --resume to continue)");
-    }
-  }
+  for (const auto& e : entries)
+    if (to_label(out, e, a.resume)) todo.push_back(e);
   ctx.save_settings(cmd, out / "settings.json");
   core::write_file_atomic(out / "gripper.json", o.gripper.to_json().dump(1) + "\n");
   core::Progress progress("stability views", todo.size());
@@ -194,7 +195,7 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
   std::map<std::string, int> views;
   for (const auto& e : entries) {
     std::set<int> seen;
-    for (const auto& j : core::read_jsonl(out / e.category / (e.id + ".jsonl"))) {
+    for (const auto& j : core::read_jsonl(labels_file(out, e))) {
       seen.insert(j.at("view").get<int>());
       for (Counts* c : {&counts[e.category], &counts["all"]}) {
         ++c->n, c->physics += j.at("stable").get<bool>();

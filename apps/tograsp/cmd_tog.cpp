@@ -59,16 +59,6 @@ std::string metrics_row(const std::string& a, const std::string& b, const nets::
       100.0 * m.top_positive / std::max(1, m.groups));
 }
 
-// The view labels of `stability views` on `split`; throws InputError when there are none.
-nets::TogData view_labels(const objects::Library& lib, const grasp::Gripper& gripper,
-                          const std::string& split) {
-  auto d = nets::view_stability_data(lib, split, gripper);
-  if (d.samples.empty())
-    throw InputError((lib.dir() / nets::views_folder(gripper)).string(), "split '" + split + "'",
-                     "view stability labels (tograsp stability views)");
-  return d;
-}
-
 }  // namespace
 
 void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind kind) {
@@ -91,7 +81,7 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   if (!task) a.train.gripper = gripper.to_json();
   nets::TogData views;
   if (!task && a.views) {
-    views = view_labels(lib, gripper, "train");
+    views = nets::view_stability_data(lib, "train", gripper);
     spdlog::info("togs train: {} view labels on {} views", views.samples.size(),
                  views.grids.size());
   }
@@ -143,7 +133,7 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
   const auto gripper = grasp::Gripper::load(a.gripper);
   if (!task) gripper.check_same(model.gripper(), a.model);
   const auto data = task      ? task_split(truth, task_grasps(truth, lib, reg), lib, reg, a.split)
-                    : a.views ? view_labels(lib, gripper, a.split)
+                    : a.views ? nets::view_stability_data(lib, a.split, gripper)
                               : nets::stability_data(lib, a.split, gripper);
   std::string md = fmt::format(
       "{} `{}` on the `{}` split of `{}` ({} {}):\n\n| category | task | samples | positives "

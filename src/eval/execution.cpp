@@ -157,8 +157,8 @@ BenchView bench_view(const BenchObject& ob, const ExecutionOptions& o, core::Rng
 
 std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
                                                 const robot::Segmentation& seg,
-                                                const ExecutionOptions& opt, core::Rng rng,
-                                                bool& any) {
+                                                const ExecutionOptions& opt, int count,
+                                                core::Rng rng, bool& any) {
   auto every = opt.candidates;
   every.min_task = every.min_stability = 0, every.fallback = false;
   every.top_k = std::numeric_limits<int>::max();
@@ -173,7 +173,7 @@ std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
   std::vector<std::size_t> order(feasible.size());
   std::iota(order.begin(), order.end(), 0);
   rng.shuffle(order);
-  order.resize(std::min(order.size(), static_cast<std::size_t>(opt.oracle_sample)));
+  order.resize(std::min(order.size(), static_cast<std::size_t>(count)));
   std::vector<robot::RankedGrasp> sample;
   for (const std::size_t i : order) {
     sample.push_back(feasible[i]);
@@ -330,7 +330,8 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           continue;
         }
         bool any = false;
-        const auto sample = feasible_sample(sim, *seg, o, rng.derive("oracle"), any);
+        const auto sample =
+            feasible_sample(sim, *seg, o, o.oracle_sample, rng.derive("oracle"), any);
         std::vector<char> on_task(sample.size());
         core::parallel_for(sample.size(), [&](std::size_t i) {
           on_task[i] = fingers_on_task(ob.mesh, sample[i].T_object_gripper, rule, gripper, box);
@@ -371,15 +372,13 @@ std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOpti
   if (per_view < 1) throw InputError(ob.id, "candidates per view", "at least 1");
   const sim::LiftTrial lift(ob.mesh, o.gripper);
   const core::Rng root(o.seed);
-  ExecutionOptions sampled = o;
-  sampled.oracle_sample = per_view;
   std::vector<LabelledView> out;
   for (int v = 0; v < o.views; ++v) {
     core::Rng rng = root.derive(fmt::format("views/{}/{}", ob.id, v));
     const BenchView b = bench_view(ob, o, rng);
     if (!b.seg) continue;
     bool any = false;
-    const auto sample = feasible_sample(b.sim, *b.seg, sampled, rng.derive("sample"), any);
+    const auto sample = feasible_sample(b.sim, *b.seg, o, per_view, rng.derive("sample"), any);
     LabelledView lv{v, robot::object_grid(*b.seg).grid, std::vector<ViewLabel>(sample.size())};
     core::parallel_for(sample.size(), [&](std::size_t i) {
       const auto r = lift.run(sample[i].T_object_gripper);

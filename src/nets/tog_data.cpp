@@ -18,12 +18,22 @@ using nlohmann::json;
 
 namespace {
 
-// Adds an object's grid to `d`; returns its index.
-int add_grid(TogData& d, const objects::Library& lib, const objects::ObjectEntry& e) {
-  d.grids.push_back(lib.load_voxels(e));
+// Adds a grid of an object (its mesh's, or one view's) to `d`; returns its index.
+int add_grid(TogData& d, geometry::VoxelGrid grid, const objects::ObjectEntry& e) {
+  d.grids.push_back(std::move(grid));
   d.objects.push_back(e.category + "/" + e.id);
   d.categories.push_back(e.category);
   return static_cast<int>(d.grids.size()) - 1;
+}
+
+// A stability label line (`stability label` or `views`) as a sample on grid `object`.
+TogSample stability_sample(const TogData& d, int object, const json& r, const fs::path& f) {
+  TogSample s;
+  s.object = object;
+  s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()),
+                       d.grids[static_cast<std::size_t>(object)].frame);
+  s.label = r.at("stable").get<bool>() ? 1.f : 0.f;
+  return s;
 }
 
 }  // namespace
@@ -42,15 +52,9 @@ TogData stability_data(const objects::Library& lib, const std::string& split,
   for (const auto& e : lib.entries("", split)) {
     const fs::path f = dir / e.category / (e.id + ".jsonl");
     if (!fs::exists(f)) continue;
-    const int object = add_grid(d, lib, e);
-    const auto& frame = d.grids.back().frame;
-    for (const auto& r : core::read_jsonl(f)) {
-      TogSample s;
-      s.object = object;
-      s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()), frame);
-      s.label = r.at("stable").get<bool>() ? 1.f : 0.f;
-      d.samples.push_back(s);
-    }
+    const int object = add_grid(d, lib.load_voxels(e), e);
+    for (const auto& r : core::read_jsonl(f))
+      d.samples.push_back(stability_sample(d, object, r, f));
   }
   if (d.samples.empty())
     throw InputError(dir.string(), "split '" + split + "'",
@@ -71,20 +75,19 @@ TogData view_stability_data(const objects::Library& lib, const std::string& spli
       const int view = r.at("view").get<int>();
       auto it = grid_of.find(view);
       if (it == grid_of.end()) {
-        d.grids.push_back(geometry::load_binvox(dir / e.category / e.id /
-                                                ("view" + std::to_string(view) + ".binvox")));
-        d.objects.push_back(e.category + "/" + e.id);
-        d.categories.push_back(e.category);
-        it = grid_of.emplace(view, static_cast<int>(d.grids.size()) - 1).first;
+        const int object =
+            add_grid(d,
+                     geometry::load_binvox(dir / e.category / e.id /
+                                           ("view" + std::to_string(view) + ".binvox")),
+                     e);
+        it = grid_of.emplace(view, object).first;
       }
-      TogSample s;
-      s.object = it->second;
-      s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()),
-                           d.grids[static_cast<std::size_t>(s.object)].frame);
-      s.label = r.at("stable").get<bool>() ? 1.f : 0.f;
-      d.samples.push_back(s);
+      d.samples.push_back(stability_sample(d, it->second, r, f));
     }
   }
+  if (d.samples.empty())
+    throw InputError(dir.string(), "split '" + split + "'",
+                     "view stability labels (tograsp stability views)");
   return d;
 }
 
@@ -162,7 +165,7 @@ TogData task_data(const objects::Library& lib, const TaskGrasps& grasps, const s
     const auto it = grasps.find(e.category + "/" + e.id);
     if (it == grasps.end()) continue;
     const auto& cat = reg.get(e.category, lib.dir().string());
-    const int object = add_grid(d, lib, e);
+    const int object = add_grid(d, lib.load_voxels(e), e);
     const auto& frame = d.grids.back().frame;
     const auto mesh = lib.load(e).mesh;
     for (const auto& task : cat.tasks) {

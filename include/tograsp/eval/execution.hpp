@@ -105,13 +105,13 @@ struct BenchView {
 };
 BenchView bench_view(const BenchObject& ob, const ExecutionOptions& options, core::Rng& rng);
 
-// Up to options.oracle_sample of the view's feasible candidates (free of the scene and the
-// table, in the approach cone) in a random order, T_object_gripper in the true object frame;
-// `any` tells whether there was one at all.
+// Up to `count` of the view's feasible candidates (options.candidates and options.gripper:
+// free of the scene and the table, in the approach cone) in a random order, T_object_gripper in
+// the true object frame; `any` tells whether there was one at all.
 std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
                                                 const robot::Segmentation& seg,
-                                                const ExecutionOptions& options, core::Rng rng,
-                                                bool& any);
+                                                const ExecutionOptions& options, int count,
+                                                core::Rng rng, bool& any);
 
 // TOG-S labels on what the robot side sees (`tograsp stability views`): per view of
 // options.views (seeded by options.seed and the object's id), the view's object grid and up to

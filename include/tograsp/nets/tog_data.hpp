@@ -27,8 +27,8 @@ inline std::string views_folder(const grasp::Gripper& gripper) {
 
 // TOG-S on what the robot side sees: the labels of `tograsp stability views`
 // (<lib>/<views_folder>/<category>/<id>.jsonl, each line a view's candidate; <id>/view<k>.binvox
-// that view's object grid) of the objects of `split`, label = held. Empty when there are none;
-// throws InputError for malformed files or labels of another gripper.
+// that view's object grid) of the objects of `split`, label = held. Throws InputError when none
+// is found, for malformed files or for labels of another gripper.
 TogData view_stability_data(const objects::Library& lib, const std::string& split,
                             const grasp::Gripper& gripper = grasp::Gripper::builtin());
 
