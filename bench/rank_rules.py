@@ -50,6 +50,18 @@ def rules(task_key, weight):
     return out
 
 
+def smooth_stability(cs, radius=0.005, angle_deg=20.0):
+    """Each candidate's TOG-S averaged over the view's candidates whose TCPs lie within `radius`
+    (m) and whose approach axes within `angle_deg` of its own (itself included): a ranking that
+    trusts a region of good scores over one lucky score."""
+    poses = [(c["T_object_gripper"][3::4][:3], c["T_object_gripper"][2::4][:3]) for c in cs]
+    cos = math.cos(math.radians(angle_deg))
+    for c, (p, z) in zip(cs, poses):
+        near = [o["stability"] for o, (q, w) in zip(cs, poses)
+                if math.dist(p, q) <= radius and abs(sum(a * b for a, b in zip(z, w))) >= cos]
+        c["stability_near"] = sum(near) / len(near)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("candidates")
@@ -70,6 +82,7 @@ def main():
     if not views:
         sys.exit(f"{args.candidates}: expected candidates, found none")
     truth = all(c["truth_score"] >= 0 for cs in views.values() for c in cs)
+    poses = all("T_object_gripper" in c for cs in views.values() for c in cs)
     methods = {
         "stability alone": (lambda c: c["stability"] >= 0.5, lambda c: c["stability"]),
         # The bound of any TOG-T: exactly the candidates on the task's parts, ranked by TOG-S.
@@ -79,6 +92,12 @@ def main():
     methods.update({"ours " + k: v for k, v in rules("task_score", args.stability_weight).items()})
     if truth:
         methods.update({"truth " + k: v for k, v in rules("truth_score", args.stability_weight).items()})
+    if poses:  # candidates.jsonl since 2026-12-23 holds each candidate's pose
+        for cs in views.values():
+            smooth_stability(cs)
+        both = lambda c: c["task_score"] >= 0.5 and c["stability"] >= 0.5
+        methods["ours product, TOG-S over neighbours"] = (
+            both, lambda c: c["task_score"] * c["stability_near"])
 
     wins = collections.defaultdict(lambda: collections.Counter())  # task -> rule -> successes
     count = collections.Counter()

@@ -6,7 +6,7 @@ pybind11_add_module(tograsp_python MODULE NO_EXTRAS tograsp_module.cpp)
 set_target_properties(tograsp_python PROPERTIES OUTPUT_NAME tograsp
                                                 LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(tograsp_python PRIVATE tograsp_flags tograsp::robot tograsp::nets
-                                             tograsp::hands tograsp::mine opencv_imgproc opencv_imgcodecs)
+                                             tograsp::hands tograsp::mine tograsp::sim opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(tograsp_python PRIVATE TOGRASP_VERSION="${PROJECT_VERSION}"
                                                   TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
 install(TARGETS tograsp_python

@@ -35,6 +35,7 @@
 #include "tograsp/nets/tog_data.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/robot/pipeline.hpp"
+#include "tograsp/sim/stability.hpp"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -403,7 +404,9 @@ PYBIND11_MODULE(tograsp, m) {
                              "A triangle mesh in metres, faces counter-clockwise seen from "
                              "outside, with optional per-face part labels.")
       .def(py::init([](const py::array_t<double, py::array::c_style | py::array::forcecast>& v,
-                       const py::array_t<int, py::array::c_style | py::array::forcecast>& f) {
+                       const py::array_t<int, py::array::c_style | py::array::forcecast>& f,
+                       const std::optional<std::vector<int>>& face_parts,
+                       const std::vector<std::string>& part_names) {
              if (v.ndim() != 2 || v.shape(1) != 3)
                refuse("vertices", "an array of shape (N, 3)", v);
              if (f.ndim() != 2 || f.shape(1) != 3) refuse("faces", "an array of shape (M, 3)", f);
@@ -412,12 +415,16 @@ PYBIND11_MODULE(tograsp, m) {
                mesh.vertices.emplace_back(v.at(i, 0), v.at(i, 1), v.at(i, 2));
              for (py::ssize_t i = 0; i < f.shape(0); ++i)
                mesh.faces.emplace_back(f.at(i, 0), f.at(i, 1), f.at(i, 2));
+             if (face_parts) mesh.face_parts = *face_parts, mesh.part_names = part_names;
              geometry::validate(mesh, "Mesh");
              return mesh;
            }),
-           py::arg("vertices"), py::arg("faces"),
-           "From vertices (N, 3) in metres and faces (M, 3) of vertex indices; ValueError "
-           "for non-finite vertices, indices out of range or zero-area faces.")
+           py::arg("vertices"), py::arg("faces"), py::arg("face_parts") = py::none(),
+           py::arg("part_names") = std::vector<std::string>{},
+           "From vertices (N, 3) in metres and faces (M, 3) of vertex indices, optionally a part "
+           "index per face into part_names (a library object's parts.json); ValueError for "
+           "non-finite vertices, indices out of range, zero-area faces or part labels that are "
+           "not one valid index per face.")
       .def_property_readonly("vertices", rows_property<double>(&geometry::Mesh::vertices),
                              "(N, 3) float64 view of the vertices, metres (no copy)")
       .def_property_readonly("faces", rows_property<int>(&geometry::Mesh::faces),
@@ -530,6 +537,48 @@ PYBIND11_MODULE(tograsp, m) {
       py::arg("mesh"), py::arg("n") = 50, py::arg("pad") = 1,
       "The solid grid of a mesh, scaled to fit as the paper does: the longest side spans n - 2 "
       "pad voxels about the bounding box's centre.");
+
+  m.def(
+      "lift",
+      [](const geometry::Mesh& mesh, const Eigen::Matrix4d& T, const GripperArg& gripper) {
+        const auto pose = geometry::rigid_pose(T, "lift", "T_object_gripper");
+        const auto g = load_gripper(gripper);
+        sim::LiftResult r;
+        {
+          py::gil_scoped_release nogil;
+          r = sim::LiftTrial(mesh, g).run(pose);
+        }
+        return py::dict(py::arg("stable") = r.stable, py::arg("outcome") = r.outcome,
+                        py::arg("shift") = r.shift, py::arg("turn_deg") = r.turn_deg);
+      },
+      py::arg("mesh"), py::arg("T_object_gripper"), py::arg("gripper") = py::none(),
+      "One MuJoCo lift-and-shake trial of the gripper at a 4x4 pose in the mesh's frame (metres): "
+      "{'stable', 'outcome', 'shift' (m), 'turn_deg'}, as `stability label` records it. "
+      "Deterministic. ValueError for a pose that is not rigid or an invalid mesh.");
+
+  m.def(
+      "label_stability",
+      [](const geometry::Mesh& mesh, int count, const GripperArg& gripper, std::uint64_t seed,
+         const std::string& name) {
+        if (count < 1) throw core::InputError("label_stability", "count", "at least 1");
+        const auto g = load_gripper(gripper);
+        std::vector<sim::StabilityLabel> labels;
+        {
+          py::gil_scoped_release nogil;
+          core::Rng rng = core::Rng(seed).derive("stability/" + name);
+          labels = sim::label_candidates(mesh, g, count, rng);
+        }
+        const py::object loads = py::module_::import("json").attr("loads");
+        py::list out;
+        for (const auto& l : labels) out.append(loads(sim::to_json(l).dump()));
+        return out;
+      },
+      py::arg("mesh"), py::arg("count") = 100, py::arg("gripper") = py::none(), py::arg("seed") = 1,
+      py::arg("name") = "",
+      "`count` candidates drawn as the robot side draws them, each lifted in MuJoCo and tested "
+      "analytically: one dict per candidate, a line of `stability label`'s labels. With "
+      "name='<category>/<id>' and the CLI's --seed, the labels equal the CLI's for that library "
+      "object.");
 
   py::class_<grasp::Gripper>(m, "Gripper",
                              "A parallel-jaw gripper (configs/gripper*.yaml; metres, newtons).")

@@ -25,6 +25,12 @@ using core::InputError;
 
 namespace {
 
+// A grasp as trials.jsonl and candidates.jsonl hold it: 16 numbers, row-major, object frame.
+std::vector<double> row_major(const geometry::Pose& T_object_gripper) {
+  const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> T = T_object_gripper.matrix();
+  return {T.data(), T.data() + 16};
+}
+
 // The YCB meshes named in `parts_file`, imported and labelled by its part boxes.
 std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
                                            const fs::path& dir, const core::Config& cfg) {
@@ -142,10 +148,8 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
                        {"task_score", t.task_score}, {"stability", t.stability},
                        {"executed", t.executed}};
       // The grasp a method executed, or the oracle's success: row-major, object frame.
-      if (t.executed > 0 || (t.held && t.on_task)) {
-        const Eigen::Matrix<double, 4, 4, Eigen::RowMajor> T = t.T_object_gripper.matrix();
-        j["T_object_gripper"] = std::vector<double>(T.data(), T.data() + 16);
-      }
+      if (t.executed > 0 || (t.held && t.on_task))
+        j["T_object_gripper"] = row_major(t.T_object_gripper);
       jsonl += j.dump() + "\n";
     }
     core::write_file_atomic(tmp / "trials.jsonl", jsonl);
@@ -161,7 +165,8 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
                                {"truth_score", c.truth_score},
                                {"stability", c.stability},
                                {"on_task", c.on_task},
-                               {"held", c.held}}
+                               {"held", c.held},
+                               {"T_object_gripper", row_major(c.T_object_gripper)}}
                     .dump() +
                 "\n";
       core::write_file_atomic(tmp / "candidates.jsonl", rows);

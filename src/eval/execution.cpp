@@ -355,7 +355,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
             r.object = ob.id, r.source = ob.source, r.category = ob.category, r.task = task;
             r.view = v, r.task_score = ours[i], r.stability = stability[i];
             r.truth_score = truth ? (*truth)[i] : -1.f;
-            r.on_task = on_task[i];
+            r.on_task = on_task[i], r.T_object_gripper = sample[i].T_object_gripper;
             r.held = r.on_task && lift.run(sample[i].T_object_gripper).stable;
           });
           o.study->insert(o.study->end(), rows.begin(), rows.end());

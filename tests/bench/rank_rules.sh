@@ -29,6 +29,15 @@ expect "| ours gated: stability | 33 % | 33 % |"
 expect "| ours task >= 0.7, stability | 33 % | 33 % |"  # view 1: only the off-task one passes
 expect "| ours task >= 0.6, stability | 67 % | 67 % |"  # views 0 and 1
 expect "| stability alone | 33 % | 33 % |"
+# With poses: the product's pick (0.9 x 0.9) has a neighbour 3 mm away that TOG-S rates 0.1,
+# so the neighbourhood's mean (0.5) ranks the far candidate (0.8 x 0.8), which holds, first.
+posed() {  # task_score stability held x
+  printf '{"object":"k","source":"procedural","category":"knife","task":"cut","view":0,"task_score":%s,"truth_score":-1,"stability":%s,"on_task":true,"held":%s,"T_object_gripper":[1,0,0,%s,0,1,0,0,0,0,1,0,0,0,0,1]}\n' "$@"
+}
+{ posed 0.9 0.9 false 0; posed 0.55 0.1 false 0.003; posed 0.8 0.8 true 0.1; } > "$work/p.jsonl"
+out=$(python3 "$script" "$work/p.jsonl")
+expect "| ours product (paper) | 0 % | 0 % |"
+expect "| ours product, TOG-S over neighbours | 100 % | 100 % |"
 printf 'not json\n' > "$work/bad.jsonl"
 if python3 "$script" "$work/bad.jsonl" 2> "$work/err"; then echo "FAIL: bad file accepted"; exit 1; fi
 grep -q "expected candidates.jsonl" "$work/err" || { echo "FAIL: message"; cat "$work/err"; exit 1; }

@@ -5,6 +5,7 @@ Run by CTest (python.pytest) with PYTHONPATH=build/python and TOGRASP_CLI set to
 """
 import json
 import os
+import shutil
 import subprocess
 import threading
 from pathlib import Path
@@ -240,6 +241,35 @@ def test_mesh_and_voxels_are_numpy_views():
     assert grid.voxel_size == pytest.approx(0.1 / 48)
     with pytest.raises(ValueError, match="faces: expected an array of shape"):
         tograsp.Mesh(v, f[:, :2])
+
+
+def test_stability_labels_equal_the_cli(library, tmp_path):
+    lib = tmp_path / "lib"
+    shutil.copytree(library, lib)
+    cli("--seed", 3, "stability", "label", "--lib", lib, "--per-object", 4, "--category", "knife")
+    ref = [json.loads(line) for line in
+           (lib / "stability" / "knife" / "knife_0001.jsonl").read_text().splitlines()]
+    knife = lib / "knife" / "knife_0001"
+    plain = tograsp.load_mesh(knife / "mesh.ply")
+    parts = json.loads((knife / "parts.json").read_text())
+    mesh = tograsp.Mesh(plain.vertices, plain.faces, parts["face_parts"], parts["names"])
+    assert list(mesh.part_names) == parts["names"]
+    assert np.array_equal(mesh.face_parts, parts["face_parts"])
+    labels = tograsp.label_stability(mesh, 4, seed=3, name="knife/knife_0001")
+    assert labels == ref
+    assert {label["stable"] for label in labels} == {True, False}
+    assert labels != tograsp.label_stability(mesh, 4, seed=4, name="knife/knife_0001")
+    # Each candidate lifted alone gives its label again (the trial is deterministic).
+    for label in labels:
+        r = tograsp.lift(mesh, np.array(label["T_object_gripper"]))
+        assert (r["stable"], r["outcome"]) == (label["stable"], label["outcome"])
+        assert r["shift"] == label["shift"] and r["turn_deg"] == label["turn_deg"]
+    with pytest.raises(ValueError, match="T_object_gripper"):
+        tograsp.lift(mesh, 2 * np.eye(4))
+    with pytest.raises(ValueError, match="count: expected at least 1"):
+        tograsp.label_stability(mesh, 0)
+    with pytest.raises(ValueError, match="part label"):
+        tograsp.Mesh(plain.vertices, plain.faces, [0] * len(plain.faces), [])
 
 
 def test_regions_equal_the_cli(models, library, tmp_path):

@@ -69,6 +69,7 @@ struct StudyCandidate {
   int view = 0;
   float task_score = 0, truth_score = -1, stability = 0;  // truth: -1 without togt-truth/
   bool on_task = false, held = false;  // held: lifted only when on the task's parts
+  geometry::Pose T_object_gripper = geometry::Pose::Identity();  // the candidate, object frame
 };
 
 struct ExecutionOptions {
