@@ -7,6 +7,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import threading
 from pathlib import Path
 
@@ -270,6 +271,21 @@ def test_stability_labels_equal_the_cli(library, tmp_path):
         tograsp.label_stability(mesh, 0)
     with pytest.raises(ValueError, match="part label"):
         tograsp.Mesh(plain.vertices, plain.faces, [0] * len(plain.faces), [])
+
+
+def test_label_noise_repeats_every_label_unmoved(library, tmp_path):
+    lib = tmp_path / "lib"
+    shutil.copytree(library, lib)
+    cli("stability", "label", "--lib", lib, "--per-object", 6, "--category", "knife")
+    script = Path(__file__).resolve().parents[2] / "bench" / "label_noise.py"
+    r = subprocess.run([sys.executable, script, lib, "--shift-mm", "0", "--trials", "2"],
+                       capture_output=True, text=True, env={**os.environ})
+    assert r.returncode == 0, r.stderr
+    row = next(line for line in r.stdout.splitlines() if line.startswith("| knife |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    held, fell = int(cells[1]), int(cells[3])
+    assert held > 0 and fell > 0
+    assert cells[2] == f"100 % ({2 * held}/{2 * held})" and cells[4] == f"0 % (0/{2 * fell})"
 
 
 def test_regions_equal_the_cli(models, library, tmp_path):
