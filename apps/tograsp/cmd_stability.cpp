@@ -69,6 +69,11 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   const Shard shard = parse_shard(a.shard);
   if (a.per_object < 1)
     throw InputError("--per-object", std::to_string(a.per_object), "at least 1");
+  if (a.repeats < 0) throw InputError("--repeats", std::to_string(a.repeats), "at least 0");
+  if (!(a.jitter_mm > 0))
+    throw InputError("--jitter-mm", fmt::format("{}", a.jitter_mm), "above 0");
+  sim::CandidateOptions candidates;
+  candidates.repeats = a.repeats, candidates.jitter = a.jitter_mm * 1e-3;
   const auto reg = ctx.categories();
   if (!a.category.empty()) reg.get(a.category, "--category");
   const auto lib = objects::Library::open(a.lib);
@@ -96,7 +101,8 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
     const auto& e = todo[i];
     core::Rng rng = core::Rng(ctx.seed).derive("stability/" + e.category + "/" + e.id);
     std::string lines;
-    for (const auto& l : sim::label_candidates(lib.load(e).mesh, gripper, a.per_object, rng))
+    for (const auto& l :
+         sim::label_candidates(lib.load(e).mesh, gripper, a.per_object, rng, {}, candidates))
       lines += sim::to_json(l).dump() + "\n";
     write_labels(out, e, lines);
     progress.tick();
@@ -234,6 +240,10 @@ void add_stability_commands(CLI::App& app, Context& ctx) {
   lb->add_option("--category", a.category, "Only this category");
   lb->add_option("--split", a.split, "Only this split (train, val, test)");
   lb->add_option("--shard", a.shard, "Label only shard i of N (objects by a hash of their id)");
+  lb->add_option("--repeats", a.repeats,
+                 "Lift each candidate this many times more with the gripper moved a little; the "
+                 "label's held_share is the share held (togs train learns it)");
+  lb->add_option("--jitter-mm", a.jitter_mm, "Those trials' offset: normal, per axis, mm");
   lb->add_flag("--resume", a.resume, "Skip objects already labelled");
   add_gripper_option(lb, a.gripper);
   lb->callback(

@@ -128,6 +128,8 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& args);
 struct LabelArgs {
   std::string lib, category, split, shard = "0/1", gripper;
   int per_object = 50;
+  int repeats = 0;         // more lift trials per candidate, the gripper moved a little
+  double jitter_mm = 0.5;  // of those: normal offset per axis
   bool resume = false;
 };
 // MuJoCo and analytic stability labels into <lib>/stability/ (another gripper's into

@@ -294,6 +294,8 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
                                              const CandidateOptions& c) {
   if (c.offsets.empty() || c.rolls < 1)
     throw core::InputError("stability candidates", "offsets / rolls", "at least one of each");
+  if (c.repeats < 0) throw core::InputError("stability candidates", "repeats", "at least 0");
+  if (!(c.jitter > 0)) throw core::InputError("stability candidates", "jitter", "above 0 m");
   const LiftTrial trial(mesh, gripper, lift);
   const auto samples = geometry::sample_surface(mesh, static_cast<std::size_t>(count), rng);
   std::vector<StabilityLabel> out;
@@ -307,6 +309,17 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
         rng.uniform_int(0, static_cast<int>(c.offsets.size()) - 1))];
     l.T_object_gripper = grasp::gripper_pose(l.grasp);
     l.lift = trial.run(l.T_object_gripper);
+    if (c.repeats > 0) {
+      core::Rng jitter = rng.derive("repeat/" + std::to_string(i));
+      int held = l.lift.stable;
+      for (int k = 0; k < c.repeats; ++k) {
+        geometry::Pose T = l.T_object_gripper;
+        T.translation() += Eigen::Vector3d(jitter.normal(0, c.jitter), jitter.normal(0, c.jitter),
+                                           jitter.normal(0, c.jitter));
+        held += trial.run(T).stable;
+      }
+      l.held_share = static_cast<double>(held) / (c.repeats + 1);
+    }
     l.analytic = antipodal(mesh, l.T_object_gripper, gripper, c.friction);
     out.push_back(std::move(l));
   }
@@ -314,15 +327,17 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
 }
 
 nlohmann::json to_json(const StabilityLabel& l) {
-  return {{"grasp", grasp::to_json(l.grasp)},
-          {"T_object_gripper", geometry::pose_to_json(l.T_object_gripper)},
-          {"stable", l.lift.stable},
-          {"outcome", l.lift.outcome},
-          {"shift", l.lift.shift},
-          {"turn_deg", l.lift.turn_deg},
-          {"antipodal", l.analytic.stable},
-          {"antipodal_outcome", l.analytic.outcome},
-          {"width", l.analytic.width}};
+  nlohmann::json j{{"grasp", grasp::to_json(l.grasp)},
+                   {"T_object_gripper", geometry::pose_to_json(l.T_object_gripper)},
+                   {"stable", l.lift.stable},
+                   {"outcome", l.lift.outcome},
+                   {"shift", l.lift.shift},
+                   {"turn_deg", l.lift.turn_deg},
+                   {"antipodal", l.analytic.stable},
+                   {"antipodal_outcome", l.analytic.outcome},
+                   {"width", l.analytic.width}};
+  if (l.held_share >= 0) j["held_share"] = l.held_share;
+  return j;
 }
 
 }  // namespace tograsp::sim

@@ -74,6 +74,9 @@ struct StabilityLabel {
   geometry::Pose T_object_gripper;
   LiftResult lift;
   AntipodalResult analytic;
+  // Share of the trials held: this one and CandidateOptions::repeats more with the gripper
+  // moved a little (-1: no repeats). A label that does not hang on a tenth of a millimetre.
+  double held_share = -1;
 };
 
 struct CandidateOptions {
@@ -82,12 +85,17 @@ struct CandidateOptions {
   std::vector<double> offsets = grasp::kCandidateOffsets;  // s of the TCP, metres (inside: < 0)
   int rolls = grasp::kCandidateRolls;
   double friction = 0.5;  // of the analytic label's cones
+  // Lift trials more per candidate, the gripper moved by a normal offset of `jitter` (m) per
+  // axis, drawn from a stream of the candidate's own: the candidates do not change with them.
+  int repeats = 0;
+  double jitter = 0.0005;
 };
 
 // `count` candidate grasps on `mesh`: points drawn uniformly on the surface with their face
 // normals, each with a roll and an offset drawn from the candidates' (the roll turned by pi
 // half the time); each labelled by the MuJoCo trial and the analytic test. Deterministic for a
-// given rng state. Throws InputError for empty offsets or rolls < 1.
+// given rng state. Throws InputError for empty offsets, rolls < 1, repeats < 0 or a jitter that
+// is not positive.
 std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
                                              const grasp::Gripper& gripper, int count,
                                              core::Rng& rng, const LiftOptions& lift = {},
