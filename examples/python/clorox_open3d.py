@@ -25,6 +25,7 @@ def gripper_lines(gripper, grasp, colour):
     lines = o3d.geometry.LineSet()
     for centre, half in gripper.boxes(grasp.opening):
         box = o3d.geometry.OrientedBoundingBox(centre, np.eye(3), 2 * half)
+        box.color = colour  # Open3D 0.16 leaves a new box's colour uninitialised
         lines += o3d.geometry.LineSet.create_from_oriented_bounding_box(box)
     lines.transform(grasp.pose)
     lines.paint_uniform_color(colour)
