@@ -20,8 +20,9 @@ for n in "${names[@]}"; do
   done
   rm -rf "models/$n" && mv "models/$n.new" "models/$n"
 done
-# library/ is generated on the user's machine (scripts/demo.sh), never shipped.
-(cd models && find . -path ./library -prune -o -type f ! -name SHA256SUMS ! -name MODELS.md -print | sed 's|^\./||' | sort | xargs sha256sum > SHA256SUMS)
+# library/ is generated on the user's machine (scripts/demo.sh) and mediapipe/ installed by
+# scripts/install-deps.sh: neither is shipped.
+(cd models && find . \( -path ./library -o -path ./mediapipe \) -prune -o -type f ! -name SHA256SUMS ! -name MODELS.md -print | sed 's|^\./||' | sort | xargs sha256sum > SHA256SUMS)
 du -sh models
 cat models/SHA256SUMS
 echo "SHA256SUMS: $(sha256sum models/SHA256SUMS | cut -d' ' -f1) (put it and the sums above in MODELS.md)"
