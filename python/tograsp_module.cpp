@@ -559,14 +559,16 @@ PYBIND11_MODULE(tograsp, m) {
   m.def(
       "label_stability",
       [](const geometry::Mesh& mesh, int count, const GripperArg& gripper, std::uint64_t seed,
-         const std::string& name) {
+         const std::string& name, int repeats, double jitter_mm) {
         if (count < 1) throw core::InputError("label_stability", "count", "at least 1");
         const auto g = load_gripper(gripper);
+        sim::CandidateOptions candidates;
+        candidates.repeats = repeats, candidates.jitter = jitter_mm * 1e-3;
         std::vector<sim::StabilityLabel> labels;
         {
           py::gil_scoped_release nogil;
           core::Rng rng = core::Rng(seed).derive("stability/" + name);
-          labels = sim::label_candidates(mesh, g, count, rng);
+          labels = sim::label_candidates(mesh, g, count, rng, {}, candidates);
         }
         const py::object loads = py::module_::import("json").attr("loads");
         py::list out;
@@ -574,11 +576,11 @@ PYBIND11_MODULE(tograsp, m) {
         return out;
       },
       py::arg("mesh"), py::arg("count") = 100, py::arg("gripper") = py::none(), py::arg("seed") = 1,
-      py::arg("name") = "",
+      py::arg("name") = "", py::arg("repeats") = 0, py::arg("jitter_mm") = 0.5,
       "`count` candidates drawn as the robot side draws them, each lifted in MuJoCo and tested "
       "analytically: one dict per candidate, a line of `stability label`'s labels. With "
       "name='<category>/<id>' and the CLI's --seed, the labels equal the CLI's for that library "
-      "object.");
+      "object. repeats, jitter_mm: the CLI's --repeats, --jitter-mm (each label's held_share).");
 
   py::class_<grasp::Gripper>(m, "Gripper",
                              "A parallel-jaw gripper (configs/gripper*.yaml; metres, newtons).")

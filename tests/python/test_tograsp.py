@@ -269,6 +269,11 @@ def test_stability_labels_equal_the_cli(library, tmp_path):
         tograsp.lift(mesh, 2 * np.eye(4))
     with pytest.raises(ValueError, match="count: expected at least 1"):
         tograsp.label_stability(mesh, 0)
+    shared = tograsp.label_stability(mesh, 4, seed=3, name="knife/knife_0001", repeats=3)
+    assert [l["T_object_gripper"] for l in shared] == [l["T_object_gripper"] for l in ref]
+    assert all(l["held_share"] in (0, 0.25, 0.5, 0.75, 1) for l in shared)
+    with pytest.raises(ValueError, match="jitter: expected above 0"):
+        tograsp.label_stability(mesh, 1, repeats=1, jitter_mm=0)
     with pytest.raises(ValueError, match="part label"):
         tograsp.Mesh(plain.vertices, plain.faces, [0] * len(plain.faces), [])
 
