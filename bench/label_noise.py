@@ -47,10 +47,7 @@ def main():
         again = [0, 0]
         now = [0, 0]
         for f in sorted(cat_dir.glob("*.jsonl"))[: args.objects]:
-            obj = args.lib / cat_dir.name / f.stem
-            plain = tograsp.load_mesh(obj / "mesh.ply")
-            parts = json.loads((obj / "parts.json").read_text())
-            mesh = tograsp.Mesh(plain.vertices, plain.faces, parts["face_parts"], parts["names"])
+            mesh = tograsp.load_object(args.lib, f.stem)
             labels = [json.loads(line) for line in f.read_text().splitlines()]
             held = [l for l in labels if l["stable"]][: args.per_object]
             fell = [l for l in labels if l["outcome"] in ("slipped", "dropped")][: args.per_object]

@@ -31,8 +31,9 @@ def calibrated(p, weight):
     return p / (p + weight * (1 - p)) if p < 1 else 1.0
 
 
-def rules(task_key, weight):
-    """name -> (valid(c), score(c)); task_key picks the TOG-T (task_score or truth_score)."""
+def rules(task_key, weight, poses):
+    """name -> (valid(c), score(c)); task_key picks the TOG-T (task_score or truth_score); with
+    poses, the candidates carry stability_near (smooth_stability)."""
     t = lambda c: c[task_key]
     both = lambda c: t(c) >= 0.5 and c["stability"] >= 0.5
     out = {
@@ -47,6 +48,8 @@ def rules(task_key, weight):
             lambda c, tau=tau: t(c) >= tau and c["stability"] >= 0.5,
             lambda c: c["stability"],
         )
+    if poses:
+        out["product, TOG-S over neighbours"] = (both, lambda c: t(c) * c["stability_near"])
     return out
 
 
@@ -83,21 +86,19 @@ def main():
         sys.exit(f"{args.candidates}: expected candidates, found none")
     truth = all(c["truth_score"] >= 0 for cs in views.values() for c in cs)
     poses = all("T_object_gripper" in c for cs in views.values() for c in cs)
+    if poses:  # candidates.jsonl since 2026-12-23 holds each candidate's pose
+        for cs in views.values():
+            smooth_stability(cs)
     methods = {
         "stability alone": (lambda c: c["stability"] >= 0.5, lambda c: c["stability"]),
         # The bound of any TOG-T: exactly the candidates on the task's parts, ranked by TOG-S.
         "a perfect TOG-T, then TOG-S": (lambda c: c["on_task"] and c["stability"] >= 0.5,
                                         lambda c: c["stability"]),
     }
-    methods.update({"ours " + k: v for k, v in rules("task_score", args.stability_weight).items()})
-    if truth:
-        methods.update({"truth " + k: v for k, v in rules("truth_score", args.stability_weight).items()})
-    if poses:  # candidates.jsonl since 2026-12-23 holds each candidate's pose
-        for cs in views.values():
-            smooth_stability(cs)
-        both = lambda c: c["task_score"] >= 0.5 and c["stability"] >= 0.5
-        methods["ours product, TOG-S over neighbours"] = (
-            both, lambda c: c["task_score"] * c["stability_near"])
+    for name, key, used in (("ours", "task_score", True), ("truth", "truth_score", truth)):
+        if used:
+            methods.update({f"{name} {k}": v
+                            for k, v in rules(key, args.stability_weight, poses).items()})
 
     wins = collections.defaultdict(lambda: collections.Counter())  # task -> rule -> successes
     count = collections.Counter()

@@ -34,6 +34,7 @@
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/nets/tog_data.hpp"
 #include "tograsp/objects/import.hpp"
+#include "tograsp/objects/library.hpp"
 #include "tograsp/robot/pipeline.hpp"
 #include "tograsp/sim/stability.hpp"
 
@@ -166,6 +167,14 @@ grasp::Gripper load_gripper(const GripperArg& g) {
   if (const auto* file = std::get_if<fs::path>(&*g))
     return grasp::Gripper::load(existing(*file, "a gripper YAML"));
   return std::get<grasp::Gripper>(*g);
+}
+
+// JSON records (as the CLI writes them) as a list of Python dicts.
+py::list json_list(const std::vector<nlohmann::json>& records) {
+  const py::object loads = py::module_::import("json").attr("loads");
+  py::list out;
+  for (const auto& r : records) out.append(loads(r.dump()));
+  return out;
 }
 
 py::array_t<float> floats(const std::vector<float>& v) {
@@ -539,6 +548,19 @@ PYBIND11_MODULE(tograsp, m) {
       "pad voxels about the bounding box's centre.");
 
   m.def(
+      "load_object",
+      [](const fs::path& library, const std::string& id) {
+        existing(library, "a library directory");
+        py::gil_scoped_release nogil;
+        const auto lib = objects::Library::open(library);
+        return lib.load(lib.entry(id)).mesh;
+      },
+      py::arg("library"), py::arg("id"),
+      "A library object's mesh with its part labels (`tograsp objects generate` or `import`), as "
+      "every CLI command that takes --lib reads it. FileNotFoundError for a missing library, "
+      "ValueError for an unknown id or a bad file.");
+
+  m.def(
       "lift",
       [](const geometry::Mesh& mesh, const Eigen::Matrix4d& T, const GripperArg& gripper) {
         const auto pose = geometry::rigid_pose(T, "lift", "T_object_gripper");
@@ -564,16 +586,13 @@ PYBIND11_MODULE(tograsp, m) {
         const auto g = load_gripper(gripper);
         sim::CandidateOptions candidates;
         candidates.repeats = repeats, candidates.jitter = jitter_mm * 1e-3;
-        std::vector<sim::StabilityLabel> labels;
+        std::vector<nlohmann::json> records;
         {
           py::gil_scoped_release nogil;
-          core::Rng rng = core::Rng(seed).derive("stability/" + name);
-          labels = sim::label_candidates(mesh, g, count, rng, {}, candidates);
+          for (const auto& l : sim::label_object(mesh, g, count, seed, name, candidates))
+            records.push_back(sim::to_json(l));
         }
-        const py::object loads = py::module_::import("json").attr("loads");
-        py::list out;
-        for (const auto& l : labels) out.append(loads(sim::to_json(l).dump()));
-        return out;
+        return json_list(records);
       },
       py::arg("mesh"), py::arg("count") = 100, py::arg("gripper") = py::none(), py::arg("seed") = 1,
       py::arg("name") = "", py::arg("repeats") = 0, py::arg("jitter_mm") = 0.5,
@@ -856,10 +875,7 @@ the input's frame. ValueError for bad input, FileNotFoundError for missing files
               records =
                   self.miner(hand, fov, min_probability, max_offset, library).mine(bgr, tasks);
             }
-            const py::object loads = py::module_::import("json").attr("loads");
-            py::list out;
-            for (const auto& r : records) out.append(loads(r.dump()));
-            return out;
+            return json_list(records);
           },
           py::arg("images"), py::arg("tasks"), py::arg("hand") = "hops", py::arg("fov") = 50.0,
           py::arg("min_probability") = 0.05, py::arg("max_offset") = 0.05,

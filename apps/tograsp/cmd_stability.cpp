@@ -15,7 +15,6 @@
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
-#include "tograsp/core/rng.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/grasp/representation.hpp"
@@ -99,10 +98,9 @@ std::string stability_label(const CLI::App& cmd, const Context& ctx, const Label
   const auto t0 = std::chrono::steady_clock::now();
   core::parallel_for(todo.size(), [&](std::size_t i) {
     const auto& e = todo[i];
-    core::Rng rng = core::Rng(ctx.seed).derive("stability/" + e.category + "/" + e.id);
     std::string lines;
-    for (const auto& l :
-         sim::label_candidates(lib.load(e).mesh, gripper, a.per_object, rng, {}, candidates))
+    for (const auto& l : sim::label_object(lib.load(e).mesh, gripper, a.per_object, ctx.seed,
+                                           e.category + "/" + e.id, candidates))
       lines += sim::to_json(l).dump() + "\n";
     write_labels(out, e, lines);
     progress.tick();

@@ -33,12 +33,10 @@ TogSample stability_sample(const TogData& d, int object, const json& r, const fs
   s.g = grasp_features(grasp::surface_grasp_from_json(r.at("grasp"), f.string()),
                        d.grids[static_cast<std::size_t>(object)].frame);
   // Labels with repeated trials (stability label --repeats) teach their share held.
-  s.label = r.at("stable").get<bool>() ? 1.f : 0.f;
-  if (r.contains("held_share")) {
-    s.label = r.at("held_share").get<float>();
-    if (!(s.label >= 0 && s.label <= 1))
-      throw InputError(f.string(), "held_share", "a share in [0, 1]");
-  }
+  s.label = r.contains("held_share") ? r.at("held_share").get<float>()
+                                     : (r.at("stable").get<bool>() ? 1.f : 0.f);
+  if (!(s.label >= 0 && s.label <= 1))
+    throw InputError(f.string(), "held_share", "a share in [0, 1]");
   return s;
 }
 

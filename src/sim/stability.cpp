@@ -326,6 +326,13 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
   return out;
 }
 
+std::vector<StabilityLabel> label_object(const geometry::Mesh& mesh, const grasp::Gripper& gripper,
+                                         int count, std::uint64_t seed, const std::string& name,
+                                         const CandidateOptions& candidates) {
+  core::Rng rng = core::Rng(seed).derive("stability/" + name);
+  return label_candidates(mesh, gripper, count, rng, {}, candidates);
+}
+
 nlohmann::json to_json(const StabilityLabel& l) {
   nlohmann::json j{{"grasp", grasp::to_json(l.grasp)},
                    {"T_object_gripper", geometry::pose_to_json(l.T_object_gripper)},
@@ -336,7 +343,7 @@ nlohmann::json to_json(const StabilityLabel& l) {
                    {"antipodal", l.analytic.stable},
                    {"antipodal_outcome", l.analytic.outcome},
                    {"width", l.analytic.width}};
-  if (l.held_share >= 0) j["held_share"] = l.held_share;
+  if (l.held_share) j["held_share"] = *l.held_share;
   return j;
 }
 

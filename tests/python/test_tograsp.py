@@ -256,6 +256,13 @@ def test_stability_labels_equal_the_cli(library, tmp_path):
     mesh = tograsp.Mesh(plain.vertices, plain.faces, parts["face_parts"], parts["names"])
     assert list(mesh.part_names) == parts["names"]
     assert np.array_equal(mesh.face_parts, parts["face_parts"])
+    stored = tograsp.load_object(lib, "knife_0001")
+    assert np.array_equal(stored.vertices, mesh.vertices)
+    assert np.array_equal(stored.face_parts, mesh.face_parts)
+    with pytest.raises(ValueError, match="knife_9999"):
+        tograsp.load_object(lib, "knife_9999")
+    with pytest.raises(FileNotFoundError):
+        tograsp.load_object(tmp_path / "nolib", "knife_0001")
     labels = tograsp.label_stability(mesh, 4, seed=3, name="knife/knife_0001")
     assert labels == ref
     assert {label["stable"] for label in labels} == {True, False}
@@ -284,7 +291,7 @@ def test_label_noise_repeats_every_label_unmoved(library, tmp_path):
     cli("stability", "label", "--lib", lib, "--per-object", 6, "--category", "knife")
     script = Path(__file__).resolve().parents[2] / "bench" / "label_noise.py"
     r = subprocess.run([sys.executable, script, lib, "--shift-mm", "0", "--trials", "2"],
-                       capture_output=True, text=True, env={**os.environ})
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     row = next(line for line in r.stdout.splitlines() if line.startswith("| knife |"))
     cells = [c.strip() for c in row.strip("|").split("|")]

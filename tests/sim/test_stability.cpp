@@ -99,8 +99,9 @@ TEST(Stability, RepeatsKeepTheCandidatesAndShareTheirTrials) {
   for (std::size_t i = 0; i < once.size(); ++i) {
     EXPECT_TRUE(four[i].T_object_gripper.isApprox(once[i].T_object_gripper, 0));
     EXPECT_EQ(four[i].lift.outcome, once[i].lift.outcome);
-    EXPECT_DOUBLE_EQ(once[i].held_share, -1);
-    const double share = four[i].held_share;
+    EXPECT_FALSE(once[i].held_share);
+    ASSERT_TRUE(four[i].held_share);
+    const double share = *four[i].held_share;
     EXPECT_NEAR(share * 4, std::round(share * 4), 1e-12);  // quarters: 4 trials
     EXPECT_TRUE(once[i].lift.stable ? share >= 0.25 : share <= 0.75) << share;
     held += once[i].lift.stable;
@@ -109,7 +110,7 @@ TEST(Stability, RepeatsKeepTheCandidatesAndShareTheirTrials) {
   EXPECT_GT(held, 0);
   EXPECT_LT(held, 16);
   EXPECT_LT(disagreement / 16, 0.2);  // half a millimetre hardly matters on a 5 cm cube
-  EXPECT_EQ(to_json(four[0]).at("held_share").get<double>(), four[0].held_share);
+  EXPECT_EQ(to_json(four[0]).at("held_share").get<double>(), *four[0].held_share);
   EXPECT_FALSE(to_json(once[0]).contains("held_share"));
   for (auto [repeats, jitter] : {std::pair{-1, 0.0005}, std::pair{2, 0.0}}) {
     sim::CandidateOptions bad;

@@ -9,6 +9,7 @@
 // ends within 2 cm and 15 degrees of where it sat in the gripper after closing.
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,8 +76,8 @@ struct StabilityLabel {
   LiftResult lift;
   AntipodalResult analytic;
   // Share of the trials held: this one and CandidateOptions::repeats more with the gripper
-  // moved a little (-1: no repeats). A label that does not hang on a tenth of a millimetre.
-  double held_share = -1;
+  // moved a little (none without repeats). A label that does not hang on a tenth of a millimetre.
+  std::optional<double> held_share;
 };
 
 struct CandidateOptions {
@@ -100,6 +101,12 @@ std::vector<StabilityLabel> label_candidates(const geometry::Mesh& mesh,
                                              const grasp::Gripper& gripper, int count,
                                              core::Rng& rng, const LiftOptions& lift = {},
                                              const CandidateOptions& candidates = {});
+
+// The labels `tograsp --seed <seed> stability label` makes for the library object `name`
+// ("<category>/<id>"): label_candidates on a stream of its own. Throws as label_candidates.
+std::vector<StabilityLabel> label_object(const geometry::Mesh& mesh, const grasp::Gripper& gripper,
+                                         int count, std::uint64_t seed, const std::string& name,
+                                         const CandidateOptions& candidates = {});
 
 nlohmann::json to_json(const StabilityLabel& label);
 
