@@ -1,8 +1,10 @@
 // TOG-T scoring on 2 threads: grasps scored per second with the grid encoded once (target
-// >= 100 000/s), and the encoding of one 50^3 grid. The weights are a one-epoch model on one
-// cube: speed does not depend on them. Training: grasps per second of one epoch over 64
-// objects x 32 grasps, with 32 grasps of an object sharing its grid encoding (the default) and
-// with every grasp encoding its own grid (arg 1; the network's cost before; target >= 2 000/s).
+// >= 100 000/s), the same for a TOG-S with the local view (the grid sampled between the
+// fingers of each grasp: `togs train --local-crop`), and the encoding of one 50^3 grid. The weights
+// are a one-epoch model on one cube: speed does not depend on them. Training: grasps per second of
+// one epoch over 64 objects x 32 grasps, with 32 grasps of an object sharing its grid encoding (the
+// default) and with every grasp encoding its own grid (arg 1; the network's cost before; target >=
+// 2 000/s), and with the local view (second arg 1).
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
@@ -42,12 +44,16 @@ struct Fixture {
     nets::train_tog(nets::TogKind::kTask, d, nullptr, {"cut", "handover"},
                     {{"knife", {"cut", "handover"}}}, o);
     model = std::make_unique<nets::TogModel>(dir);
+    o.out = dir / "local", o.local_crop = grasp::Gripper::builtin();
+    for (auto& s : d.samples) s.task = -1;
+    nets::train_tog(nets::TogKind::kStability, d, nullptr, {}, {{"knife", {"cut"}}}, o);
+    local = std::make_unique<nets::TogModel>(o.out);
   }
   ~Fixture() { fs::remove_all(dir); }
   geometry::VoxelGrid grid;
   std::vector<nets::GraspFeatures> grasps;
   fs::path dir;
-  std::unique_ptr<nets::TogModel> model;
+  std::unique_ptr<nets::TogModel> model, local;
 };
 
 Fixture& fixture() {
@@ -63,6 +69,15 @@ void BM_ScoreCached(benchmark::State& state) {
       static_cast<double>(f.grasps.size()) * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ScoreCached)->Unit(benchmark::kMillisecond)->MinTime(2);
+
+void BM_ScoreCachedLocalView(benchmark::State& state) {
+  auto& f = fixture();
+  const auto features = f.local->encode(f.grid);
+  for (auto _ : state) benchmark::DoNotOptimize(f.local->score(features, f.grasps, -1));
+  state.counters["grasps/s"] = benchmark::Counter(
+      static_cast<double>(f.grasps.size()) * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ScoreCachedLocalView)->Unit(benchmark::kMillisecond)->MinTime(2);
 
 void BM_EncodeGrid(benchmark::State& state) {
   auto& f = fixture();
@@ -84,6 +99,7 @@ void BM_Train(benchmark::State& state) {
   o.epochs = 1;
   o.grasps_per_object = static_cast<int>(state.range(0));
   o.batch_size = o.grasps_per_object == 1 ? 64 : 256;
+  if (state.range(1)) o.local_crop = grasp::Gripper::builtin();
   double rate = 0;
   for (auto _ : state) {
     fs::remove_all(o.out);
@@ -92,7 +108,12 @@ void BM_Train(benchmark::State& state) {
   }
   state.counters["grasps/s"] = rate;
 }
-BENCHMARK(BM_Train)->Arg(32)->Arg(1)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_Train)
+    ->Args({32, 0})
+    ->Args({1, 0})
+    ->Args({32, 1})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 }  // namespace
 

@@ -79,6 +79,7 @@ void tog_train(const CLI::App& cmd, const Context& ctx, TogArgs a, nets::TogKind
   }
   const auto gripper = grasp::Gripper::load(a.gripper);
   if (!task) a.train.gripper = gripper.to_json();
+  if (a.local_crop) a.train.local_crop = gripper;
   nets::TogData views;
   if (!task && a.views) {
     views = nets::view_stability_data(lib, "train", gripper);
@@ -214,6 +215,8 @@ void add_tog(CLI::App& app, Context& ctx, const std::string& name, nets::TogKind
     add_gripper_option(tr, a.gripper);
     tr->add_flag("--views", a.views,
                  "Train on the view labels of 'stability views' too (what the robot side sees)");
+    tr->add_flag("--local-crop", a.local_crop,
+                 "Also read the grid between the gripper's fingers, where each grasp is");
   }
   tr->callback([&ctx, tr, &a, kind, name] {
     ctx.action = [&ctx, tr, &a, kind, name] {

@@ -141,6 +141,7 @@ struct TogArgs {
   int random = 16;
   int max_per_object = 30;  // TOG-T training: task grasps kept per object and task (0: all)
   bool views = false;       // TOG-S training: add the view labels of `stability views`
+  bool local_crop = false;  // TOG-S training: the local view (nets::TogTrainOptions::local_crop)
   nets::TogTrainOptions train;
 };
 // TOG-T / TOG-S training and evaluation (eval.md, returned), shared by their subcommands and

@@ -31,8 +31,70 @@ constexpr int kTogFormat = 2, kGrid = 50;
 // 50^3 -> conv 5 stride 2 -> 25^3 x 16 -> conv 3 stride 2 -> 13^3 x 32 -> max-pool 2 -> 6^3 x 32.
 constexpr int kFlat = 32 * 6 * 6 * 6;
 
+// The local view of TOG-S (`--local-crop`): the grid sampled at points fixed in the gripper
+// frame, spanning the closing stroke and the fingers' length, so that what lies between the
+// fingers is read where the grasp is, not inferred from a global code plus a position.
+constexpr int kCropX = 24, kCropY = 6, kCropZ = 12, kCropHidden = 128;
+
+// kCropX * kCropY * kCropZ points (metres, gripper frame: x closing, y along the pads, z
+// approach), x fastest: from the outer faces of the open fingers, a finger width either side
+// of the pads, from behind the palm's face to past the fingertips.
+torch::Tensor crop_points(const grasp::Gripper& g) {
+  // The fingertips reach pad_depth / 2 beyond the TCP (grasp::Gripper::boxes).
+  const double hx = g.max_opening / 2 + g.finger_thickness, hy = g.finger_width,
+               z1 = g.pad_depth / 2 + 0.015, z0 = z1 - g.finger_length - 0.03;
+  auto p = torch::empty({kCropZ, kCropY, kCropX, 3}, torch::kFloat32);
+  auto a = p.accessor<float, 4>();
+  const auto at = [](double lo, double hi, int k, int n) { return lo + (hi - lo) * (k + 0.5) / n; };
+  for (int z = 0; z < kCropZ; ++z)
+    for (int y = 0; y < kCropY; ++y)
+      for (int x = 0; x < kCropX; ++x) {
+        a[z][y][x][0] = static_cast<float>(at(-hx, hx, x, kCropX));
+        a[z][y][x][1] = static_cast<float>(at(-hy, hy, y, kCropY));
+        a[z][y][x][2] = static_cast<float>(at(z0, z1, z, kCropZ));
+      }
+  return p.reshape({-1, 3});
+}
+
+// The local view of each grasp (M x K occupancies in [0, 1]): grid row[i] of `grids`
+// (B x 1 x 50^3) sampled trilinearly at `crop_at` (crop_points) placed by g's gripper pose
+// (grasp::gripper_pose, in the grid's [-1, 1] units).
+torch::Tensor sample_crop(const torch::Tensor& grids, const torch::Tensor& row,
+                          const torch::Tensor& g, const torch::Tensor& crop_at) {
+  using torch::indexing::Slice;
+  const auto p = g.index({Slice(), Slice(0, 3)}), n = g.index({Slice(), Slice(3, 6)});
+  const auto c = g.index({Slice(), 6}).unsqueeze(1), s = g.index({Slice(), 7}).unsqueeze(1);
+  // roll_reference: the z axis projected normal to n, the x axis when n is near z.
+  const auto near_z = (n.index({Slice(), 2}).abs() > std::cos(25 * M_PI / 180)).unsqueeze(1);
+  const auto axis =
+      torch::where(near_z, torch::tensor({1.f, 0.f, 0.f}), torch::tensor({0.f, 0.f, 1.f}))
+          .expand_as(n);
+  const auto r = torch::nn::functional::normalize(
+      axis - (axis * n).sum(1, true) * n, torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const auto z = -n, x = c * r + s * torch::cross(z, r, 1), y = torch::cross(z, x, 1);
+  // Metres to the grid's [-1, 1] (2 / side), the TCP at p + s n in those units.
+  const auto scale = 2.0 / (g.index({Slice(), 10}) / 10).unsqueeze(1);
+  const auto tcp = p + g.index({Slice(), 8}).unsqueeze(1) * n;
+  const auto R = torch::stack({x, y, z}, 2);  // M x 3 x 3, columns the gripper's axes
+  auto pts = tcp.unsqueeze(1) + torch::matmul(crop_at.unsqueeze(0), R.transpose(1, 2)) *
+                                    scale.unsqueeze(2);  // M x K x 3, (x, y, z) of the grid
+  pts = pts.flip(2);  // grid_sample wants (W, H, D): the grid's (z, y, x)
+  auto values = torch::zeros({g.size(0), crop_at.size(0)});
+  for (int64_t b = 0; b < grids.size(0); ++b) {
+    const auto idx = (row == b).nonzero().squeeze(1);
+    if (idx.numel() == 0) continue;
+    const auto at = pts.index_select(0, idx).reshape({1, idx.size(0), crop_at.size(0), 1, 3});
+    const auto v = torch::nn::functional::grid_sample(
+        grids[b].unsqueeze(0), at,
+        torch::nn::functional::GridSampleFuncOptions().align_corners(false).padding_mode(
+            torch::kZeros));
+    values.index_copy_(0, idx, v.reshape({idx.size(0), crop_at.size(0)}));
+  }
+  return values;
+}
 struct TogNetImpl : nn::Module {
-  TogNetImpl(int tasks, bool size_input = true) : tasks(tasks) {
+  // `crop`: crop_points of the gripper, or undefined for no local view.
+  TogNetImpl(int tasks, bool size_input = true, torch::Tensor crop = {}) : tasks(tasks) {
     // Multiplies g: all ones, or the grid's side zeroed (the size ablation). A buffer, so that
     // the checkpoint carries it.
     auto mask = torch::ones({1, kGraspFeatures});
@@ -43,6 +105,12 @@ struct TogNetImpl : nn::Module {
     grid_fc = register_module("grid_fc", nn::Linear(kFlat, 256));
     grasp_fc = register_module(
         "grasp_fc", nn::Linear(nn::LinearOptions(kGraspFeatures + tasks, 256).bias(false)));
+    if (crop.defined()) {
+      crop_at = register_buffer("crop_points", crop);
+      crop_fc1 = register_module("crop_fc1", nn::Linear(crop.size(0), kCropHidden));
+      crop_fc2 =
+          register_module("crop_fc2", nn::Linear(nn::LinearOptions(kCropHidden, 256).bias(false)));
+    }
     out = register_module("out", nn::Linear(256, 1));
   }
   // N x 1 x 50^3 -> N x 256: the grid's term of the first fully connected layer.
@@ -52,17 +120,23 @@ struct TogNetImpl : nn::Module {
     return grid_fc->forward(x.flatten(1));
   }
   // Logits of grasps (M x kGraspFeatures, tasks one-hot appended inside) on encoded grids
-  // (M x 256, one row per grasp).
+  // (M x 256, one row per grasp); the local view reads grid row[i] of `grids`.
   torch::Tensor head(const torch::Tensor& encoded, const torch::Tensor& g,
-                     const torch::Tensor& task) {
+                     const torch::Tensor& task, const torch::Tensor& grids,
+                     const torch::Tensor& row) {
     auto in = g * feature_mask;
     if (tasks > 0) in = torch::cat({in, torch::one_hot(task, tasks).to(torch::kFloat32)}, 1);
-    return out->forward(torch::relu(encoded + grasp_fc->forward(in))).squeeze(1);
+    auto hidden = encoded + grasp_fc->forward(in);
+    if (crop_fc1)
+      hidden = hidden + crop_fc2->forward(
+                            torch::relu(crop_fc1->forward(sample_crop(grids, row, g, crop_at))));
+    return out->forward(torch::relu(hidden)).squeeze(1);
   }
   int tasks;
-  torch::Tensor feature_mask;
+  torch::Tensor feature_mask, crop_at;
   nn::Conv3d conv1{nullptr}, conv2{nullptr};
-  nn::Linear grid_fc{nullptr}, grasp_fc{nullptr}, out{nullptr};
+  nn::Linear grid_fc{nullptr}, grasp_fc{nullptr}, crop_fc1{nullptr}, crop_fc2{nullptr},
+      out{nullptr};
 };
 TORCH_MODULE(TogNet);
 
@@ -150,6 +224,20 @@ GraspFeatures grasp_features(const grasp::SurfaceGrasp& g, const geometry::GridF
           static_cast<float>(side * 10)};
 }
 
+LocalView local_view(const geometry::VoxelGrid& grid, const GraspFeatures& g,
+                     const grasp::Gripper& gripper) {
+  const auto points = crop_points(gripper);
+  const auto v =
+      sample_crop(grid_tensor(grid).unsqueeze(0), torch::zeros({1}, torch::kLong),
+                  torch::tensor(std::vector<float>(g.begin(), g.end())).unsqueeze(0), points)
+          .contiguous();
+  LocalView out;
+  const auto a = points.accessor<float, 2>();
+  for (int64_t k = 0; k < points.size(0); ++k) out.points.emplace_back(a[k][0], a[k][1], a[k][2]);
+  out.values.assign(v.data_ptr<float>(), v.data_ptr<float>() + v.numel());
+  return out;
+}
+
 std::vector<float> drop_voxels(const std::vector<float>& occupancy, double rate,
                                std::uint64_t seed) {
   torch::manual_seed(seed);
@@ -178,10 +266,16 @@ TogTrainSummary train_tog(
                               {"tasks", tasks},       {"category_tasks", cats},
                               {"balance", o.balance}, {"size_input", o.size_input}};
   if (!o.gripper.is_null()) meta_base["gripper"] = o.gripper;
+  if (o.local_crop) {
+    if (kind != TogKind::kStability)
+      throw InputError("--local-crop", "TOG-T", "TOG-S (the crop is the gripper's)");
+    meta_base["local_crop"] = true;
+  }
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
-  TogNet net = seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0,
-                              o.size_input);
+  TogNet net =
+      seeded<TogNet>(o.seed, kind == TogKind::kTask ? static_cast<int>(tasks.size()) : 0,
+                     o.size_input, o.local_crop ? crop_points(*o.local_crop) : torch::Tensor());
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
   TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam, [&] {
     auto meta = read_checkpoint_meta(ckpt, kind_name(kind), kTogFormat, kind_name(kind));
@@ -216,7 +310,7 @@ TogTrainSummary train_tog(
   const auto loss_of = [&](const Batch& b, bool learn) {
     const auto grids = learn && o.voxel_dropout > 0 ? drop(b.grids, o.voxel_dropout) : b.grids;
     return torch::nn::functional::binary_cross_entropy_with_logits(
-        net->head(net->encode(grids).index_select(0, b.row), b.g, b.task), b.label,
+        net->head(net->encode(grids).index_select(0, b.row), b.g, b.task, grids, b.row), b.label,
         torch::nn::functional::BinaryCrossEntropyWithLogitsFuncOptions().pos_weight(
             torch::tensor({static_cast<float>(weight)})));
   };
@@ -291,7 +385,10 @@ TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
   impl_->tasks = meta.at("tasks").get<std::vector<std::string>>();
   impl_->category_tasks = meta.at("category_tasks");
   impl_->gripper = meta.value("gripper", nlohmann::json());
-  impl_->net = TogNet(impl_->kind == TogKind::kTask ? static_cast<int>(impl_->tasks.size()) : 0);
+  // The crop points are a buffer: the builtin gripper's here, the checkpoint's after loading.
+  impl_->net = TogNet(
+      impl_->kind == TogKind::kTask ? static_cast<int>(impl_->tasks.size()) : 0, true,
+      meta.value("local_crop", false) ? crop_points(grasp::Gripper::builtin()) : torch::Tensor());
   try {
     torch::load(impl_->net, file.string());
   } catch (const c10::Error&) {
@@ -332,8 +429,11 @@ int TogModel::task_index(const std::string& category, const std::string& task) c
 
 TogModel::Features TogModel::encode(const geometry::VoxelGrid& grid) const {
   torch::NoGradGuard no_grad;
-  const auto e = impl_->net->encode(grid_tensor(grid).unsqueeze(0)).contiguous();
-  return {std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel())};
+  const auto t = grid_tensor(grid);
+  const auto e = impl_->net->encode(t.unsqueeze(0)).contiguous();
+  Features f{std::vector<float>(e.data_ptr<float>(), e.data_ptr<float>() + e.numel()), {}};
+  if (impl_->net->crop_fc1) f.grid.assign(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+  return f;
 }
 
 std::vector<float> TogModel::score(const Features& f, const std::vector<GraspFeatures>& grasps,
@@ -343,13 +443,18 @@ std::vector<float> TogModel::score(const Features& f, const std::vector<GraspFea
   out.reserve(grasps.size());
   const auto encoded =
       torch::from_blob(const_cast<float*>(f.values.data()), {1, 256}, torch::kFloat32);
+  const auto grid = f.grid.empty() ? torch::Tensor()
+                                   : torch::from_blob(const_cast<float*>(f.grid.data()),
+                                                      {1, 1, kGrid, kGrid, kGrid}, torch::kFloat32);
   constexpr std::size_t kBatch = 8192;
   for (std::size_t first = 0; first < grasps.size(); first += kBatch) {
     const int64_t n = static_cast<int64_t>(std::min(kBatch, grasps.size() - first));
     const auto g = torch::from_blob(const_cast<GraspFeatures*>(grasps.data() + first),
                                     {n, kGraspFeatures}, torch::kFloat32);
     const auto t = torch::full({n}, std::max(0, task), torch::kLong);
-    const auto p = torch::sigmoid(impl_->net->head(encoded.expand({n, 256}), g, t)).contiguous();
+    const auto p = torch::sigmoid(impl_->net->head(encoded.expand({n, 256}), g, t, grid,
+                                                   torch::zeros({n}, torch::kLong)))
+                       .contiguous();
     out.insert(out.end(), p.data_ptr<float>(), p.data_ptr<float>() + n);
   }
   return out;
@@ -359,11 +464,13 @@ std::vector<float> TogModel::forward(const geometry::VoxelGrid& grid,
                                      const std::vector<GraspFeatures>& grasps, int task) const {
   torch::NoGradGuard no_grad;
   const int64_t n = static_cast<int64_t>(grasps.size());
-  const auto grids = grid_tensor(grid).unsqueeze(0).expand({n, 1, kGrid, kGrid, kGrid});
+  const auto one = grid_tensor(grid).unsqueeze(0);
+  const auto grids = one.expand({n, 1, kGrid, kGrid, kGrid});
   const auto g = torch::from_blob(const_cast<GraspFeatures*>(grasps.data()), {n, kGraspFeatures},
                                   torch::kFloat32);
   const auto p = torch::sigmoid(impl_->net->head(impl_->net->encode(grids.contiguous()), g,
-                                                 torch::full({n}, std::max(0, task), torch::kLong)))
+                                                 torch::full({n}, std::max(0, task), torch::kLong),
+                                                 one, torch::zeros({n}, torch::kLong)))
                      .contiguous();
   return {p.data_ptr<float>(), p.data_ptr<float>() + n};
 }

@@ -62,6 +62,35 @@ TEST(Tog, CapKeepsARandomSubsetOfEachObjectsGrasps) {
   EXPECT_THROW(cap_task_grasps(grasps, -1, rng), core::InputError);
 }
 
+// The local view reads the grid where the gripper is: a 30 x 100 x 100 mm box, the Franka Hand
+// on its top face with its TCP 20 mm inside, closing along x (roll 0) and then along y (roll
+// 90 degrees). A point is occupied when it lies in the box; those within two voxels of a face
+// are left out (trilinear sampling blurs them).
+TEST(Tog, LocalViewReadsTheGridBetweenTheFingers) {
+  const Vector3d half(0.015, 0.05, 0.05);
+  const auto frame = geometry::fit_frame(Eigen::AlignedBox3d(-half, half));
+  const auto grid = geometry::voxelize_solid(testing::box_mesh(0.03, 0.1, 0.1), frame);
+  const auto gripper = grasp::Gripper::builtin();
+  for (const double roll : {0.0, M_PI / 2}) {
+    grasp::SurfaceGrasp g;
+    g.point = Vector3d(0, 0, 0.05), g.normal = Vector3d::UnitZ(), g.roll = roll, g.offset = -0.02;
+    const auto view = local_view(grid, grasp_features(g, frame), gripper);
+    ASSERT_EQ(view.points.size(), view.values.size());
+    ASSERT_EQ(view.points.size(), 24u * 6 * 12);
+    const geometry::Pose T = grasp::gripper_pose(g);
+    int inside = 0, outside = 0;
+    for (std::size_t k = 0; k < view.points.size(); ++k) {
+      const Vector3d q = T * view.points[k];
+      const double margin = ((half - q.cwiseAbs()).minCoeff());
+      if (std::abs(margin) < 2 * frame.voxel_size) continue;
+      (margin > 0 ? inside : outside)++;
+      EXPECT_NEAR(view.values[k], margin > 0 ? 1.f : 0.f, 1e-4) << k << " roll " << roll;
+    }
+    EXPECT_GT(inside, 100);
+    EXPECT_GT(outside, 100);
+  }
+}
+
 TEST(Tog, GraspFeaturesAreRelativeToTheGrid) {
   const auto grid = cube_grid();
   grasp::SurfaceGrasp g;
@@ -187,6 +216,45 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
     top += labels[std::max_element(p.begin(), p.end()) - p.begin()] > 0.5f;
   }
   EXPECT_EQ(metrics.top_positive, top);
+}
+
+// A TOG-S with the local view: cached scoring equals the forward pass there too, the checkpoint
+// carries the gripper's crop, and TOG-T refuses the option.
+TEST(Tog, LocalViewModelScoresAsItsForwardPass) {
+  testing::TempDir dir;
+  TogData d;
+  d.grids.push_back(cube_grid());
+  d.objects = {"bottle/b"}, d.categories = {"bottle"};
+  for (int i = 0; i < 16; ++i) {
+    grasp::SurfaceGrasp g;
+    g.point = Vector3d(0.01 * (i % 5) - 0.02, 0, 0.02);
+    g.roll = 0.3 * i, g.offset = -0.002 * (i % 4);
+    d.samples.push_back({0, grasp_features(g, d.grids[0].frame), -1, i % 3 == 0 ? 1.f : 0.f});
+  }
+  TogTrainOptions o;
+  o.out = dir / "togs";
+  o.epochs = 1, o.batch_size = 8, o.learning_rate = 1e-2;
+  o.local_crop = grasp::Gripper::builtin();
+  EXPECT_THROW(train_tog(TogKind::kTask, d, nullptr, {"pour"}, {{"bottle", {"pour"}}}, o),
+               core::InputError);
+  train_tog(TogKind::kStability, d, nullptr, {}, {{"bottle", {"pour"}}}, o);
+  EXPECT_EQ(nlohmann::json::parse(core::read_file(dir / "togs" / "tog.pt.json"))["local_crop"],
+            true);
+  const TogModel m(dir / "togs");
+  std::vector<GraspFeatures> grasps;
+  for (const auto& s : d.samples) grasps.push_back(s.g);
+  const auto cached = m.score(m.encode(d.grids[0]), grasps, -1);
+  const auto plain = m.forward(d.grids[0], grasps, -1);
+  ASSERT_EQ(cached.size(), plain.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_NEAR(cached[i], plain[i], 1e-5);
+  // The view matters: the same grasps on an empty grid score otherwise.
+  const auto f = m.encode(d.grids[0]);
+  auto blank = f;
+  std::fill(blank.grid.begin(), blank.grid.end(), 0.f);
+  const auto p = m.score(blank, grasps, -1);
+  double moved = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) moved += std::abs(p[i] - cached[i]);
+  EXPECT_GT(moved, 1e-3);
 }
 
 // A free TCP port on localhost (bound and released; the store binds it again at once).

@@ -3,17 +3,20 @@
 // convolutions on the 50^3 grid, flattened, concatenated with g (and, for TOG-T, the task as a
 // one-hot), a hidden layer of 256 and one logit. The first fully connected layer splits into
 // a grid term and a grasp term, so the grid term is computed once per object and any number of
-// grasps are scored by the grasp-dependent layers only (TogModel::encode / score). No LibTorch
-// in this header.
+// grasps are scored by the grasp-dependent layers only (TogModel::encode / score). A TOG-S
+// may also read the grid where each grasp is (TogTrainOptions::local_crop): a third term of the
+// hidden layer, from the grid sampled between the gripper's fingers. No LibTorch in this header.
 #include <array>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tograsp/geometry/voxel.hpp"
+#include "tograsp/grasp/gripper.hpp"
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/nets/distributed.hpp"
 
@@ -56,6 +59,9 @@ struct TogTrainOptions {
   bool balance = true;         // weight positives by negatives / positives (at most 20) in the loss
   bool size_input = true;      // false: the grid's side is zeroed in g (the size ablation)
   nlohmann::json gripper;      // TOG-S: the labels' gripper (grasp::Gripper::to_json), recorded
+  // TOG-S: also read the grid where the grasp is, sampled at points fixed in this gripper's
+  // frame over its closing region (docs/tog.md, "The local view"). Throws InputError for TOG-T.
+  std::optional<grasp::Gripper> local_crop;
   bool resume = false;
   std::uint64_t seed = 1;
   // Several processes: each takes its share of every batch; rank 0 writes the checkpoint. The
@@ -97,6 +103,7 @@ class TogModel {
 
   struct Features {
     std::vector<float> values;  // the grid's term of the first layer
+    std::vector<float> grid;    // the occupancy, for a TOG-S with a local view; else empty
   };
   // Throws InputError for a grid of another size.
   Features encode(const geometry::VoxelGrid& grid) const;
@@ -122,6 +129,16 @@ struct TogMetrics {
   int groups = 0, groups_with_positive = 0, top_positive = 0;
 };
 TogMetrics evaluate_tog(const TogModel& model, const TogData& data);
+
+// The local view of a TOG-S trained with local_crop, exposed for its test: `grid` sampled
+// trilinearly (0 outside) at fixed points of `gripper`'s frame (metres: x closing, y along the
+// pads, z approach; x fastest) spanning its open fingers, placed at the pose g encodes.
+struct LocalView {
+  std::vector<Eigen::Vector3d> points;  // gripper frame
+  std::vector<float> values;            // occupancy in [0, 1], one per point
+};
+LocalView local_view(const geometry::VoxelGrid& grid, const GraspFeatures& g,
+                     const grasp::Gripper& gripper);
 
 // The voxel dropout of training, exposed for its test: each occupied voxel of `occupancy`
 // (0/1 floats) kept with probability 1 - rate, empty voxels untouched.
