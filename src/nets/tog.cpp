@@ -34,7 +34,7 @@ constexpr int kFlat = 32 * 6 * 6 * 6;
 // The local view of TOG-S (`--local-crop`): the grid sampled at points fixed in the gripper
 // frame, spanning the closing stroke and the fingers' length, so that what lies between the
 // fingers is read where the grasp is, not inferred from a global code plus a position.
-constexpr int kCropX = 24, kCropY = 6, kCropZ = 12, kCropHidden = 128;
+constexpr int kCropX = 16, kCropY = 4, kCropZ = 8, kCropHidden = 128;
 
 // kCropX * kCropY * kCropZ points (metres, gripper frame: x closing, y along the pads, z
 // approach), x fastest: from the outer faces of the open fingers, a finger width either side
@@ -57,41 +57,58 @@ torch::Tensor crop_points(const grasp::Gripper& g) {
 }
 
 // The local view of each grasp (M x K occupancies in [0, 1]): grid row[i] of `grids`
-// (B x 1 x 50^3) sampled trilinearly at `crop_at` (crop_points) placed by g's gripper pose
-// (grasp::gripper_pose, in the grid's [-1, 1] units).
+// (B x 1 x 50^3, contiguous) sampled trilinearly, 0 outside, at `crop_at` (crop_points) placed
+// by g's gripper pose (grasp::gripper_pose). A plain loop: the values are inputs, not
+// differentiated, and LibTorch's grid_sample spent most of its time allocating M x K x 3
+// coordinates (4 000 grasps/s against 150 000 here).
 torch::Tensor sample_crop(const torch::Tensor& grids, const torch::Tensor& row,
                           const torch::Tensor& g, const torch::Tensor& crop_at) {
-  using torch::indexing::Slice;
-  const auto p = g.index({Slice(), Slice(0, 3)}), n = g.index({Slice(), Slice(3, 6)});
-  const auto c = g.index({Slice(), 6}).unsqueeze(1), s = g.index({Slice(), 7}).unsqueeze(1);
-  // roll_reference: the z axis projected normal to n, the x axis when n is near z.
-  const auto near_z = (n.index({Slice(), 2}).abs() > std::cos(25 * M_PI / 180)).unsqueeze(1);
-  const auto axis =
-      torch::where(near_z, torch::tensor({1.f, 0.f, 0.f}), torch::tensor({0.f, 0.f, 1.f}))
-          .expand_as(n);
-  const auto r = torch::nn::functional::normalize(
-      axis - (axis * n).sum(1, true) * n, torch::nn::functional::NormalizeFuncOptions().dim(1));
-  const auto z = -n, x = c * r + s * torch::cross(z, r, 1), y = torch::cross(z, x, 1);
-  // Metres to the grid's [-1, 1] (2 / side), the TCP at p + s n in those units.
-  const auto scale = 2.0 / (g.index({Slice(), 10}) / 10).unsqueeze(1);
-  const auto tcp = p + g.index({Slice(), 8}).unsqueeze(1) * n;
-  const auto R = torch::stack({x, y, z}, 2);  // M x 3 x 3, columns the gripper's axes
-  auto pts = tcp.unsqueeze(1) + torch::matmul(crop_at.unsqueeze(0), R.transpose(1, 2)) *
-                                    scale.unsqueeze(2);  // M x K x 3, (x, y, z) of the grid
-  pts = pts.flip(2);  // grid_sample wants (W, H, D): the grid's (z, y, x)
-  auto values = torch::zeros({g.size(0), crop_at.size(0)});
-  for (int64_t b = 0; b < grids.size(0); ++b) {
-    const auto idx = (row == b).nonzero().squeeze(1);
-    if (idx.numel() == 0) continue;
-    const auto at = pts.index_select(0, idx).reshape({1, idx.size(0), crop_at.size(0), 1, 3});
-    const auto v = torch::nn::functional::grid_sample(
-        grids[b].unsqueeze(0), at,
-        torch::nn::functional::GridSampleFuncOptions().align_corners(false).padding_mode(
-            torch::kZeros));
-    values.index_copy_(0, idx, v.reshape({idx.size(0), crop_at.size(0)}));
-  }
+  const int64_t m = g.size(0), k = crop_at.size(0);
+  auto values = torch::empty({m, k});
+  const auto gc = g.contiguous(), rc = row.to(torch::kLong).contiguous(), cc = crop_at.contiguous(),
+             grids_c = grids.contiguous();
+  const float* gp = gc.data_ptr<float>();
+  const float* cp = cc.data_ptr<float>();
+  const float* grid0 = grids_c.data_ptr<float>();
+  const int64_t* rp = rc.data_ptr<int64_t>();
+  float* out = values.data_ptr<float>();
+  at::parallel_for(0, m, 64, [&](int64_t lo, int64_t hi) {
+    for (int64_t i = lo; i < hi; ++i) {
+      const float* f = gp + i * kGraspFeatures;
+      const Eigen::Vector3d n(f[3], f[4], f[5]);
+      grasp::SurfaceGrasp s;
+      s.normal = n.normalized(), s.roll = std::atan2(f[7], f[6]);
+      // The pose in the grid's voxel units: p in [-1, 1] -> voxels, metres -> voxels.
+      const double side = f[10] / 10, to_voxels = kGrid / side;
+      s.point = (Eigen::Vector3d(f[0], f[1], f[2]) + Eigen::Vector3d::Ones()) * (kGrid / 2.0) +
+                Eigen::Vector3d::Constant(-0.5);
+      s.offset = f[8] * (kGrid / 2.0);
+      const geometry::Pose T = grasp::gripper_pose(s);
+      const Eigen::Matrix3d R = T.linear() * to_voxels;
+      const float* grid = grid0 + rp[i] * kGrid * kGrid * kGrid;
+      const auto at = [&](int x, int y, int z) -> float {
+        if (x < 0 || y < 0 || z < 0 || x >= kGrid || y >= kGrid || z >= kGrid) return 0.f;
+        return grid[(x * kGrid + y) * kGrid + z];
+      };
+      for (int64_t j = 0; j < k; ++j) {
+        const Eigen::Vector3d u =
+            T.translation() + R * Eigen::Vector3d(cp[3 * j], cp[3 * j + 1], cp[3 * j + 2]);
+        const int x = static_cast<int>(std::floor(u.x())), y = static_cast<int>(std::floor(u.y())),
+                  z = static_cast<int>(std::floor(u.z()));
+        const float fx = static_cast<float>(u.x() - x), fy = static_cast<float>(u.y() - y),
+                    fz = static_cast<float>(u.z() - z);
+        const auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
+        const float c00 = lerp(at(x, y, z), at(x + 1, y, z), fx),
+                    c10 = lerp(at(x, y + 1, z), at(x + 1, y + 1, z), fx),
+                    c01 = lerp(at(x, y, z + 1), at(x + 1, y, z + 1), fx),
+                    c11 = lerp(at(x, y + 1, z + 1), at(x + 1, y + 1, z + 1), fx);
+        out[i * k + j] = lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
+      }
+    }
+  });
   return values;
 }
+
 struct TogNetImpl : nn::Module {
   // `crop`: crop_points of the gripper, or undefined for no local view.
   TogNetImpl(int tasks, bool size_input = true, torch::Tensor crop = {}) : tasks(tasks) {

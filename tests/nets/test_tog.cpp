@@ -76,7 +76,7 @@ TEST(Tog, LocalViewReadsTheGridBetweenTheFingers) {
     g.point = Vector3d(0, 0, 0.05), g.normal = Vector3d::UnitZ(), g.roll = roll, g.offset = -0.02;
     const auto view = local_view(grid, grasp_features(g, frame), gripper);
     ASSERT_EQ(view.points.size(), view.values.size());
-    ASSERT_EQ(view.points.size(), 24u * 6 * 12);
+    ASSERT_EQ(view.points.size(), 16u * 4 * 8);
     const geometry::Pose T = grasp::gripper_pose(g);
     int inside = 0, outside = 0;
     for (std::size_t k = 0; k < view.points.size(); ++k) {
@@ -86,8 +86,8 @@ TEST(Tog, LocalViewReadsTheGridBetweenTheFingers) {
       (margin > 0 ? inside : outside)++;
       EXPECT_NEAR(view.values[k], margin > 0 ? 1.f : 0.f, 1e-4) << k << " roll " << roll;
     }
-    EXPECT_GT(inside, 100);
-    EXPECT_GT(outside, 100);
+    EXPECT_GT(inside, 40);
+    EXPECT_GT(outside, 40);
   }
 }
 
