@@ -98,11 +98,17 @@ torch::Tensor sample_crop(const torch::Tensor& grids, const torch::Tensor& row,
         const float fx = static_cast<float>(u.x() - x), fy = static_cast<float>(u.y() - y),
                     fz = static_cast<float>(u.z() - z);
         const auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
-        const float c00 = lerp(at(x, y, z), at(x + 1, y, z), fx),
-                    c10 = lerp(at(x, y + 1, z), at(x + 1, y + 1, z), fx),
-                    c01 = lerp(at(x, y, z + 1), at(x + 1, y, z + 1), fx),
-                    c11 = lerp(at(x, y + 1, z + 1), at(x + 1, y + 1, z + 1), fx);
-        out[i * k + j] = lerp(lerp(c00, c10, fy), lerp(c01, c11, fy), fz);
+        float c[8];  // corner (dx, dy, dz) at dx + 2 dy + 4 dz
+        constexpr int kLast = kGrid - 1;
+        if (x >= 0 && y >= 0 && z >= 0 && x < kLast && y < kLast && z < kLast) {
+          const float* q = grid + (x * kGrid + y) * kGrid + z;  // all eight inside
+          for (int d = 0; d < 8; ++d)
+            c[d] = q[(d & 1) * kGrid * kGrid + (d >> 1 & 1) * kGrid + (d >> 2)];
+        } else {
+          for (int d = 0; d < 8; ++d) c[d] = at(x + (d & 1), y + (d >> 1 & 1), z + (d >> 2));
+        }
+        out[i * k + j] = lerp(lerp(lerp(c[0], c[1], fx), lerp(c[2], c[3], fx), fy),
+                              lerp(lerp(c[4], c[5], fx), lerp(c[6], c[7], fx), fy), fz);
       }
     }
   });
