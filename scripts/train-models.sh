@@ -30,9 +30,9 @@ SEG_SYNTH=${TOGRASP_SEG_SYNTH:-25000}       # the segmentation's synthetic image
 SEG_LIMIT=${TOGRASP_SEG_LIMIT:-20000}       # ... of which it trains on at most this many
 SEG_HANDOVER=${TOGRASP_SEG_HANDOVER:-2}     # handover grasps per train object in those images
 STABILITY=${TOGRASP_STABILITY:-500}         # MuJoCo-labelled candidates per object
-STABILITY_WIDE=${TOGRASP_STABILITY_WIDE:-100}  # the same for the wide gripper, on half the objects
+STABILITY_WIDE=${TOGRASP_STABILITY_WIDE:-300}  # the same for the wide gripper
 TOGS_EPOCHS=${TOGRASP_TOGS_EPOCHS:-8}
-TOGS_WIDE_EPOCHS=${TOGRASP_TOGS_WIDE_EPOCHS:-20}
+TOGS_WIDE_EPOCHS=${TOGRASP_TOGS_WIDE_EPOCHS:-8}
 TOGT_EPOCHS=${TOGRASP_TOGT_EPOCHS:-12}
 YCB=${TOGRASP_YCB:-../shared/data/ycb}      # real meshes for the real-mesh evaluations ('none': skip)
 STABILITY_YCB=${TOGRASP_STABILITY_YCB:-500}  # MuJoCo-labelled candidates per real mesh and gripper
@@ -158,16 +158,16 @@ stage_togs() {
   "$T" "${g[@]}" togs train --lib "$lib" --out "$out/models/togs" --epochs "$TOGS_EPOCHS" \
     $(resume_if "$out/models/togs/tog.pt")
 }
-# The wide gripper (Robotiq 2F-140): its own labels (<lib>/stability-robotiq-2f-140, half the
-# objects) and TOG-S (models/togs-robotiq-2f-140).
+# The wide gripper (Robotiq 2F-140): its own labels (<lib>/stability-robotiq-2f-140) and TOG-S
+# with the local view (models/togs-robotiq-2f-140).
 wide=configs/gripper-robotiq-2f-140.yaml
 stage_stability_wide() {
-  "$T" "${g[@]}" stability label --lib "$lib" --per-object "$STABILITY_WIDE" --shard 0/2 \
-    --gripper "$wide" --resume
+  "$T" "${g[@]}" stability label --lib "$lib" --per-object "$STABILITY_WIDE" --gripper "$wide" \
+    --resume
 }
 stage_togs_wide() {
   "$T" "${g[@]}" togs train --lib "$lib" --gripper "$wide" --out "$out/models/togs-robotiq-2f-140" \
-    --epochs "$TOGS_WIDE_EPOCHS" $(resume_if "$out/models/togs-robotiq-2f-140/tog.pt")
+    --epochs "$TOGS_WIDE_EPOCHS" --local-crop $(resume_if "$out/models/togs-robotiq-2f-140/tog.pt")
 }
 # The real YCB meshes (knife, spoon, bleach bottle) in a library of their own, test split, with
 # MuJoCo labels for both grippers: TOG-S is evaluated on them beside the procedural test split,
