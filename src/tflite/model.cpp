@@ -260,13 +260,30 @@ torch::Tensor nhwc(const torch::Tensor& x) {
   return x.permute({0, 2, 3, 1});
 }
 
+// Refuses a result of `shape` larger than any tensor of the models we run (2^26 values, 256 MB of
+// floats) before it is allocated: a file's window, padding or resize size can ask for gigabytes.
+void check_result(const std::vector<int64_t>& shape, const std::string& file,
+                  const std::string& op) {
+  constexpr int64_t kMaxValues = int64_t{1} << 26;
+  int64_t values = 1;
+  for (const int64_t d : shape) {
+    if (d < 0 || (d > 0 && values > kMaxValues / d))
+      throw InputError(file, op,
+                       fmt::format("a result of at most {} values (got [{}])", kMaxValues,
+                                   fmt::join(shape, ",")));
+    values *= d;
+  }
+}
+
 // Pads an NCHW tensor for a k_h x k_w window as SAME asks (nothing for VALID).
 torch::Tensor pad_window(const torch::Tensor& x, const Options& o, int64_t kh, int64_t kw,
-                         double value) {
+                         double value, const std::string& file, const std::string& op) {
   if (!o.same_padding) return x;
   const auto [top, bottom] = same_padding(x.size(2), kh, o.stride_h, o.dilation_h);
   const auto [left, right] = same_padding(x.size(3), kw, o.stride_w, o.dilation_w);
   if (top + bottom + left + right == 0) return x;
+  check_result({x.size(0), x.size(1), x.size(2) + top + bottom, x.size(3) + left + right}, file,
+               op);
   return torch::constant_pad_nd(x, {left, right, top, bottom}, value);
 }
 
@@ -347,7 +364,7 @@ struct Model::Impl {
         if (kernel.size(1) * groups != x.size(3) || (depthwise && kernel.size(0) % groups))
           throw InputError(name, n.label,
                            fmt::format("weights matching the input's {} channels", x.size(3)));
-        const auto in = pad_window(nchw(x), o, kernel.size(2), kernel.size(3), 0.0);
+        const auto in = pad_window(nchw(x), o, kernel.size(2), kernel.size(3), 0.0, name, n.label);
         const std::vector<int64_t> stride = {o.stride_h, o.stride_w},
                                    dilation = {o.dilation_h, o.dilation_w}, none = {0, 0};
         const auto y =
@@ -357,7 +374,7 @@ struct Model::Impl {
       case kMaxPool2d: {
         rank(x, 4);
         const auto in = pad_window(nchw(x), o, o.filter_h, o.filter_w,
-                                   -std::numeric_limits<double>::infinity());
+                                   -std::numeric_limits<double>::infinity(), name, n.label);
         return activate(
             nhwc(torch::max_pool2d(in, {o.filter_h, o.filter_w}, {o.stride_h, o.stride_w})),
             o.activation);
@@ -413,8 +430,14 @@ struct Model::Impl {
         if (static_cast<int64_t>(p.size()) != 2 * x.dim())
           throw InputError(name, n.label, fmt::format("{} paddings", 2 * x.dim()));
         std::vector<int64_t> pads;  // last dimension first, as constant_pad_nd takes them
-        for (int64_t d = x.dim() - 1; d >= 0; --d)
+        std::vector<int64_t> padded = x.sizes().vec();
+        for (int64_t d = x.dim() - 1; d >= 0; --d) {
+          if (p[2 * d] < 0 || p[2 * d + 1] < 0)
+            throw InputError(name, n.label, "non-negative paddings");
           pads.push_back(p[2 * d]), pads.push_back(p[2 * d + 1]);
+          padded[d] += p[2 * d] + p[2 * d + 1];
+        }
+        check_result(padded, name, n.label);
         return torch::constant_pad_nd(x, pads, 0.0);
       }
       case kResizeBilinear: {
@@ -422,6 +445,7 @@ struct Model::Impl {
         const auto size = int_values(need(v, n, 1));
         if (size.size() != 2 || size[0] < 1 || size[1] < 1)
           throw InputError(name, n.label, "a positive output height and width");
+        check_result({x.size(0), size[0], size[1], x.size(3)}, name, n.label);
         const Taps ty = resize_taps(x.size(1), size[0], o), tx = resize_taps(x.size(2), size[1], o);
         const auto wy = ty.w.view({1, -1, 1, 1}), wx = tx.w.view({1, 1, -1, 1});
         const auto rows = x.index_select(1, ty.lo) * (1 - wy) + x.index_select(1, ty.hi) * wy;
