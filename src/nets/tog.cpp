@@ -60,12 +60,13 @@ torch::Tensor crop_points(const grasp::Gripper& g) {
 // (B x 1 x 50^3, contiguous) sampled trilinearly, 0 outside, at `crop_at` (crop_points) placed
 // by g's gripper pose (grasp::gripper_pose). A plain loop: the values are inputs, not
 // differentiated, and LibTorch's grid_sample spent most of its time allocating M x K x 3
-// coordinates (4 000 grasps/s against 150 000 here).
+// coordinates (4 000 grasps/s scored against 127 000 here, bench_tog). g is read back as
+// grasp_features wrote it.
 torch::Tensor sample_crop(const torch::Tensor& grids, const torch::Tensor& row,
                           const torch::Tensor& g, const torch::Tensor& crop_at) {
   const int64_t m = g.size(0), k = crop_at.size(0);
   auto values = torch::empty({m, k});
-  const auto gc = g.contiguous(), rc = row.to(torch::kLong).contiguous(), cc = crop_at.contiguous(),
+  const auto gc = g.contiguous(), rc = row.contiguous(), cc = crop_at.contiguous(),
              grids_c = grids.contiguous();
   const float* gp = gc.data_ptr<float>();
   const float* cp = cc.data_ptr<float>();
@@ -466,9 +467,13 @@ std::vector<float> TogModel::score(const Features& f, const std::vector<GraspFea
   out.reserve(grasps.size());
   const auto encoded =
       torch::from_blob(const_cast<float*>(f.values.data()), {1, 256}, torch::kFloat32);
-  const auto grid = f.grid.empty() ? torch::Tensor()
-                                   : torch::from_blob(const_cast<float*>(f.grid.data()),
-                                                      {1, 1, kGrid, kGrid, kGrid}, torch::kFloat32);
+  const bool local = static_cast<bool>(impl_->net->crop_fc1);
+  if (local && f.grid.size() != static_cast<std::size_t>(kGrid * kGrid * kGrid))
+    throw InputError("TOG-S features", "grid",
+                     "the occupancy encode() returns (this TOG-S reads it between the fingers)");
+  const auto grid = local ? torch::from_blob(const_cast<float*>(f.grid.data()),
+                                             {1, 1, kGrid, kGrid, kGrid}, torch::kFloat32)
+                          : torch::Tensor();
   constexpr std::size_t kBatch = 8192;
   for (std::size_t first = 0; first < grasps.size(); first += kBatch) {
     const int64_t n = static_cast<int64_t>(std::min(kBatch, grasps.size() - first));

@@ -267,7 +267,7 @@ void check_result(const std::vector<int64_t>& shape, const std::string& file,
   constexpr int64_t kMaxValues = int64_t{1} << 26;
   int64_t values = 1;
   for (const int64_t d : shape) {
-    if (d < 0 || (d > 0 && values > kMaxValues / d))
+    if (d > 0 && values > kMaxValues / d)
       throw InputError(file, op,
                        fmt::format("a result of at most {} values (got [{}])", kMaxValues,
                                    fmt::join(shape, ",")));

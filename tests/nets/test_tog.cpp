@@ -255,6 +255,10 @@ TEST(Tog, LocalViewModelScoresAsItsForwardPass) {
   double moved = 0;
   for (std::size_t i = 0; i < p.size(); ++i) moved += std::abs(p[i] - cached[i]);
   EXPECT_GT(moved, 1e-3);
+  // Features without the occupancy (not encode()'s) are refused, not read past their end.
+  auto bare = f;
+  bare.grid.clear();
+  EXPECT_THROW(m.score(bare, grasps, -1), core::InputError);
 }
 
 // A free TCP port on localhost (bound and released; the store binds it again at once).
