@@ -30,7 +30,8 @@ void BM_HopsInference(benchmark::State& state) {
                {},
                {},
                {},
-               {}};
+               {},
+               torch::randn({1, 6})};
   const std::vector<double> f1(300 * 300, 0.5);  // its values do not change the cost
   for (auto _ : state) {
     const HopsOutput out = net->forward(in);
@@ -69,7 +70,8 @@ void BM_HopsTrainStep(benchmark::State& state) {
                torch::randn({n, 3}),
                rotation_from_6d(torch::randn({n, 6})),
                {},
-               {}};
+               {},
+               torch::randn({n, 6})};
   const auto voxels = torch::rand({n, 1, 50, 50, 50}).gt(0.7).to(torch::kFloat32);
   for (auto _ : state) {
     const HopsOutput out = net->forward(in);

@@ -176,8 +176,12 @@ std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ct
       return core::read_image(shard / r.at("files").at(key).get<std::string>(), cv::IMREAD_COLOR);
     };
     in.x = png("x");
-    dataset::append_images(in.batch, in.x, png("hand_crop"), png("object_only"),
-                           png("object_crop"));
+    auto box = [&](const char* key) {
+      const auto& b = r.at(key);
+      return cv::Rect(b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>());
+    };
+    dataset::append_images(in.batch, in.x, png("hand_crop"), png("object_only"), png("object_crop"),
+                           box("crop_hand"), box("crop_object"));
     in.category = r.at("category").get<std::string>();
     if (in.category.empty())
       throw InputError(a.data, "--index " + std::to_string(index), "a sample with an object");
@@ -281,7 +285,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static nets::TrainOptions t;
   static std::string data, out;
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
-              absolute = false, metric = false, constant_lr = false;
+              absolute = false, metric = false, constant_lr = false, no_boxes = false,
+              hand_rotation = false;
+  static std::string init;
   static std::vector<std::string> models;
   static nets::EvalOptions eo;
   static std::string eval_out;
@@ -347,6 +353,13 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
                "The object position without the hand's as its anchor (default: anchored)");
   tr->add_flag("--metric-positions", metric,
                "Positions regressed in camera-frame metres (default: image position + log depth)");
+  tr->add_flag("--no-crop-boxes", no_boxes,
+               "The position heads without the crops' boxes (the paper's inputs; default: with)");
+  tr->add_flag("--position-hand-rotation", hand_rotation,
+               "o_p also given the hand's orientation (H-PC; default: its position only)");
+  tr->add_option("--init", init,
+                 "Start from this model directory's weights wherever names and shapes match "
+                 "(a new run only; the rest as seeded)");
   add_dist_options(tr, t.dist);
   tr->callback([&ctx, tr] {
     ctx.action = [&ctx, tr] {
@@ -360,6 +373,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       t.network.object_uses_hand = !no_hand;
       t.network.hand_refinement = !no_refine;
       t.network.hand_as_joints = joints;
+      t.network.crop_boxes = !no_boxes;
+      t.network.position_hand_rotation = hand_rotation;
+      t.init = init;
       resolve_dist(*tr, t.dist);
       const auto s = nets::train_hops(t);
       if (t.dist.rank != 0) return;  // rank 0 writes

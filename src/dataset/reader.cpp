@@ -1,6 +1,7 @@
 #include "tograsp/dataset/reader.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -169,8 +170,17 @@ cv::Rect json_box(const nlohmann::json& b) {
 
 }  // namespace
 
+std::array<float, 3> crop_box_features(const cv::Rect& box, int image_size) {
+  const cv::Rect sq = square_box(box);
+  const double s = image_size;
+  return {static_cast<float>((sq.x + sq.width / 2.0) / s * 2 - 1),
+          static_cast<float>((sq.y + sq.height / 2.0) / s * 2 - 1),
+          static_cast<float>(std::log(sq.width / s))};
+}
+
 void append_images(Batch& b, const cv::Mat& x, const cv::Mat& hand_crop, const cv::Mat& object_only,
-                   const cv::Mat& object_crop) {
+                   const cv::Mat& object_crop, const cv::Rect& hand_box,
+                   const cv::Rect& object_box) {
   for (const cv::Mat* m : {&x, &object_only})
     if (m->rows != b.image_size || m->cols != b.image_size || m->type() != CV_8UC3)
       throw InputError("batch", "X or X_O", std::to_string(b.image_size) + " px square BGR images");
@@ -182,6 +192,8 @@ void append_images(Batch& b, const cv::Mat& x, const cv::Mat& hand_crop, const c
   append_chw(hand_crop, b.hand_crop);
   append_chw(object_only, b.object_only);
   append_chw(object_crop, b.object_crop);
+  for (const cv::Rect* box : {&hand_box, &object_box})
+    for (const float v : crop_box_features(*box, b.image_size)) b.crop_boxes.push_back(v);
 }
 
 Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const {
@@ -196,6 +208,7 @@ Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const
     cv::Mat x = read_colour(shard / files.at("x").get<std::string>());
     cv::Mat object_only = read_colour(shard / files.at("object_only").get<std::string>());
     cv::Mat hand_crop, object_crop;
+    cv::Rect hand_box = json_box(r.at("crop_hand")), object_box = json_box(r.at("crop_object"));
     if (options_.augment) {
       core::Rng rng = core::Rng(options_.seed)
                           .derive("aug/" + std::to_string(epoch) + "/" +
@@ -205,8 +218,7 @@ Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const
                    sa = rng.uniform(1 - j, 1 + j);
       jitter_colour(x, br, co, sa, false);
       jitter_colour(object_only, br, co, sa, true);
-      auto jittered = [&](const nlohmann::json& box) {
-        cv::Rect c = json_box(box);
+      auto jittered = [&](const cv::Rect& c) {
         const double side = c.width * (1 + rng.uniform(-options_.box_jitter, options_.box_jitter));
         const double cx =
             c.x + c.width / 2.0 + rng.uniform(-options_.box_jitter, options_.box_jitter) * c.width;
@@ -215,13 +227,15 @@ Batch Reader::make_batch(const std::vector<std::size_t>& items, int epoch) const
         return cv::Rect(static_cast<int>(cx - side / 2), static_cast<int>(cy - side / 2),
                         static_cast<int>(side), static_cast<int>(side));
       };
-      hand_crop = square_crop(x, jittered(r.at("crop_hand")), crop_size_);
-      object_crop = square_crop(object_only, jittered(r.at("crop_object")), crop_size_);
+      hand_box = jittered(hand_box);
+      object_box = jittered(object_box);
+      hand_crop = square_crop(x, hand_box, crop_size_);
+      object_crop = square_crop(object_only, object_box, crop_size_);
     } else {
       hand_crop = read_colour(shard / files.at("hand_crop").get<std::string>());
       object_crop = read_colour(shard / files.at("object_crop").get<std::string>());
     }
-    append_images(b, x, hand_crop, object_only, object_crop);
+    append_images(b, x, hand_crop, object_only, object_crop, hand_box, object_box);
     append_numbers(r.at("p_H"), b.p_hand);
     append_numbers(r.at("W_H"), b.w_hand);
     append_numbers(r.at("beta"), b.beta);

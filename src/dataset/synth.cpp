@@ -58,9 +58,14 @@ core::Rng sample_stream(std::uint64_t seed, int index) {
 
 }  // namespace
 
-cv::Mat square_crop(const cv::Mat& image, const cv::Rect& b, int size, cv::Rect* used) {
+cv::Rect square_box(const cv::Rect& b) {
   const int side = std::max({2, b.width, b.height});
-  const cv::Rect sq(b.x + b.width / 2 - side / 2, b.y + b.height / 2 - side / 2, side, side);
+  return {b.x + b.width / 2 - side / 2, b.y + b.height / 2 - side / 2, side, side};
+}
+
+cv::Mat square_crop(const cv::Mat& image, const cv::Rect& b, int size, cv::Rect* used) {
+  const cv::Rect sq = square_box(b);
+  const int side = sq.width;
   if (used) *used = sq;
   cv::Mat canvas(side, side, CV_8UC3, cv::Scalar(255, 255, 255));
   const cv::Rect inside = sq & cv::Rect(0, 0, image.cols, image.rows);

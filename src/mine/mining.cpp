@@ -166,7 +166,8 @@ class Miner {
       }
       const auto n = dataset::network_input(image, d.object_mask, d.hand_box, camera,
                                             opt.image_size, opt.crop_size);
-      dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+      dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop, n.hand_box,
+                             n.object_box);
       if (fit) append_hand(batch, *fit, n.camera);
       ++batch.size;
       waiting.push_back(at);

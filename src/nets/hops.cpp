@@ -81,13 +81,17 @@ HopsNetImpl::HopsNetImpl(const HopsOptions& o) : options_(o) {
   x_feature = register_module("x_feature", nn::Sequential(nn::Linear(fx, hidden), nn::ReLU()));
   hand_crop_feature =
       register_module("hand_crop_feature", nn::Sequential(nn::Linear(fc, hidden), nn::ReLU()));
-  h_p = register_module("h_p", nn::Sequential(nn::Linear(hidden, 3)));
+  const int boxes = o.crop_boxes ? 6 : 0;
+  h_p = register_module("h_p", nn::Sequential(nn::Linear(hidden + boxes, 3)));
   h_wb = register_module("h_wb", nn::Sequential(nn::Linear(hidden, 6 + 21)));
   const int hand_dims_p = o.hand_as_joints ? 63 : 3, hand_dims_w = o.hand_as_joints ? 63 : 9;
-  o_p = register_module("o_p", mlp(fx + (o.object_uses_hand ? hand_dims_p : 0), hidden, 3));
+  const bool rotation = o.object_uses_hand && !o.hand_as_joints && o.position_hand_rotation;
+  o_p = register_module(
+      "o_p",
+      mlp(fx + (o.object_uses_hand ? hand_dims_p : 0) + (rotation ? 9 : 0) + boxes, hidden, 3));
   o_w = register_module("o_w", mlp(fc + (o.object_uses_hand ? hand_dims_w : 0), hidden, 6));
   o_m = register_module("o_m", mlp(fc, hidden, o.embedding));
-  h_p_refine = register_module("h_p_refine", mlp(hidden + 3, hidden, 3));
+  h_p_refine = register_module("h_p_refine", mlp(hidden + 3 + boxes, hidden, 3));
   h_wb_refine = register_module("h_wb_refine", mlp(hidden + 9, hidden, 6 + 21));
   nn::Sequential v;
   int in = 1, out = 8;
@@ -111,7 +115,18 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   const auto fh = hand_crop_feature->forward(hand_crop_trunk->forward(in.hand_crop));
   const bool image = options_.image_positions;
   const double tan_half = std::tan(options_.fov_deg * M_PI / 360);
-  out.p_hand = image ? back_project(h_p->forward(fx), kMeanDepth, tan_half) : h_p->forward(fx);
+  // The position heads' inputs: image features, then the crops' boxes when the model has them.
+  const auto with_boxes = [&](std::vector<torch::Tensor> parts) {
+    if (options_.crop_boxes) {
+      if (!in.crop_boxes.defined() || in.crop_boxes.dim() != 2 || in.crop_boxes.size(1) != 6 ||
+          in.crop_boxes.size(0) != in.x.size(0))
+        throw std::invalid_argument("HOPS with crop boxes: crop_boxes of N x 6 required");
+      parts.push_back(in.crop_boxes);
+    }
+    return torch::cat(parts, 1);
+  };
+  const auto hp_out = h_p->forward(with_boxes({fx}));
+  out.p_hand = image ? back_project(hp_out, kMeanDepth, tan_half) : hp_out;
   const auto wb = h_wb->forward(fh);
   out.w_hand = rotation_from_6d(wb.slice(1, 0, 6));
   out.beta = wb.slice(1, 6, 27);
@@ -119,7 +134,8 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   // The object predictor takes the given hand estimates (training) or the network's own.
   const auto fo = object_trunk->forward(in.object_only);
   const auto foc = object_crop_trunk->forward(in.object_crop);
-  torch::Tensor op_in = fo, ow_in = foc, anchor;
+  torch::Tensor ow_in = foc, anchor;
+  std::vector<torch::Tensor> op_parts = {fo};
   const bool relative = options_.object_uses_hand && options_.object_position_relative;
   // Of the hand input, and of o_p's output when it is a metric offset.
   const double unit = relative || image ? kDecimetre : 1.0;
@@ -138,9 +154,11 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
       hw = flat(in.w_hand.defined() ? in.w_hand : out.w_hand.detach());
     }
     anchor = options_.hand_as_joints ? hp.slice(1, 0, 3) : hp;  // p_H, or the wrist joint
-    op_in = torch::cat({fo, hp * unit}, 1);
+    op_parts.push_back(hp * unit);
+    if (!options_.hand_as_joints && options_.position_hand_rotation) op_parts.push_back(hw);
     ow_in = torch::cat({foc, hw}, 1);
   }
+  const auto op_in = with_boxes(op_parts);
   if (image) {
     const auto y = o_p->forward(op_in);
     out.p_object = relative ? back_project(y, anchor.slice(1, 2, 3), tan_half)
@@ -153,7 +171,7 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   out.shape = F::normalize(o_m->forward(foc), F::NormalizeFuncOptions().dim(1));
 
   if (options_.hand_refinement) {
-    const auto y = h_p_refine->forward(torch::cat({fx, out.p_object * unit}, 1));
+    const auto y = h_p_refine->forward(with_boxes({fx, out.p_object * unit}));
     out.p_hand_refined = image ? back_project(y, kMeanDepth, tan_half) : y;
     const auto wb2 = h_wb_refine->forward(torch::cat({fh, flat(out.w_object)}, 1));
     out.w_hand_refined = rotation_from_6d(wb2.slice(1, 0, 6));

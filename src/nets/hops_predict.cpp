@@ -112,7 +112,8 @@ HopsPrediction HopsPredictor::predict_image(const cv::Mat& image, const cv::Mat&
       o.image_size, o.crop_size);
   dataset::Batch batch;
   batch.size = 1, batch.image_size = o.image_size, batch.crop_size = o.crop_size;
-  dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop);
+  dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop, n.hand_box,
+                         n.object_box);
   const HopsPrediction p = for_camera(predict(batch, {category})[0], camera(), n.camera);
   if (input) *input = n;
   return p;

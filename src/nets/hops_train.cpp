@@ -2,6 +2,7 @@
 
 #include "checkpoint.hpp"
 
+#include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -30,7 +31,9 @@ nlohmann::json options_json(const HopsOptions& o) {
           {"hand_refinement", o.hand_refinement},
           {"hand_as_joints", o.hand_as_joints},
           {"object_position_relative", o.object_position_relative},
-          {"image_positions", o.image_positions}};
+          {"image_positions", o.image_positions},
+          {"crop_boxes", o.crop_boxes},
+          {"position_hand_rotation", o.position_hand_rotation}};
 }
 }  // namespace
 
@@ -41,6 +44,8 @@ HopsInput to_input(const dataset::Batch& b) {
   in.hand_crop = from(b.hand_crop, {n, 3, c, c});
   in.object_only = from(b.object_only, {n, 3, s, s});
   in.object_crop = from(b.object_crop, {n, 3, c, c});
+  if (b.crop_boxes.size() == static_cast<std::size_t>(6 * n))
+    in.crop_boxes = from(b.crop_boxes, {n, 6});
   return in;
 }
 
@@ -158,6 +163,8 @@ HopsOptions options_from(const nlohmann::json& meta, const fs::path& meta_file) 
     o.hand_as_joints = j.at("hand_as_joints");
     o.object_position_relative = j.value("object_position_relative", false);
     o.image_positions = j.value("image_positions", false);
+    o.crop_boxes = j.value("crop_boxes", false);
+    o.position_hand_rotation = j.value("position_hand_rotation", false);
     return o;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(meta_file.string(), "options",
@@ -212,6 +219,39 @@ int load_checkpoint(const fs::path& file, HopsNet& net,
                      std::string("weights that fit the network") + kModelHint);
   }
   return meta.value("epoch", 0);
+}
+
+std::pair<int, int> init_from_checkpoint(const fs::path& file, HopsNet& net,
+                                         const std::vector<std::string>& categories) {
+  HopsNet source(checkpoint_options(file));
+  load_checkpoint(file, source, categories);
+  std::map<std::string, torch::Tensor> from;
+  for (const auto& p : source->named_parameters()) from[p.key()] = p.value();
+  for (const auto& b : source->named_buffers()) from[b.key()] = b.value();
+  int copied = 0, kept = 0;
+  torch::NoGradGuard no_grad;
+  auto copy = [&](const std::string& name, torch::Tensor& to) {
+    const auto it = from.find(name);
+    if (it == from.end() || it->second.dim() != to.dim()) {
+      ++kept;
+    } else if (it->second.sizes() == to.sizes()) {
+      to.copy_(it->second);
+      ++copied;
+    } else if (to.dim() == 2 && it->second.size(0) == to.size(0)) {
+      // A linear layer whose inputs were added or dropped at the end (the crop boxes, the hand):
+      // the inputs both have keep their weights, added ones start at zero, so the new network
+      // starts as the old one.
+      const int64_t common = std::min(to.size(1), it->second.size(1));
+      to.zero_();
+      to.slice(1, 0, common).copy_(it->second.slice(1, 0, common));
+      ++copied;
+    } else {
+      ++kept;
+    }
+  };
+  for (auto& p : net->named_parameters()) copy(p.key(), p.value());
+  for (auto& b : net->named_buffers()) copy(b.key(), b.value());
+  return {copied, kept};
 }
 
 }  // namespace tograsp::nets

@@ -94,6 +94,7 @@ TrainSummary train_hops(const TrainOptions& o) {
                      "a positive weight");
   if (!(o.learning_rate > 0))
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
+  if (!o.init.empty()) checkpoint_options(o.init / "last.pt");  // named before the dataset
   const nlohmann::json manifest = dataset::read_manifest(o.data);
   HopsOptions net_options = o.network;
   net_options.image_size = manifest.at("config").at("image_size").get<int>();
@@ -110,6 +111,10 @@ TrainSummary train_hops(const TrainOptions& o) {
                  log_file = o.out / "metrics.jsonl";
   TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam,
                                     [&] { return load_checkpoint(ckpt, net, categories); });
+  if (at.epoch == 0 && !o.init.empty()) {
+    const auto [copied, kept] = init_from_checkpoint(o.init / "last.pt", net, categories);
+    spdlog::info("{}: {} tensors copied, {} left as seeded", o.init.string(), copied, kept);
+  }
   dataset::ReaderOptions ro;
   ro.batch_size = o.batch_size;
   ro.seed = o.seed;

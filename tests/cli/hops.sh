@@ -28,6 +28,10 @@ if "$tograsp" $q $t --epochs 3 --out "$work/m2" 2> /dev/null; then
 fi
 "$tograsp" $q $t --epochs 3 --out "$work/m2" --resume
 [[ $(wc -l < "$work/m2/metrics.jsonl") == 3 ]] || { echo "FAIL: resume did not add one epoch"; exit 1; }
+# A model of another shape (no crop boxes, no hand input) started from m3's weights.
+"$tograsp" ${q/warn/info} $t --epochs 1 --init "$work/m3" --no-crop-boxes --no-hand-input \
+  --out "$work/init" > "$work/init.log" 2>&1
+grep -q "tensors copied, 0 left as seeded" "$work/init.log" || { echo "FAIL: --init"; exit 1; }
 python3 - "$work" <<'P'
 import json, sys
 a = [json.loads(l) for l in open(sys.argv[1] + "/m3/metrics.jsonl")]
@@ -91,7 +95,9 @@ port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0));
 for net in hops seg; do
   t="$net train --data $work/data --batch 8 --epochs 2"
   [[ $net == seg ]] && t="$t --size 32 --width 8"
-  "$tograsp" $q $t --accumulate 2 --out "$work/$net-acc"
+  # One thread like each rank: LibTorch's sums differ with the thread count, and a few steps
+  # of Adam can grow that rounding past the tolerance.
+  "$tograsp" ${q/--threads 2/--threads 1} $t --accumulate 2 --out "$work/$net-acc"
   d="--dist-world 2 --dist-store 127.0.0.1:$(port)"
   "$tograsp" ${q/--threads 2/--threads 1} $t $d --dist-rank 1 --out "$work/$net-rank1" &
   pid=$!

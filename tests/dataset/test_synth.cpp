@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <opencv2/imgproc.hpp>
 
@@ -307,6 +309,60 @@ TEST_F(Synth, ReaderBatchesEverySampleOnceDeterministically) {
       core::InputError);
   opt.split = "test";
   EXPECT_THROW(Reader(job.out, opt), core::InputError);
+}
+
+// The crops' boxes reach the batch as the network reads them: each record's square (centre in
+// [-1, 1], log of its side over X's), and with box jitter the square actually cut.
+TEST_F(Synth, ReaderCarriesTheCropsBoxes) {
+  const cv::Rect tall(10, 10, 20, 40);  // squared about its centre (20, 30): (0, 10, 40, 40)
+  const auto f = crop_box_features(tall, 128);
+  EXPECT_NEAR(f[0], 20.0 / 128 * 2 - 1, 1e-6);
+  EXPECT_NEAR(f[1], 30.0 / 128 * 2 - 1, 1e-6);
+  EXPECT_NEAR(f[2], std::log(40.0 / 128), 1e-6);
+  EXPECT_EQ(crop_box_features(cv::Rect(0, 10, 40, 40), 128), f);
+
+  SynthConfig cfg;
+  WriteJob job;
+  job.count = 6;
+  job.out = dir_->path() / "boxes";
+  write_dataset(sets(), hand::HandModel(), cfg, 8, job, {});
+  std::map<int, nlohmann::json> records;
+  for (auto& r : read_samples(job.out)) records[r.at("index").get<int>()] = r;
+  ReaderOptions opt;
+  opt.split = "";
+  opt.batch_size = 6;
+  opt.shuffle = false;
+  auto read = [&](bool augment) {
+    opt.augment = augment;
+    Reader reader(job.out, opt);
+    reader.start_epoch(0);
+    Batch b;
+    EXPECT_TRUE(reader.next(b));
+    EXPECT_EQ(b.crop_boxes.size(), 6u * b.size);
+    return b;
+  };
+  const Batch plain = read(false), jittered = read(true);
+  for (int i = 0; i < plain.size; ++i) {
+    const auto& r = records.at(plain.index[i]);
+    int k = 6 * i;
+    for (const char* key : {"crop_hand", "crop_object"}) {
+      const auto& j = r.at(key);
+      const cv::Rect box(j[0].get<int>(), j[1].get<int>(), j[2].get<int>(), j[3].get<int>());
+      for (const float v : crop_box_features(box, 128)) EXPECT_FLOAT_EQ(plain.crop_boxes[k++], v);
+    }
+  }
+  // Jitter moves each square by at most a tenth of its side and scales it by at most 10 %
+  // (give or take the pixel its corners are rounded to).
+  int moved = 0;
+  for (std::size_t box = 0; box < plain.crop_boxes.size(); box += 3) {
+    const double side = 128 * std::exp(plain.crop_boxes[box + 2]);
+    for (int c = 0; c < 3; ++c) {
+      const double d = std::abs(jittered.crop_boxes[box + c] - plain.crop_boxes[box + c]);
+      EXPECT_LE(d, c < 2 ? (0.1 * side + 2) * 2 / 128 : std::log(1.1) + 1.5 / side);
+      moved += d > 1e-6;
+    }
+  }
+  EXPECT_GT(moved, 0);
 }
 
 }  // namespace

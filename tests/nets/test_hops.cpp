@@ -68,7 +68,8 @@ TEST(Hops, ShapesOfEveryOutputAndTheAblations) {
                  {},
                  {},
                  torch::randn({2, 63}),
-                 {}};
+                 {},
+                 torch::randn({2, 6})};
     const HopsOutput out = net->forward(in);
     EXPECT_EQ(out.p_hand.sizes(), (std::vector<int64_t>{2, 3}));
     EXPECT_EQ(out.w_hand.sizes(), (std::vector<int64_t>{2, 3, 3}));
@@ -102,7 +103,8 @@ HopsInput given_hand(const torch::Tensor& p_hand, double spread) {
           p_hand,
           torch::eye(3).expand({2, 3, 3}).contiguous(),
           torch::randn({2, 63}) * spread + p_hand.repeat({1, 21}),
-          {}};
+          {},
+          torch::randn({2, 6})};
 }
 
 // A camera-frame point -> its ray's slopes over tan(fov / 2) and log(z / depth) -> the point.
@@ -141,6 +143,34 @@ TEST(Hops, ObjectDepthIsAFactorOfTheHands) {
     EXPECT_LT((net->forward(in).p_object.slice(1, 2, 3) - 2 * depth).abs().max().item<float>(),
               1e-5);
   }
+}
+
+// With crop boxes, the position heads read them and nothing else does: other boxes move the
+// hand and the object, not their orientations, joints or shape; a model without them ignores
+// them, and one with them refuses to run without.
+TEST(Hops, PositionHeadsReadTheCropBoxes) {
+  torch::manual_seed(4);
+  HopsNet net{HopsOptions{}};
+  net->eval();
+  torch::NoGradGuard no_grad;
+  HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
+  in.p_hand = in.w_hand = torch::Tensor();  // the network's own hand, as at inference
+  const HopsOutput a = net->forward(in);
+  in.crop_boxes = in.crop_boxes + 0.5;
+  const HopsOutput b = net->forward(in);
+  for (const auto& [x, y] : {std::pair{a.p_hand, b.p_hand}, std::pair{a.p_object, b.p_object},
+                             std::pair{a.p_hand_refined, b.p_hand_refined}})
+    EXPECT_GT((x - y).abs().max().item<float>(), 1e-4);
+  for (const auto& [x, y] : {std::pair{a.w_hand, b.w_hand}, std::pair{a.beta, b.beta},
+                             std::pair{a.w_object, b.w_object}, std::pair{a.shape, b.shape}})
+    EXPECT_TRUE(x.equal(y));
+  in.crop_boxes = torch::Tensor();
+  EXPECT_THROW(net->forward(in), std::invalid_argument);
+  HopsOptions without;
+  without.crop_boxes = false;
+  HopsNet plain(without);
+  plain->eval();
+  EXPECT_EQ(plain->forward(in).p_object.sizes(), (std::vector<int64_t>{2, 3}));
 }
 
 // Metric positions, anchored: o_p's output is an offset (decimetres) from the hand's position,
@@ -193,7 +223,8 @@ TEST(Hops, LossesFallOverAFewSteps) {
                {},
                {},
                {},
-               {}};
+               {},
+               torch::randn({n, 6})};
   // Positions in front of the camera, as images show them (depth 0.3 to 0.7 m).
   const auto ahead = torch::tensor({0.f, 0.f, 0.5f});
   const auto p_h = torch::randn({n, 3}) * 0.1 + ahead, beta = torch::rand({n, 21}),
@@ -233,6 +264,7 @@ dataset::Batch random_batch(int n, int s, int c) {
   fill(b.hand_crop, n * 3 * c * c, -1, 1, 2);
   fill(b.object_only, n * 3 * s * s, -1, 1, 3);
   fill(b.object_crop, n * 3 * c * c, -1, 1, 4);
+  fill(b.crop_boxes, n * 6, -1, 0, 9);
   fill(b.p_hand, n * 3, -0.1f, 0.5f, 5);
   fill(b.beta, n * 21, 0, 1, 6);
   fill(b.keypoints, n * 63, -0.1f, 0.5f, 7);
@@ -298,6 +330,45 @@ TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
                    }(),
                    symmetry_of),
                core::InputError);
+}
+
+// A run started from a model without crop boxes starts as that model: every tensor copied, the
+// position heads' box columns zero, so that any boxes give the old outputs. Dropping the hand
+// input keeps the image columns of the object heads.
+TEST(HopsTrain, InitFromAModelWithoutBoxesStartsAsThatModel) {
+  torch::manual_seed(5);
+  HopsOptions old_opt;
+  old_opt.image_size = 32, old_opt.crop_size = 16, old_opt.voxel_size = 16, old_opt.embedding = 16;
+  old_opt.crop_boxes = false;
+  HopsNet old_net(old_opt);
+  tograsp::testing::TempDir tmp;
+  const auto file = tmp / "old.pt";
+  const std::vector<std::string> cats = {"bottle", "knife"};
+  save_checkpoint(file, old_net, cats, 3);
+  HopsOptions new_opt = old_opt;
+  new_opt.crop_boxes = true;
+  HopsNet boxed(new_opt);
+  const auto [copied, kept] = init_from_checkpoint(file, boxed, cats);
+  EXPECT_EQ(kept, 0);
+  EXPECT_EQ(copied, static_cast<int>(boxed->parameters().size() + boxed->buffers().size()));
+  old_net->eval();
+  boxed->eval();
+  torch::NoGradGuard no_grad;
+  HopsInput in = to_input(random_batch(3, 32, 16));
+  const HopsOutput a = old_net->forward(in), b = boxed->forward(in);
+  for (const auto& [x, y] :
+       {std::pair{a.p_hand, b.p_hand}, std::pair{a.p_object, b.p_object},
+        std::pair{a.p_hand_refined, b.p_hand_refined}, std::pair{a.w_object, b.w_object}})
+    EXPECT_LT((x - y).abs().max().item<float>(), 1e-6);
+  HopsOptions no_hand = old_opt;
+  no_hand.object_uses_hand = false;
+  HopsNet ablated(no_hand);
+  EXPECT_EQ(init_from_checkpoint(file, ablated, cats).second, 0);
+  const auto w = ablated->named_parameters()["o_w.0.weight"];
+  const auto w_old = old_net->named_parameters()["o_w.0.weight"];
+  EXPECT_EQ(w.size(1) + 9, w_old.size(1));  // W_H's nine numbers dropped
+  EXPECT_TRUE(w.equal(w_old.slice(1, 0, w.size(1))));
+  EXPECT_THROW(init_from_checkpoint(tmp / "missing.pt", boxed, cats), core::InputError);
 }
 
 // Hand-only samples (FHB, category "") count for the initial hand and nothing else.

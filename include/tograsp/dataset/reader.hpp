@@ -2,6 +2,7 @@
 // Reading a synthetic HOPS dataset for training: one split, shuffled per epoch from a seed,
 // decoded, optionally augmented (colour jitter; box jitter re-cropping X_H^c and X_O^c from the
 // full images), normalised to [-1, 1] and batched, by a prefetch thread.
+#include <array>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -35,6 +36,10 @@ struct Batch {
   int image_size = 0, crop_size = 0;
   // Images, N x 3 x S x S, RGB, (v / 255 - 0.5) / 0.5.
   std::vector<float> x, hand_crop, object_only, object_crop;
+  // Where the crops were cut, 6 per sample: for X_H^c then X_O^c (crop_box_features) the
+  // square's centre in [-1, 1] of X and log(side / image size). The crops are resized to one
+  // size, so only these numbers keep the hand's and the object's size in the image: depth.
+  std::vector<float> crop_boxes;
   // Labels, row-major per sample: p_H 3, W_H 9, beta 21, keypoints_3d 63, p_O 3, W_O 9.
   std::vector<float> p_hand, w_hand, beta, keypoints, p_object, w_object;
   std::vector<std::string> category, mesh_id;  // "" for hand-only samples (FHB)
@@ -42,10 +47,16 @@ struct Batch {
   int global_size = 0;                         // samples of the global batch this is a share of
 };
 
+// A crop's square (square_box of `box`, pixels of X) as the network reads it: centre x, y in
+// [-1, 1] of an image of `image_size` pixels, and log(side / image_size).
+std::array<float, 3> crop_box_features(const cv::Rect& box, int image_size);
+
 // Appends one sample's images (BGR, X and X_O at the batch's image size, the crops at its crop
-// size) to the batch's image arrays. Throws InputError for another size or type.
+// size) to the batch's image arrays, and the features of the boxes (pixels of X) the crops were
+// cut from (crop_box_features). Throws InputError for another size or type.
 void append_images(Batch& batch, const cv::Mat& x, const cv::Mat& hand_crop,
-                   const cv::Mat& object_only, const cv::Mat& object_crop);
+                   const cv::Mat& object_only, const cv::Mat& object_crop, const cv::Rect& hand_box,
+                   const cv::Rect& object_box);
 
 class Reader {
  public:

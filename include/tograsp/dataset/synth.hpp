@@ -68,8 +68,11 @@ std::vector<GraspSet> load_grasp_sets(const objects::Library& lib,
                                       const objects::CategoryRegistry& reg,
                                       const std::filesystem::path& grasps_dir);
 
-// The crops X_H^c and X_O^c: the square of side max(w, h) centred on `box`, white beyond the
-// image, resized to size x size. `used` receives that square in pixels of `image`.
+// The square of side max(2, w, h) centred on `box`: what square_crop cuts.
+cv::Rect square_box(const cv::Rect& box);
+
+// The crops X_H^c and X_O^c: square_box(box) cut from `image`, white beyond the image, resized
+// to size x size. `used` receives that square in pixels of `image`.
 cv::Mat square_crop(const cv::Mat& image, const cv::Rect& box, int size, cv::Rect* used = nullptr);
 
 // Which of `set_count` grasp sets sample `index` shows (its stream's first draw), so that

@@ -45,6 +45,7 @@ struct HopsInput {
   // network's own initial hand (p_H, W_H, beta).
   std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>
       keypoints_of;
+  torch::Tensor crop_boxes;  // N x 6 (dataset::Batch::crop_boxes); needed with options.crop_boxes
 };
 
 class HopsNetImpl : public torch::nn::Module {

@@ -26,6 +26,13 @@ struct HopsOptions {
   // position alone, with the hand in metres beside the image features, which it learns to
   // ignore. Needs object_uses_hand.
   bool object_position_relative = true;
+  // The crops' boxes (dataset::crop_box_features) beside the image features of every position
+  // head: the crops are resized to one size and X is 128 px, so the hand's apparent size, which
+  // tells its depth, is otherwise read from a few pixels of X. Off: the paper's inputs only.
+  bool crop_boxes = true;
+  // o_p also given the hand's orientation W_H (H-PC only): a held object's offset from the hand
+  // varies less in the hand's frame than in the camera's.
+  bool position_hand_rotation = false;
 };
 
 }  // namespace tograsp::nets

@@ -2,6 +2,7 @@
 // Training pieces of HOPS: dataset batches as tensors, the paper's losses, checkpoints.
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tograsp/dataset/reader.hpp"
@@ -67,5 +68,13 @@ torch::Tensor voxel_tensor(const geometry::VoxelGrid& grid);
 // (network shape) or the category list differ, or the weights do not fit. Returns the epoch.
 int load_checkpoint(const std::filesystem::path& file, HopsNet& net,
                     const std::vector<std::string>& categories);
+
+// Copies into `net` every parameter and buffer of the checkpoint `file` (any options) whose
+// name and shape match, and of a linear layer's weights whose inputs differ at their end (the
+// crop boxes, the hand input) the columns both have, the others zero; returns how many tensors
+// were copied and how many of `net`'s were left as they were.
+// Throws InputError naming the file as load_checkpoint does (options and categories aside).
+std::pair<int, int> init_from_checkpoint(const std::filesystem::path& file, HopsNet& net,
+                                         const std::vector<std::string>& categories);
 
 }  // namespace tograsp::nets

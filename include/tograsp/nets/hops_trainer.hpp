@@ -26,6 +26,9 @@ struct TrainOptions {
   double hand_noise_deg = 30;  // noise on each Euler angle of W_H fed to o_W (paper Sec. IV-A)
   bool augment = true;
   bool resume = false;
+  // A model directory whose weights start a new run (not a resumed one) wherever a parameter or
+  // buffer has the same name and shape; the others keep their seeded values. Empty: none.
+  std::filesystem::path init;
   std::uint64_t seed = 1;
   HopsOptions network;
   DistOptions dist;  // ranks and shares of each batch (nets/distributed.hpp)
@@ -42,7 +45,8 @@ struct TrainSummary {
 double cosine_learning_rate(double base, int epoch, int epochs);
 
 // Throws InputError for a missing or foreign dataset, a library the dataset names that is
-// gone, or a checkpoint that does not match (with --resume); IoError when a rank cannot join.
+// gone, a checkpoint that does not match (with --resume) or an --init model that cannot be
+// read; IoError when a rank cannot join.
 // With several shares the Siamese loss pairs images within a share only.
 TrainSummary train_hops(const TrainOptions& options);
 
