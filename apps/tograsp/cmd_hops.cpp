@@ -286,7 +286,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static std::string data, out;
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
               absolute = false, metric = false, constant_lr = false, no_boxes = false,
-              hand_rotation = false;
+              no_hand_rotation = false;
   static std::string init;
   static std::vector<std::string> models;
   static nets::EvalOptions eo;
@@ -355,8 +355,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
                "Positions regressed in camera-frame metres (default: image position + log depth)");
   tr->add_flag("--no-crop-boxes", no_boxes,
                "The position heads without the crops' boxes (the paper's inputs; default: with)");
-  tr->add_flag("--position-hand-rotation", hand_rotation,
-               "o_p also given the hand's orientation (H-PC; default: its position only)");
+  tr->add_flag(
+      "--no-position-hand-rotation", no_hand_rotation,
+      "o_p given the hand's position only, as in the paper (default: and its orientation)");
   tr->add_option("--init", init,
                  "Start from this model directory's weights wherever names and shapes match "
                  "(a new run only; the rest as seeded)");
@@ -374,7 +375,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       t.network.hand_refinement = !no_refine;
       t.network.hand_as_joints = joints;
       t.network.crop_boxes = !no_boxes;
-      t.network.position_hand_rotation = hand_rotation;
+      t.network.position_hand_rotation = !no_hand_rotation;
       t.init = init;
       resolve_dist(*tr, t.dist);
       const auto s = nets::train_hops(t);

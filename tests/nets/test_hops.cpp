@@ -173,6 +173,27 @@ TEST(Hops, PositionHeadsReadTheCropBoxes) {
   EXPECT_EQ(plain->forward(in).p_object.sizes(), (std::vector<int64_t>{2, 3}));
 }
 
+// With position_hand_rotation, o_p reads the given hand's orientation; without, it does not.
+TEST(Hops, ObjectPositionReadsTheHandsRotationWhenAsked) {
+  torch::manual_seed(6);
+  for (const bool rotation : {true, false}) {
+    HopsOptions opt;
+    opt.position_hand_rotation = rotation;
+    HopsNet net(opt);
+    net->eval();
+    torch::NoGradGuard no_grad;
+    HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
+    const auto before = net->forward(in).p_object;
+    in.w_hand = rotation_from_6d(torch::randn({2, 6}));
+    const float moved = (net->forward(in).p_object - before).abs().max().item<float>();
+    if (rotation) {
+      EXPECT_GT(moved, 1e-5);
+    } else {
+      EXPECT_EQ(moved, 0.0f);
+    }
+  }
+}
+
 // Metric positions, anchored: o_p's output is an offset (decimetres) from the hand's position,
 // so with o_p's last layer zeroed the object sits exactly at the given hand (H-PC) or wrist
 // joint (H-JP), and moving the hand moves the object by as much. Unanchored, it stays put.
@@ -332,21 +353,21 @@ TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
                core::InputError);
 }
 
-// A run started from a model without crop boxes starts as that model: every tensor copied, the
-// position heads' box columns zero, so that any boxes give the old outputs. Dropping the hand
-// input keeps the image columns of the object heads.
-TEST(HopsTrain, InitFromAModelWithoutBoxesStartsAsThatModel) {
+// A run started from a model without crop boxes and W_H in o_p starts as that model: every
+// tensor copied, the new columns zero, so that any boxes and hand give the old outputs. Dropping
+// the hand input keeps the image columns of the object heads.
+TEST(HopsTrain, InitFromAModelWithFewerInputsStartsAsThatModel) {
   torch::manual_seed(5);
   HopsOptions old_opt;
   old_opt.image_size = 32, old_opt.crop_size = 16, old_opt.voxel_size = 16, old_opt.embedding = 16;
-  old_opt.crop_boxes = false;
+  old_opt.crop_boxes = old_opt.position_hand_rotation = false;
   HopsNet old_net(old_opt);
   tograsp::testing::TempDir tmp;
   const auto file = tmp / "old.pt";
   const std::vector<std::string> cats = {"bottle", "knife"};
   save_checkpoint(file, old_net, cats, 3);
   HopsOptions new_opt = old_opt;
-  new_opt.crop_boxes = true;
+  new_opt.crop_boxes = new_opt.position_hand_rotation = true;
   HopsNet boxed(new_opt);
   const auto [copied, kept] = init_from_checkpoint(file, boxed, cats);
   EXPECT_EQ(kept, 0);

@@ -30,9 +30,10 @@ struct HopsOptions {
   // head: the crops are resized to one size and X is 128 px, so the hand's apparent size, which
   // tells its depth, is otherwise read from a few pixels of X. Off: the paper's inputs only.
   bool crop_boxes = true;
-  // o_p also given the hand's orientation W_H (H-PC only): a held object's offset from the hand
-  // varies less in the hand's frame than in the camera's.
-  bool position_hand_rotation = false;
+  // o_p also given the hand's orientation W_H (H-PC only; on for models trained from
+  // 2026-12-23): a held object's offset from the hand varies less in the hand's frame than in
+  // the camera's. Off: o_p gets p_H alone, as in the paper.
+  bool position_hand_rotation = true;
 };
 
 }  // namespace tograsp::nets
