@@ -176,12 +176,9 @@ std::vector<PredictInput> predict_inputs(const PredictArgs& a, const Context& ct
       return core::read_image(shard / r.at("files").at(key).get<std::string>(), cv::IMREAD_COLOR);
     };
     in.x = png("x");
-    auto box = [&](const char* key) {
-      const auto& b = r.at(key);
-      return cv::Rect(b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>());
-    };
     dataset::append_images(in.batch, in.x, png("hand_crop"), png("object_only"), png("object_crop"),
-                           box("crop_hand"), box("crop_object"));
+                           dataset::json_box(r.at("crop_hand")),
+                           dataset::json_box(r.at("crop_object")));
     in.category = r.at("category").get<std::string>();
     if (in.category.empty())
       throw InputError(a.data, "--index " + std::to_string(index), "a sample with an object");

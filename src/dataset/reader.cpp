@@ -164,11 +164,11 @@ void append_numbers(const nlohmann::json& j, std::vector<float>& out) {
   }
 }
 
+}  // namespace
+
 cv::Rect json_box(const nlohmann::json& b) {
   return {b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>()};
 }
-
-}  // namespace
 
 std::array<float, 3> crop_box_features(const cv::Rect& box, int image_size) {
   const cv::Rect sq = square_box(box);

@@ -49,6 +49,11 @@ nn::Sequential mlp(int in, int hidden, int out) {
   return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, out));
 }
 
+// o_p is given W_H: H-PC with position_hand_rotation (H-JP's joints already carry it).
+bool position_reads_hand_rotation(const HopsOptions& o) {
+  return o.object_uses_hand && !o.hand_as_joints && o.position_hand_rotation;
+}
+
 constexpr double kDecimetre = 10;   // metres -> decimetres: hand positions and offsets near 1
 constexpr double kMeanDepth = 0.5;  // metres: the depth an image-position output of 0 stands for
 
@@ -85,7 +90,7 @@ HopsNetImpl::HopsNetImpl(const HopsOptions& o) : options_(o) {
   h_p = register_module("h_p", nn::Sequential(nn::Linear(hidden + boxes, 3)));
   h_wb = register_module("h_wb", nn::Sequential(nn::Linear(hidden, 6 + 21)));
   const int hand_dims_p = o.hand_as_joints ? 63 : 3, hand_dims_w = o.hand_as_joints ? 63 : 9;
-  const bool rotation = o.object_uses_hand && !o.hand_as_joints && o.position_hand_rotation;
+  const bool rotation = position_reads_hand_rotation(o);
   o_p = register_module(
       "o_p",
       mlp(fx + (o.object_uses_hand ? hand_dims_p : 0) + (rotation ? 9 : 0) + boxes, hidden, 3));
@@ -115,14 +120,12 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   const auto fh = hand_crop_feature->forward(hand_crop_trunk->forward(in.hand_crop));
   const bool image = options_.image_positions;
   const double tan_half = std::tan(options_.fov_deg * M_PI / 360);
+  if (options_.crop_boxes && (!in.crop_boxes.defined() || in.crop_boxes.dim() != 2 ||
+                              in.crop_boxes.size(1) != 6 || in.crop_boxes.size(0) != in.x.size(0)))
+    throw std::invalid_argument("HOPS with crop boxes: crop_boxes of N x 6 required");
   // The position heads' inputs: image features, then the crops' boxes when the model has them.
   const auto with_boxes = [&](std::vector<torch::Tensor> parts) {
-    if (options_.crop_boxes) {
-      if (!in.crop_boxes.defined() || in.crop_boxes.dim() != 2 || in.crop_boxes.size(1) != 6 ||
-          in.crop_boxes.size(0) != in.x.size(0))
-        throw std::invalid_argument("HOPS with crop boxes: crop_boxes of N x 6 required");
-      parts.push_back(in.crop_boxes);
-    }
+    if (options_.crop_boxes) parts.push_back(in.crop_boxes);
     return torch::cat(parts, 1);
   };
   const auto hp_out = h_p->forward(with_boxes({fx}));
@@ -155,7 +158,7 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
     }
     anchor = options_.hand_as_joints ? hp.slice(1, 0, 3) : hp;  // p_H, or the wrist joint
     op_parts.push_back(hp * unit);
-    if (!options_.hand_as_joints && options_.position_hand_rotation) op_parts.push_back(hw);
+    if (position_reads_hand_rotation(options_)) op_parts.push_back(hw);
     ow_in = torch::cat({foc, hw}, 1);
   }
   const auto op_in = with_boxes(op_parts);

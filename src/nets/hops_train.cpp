@@ -2,6 +2,8 @@
 
 #include "checkpoint.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -44,8 +46,12 @@ HopsInput to_input(const dataset::Batch& b) {
   in.hand_crop = from(b.hand_crop, {n, 3, c, c});
   in.object_only = from(b.object_only, {n, 3, s, s});
   in.object_crop = from(b.object_crop, {n, 3, c, c});
-  if (b.crop_boxes.size() == static_cast<std::size_t>(6 * n))
+  if (!b.crop_boxes.empty()) {
+    if (b.crop_boxes.size() != static_cast<std::size_t>(6 * n))
+      throw InputError("HOPS batch", "crop_boxes",
+                       fmt::format("6 numbers for each of {} samples", n));
     in.crop_boxes = from(b.crop_boxes, {n, 6});
+  }
   return in;
 }
 

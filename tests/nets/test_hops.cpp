@@ -315,6 +315,9 @@ TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
   const HopsInput in = to_input(batch);
   const HopsTargets target = to_targets(batch);
   EXPECT_EQ(in.x.sizes(), (std::vector<int64_t>{6, 3, 32, 32}));
+  dataset::Batch short_boxes = batch;
+  short_boxes.crop_boxes.pop_back();
+  EXPECT_THROW(to_input(short_boxes), core::InputError);
   EXPECT_EQ(target.w_object.sizes(), (std::vector<int64_t>{6, 3, 3}));
   torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(1e-3));
   const double first = hops_losses(net->forward(in), target, symmetry_of).total.item<double>();

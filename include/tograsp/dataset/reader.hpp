@@ -47,6 +47,10 @@ struct Batch {
   int global_size = 0;                         // samples of the global batch this is a share of
 };
 
+// A sample record's box, [x, y, width, height] in pixels (box_hand, crop_object, ...); throws
+// nlohmann::json's exceptions for anything else.
+cv::Rect json_box(const nlohmann::json& box);
+
 // A crop's square (square_box of `box`, pixels of X) as the network reads it: centre x, y in
 // [-1, 1] of an image of `image_size` pixels, and log(side / image_size).
 std::array<float, 3> crop_box_features(const cv::Rect& box, int image_size);
