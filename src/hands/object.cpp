@@ -82,6 +82,9 @@ cv::Mat held_object_mask(const cv::Mat& bgr, const Hand& h, const ObjectMaskOpti
   }
   if (cv::countNonZero(window == cv::GC_PR_FGD) == 0) return {};
   cv::Mat bg, fg;
+  // GrabCut seeds its colour models by k-means from the thread's cv::theRNG(): without a fixed
+  // state an image's mask would depend on which images the thread cut before it.
+  cv::theRNG().state = 0x1234abcd;
   cv::grabCut(image, window, cv::Rect(), bg, fg, o.iterations, cv::GC_INIT_WITH_MASK);
   cv::Mat found = (window == cv::GC_FGD) | (window == cv::GC_PR_FGD);
   if (scale < 1) cv::resize(found, found, roi.size(), 0, 0, cv::INTER_NEAREST);

@@ -128,6 +128,13 @@ TEST(Detector, FindsTheHandsOfTheRealPhotos) {
     const double palm_m = (h.world[9] - h.world[0]).norm();
     EXPECT_GT(palm_m, 0.05) << e.path();
     EXPECT_LT(palm_m, 0.13) << e.path();
+    // The held object's mask does not depend on what the thread did before: GrabCut's k-means
+    // draws from the thread's cv::theRNG().
+    const cv::Mat mask = hands::held_object_mask(bgr, h);
+    for (int k = 0; k < 5; ++k) cv::theRNG().next();
+    const cv::Mat again = hands::held_object_mask(bgr, h);
+    ASSERT_EQ(mask.empty(), again.empty()) << e.path();
+    if (!mask.empty()) EXPECT_EQ(cv::countNonZero(mask != again), 0) << e.path();
   }
   EXPECT_EQ(photos, 10);
   EXPECT_GE(found, 9);
