@@ -39,6 +39,9 @@ def rules(task_key, weight, poses):
     out = {
         "product (paper)": (both, lambda c: t(c) * c["stability"]),
         "product, TOG-S calibrated": (both, lambda c: t(c) * calibrated(c["stability"], weight)),
+        "product, TOG-S calibrated, its threshold too": (
+            lambda c: t(c) >= 0.5 and calibrated(c["stability"], weight) >= 0.5,
+            lambda c: t(c) * calibrated(c["stability"], weight)),
         "gated: stability": (both, lambda c: c["stability"]),
     }
     for a in (0.25, 0.5, 2.0):

@@ -233,7 +233,8 @@ class Models {
       std::lock_guard<std::mutex> lock(mutex_);
       auto it = scorers_.find(key);
       if (it == scorers_.end())
-        it = scorers_.emplace(key, robot::tog_scorer(dir_, category, rq.task, gripper)).first;
+        it = scorers_.emplace(key, robot::tog_category_scorer(dir_, category, rq.task, gripper))
+                 .first;
       return it->second;
     };
     const auto out =
@@ -322,7 +323,7 @@ class Models {
   fs::path dir_;
   objects::CategoryRegistry categories_ = objects::CategoryRegistry::builtin();
   std::mutex mutex_;
-  std::map<std::string, robot::Scorer> scorers_;
+  std::map<std::string, robot::CategoryScorer> scorers_;
   std::map<std::string, robot::TogModels> tog_;
   std::unique_ptr<nets::HopsPredictor> hops_;
   fs::path hops_library_;
@@ -730,7 +731,8 @@ PYBIND11_MODULE(tograsp, m) {
              const std::optional<std::vector<double>>& tag_box, const GripperArg& gripper,
              const std::optional<fs::path>& robot_file,
              const std::optional<Eigen::Matrix4d>& viewpoint, int top, int surface_points,
-             int rolls, double min_task, double min_stability, bool fallback, bool gated,
+             int rolls, double min_task, double min_stability,
+             const std::optional<double>& stability_weight, bool fallback, bool gated,
              std::uint64_t seed) {
             robot::GraspRequest rq;
             rq.task = task, rq.category = category.value_or("");
@@ -749,6 +751,9 @@ PYBIND11_MODULE(tograsp, m) {
             c.top_k = top, c.points = surface_points, c.rolls = rolls;
             c.min_task = min_task, c.min_stability = min_stability;
             c.fallback = fallback, c.gate = gated, c.seed = seed;
+            if (stability_weight && !(*stability_weight >= 1))
+              throw core::InputError("stability_weight: expected 1 or more (or None)");
+            rq.stability_weight = stability_weight.value_or(0);
             const robot::Intrinsics* k = intrinsics ? &*intrinsics : nullptr;
             if (points.is_none() == depth.is_none())
               throw core::InputError("grasp: expected points (a cloud) or depth with rgb");
@@ -797,7 +802,8 @@ PYBIND11_MODULE(tograsp, m) {
           py::arg("tag_box") = py::none(), py::arg("gripper") = py::none(),
           py::arg("robot") = py::none(), py::arg("viewpoint") = py::none(), py::arg("top") = 5,
           py::arg("surface_points") = 300, py::arg("rolls") = grasp::kCandidateRolls,
-          py::arg("min_task") = 0.5, py::arg("min_stability") = 0.5, py::arg("fallback") = false,
+          py::arg("min_task") = 0.5, py::arg("min_stability") = 0.5,
+          py::arg("stability_weight") = py::none(), py::arg("fallback") = false,
           py::arg("gated") = false, py::arg("seed") = 1,
           R"(Task-oriented gripper grasps on one RGB-D view (`tograsp grasp`, docs/robot.md).
 
@@ -808,8 +814,10 @@ intrinsics.depth_scale units, or float metres) with `rgb` (H, W, 3 uint8) and `i
 The object: `roi` (x0, y0, z0, x1, y1, z1 in the camera frame), or `cluster=True` (the largest
 cluster above the table), else an AprilTag of family `tag` (default tag36h11) and `tag_size`.
 `gripper`: a gripper YAML (default the Franka Hand); `robot`: a robot YAML (base, workspace,
-approach cone, URDF). Returns a GraspResult: up to `top` grasps, best first, with 4x4 poses in
-the input's frame. ValueError for bad input, FileNotFoundError for missing files.)")
+approach cone, URDF). The valid grasps are ranked by task x stability, TOG-S's odds divided by
+`stability_weight` (default None: the weight its training gave positives; 1: the plain
+product). Returns a GraspResult: up to `top` grasps, best first, with 4x4 poses in the input's
+frame. ValueError for bad input, FileNotFoundError for missing files.)")
       .def(
           "regions",
           [](Models& self, const geometry::Mesh& mesh, const std::string& category,

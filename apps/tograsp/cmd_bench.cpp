@@ -12,6 +12,7 @@
 #include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/eval/execution.hpp"
+#include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/objects/sheet.hpp"
@@ -122,6 +123,9 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
   a.options.gripper = grasp::Gripper::load(a.gripper);
+  if (a.options.stability_weight == 0)
+    a.options.stability_weight =
+        nets::tog_positive_weight(fs::path(a.models) / a.options.gripper.folder("togs"));
   std::vector<eval::StudyCandidate> study;
   if (a.study) a.options.study = &study;
   const auto start = std::chrono::steady_clock::now();
@@ -133,10 +137,11 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   const std::string md =
       eval::execution_markdown(trials) + negatives +
       fmt::format(
-          "\n{} views ({} trials, {} lift trials) in {:.0f} s: {:.2f} views/s, {:.1f} "
-          "trials/s on {} threads\n",
-          views, trials.size(), lifts, seconds, views / seconds, trials.size() / seconds,
-          core::resolve_threads(0));
+          "\nThe product ranks by TOG-S's output made a probability, its odds / {:.2f} "
+          "(`--stability-weight`).\n\n{} views ({} trials, {} lift trials) in {:.0f} s: {:.2f} "
+          "views/s, {:.1f} trials/s on {} threads\n",
+          a.options.stability_weight, views, trials.size(), lifts, seconds, views / seconds,
+          trials.size() / seconds, core::resolve_threads(0));
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     std::string jsonl;
     for (const auto& t : trials) {
@@ -210,6 +215,10 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
                   "table, mm (e.g. 6,8,10)")
       ->delimiter(',')
       ->check(CLI::Range(2.0, 40.0));
+  tog->add_option("--stability-weight", a.options.stability_weight,
+                  "TOG-S's output made a probability before the product: its odds / W "
+                  "(default: the weight its training gave positives; 1: the paper's plain product)")
+      ->check(CLI::Range(1.0, 1000.0));
   tog->add_flag("--study", a.study,
                 "Also every view's oracle sample scored and executed: candidates.jsonl");
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");

@@ -164,11 +164,12 @@ struct GraspArgs {
   double tag_size = 0.06;
   bool cluster = false;
   robot::CandidateOptions candidates;  // seed: from --seed
+  double stability_weight = 0;         // 0: the TOG-S's own (nets::tog_positive_weight)
 };
 // What `tograsp serve` keeps between views: the TOG-T / TOG-S scorers (by models, category,
 // task and gripper), and the request being answered (recorded in settings-grasp.json).
 struct GraspSession {
-  std::map<std::string, robot::Scorer> scorers;
+  std::map<std::string, robot::CategoryScorer> scorers;
   nlohmann::json request;
 };
 // The robot side on one view: writes grasps.json and the pictures to args.out (as a whole);

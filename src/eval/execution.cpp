@@ -14,6 +14,7 @@
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/distance_field.hpp"
+#include "tograsp/nets/tog.hpp"
 #include "tograsp/robot/tag.hpp"
 #include "tograsp/sim/stability.hpp"
 
@@ -232,6 +233,9 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
     return (m.rfind("truth", 0) != 0 || togts.size() > 1) && (m != "oracle" || o.oracle_sample);
   };
   std::map<std::string, robot::Scorer> scorers;
+  const double stability_weight = o.stability_weight > 0
+                                      ? o.stability_weight
+                                      : nets::tog_positive_weight(models / gripper.folder("togs"));
   std::vector<Trial> trials;
   std::size_t total = 0;
   for (const auto& ob : objects) total += categories.get(ob.category).tasks.size();
@@ -284,6 +288,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           if (m == "oracle" || !runs(m)) continue;
           robot::Scorer method = cached(m.rfind("truth", 0) == 0 ? "togt-truth" : "togt");
           auto candidates = o.candidates;
+          candidates.stability_weight = stability_weight;
           candidates.fallback = m.find("+fallback") != std::string::npos;
           candidates.gate = m == "ours-gated";
           if (m == "stability") {

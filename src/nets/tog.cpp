@@ -295,6 +295,17 @@ TogTrainSummary train_tog(
       throw InputError("--local-crop", "TOG-T", "TOG-S (the crop is the gripper's)");
     meta_base["local_crop"] = true;
   }
+  // Stable grasps are rare among random candidates: without a weight the network learns to
+  // call everything unstable, and nothing passes the paper's 0.5 threshold. The weight is kept
+  // so that the outputs can be turned back into probabilities (TogModel::positive_weight).
+  double positives = 0;
+  for (const auto& x : train.samples) positives += x.label > 0.5f;
+  const double weight = o.balance && positives > 0
+                            ? std::clamp((train.samples.size() - positives) / positives, 1.0, 20.0)
+                            : 1.0;
+  spdlog::info("{} training samples, {:.0f} positive; positive weight {:.2f}", train.samples.size(),
+               positives, weight);
+  meta_base["positive_weight"] = weight;
   const fs::path ckpt = o.out / "tog.pt", opt_file = o.out / "tog.optimizer.pt",
                  log_file = o.out / "metrics.jsonl";
   TogNet net =
@@ -305,6 +316,8 @@ TogTrainSummary train_tog(
     auto meta = read_checkpoint_meta(ckpt, kind_name(kind), kTogFormat, kind_name(kind));
     const int epoch = meta.value("epoch", 0);
     meta.erase("epoch");
+    // The weight follows from the data: checkpoints made before it was recorded resume too.
+    if (!meta.contains("positive_weight")) meta["positive_weight"] = meta_base["positive_weight"];
     if (meta != meta_base)
       throw InputError(ckpt.string() + ".json", "tasks",
                        "the tasks of this run: " + meta_base.dump());
@@ -319,15 +332,6 @@ TogTrainSummary train_tog(
   };
   const auto train_grids = tensors(train);
   const auto val_grids = val ? tensors(*val) : std::vector<torch::Tensor>{};
-  // Stable grasps are rare among random candidates: without a weight the network learns to
-  // call everything unstable, and nothing passes the paper's 0.5 threshold.
-  double positives = 0;
-  for (const auto& x : train.samples) positives += x.label > 0.5f;
-  const double weight = o.balance && positives > 0
-                            ? std::clamp((train.samples.size() - positives) / positives, 1.0, 20.0)
-                            : 1.0;
-  spdlog::info("{} training samples, {:.0f} positive; positive weight {:.2f}", train.samples.size(),
-               positives, weight);
   if (!val || val->samples.empty())
     spdlog::warn("{}: no validation samples: no validation loss (give the val split its grasps)",
                  o.out.string());
@@ -388,11 +392,27 @@ TogTrainSummary train_tog(
   return summary;
 }
 
+namespace {
+double positive_weight_of(const nlohmann::json& meta, const fs::path& file) {
+  const auto& w = meta.value("positive_weight", nlohmann::json(1.0));
+  if (!w.is_number() || !(w.get<double>() >= 1))
+    throw InputError(file.string() + ".json", "positive_weight",
+                     "a weight of at least 1" + std::string(kModelHint));
+  return w.get<double>();
+}
+}  // namespace
+
+double tog_positive_weight(const fs::path& dir) {
+  const fs::path file = dir / "tog.pt";
+  return positive_weight_of(read_checkpoint_meta(file, "tog-s", kTogFormat, "TOG-S"), file);
+}
+
 struct TogModel::Impl {
   TogNet net{nullptr};
   TogKind kind = TogKind::kTask;
   std::vector<std::string> tasks;
   nlohmann::json category_tasks, gripper;
+  double positive_weight = 1;
 };
 
 TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
@@ -409,6 +429,7 @@ TogModel::TogModel(const fs::path& dir) : impl_(std::make_unique<Impl>()) {
   impl_->tasks = meta.at("tasks").get<std::vector<std::string>>();
   impl_->category_tasks = meta.at("category_tasks");
   impl_->gripper = meta.value("gripper", nlohmann::json());
+  impl_->positive_weight = positive_weight_of(meta, file);
   // The crop points are a buffer: the builtin gripper's here, the checkpoint's after loading.
   impl_->net = TogNet(
       impl_->kind == TogKind::kTask ? static_cast<int>(impl_->tasks.size()) : 0, true,
@@ -434,6 +455,14 @@ const std::vector<std::string>& TogModel::tasks() const {
 
 const nlohmann::json& TogModel::gripper() const {
   return impl_->gripper;
+}
+
+double TogModel::positive_weight() const {
+  return impl_->positive_weight;
+}
+
+float prior_corrected(float p, double positive_weight) {
+  return p >= 1 ? 1.0f : static_cast<float>(p / (p + positive_weight * (1 - p)));
 }
 
 int TogModel::task_index(const std::string& category, const std::string& task) const {

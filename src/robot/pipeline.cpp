@@ -40,9 +40,13 @@ GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
   if (out.segmentation.touches_border)
     spdlog::warn("{}: the object touches the image's border: part of it may be out of view", where);
   timer.lap("segment");
-  const Scorer scorer = scorer_for(out.category);
+  const CategoryScorer scorer = scorer_for(out.category);
   timer.lap("load models");
-  out.selection = select_grasps(view, out.segmentation, scorer, gripper, robot, ik, rq.candidates);
+  CandidateOptions candidates = rq.candidates;
+  candidates.stability_weight =
+      rq.stability_weight > 0 ? rq.stability_weight : scorer.stability_weight;
+  out.selection =
+      select_grasps(view, out.segmentation, scorer.scorer, gripper, robot, ik, candidates);
   out.selection.seconds.insert(out.selection.seconds.begin(), seconds.begin(), seconds.end());
   return out;
 }

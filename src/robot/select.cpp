@@ -287,6 +287,12 @@ Scorer tog_scorer(const fs::path& models, const std::string& category, const std
   };
 }
 
+CategoryScorer tog_category_scorer(const fs::path& models, const std::string& category,
+                                   const std::string& task, const grasp::Gripper& gripper) {
+  return {tog_scorer(models, category, task, gripper),
+          nets::tog_positive_weight(models / gripper.folder("togs"))};
+}
+
 namespace {
 
 // The height above the table (camera frame, n.x + d) of the lowest corner of `boxes` at T.
@@ -343,6 +349,8 @@ std::vector<std::pair<std::string, int>> Selection::Counts::named() const {
 Selection select_grasps(const View& view, const Segmentation& seg, const Scorer& scorer,
                         const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
                         const CandidateOptions& opt) {
+  if (!(opt.stability_weight >= 1))
+    throw InputError("--stability-weight", std::to_string(opt.stability_weight), "1 or more");
   Selection s;
   core::LapTimer timer(s.seconds);
   s.object = object_grid(seg);
@@ -423,7 +431,8 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
       return void(v = kCone);
     if (!robot.workspace.contains(g.T_base_gripper.translation())) return void(v = kWorkspace);
     g.task = s.task[i], g.stability = s.stability[i];
-    g.score = opt.gate ? g.stability : g.task * g.stability;
+    g.score =
+        opt.gate ? g.stability : g.task * nets::prior_corrected(g.stability, opt.stability_weight);
     v = kValid;
   };
   const auto valid_ones = [&] {

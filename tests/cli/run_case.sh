@@ -131,6 +131,11 @@ sed 's/^max_opening: 0.14/max_opening: 0/' "$IN/wide.yaml" > "$IN/shut.yaml"
 mkdir -p "$IN/gm"
 ln -s "$repo/models/togt" "$IN/gm/togt"
 ln -s "$repo/models/togs" "$IN/gm/togs-robotiq-2f-140"
+# A TOG-S whose recorded positive weight is below 1.
+mkdir -p "$IN/bw/togs"
+ln -s "$repo/models/togt" "$IN/bw/togt"
+ln -s "$repo/models/togs/tog.pt" "$IN/bw/togs/tog.pt"
+sed 's/"positive_weight": [0-9.]*/"positive_weight": 0.5/' "$repo/models/togs/tog.pt.json" > "$IN/bw/togs/tog.pt.json"
 if [[ "$args" == *IN/view/* ]]; then
   "$tograsp" --log-level off objects generate --category knife --count 1 --out "$IN/viewlib"
   "$tograsp" --log-level off view simulate --lib "$IN/viewlib" --id knife_0000 --out "$IN/view"

@@ -218,6 +218,15 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
   EXPECT_EQ(metrics.top_positive, top);
 }
 
+TEST(Tog, PriorCorrectionDividesTheOddsByTheWeight) {
+  EXPECT_FLOAT_EQ(prior_corrected(0.5f, 3), 0.25f);  // odds 1 -> 1/3
+  EXPECT_FLOAT_EQ(prior_corrected(0.9f, 9), 0.5f);   // odds 9 -> 1
+  EXPECT_FLOAT_EQ(prior_corrected(0.3f, 1), 0.3f);
+  EXPECT_FLOAT_EQ(prior_corrected(1.f, 6.86), 1.f);
+  EXPECT_FLOAT_EQ(prior_corrected(0.f, 6.86), 0.f);
+  EXPECT_LT(prior_corrected(0.6f, 6), prior_corrected(0.61f, 6));  // the order is kept
+}
+
 // A TOG-S with the local view: cached scoring equals the forward pass there too, the checkpoint
 // carries the gripper's crop, and TOG-T refuses the option.
 TEST(Tog, LocalViewModelScoresAsItsForwardPass) {
@@ -241,6 +250,9 @@ TEST(Tog, LocalViewModelScoresAsItsForwardPass) {
   EXPECT_EQ(nlohmann::json::parse(core::read_file(dir / "togs" / "tog.pt.json"))["local_crop"],
             true);
   const TogModel m(dir / "togs");
+  // 6 positives of 16 weighted 10 / 6, recorded for the robot side's ranking.
+  EXPECT_DOUBLE_EQ(m.positive_weight(), 10.0 / 6);
+  EXPECT_DOUBLE_EQ(tog_positive_weight(dir / "togs"), 10.0 / 6);
   std::vector<GraspFeatures> grasps;
   for (const auto& s : d.samples) grasps.push_back(s.g);
   const auto cached = m.score(m.encode(d.grids[0]), grasps, -1);

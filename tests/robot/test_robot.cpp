@@ -364,6 +364,35 @@ TEST(Select, KnifeCutGraspsLieOnTheHandleAndClearTheTable) {
   const auto same = robot::select_grasps(sim.view, seg, oracle, gripper, {}, nullptr, co);
   EXPECT_FALSE(same.fallback);
   EXPECT_EQ(same.counts.valid, sel.counts.valid);
+
+  // TOG-T prefers the handle, TOG-S the rest: the plain product ranks the handle first (0.9 x
+  // 0.6 > 0.55 x 0.95); with TOG-S's odds divided by a training weight of 6, the handle's 0.6
+  // is 0.2 and the rest's 0.95 is 0.76, and the rest comes first. The thresholds do not move.
+  const robot::Scorer torn = [&](const geometry::VoxelGrid& grid,
+                                 const std::vector<grasp::SurfaceGrasp>& g,
+                                 std::vector<float>& task, std::vector<float>& stable) {
+    oracle(grid, g, task, stable);
+    for (std::size_t i = 0; i < g.size(); ++i) {
+      const bool on_handle = task[i] > 0.5f;
+      task[i] = on_handle ? 0.9f : 0.55f;
+      stable[i] = on_handle ? 0.6f : 0.95f;
+    }
+  };
+  co.fallback = false;
+  const auto plain = robot::select_grasps(sim.view, seg, torn, gripper, {}, nullptr, co);
+  ASSERT_FALSE(plain.top.empty());
+  EXPECT_FLOAT_EQ(plain.top[0].task, 0.9f);
+  EXPECT_NEAR(plain.top[0].score, 0.54, 1e-6);
+  co.stability_weight = 6;
+  const auto corrected = robot::select_grasps(sim.view, seg, torn, gripper, {}, nullptr, co);
+  ASSERT_FALSE(corrected.top.empty());
+  EXPECT_FLOAT_EQ(corrected.top[0].task, 0.55f);
+  EXPECT_FLOAT_EQ(corrected.top[0].stability, 0.95f);
+  EXPECT_NEAR(corrected.top[0].score, 0.55 * 0.95 / (0.95 + 6 * 0.05), 1e-6);
+  EXPECT_EQ(corrected.counts.valid, plain.counts.valid);
+  co.stability_weight = 0.5;
+  EXPECT_THROW(robot::select_grasps(sim.view, seg, torn, gripper, {}, nullptr, co),
+               core::InputError);
 }
 
 TEST(ArmIk, SolvesWhatForwardKinematicsReaches) {

@@ -97,6 +97,9 @@ class TogModel {
   // TOG-S: the gripper its labels were made with (grasp::Gripper::to_json); null for TOG-T and
   // for checkpoints made before grippers were recorded (the builtin Franka Hand's).
   const nlohmann::json& gripper() const;
+  // The weight its positives had in the training loss (1: none, or a checkpoint made before
+  // it was recorded). Such a network's odds are that many times the labels' odds.
+  double positive_weight() const;
   // The index of `task` in tasks() for an object of `category`; throws InputError naming both
   // when the category has no such task or the model was trained for another category set.
   int task_index(const std::string& category, const std::string& task) const;
@@ -119,6 +122,13 @@ class TogModel {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// A probability of a network trained with positives weighted by `positive_weight` (>= 1) turned
+// back into one of the labels' balance: its odds divided by the weight.
+float prior_corrected(float p, double positive_weight);
+// The positive weight of the TOG-S in `dir` from its checkpoint's description alone (1 for one
+// made before it was recorded). Throws InputError as TogModel for a missing or foreign model.
+double tog_positive_weight(const std::filesystem::path& dir);
 
 struct TogMetrics {
   int samples = 0, positives = 0;

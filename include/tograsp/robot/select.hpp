@@ -70,6 +70,12 @@ ObjectGrid object_grid(const Segmentation& segmentation);
 using Scorer = std::function<void(const geometry::VoxelGrid& grid,
                                   const std::vector<grasp::SurfaceGrasp>& grasps,
                                   std::vector<float>& task, std::vector<float>& stability)>;
+// A scorer and the weight its TOG-S gave positives in training, which the ranking corrects for
+// (CandidateOptions::stability_weight).
+struct CategoryScorer {
+  Scorer scorer;
+  double stability_weight = 1;
+};
 // <models>/<togt> (a TOG-T) and the TOG-S of `gripper` (<models>/togs, or togs-<name>:
 // Gripper::folder). Throws InputError for missing models, models of the wrong kinds, or a
 // TOG-S made for another gripper.
@@ -88,6 +94,10 @@ Scorer tog_scorer(const std::filesystem::path& models, const std::string& catego
                   const std::string& task,
                   const grasp::Gripper& gripper = grasp::Gripper::builtin(),
                   const std::string& togt = "togt");
+// tog_scorer's scorer with the weight its TOG-S was trained with (nets::tog_positive_weight).
+CategoryScorer tog_category_scorer(const std::filesystem::path& models, const std::string& category,
+                                   const std::string& task,
+                                   const grasp::Gripper& gripper = grasp::Gripper::builtin());
 
 struct CandidateOptions {
   int points = 300;                    // surface points drawn from the visible points
@@ -100,6 +110,10 @@ struct CandidateOptions {
   // TOG-T as a gate only: the valid ones ranked by stability alone (RankedGrasp::score), not by
   // the product (the paper), when TOG-T's scores are not comparable across candidates.
   bool gate = false;
+  // TOG-S's weight on positives in training (nets::tog_positive_weight), which multiplied its
+  // odds: the product ranks by its output turned back into a probability at the labels'
+  // balance (nets::prior_corrected). 1: the output as it is. The thresholds read it as it is.
+  double stability_weight = 1;
   // The open gripper's lowest corner above the table, m. Half a millimetre: the pads touch 3.75 mm
   // behind the fingertips (sim::LiftTrial), an 8 mm handle lying flat is widest 4 mm up.
   double clearance = 0.0005;
@@ -116,8 +130,9 @@ struct RankedGrasp {
   grasp::SurfaceGrasp g;  // object frame
   geometry::Pose T_camera_gripper, T_object_gripper, T_base_gripper;
   double opening = 0;  // the width the fingers close to on the visible points, m
-  float task = 0, stability = 0, score = 0;  // score: task x stability (stability when gated)
-  std::vector<double> joints;                // the IK solution, when a URDF was given
+  // score: task x stability (stability alone when gated; prior-corrected: stability_weight)
+  float task = 0, stability = 0, score = 0;
+  std::vector<double> joints;  // the IK solution, when a URDF was given
 };
 
 struct Selection {
