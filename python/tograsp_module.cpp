@@ -233,8 +233,7 @@ class Models {
       std::lock_guard<std::mutex> lock(mutex_);
       auto it = scorers_.find(key);
       if (it == scorers_.end())
-        it = scorers_.emplace(key, robot::tog_category_scorer(dir_, category, rq.task, gripper))
-                 .first;
+        it = scorers_.emplace(key, robot::tog_scorer(dir_, category, rq.task, gripper)).first;
       return it->second;
     };
     const auto out =
@@ -753,7 +752,7 @@ PYBIND11_MODULE(tograsp, m) {
             c.fallback = fallback, c.gate = gated, c.seed = seed;
             if (stability_weight && !(*stability_weight >= 1))
               throw core::InputError("stability_weight: expected 1 or more (or None)");
-            rq.stability_weight = stability_weight.value_or(0);
+            c.stability_weight = stability_weight.value_or(0);
             const robot::Intrinsics* k = intrinsics ? &*intrinsics : nullptr;
             if (points.is_none() == depth.is_none())
               throw core::InputError("grasp: expected points (a cloud) or depth with rgb");

@@ -123,9 +123,6 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
   a.options.gripper = grasp::Gripper::load(a.gripper);
-  if (a.options.stability_weight == 0)
-    a.options.stability_weight =
-        nets::tog_positive_weight(fs::path(a.models) / a.options.gripper.folder("togs"));
   std::vector<eval::StudyCandidate> study;
   if (a.study) a.options.study = &study;
   const auto start = std::chrono::steady_clock::now();
@@ -140,8 +137,11 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
           "\nThe product ranks by TOG-S's output made a probability, its odds / {:.2f} "
           "(`--stability-weight`).\n\n{} views ({} trials, {} lift trials) in {:.0f} s: {:.2f} "
           "views/s, {:.1f} trials/s on {} threads\n",
-          a.options.stability_weight, views, trials.size(), lifts, seconds, views / seconds,
-          trials.size() / seconds, core::resolve_threads(0));
+          a.options.candidates.stability_weight != 0
+              ? a.options.candidates.stability_weight
+              : nets::tog_positive_weight(fs::path(a.models) / a.options.gripper.folder("togs")),
+          views, trials.size(), lifts, seconds, views / seconds, trials.size() / seconds,
+          core::resolve_threads(0));
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     std::string jsonl;
     for (const auto& t : trials) {
@@ -215,7 +215,7 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
                   "table, mm (e.g. 6,8,10)")
       ->delimiter(',')
       ->check(CLI::Range(2.0, 40.0));
-  tog->add_option("--stability-weight", a.options.stability_weight,
+  tog->add_option("--stability-weight", a.options.candidates.stability_weight,
                   "TOG-S's output made a probability before the product: its odds / W "
                   "(default: the weight its training gave positives; 1: the paper's plain product)")
       ->check(CLI::Range(1.0, 1000.0));

@@ -42,7 +42,6 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   if (!a.tag_box.empty()) rq.tag_box = robot::parse_box(a.tag_box, "--tag-box");
   rq.tag_family = a.tag_family, rq.tag_size = a.tag_size;
   rq.candidates = a.candidates;
-  rq.stability_weight = a.stability_weight;
   rq.candidates.seed = ctx.seed;
   std::optional<robot::Intrinsics> k;
   if (!a.intrinsics.empty()) k = robot::load_intrinsics(a.intrinsics);
@@ -64,8 +63,7 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   auto scorer_for = [&](const std::string& category) {
     const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
     if (session && session->scorers.count(key)) return session->scorers.at(key);
-    const robot::CategoryScorer scorer =
-        robot::tog_category_scorer(a.models, category, a.task, gripper);
+    const robot::CategoryScorer scorer = robot::tog_scorer(a.models, category, a.task, gripper);
     if (session) {
       session->scorers.emplace(key, scorer);
       spdlog::info("serve: models loaded for {} / {} ({})", category, a.task, a.models);
@@ -210,7 +208,7 @@ GraspArgs grasp_request(const nlohmann::json& r, const std::string& models) {
     } else if (k == "min_stability") {
       a.candidates.min_stability = number(k, v, 0, 1);
     } else if (k == "stability_weight") {
-      a.stability_weight = number(k, v, 1, 1000);
+      a.candidates.stability_weight = number(k, v, 1, 1000);
     } else if (k != "id") {
       throw InputError("request", k, "a key of `tograsp grasp`'s options (docs/robot.md)");
     }
@@ -292,7 +290,7 @@ void add_grasp_commands(CLI::App& app, Context& ctx) {
   g->add_option("--top", a.candidates.top_k, "Grasps kept")->check(CLI::Range(1, 1000));
   g->add_flag("--fallback", a.candidates.fallback,
               "No valid grasp: the best task-suitable one, TOG-S's threshold ignored");
-  g->add_option("--stability-weight", a.stability_weight,
+  g->add_option("--stability-weight", a.candidates.stability_weight,
                 "TOG-S's output made a probability before the product: its odds / W (default: the "
                 "weight its training gave positives; 1: the output as it is)")
       ->check(CLI::Range(1.0, 1000.0));

@@ -164,7 +164,6 @@ struct GraspArgs {
   double tag_size = 0.06;
   bool cluster = false;
   robot::CandidateOptions candidates;  // seed: from --seed
-  double stability_weight = 0;         // 0: the TOG-S's own (nets::tog_positive_weight)
 };
 // What `tograsp serve` keeps between views: the TOG-T / TOG-S scorers (by models, category,
 // task and gripper), and the request being answered (recorded in settings-grasp.json).

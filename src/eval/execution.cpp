@@ -14,7 +14,6 @@
 #include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/distance_field.hpp"
-#include "tograsp/nets/tog.hpp"
 #include "tograsp/robot/tag.hpp"
 #include "tograsp/sim/stability.hpp"
 
@@ -232,10 +231,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
   const auto runs = [&](const std::string& m) {
     return (m.rfind("truth", 0) != 0 || togts.size() > 1) && (m != "oracle" || o.oracle_sample);
   };
-  std::map<std::string, robot::Scorer> scorers;
-  const double stability_weight = o.stability_weight > 0
-                                      ? o.stability_weight
-                                      : nets::tog_positive_weight(models / gripper.folder("togs"));
+  std::map<std::string, robot::CategoryScorer> scorers;
   std::vector<Trial> trials;
   std::size_t total = 0;
   for (const auto& ob : objects) total += categories.get(ob.category).tasks.size();
@@ -251,7 +247,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
       const auto& rule = rules.get(cat, task);
       for (const auto& togt : togts) {
         auto& scorer = scorers[togt + "/" + ob.category + "/" + task];
-        if (!scorer) scorer = robot::tog_scorer(models, ob.category, task, gripper, togt);
+        if (!scorer.scorer) scorer = robot::tog_scorer(models, ob.category, task, gripper, togt);
       }
       for (int v = 0; v < o.views; ++v) {
         core::Rng rng = root.derive(fmt::format("{}/{}/{}", ob.id, task, v));
@@ -277,7 +273,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                         std::vector<float>& t, std::vector<float>& s) {
                 auto& [task_s, stab_s] = scored[togt];
                 if (task_s.size() != g.size())
-                  scorers.at(togt + "/" + ob.category + "/" + task)(grid, g, task_s, stab_s);
+                  scorers.at(togt + "/" + ob.category + "/" + task).scorer(grid, g, task_s, stab_s);
                 t = task_s, s = stab_s;
               };
         };
@@ -286,9 +282,9 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         std::vector<Trial> chosen;
         for (const auto& m : kMethods) {
           if (m == "oracle" || !runs(m)) continue;
-          robot::Scorer method = cached(m.rfind("truth", 0) == 0 ? "togt-truth" : "togt");
+          const std::string togt = m.rfind("truth", 0) == 0 ? "togt-truth" : "togt";
+          robot::Scorer method = cached(togt);
           auto candidates = o.candidates;
-          candidates.stability_weight = stability_weight;
           candidates.fallback = m.find("+fallback") != std::string::npos;
           candidates.gate = m == "ours-gated";
           if (m == "stability") {
@@ -308,8 +304,11 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                 s[i] = looks[i] ? static_cast<float>(pick.uniform(0.5, 1.0)) : 0.f;
             };
           }
+          // Every method ranks with the TOG-S's weight (monotone where TOG-T is not used).
+          const robot::CategoryScorer weighted(
+              method, scorers.at(togt + "/" + ob.category + "/" + task).stability_weight);
           const auto sel =
-              robot::select_grasps(sim.view, *seg, method, gripper, {}, nullptr, candidates);
+              robot::select_grasps(sim.view, *seg, weighted, gripper, {}, nullptr, candidates);
           Trial t = base;
           t.method = m;
           if (sel.top.empty()) {
@@ -350,8 +349,8 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           std::map<std::string, std::vector<float>> task_of;
           std::vector<float> stability;
           for (const auto& togt : togts)
-            scorers.at(togt + "/" + ob.category + "/" + task)(object.grid, g, task_of[togt],
-                                                              stability);
+            scorers.at(togt + "/" + ob.category + "/" + task)
+                .scorer(object.grid, g, task_of[togt], stability);
           const auto& ours = task_of.at("togt");
           const auto* truth = togts.size() > 1 ? &task_of.at("togt-truth") : nullptr;
           std::vector<StudyCandidate> rows(sample.size());

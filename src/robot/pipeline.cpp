@@ -42,11 +42,7 @@ GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
   timer.lap("segment");
   const CategoryScorer scorer = scorer_for(out.category);
   timer.lap("load models");
-  CandidateOptions candidates = rq.candidates;
-  candidates.stability_weight =
-      rq.stability_weight > 0 ? rq.stability_weight : scorer.stability_weight;
-  out.selection =
-      select_grasps(view, out.segmentation, scorer.scorer, gripper, robot, ik, candidates);
+  out.selection = select_grasps(view, out.segmentation, scorer, gripper, robot, ik, rq.candidates);
   out.selection.seconds.insert(out.selection.seconds.begin(), seconds.begin(), seconds.end());
   return out;
 }

@@ -234,14 +234,15 @@ TogModels load_tog_models(const fs::path& models, const grasp::Gripper& gripper,
   return {togt, togs};
 }
 
-Scorer tog_scorer(const fs::path& models, const std::string& category, const std::string& task,
-                  const grasp::Gripper& gripper, const std::string& togt_name) {
+CategoryScorer tog_scorer(const fs::path& models, const std::string& category,
+                          const std::string& task, const grasp::Gripper& gripper,
+                          const std::string& togt_name) {
   const TogModels m = load_tog_models(models, gripper, togt_name);
   const auto togt = m.togt, togs = m.togs;
   const int t = togt->task_index(category, task);
-  return [togt, togs, t](const geometry::VoxelGrid& grid,
-                         const std::vector<grasp::SurfaceGrasp>& grasps, std::vector<float>& task,
-                         std::vector<float>& stability) {
+  const Scorer score = [togt, togs, t](const geometry::VoxelGrid& grid,
+                                       const std::vector<grasp::SurfaceGrasp>& grasps,
+                                       std::vector<float>& task, std::vector<float>& stability) {
     // The gripper turned by pi about its approach is the same gripper; the networks see two
     // rolls. TOG-S: the mean of both.
     std::vector<nets::GraspFeatures> g;
@@ -285,12 +286,7 @@ Scorer tog_scorer(const fs::path& models, const std::string& category, const std
       task[i] = *std::max_element(first, first + static_cast<std::ptrdiff_t>(per));
     }
   };
-}
-
-CategoryScorer tog_category_scorer(const fs::path& models, const std::string& category,
-                                   const std::string& task, const grasp::Gripper& gripper) {
-  return {tog_scorer(models, category, task, gripper),
-          nets::tog_positive_weight(models / gripper.folder("togs"))};
+  return {score, togs->positive_weight()};
 }
 
 namespace {
@@ -346,11 +342,14 @@ std::vector<std::pair<std::string, int>> Selection::Counts::named() const {
           {"valid", valid}};
 }
 
-Selection select_grasps(const View& view, const Segmentation& seg, const Scorer& scorer,
+Selection select_grasps(const View& view, const Segmentation& seg, const CategoryScorer& scorer,
                         const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
                         const CandidateOptions& opt) {
-  if (!(opt.stability_weight >= 1))
-    throw InputError("--stability-weight", std::to_string(opt.stability_weight), "1 or more");
+  const double stability_weight =
+      opt.stability_weight != 0 ? opt.stability_weight : scorer.stability_weight;
+  if (!(stability_weight >= 1))
+    throw InputError("--stability-weight", std::to_string(stability_weight),
+                     "1 or more (0: the TOG-S's own)");
   Selection s;
   core::LapTimer timer(s.seconds);
   s.object = object_grid(seg);
@@ -379,7 +378,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
   if (seg.has_table && opt.table_offsets) add_table_offsets(seg, gripper, boxes, opt, s);
   s.counts.candidates = static_cast<int>(s.candidates.size());
   timer.lap("candidates");
-  scorer(s.object.grid, s.candidates, s.task, s.stability);
+  scorer.scorer(s.object.grid, s.candidates, s.task, s.stability);
   if (s.task.size() != s.candidates.size() || s.stability.size() != s.candidates.size())
     throw core::Error("grasp scorer: one task and one stability score per candidate expected");
   timer.lap("scoring");
@@ -432,7 +431,7 @@ Selection select_grasps(const View& view, const Segmentation& seg, const Scorer&
     if (!robot.workspace.contains(g.T_base_gripper.translation())) return void(v = kWorkspace);
     g.task = s.task[i], g.stability = s.stability[i];
     g.score =
-        opt.gate ? g.stability : g.task * nets::prior_corrected(g.stability, opt.stability_weight);
+        opt.gate ? g.stability : g.task * nets::prior_corrected(g.stability, stability_weight);
     v = kValid;
   };
   const auto valid_ones = [&] {

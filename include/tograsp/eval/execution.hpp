@@ -73,12 +73,9 @@ struct StudyCandidate {
 };
 
 struct ExecutionOptions {
-  int views = 8;                       // per object and task, each with its own yaw
-  double max_yaw_deg = 30;             // placing error: yaw uniform in [-max, max]
-  robot::CandidateOptions candidates;  // stability_weight: see below
-  // TOG-S's output made a probability before the product (CandidateOptions::stability_weight);
-  // 0: the weight its training gave positives (nets::tog_positive_weight), 1: as it is.
-  double stability_weight = 0;
+  int views = 8;            // per object and task, each with its own yaw
+  double max_yaw_deg = 30;  // placing error: yaw uniform in [-max, max]
+  robot::CandidateOptions candidates;
   std::uint64_t seed = 1;
   grasp::Gripper gripper = grasp::Gripper::builtin();  // its TOG-S: Gripper::folder("togs")
   int oracle_sample = 200;  // feasible candidates the oracle draws per view (0: no oracle)

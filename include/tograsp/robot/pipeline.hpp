@@ -17,12 +17,9 @@ struct GraspRequest {
   std::optional<Box> roi;      // the object's box in the camera frame (m): no tag
   bool cluster = false;        // no tag, no box: the largest cluster above the table
   std::string tag_family = "tag36h11";
-  double tag_size = 0.06;       // the tag's black square, m
-  std::optional<Box> tag_box;   // where the object stands in the tag frame (default: segment's)
-  CandidateOptions candidates;  // stability_weight: see below
-  // TOG-S's odds are divided by this before the product (CandidateOptions::stability_weight);
-  // 0: by the weight the scorer's TOG-S was trained with (CategoryScorer).
-  double stability_weight = 0;
+  double tag_size = 0.06;      // the tag's black square, m
+  std::optional<Box> tag_box;  // where the object stands in the tag frame (default: segment's)
+  CandidateOptions candidates;
   // How the caller spells task, roi and cluster, for the messages (the CLI's options here).
   struct Names {
     std::string task = "--task", roi = "--roi", cluster = "--cluster";
@@ -36,7 +33,7 @@ struct GraspOutcome {
   Selection selection;  // seconds: tag, segment, load models, then select_grasps' stages
 };
 
-// The scorer for a category (the models' loading, tog_category_scorer, or a cache of them).
+// The scorer for a category (the models' loading, tog_scorer, or a cache of them).
 using ScorerFor = std::function<CategoryScorer(const std::string& category)>;
 
 // Every input is checked before `scorer_for` is called (the slowest step). Throws InputError

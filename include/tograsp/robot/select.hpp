@@ -70,9 +70,11 @@ ObjectGrid object_grid(const Segmentation& segmentation);
 using Scorer = std::function<void(const geometry::VoxelGrid& grid,
                                   const std::vector<grasp::SurfaceGrasp>& grasps,
                                   std::vector<float>& task, std::vector<float>& stability)>;
-// A scorer and the weight its TOG-S gave positives in training, which the ranking corrects for
-// (CandidateOptions::stability_weight).
+// A scorer and the weight its TOG-S gave positives in training, which multiplied its odds and
+// which the ranking divides out (CandidateOptions::stability_weight); 1 for a bare Scorer.
 struct CategoryScorer {
+  CategoryScorer() = default;
+  CategoryScorer(Scorer s, double weight = 1) : scorer(std::move(s)), stability_weight(weight) {}
   Scorer scorer;
   double stability_weight = 1;
 };
@@ -89,15 +91,12 @@ TogModels load_tog_models(const std::filesystem::path& models, const grasp::Grip
 // grid encoded once, the grasps in batches. The gripper is symmetric under a turn by pi: TOG-S
 // is the mean over omega and omega + pi; TOG-T, trained on human grasps (s the palm's offset,
 // the roll the thumb's side), the best over both rolls at palm offsets -2, 0, 2 cm. Throws as
-// load_tog_models, or InputError for a task the category does not have.
-Scorer tog_scorer(const std::filesystem::path& models, const std::string& category,
-                  const std::string& task,
-                  const grasp::Gripper& gripper = grasp::Gripper::builtin(),
-                  const std::string& togt = "togt");
-// tog_scorer's scorer with the weight its TOG-S was trained with (nets::tog_positive_weight).
-CategoryScorer tog_category_scorer(const std::filesystem::path& models, const std::string& category,
-                                   const std::string& task,
-                                   const grasp::Gripper& gripper = grasp::Gripper::builtin());
+// load_tog_models, or InputError for a task the category does not have. With the weight the
+// TOG-S was trained with (nets::TogModel::positive_weight).
+CategoryScorer tog_scorer(const std::filesystem::path& models, const std::string& category,
+                          const std::string& task,
+                          const grasp::Gripper& gripper = grasp::Gripper::builtin(),
+                          const std::string& togt = "togt");
 
 struct CandidateOptions {
   int points = 300;                    // surface points drawn from the visible points
@@ -110,10 +109,11 @@ struct CandidateOptions {
   // TOG-T as a gate only: the valid ones ranked by stability alone (RankedGrasp::score), not by
   // the product (the paper), when TOG-T's scores are not comparable across candidates.
   bool gate = false;
-  // TOG-S's weight on positives in training (nets::tog_positive_weight), which multiplied its
-  // odds: the product ranks by its output turned back into a probability at the labels'
-  // balance (nets::prior_corrected). 1: the output as it is. The thresholds read it as it is.
-  double stability_weight = 1;
+  // The product ranks by TOG-S's output turned back into a probability at the labels' balance:
+  // its odds divided by this weight (nets::prior_corrected). 0: the scorer's own
+  // (CategoryScorer::stability_weight, the weight its TOG-S was trained with); 1: the output as
+  // it is. The thresholds read the output as it is.
+  double stability_weight = 0;
   // The open gripper's lowest corner above the table, m. Half a millimetre: the pads touch 3.75 mm
   // behind the fingertips (sim::LiftTrial), an 8 mm handle lying flat is widest 4 mm up.
   double clearance = 0.0005;
@@ -153,10 +153,11 @@ struct Selection {
   std::vector<std::pair<std::string, double>> seconds;  // per stage
 };
 
-// Throws InputError if the segmentation has no points. `view` gives the scene points the
-// gripper must not touch; `ik` may be null.
-Selection select_grasps(const View& view, const Segmentation& segmentation, const Scorer& scorer,
-                        const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,
-                        const CandidateOptions& options);
+// Throws InputError if the segmentation has no points or for a stability weight (options' or
+// the scorer's) below 1. `view` gives the scene points the gripper must not touch; `ik` may be
+// null.
+Selection select_grasps(const View& view, const Segmentation& segmentation,
+                        const CategoryScorer& scorer, const grasp::Gripper& gripper,
+                        const RobotConfig& robot, const ArmIk* ik, const CandidateOptions& options);
 
 }  // namespace tograsp::robot
