@@ -1,5 +1,6 @@
 #include "tograsp/hands/object.hpp"
 
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 
 #include "tograsp/core/error.hpp"
@@ -83,9 +84,12 @@ cv::Mat held_object_mask(const cv::Mat& bgr, const Hand& h, const ObjectMaskOpti
   if (cv::countNonZero(window == cv::GC_PR_FGD) == 0) return {};
   cv::Mat bg, fg;
   // GrabCut seeds its colour models by k-means from the thread's cv::theRNG(): without a fixed
-  // state an image's mask would depend on which images the thread cut before it.
+  // state an image's mask would depend on which images the thread cut before it. The caller's
+  // state is given back.
+  const std::uint64_t caller_state = cv::theRNG().state;
   cv::theRNG().state = 0x1234abcd;
   cv::grabCut(image, window, cv::Rect(), bg, fg, o.iterations, cv::GC_INIT_WITH_MASK);
+  cv::theRNG().state = caller_state;
   cv::Mat found = (window == cv::GC_FGD) | (window == cv::GC_PR_FGD);
   if (scale < 1) cv::resize(found, found, roi.size(), 0, 0, cv::INTER_NEAREST);
   cv::Mat object = cv::Mat::zeros(size, CV_8U);
