@@ -134,12 +134,11 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
 </body></body></worldbody>
 <actuator>
 <position joint="cx" kp="5000"/><position joint="cy" kp="5000"/><position joint="cz" kp="5000"/>
-<position joint="left" kp="2000" forcerange="-{} {}"/>
-<position joint="right" kp="2000" forcerange="-{} {}"/>
+<motor joint="left" ctrlrange="0 {}"/>
+<motor joint="right" ctrlrange="0 {}"/>
 </actuator></mujoco>)",
       o.dt, o.friction, assets, object, vec(T.translation()), q.w(), q.x(), q.y(), q.z(),
-      base - g.palm.z() / 2, vec(g.palm / 2), fingers, g.max_force / 2, g.max_force / 2,
-      g.max_force / 2, g.max_force / 2);
+      base - g.palm.z() / 2, vec(g.palm / 2), fingers, g.max_force / 2, g.max_force / 2);
 
   // MuJoCo prints its warnings; they belong in our log.
   static const bool routed = [] {
@@ -206,7 +205,10 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
         d->ctrl[k] = x[k];
         d->qfrc_applied[m->jnt_dofadr[k + 1]] = -mass * m->opt.gravity[k];  // carriage: dofs 6-8
       }
-      d->ctrl[3] = d->ctrl[4] = open / 2;  // close with the force limit
+      // Each finger pushes with half the force limit whatever the width: a position servo's
+      // force fades with the travel left, so it squeezed thin parts with a few newtons and
+      // never reached those under 7 mm within the closing time.
+      d->ctrl[3] = d->ctrl[4] = g.max_force / 2;
       mj_step(m, d);
     }
   };

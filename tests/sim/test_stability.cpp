@@ -45,6 +45,31 @@ TEST(Stability, FingersBesideTheCubeFail) {
   EXPECT_EQ(into.outcome, "collision");
 }
 
+// The fingers close with the force limit whatever the width: a 2 mm plate gripped across its
+// faces is reached and held, and so is a 3 kg bar 1 cm wide; 6 kg is beyond the limit's
+// friction. A position servo's force fell with the travel left: it never reached the plate
+// within the closing time and dropped the bar from 2 kg on.
+TEST(Stability, ThinPartsAreSqueezedWithTheFullForce) {
+  const auto gripper = grasp::Gripper::builtin();
+  // Slabs standing on edge, thin along the closing axis x; gripped from above, the TCP 8 mm
+  // below the top edge.
+  grasp::SurfaceGrasp g;
+  g.point = Vector3d(0, 0, 0.015);
+  g.normal = Vector3d::UnitZ();
+  g.offset = -0.008;
+  const geometry::Pose T = grasp::gripper_pose(g);
+  const auto lift = [&](double width, double kg) {
+    LiftOptions o;
+    o.density = kg / (width * 0.1 * 0.03);
+    return LiftTrial(testing::box_mesh(width, 0.1, 0.03), gripper, o).run(T);
+  };
+  const auto plate = lift(0.002, 0.1);
+  EXPECT_EQ(plate.outcome, "held") << plate.shift << " m, " << plate.turn_deg << " deg";
+  const auto bar = lift(0.01, 3);
+  EXPECT_EQ(bar.outcome, "held") << bar.shift << " m, " << bar.turn_deg << " deg";
+  EXPECT_EQ(lift(0.01, 6).outcome, "dropped");
+}
+
 TEST(Stability, AntipodalLabel) {
   const auto cube = testing::box_mesh(0.05, 0.05, 0.05);
   const auto gripper = grasp::Gripper::builtin();
