@@ -245,9 +245,12 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
     const auto box = geometry::bounds(ob.mesh);
     for (const auto& task : cat.tasks) {
       const auto& rule = rules.get(cat, task);
+      // This category and task's scorer per TOG-T, loaded once per run (map nodes stay put).
+      std::map<std::string, const robot::CategoryScorer*> scorer_of;
       for (const auto& togt : togts) {
         auto& scorer = scorers[togt + "/" + ob.category + "/" + task];
         if (!scorer.scorer) scorer = robot::tog_scorer(models, ob.category, task, gripper, togt);
+        scorer_of[togt] = &scorer;
       }
       for (int v = 0; v < o.views; ++v) {
         core::Rng rng = root.derive(fmt::format("{}/{}/{}", ob.id, task, v));
@@ -272,8 +275,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
               [&, togt](const geometry::VoxelGrid& grid, const std::vector<grasp::SurfaceGrasp>& g,
                         std::vector<float>& t, std::vector<float>& s) {
                 auto& [task_s, stab_s] = scored[togt];
-                if (task_s.size() != g.size())
-                  scorers.at(togt + "/" + ob.category + "/" + task).scorer(grid, g, task_s, stab_s);
+                if (task_s.size() != g.size()) scorer_of.at(togt)->scorer(grid, g, task_s, stab_s);
                 t = task_s, s = stab_s;
               };
         };
@@ -305,8 +307,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
             };
           }
           // Every method ranks with the TOG-S's weight (monotone where TOG-T is not used).
-          const robot::CategoryScorer weighted(
-              method, scorers.at(togt + "/" + ob.category + "/" + task).stability_weight);
+          const robot::CategoryScorer weighted(method, scorer_of.at(togt)->stability_weight);
           const auto sel =
               robot::select_grasps(sim.view, *seg, weighted, gripper, {}, nullptr, candidates);
           Trial t = base;
@@ -349,8 +350,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           std::map<std::string, std::vector<float>> task_of;
           std::vector<float> stability;
           for (const auto& togt : togts)
-            scorers.at(togt + "/" + ob.category + "/" + task)
-                .scorer(object.grid, g, task_of[togt], stability);
+            scorer_of.at(togt)->scorer(object.grid, g, task_of[togt], stability);
           const auto& ours = task_of.at("togt");
           const auto* truth = togts.size() > 1 ? &task_of.at("togt-truth") : nullptr;
           std::vector<StudyCandidate> rows(sample.size());
