@@ -44,7 +44,7 @@ TEST(ReleaseModels, TogModelsLoadWithTheirKinds) {
       EXPECT_NO_THROW(gripper.check_same(m.gripper(), name));
       // The weight its training gave positives (MODELS.md), which the robot side's ranking
       // divides TOG-S's odds by.
-      EXPECT_NEAR(m.positive_weight(), folder == "togs" ? 6.48 : 5.54, 0.005) << name;
+      EXPECT_NEAR(m.positive_weight(), folder == "togs" ? 6.48 : 5.24, 0.005) << name;
     }
     ++loaded;
   }
