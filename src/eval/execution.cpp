@@ -49,19 +49,24 @@ std::vector<char> antipodal_looking(const robot::ObjectGrid& obj,
 
 }  // namespace
 
-// The nearest hit of five rays across the pad (a thin handle passes between some of them).
-// The rules' approach terms are for the human palm and do not apply to the gripper.
+// The nearest hit of rays along the finger, a quarter pad apart (a thin handle passes between
+// some of them). The rules' approach terms are for the human palm and do not apply to the gripper.
 bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
                      const grasp::PartRule& rule, const grasp::Gripper& gripper,
                      const Eigen::AlignedBox3d& box) {
   const Vector3d x = T.linear().col(0), z = T.linear().col(2);
+  // From the fingertip to the palm: the lift trial's fingers hold with their whole inner face,
+  // so a thin part the pads pass under is met by the finger above them.
+  const double tip = gripper.pad_depth / 2;
+  const int rays =
+      static_cast<int>(std::ceil(4 * gripper.finger_length / gripper.pad_depth - 1e-9));
   for (const double side : {-1.0, 1.0}) {
     double nearest = gripper.max_opening;
     std::size_t contact = mesh.faces.size();
     Vector3d at;
-    for (int k = 0; k <= 4; ++k) {
+    for (int k = 0; k <= rays; ++k) {
       const Vector3d from = T.translation() + side * gripper.max_opening / 2 * x +
-                            gripper.pad_depth * (k / 4.0 - 0.5) * z;
+                            (tip - gripper.finger_length * k / rays) * z;
       std::size_t face = 0;
       const double t = geometry::first_hit(mesh, from, -side * x, &face);
       if (t >= 0 && t <= nearest) nearest = t, contact = face, at = from - side * t * x;

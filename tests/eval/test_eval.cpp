@@ -43,7 +43,7 @@ TEST(LabelParts, BoxesAlongAnAxisThenTheRest) {
 
 // A 3 mm thin handle, 10 mm wide across the closing axis, the TCP 5 mm below its middle: the
 // ray at the TCP passes under it, a pad's upper rays meet it.
-TEST(FingersOnTask, ThePadsRaysMeetAThinHandle) {
+TEST(FingersOnTask, TheFingersRaysMeetAThinHandle) {
   const auto reg = objects::CategoryRegistry::builtin();
   const auto& knife = reg.get("knife");
   // Two 10 cm boxes end to end, so that no face spans both parts.
@@ -69,7 +69,13 @@ TEST(FingersOnTask, ThePadsRaysMeetAThinHandle) {
   T.translation().x() = 0.05;  // over the blade
   EXPECT_FALSE(eval::fingers_on_task(mesh, T, cut, gripper, box));
   EXPECT_TRUE(eval::fingers_on_task(mesh, T, handover, gripper, box));
-  T.translation() << -0.05, 0, -0.02;  // the pads entirely below it
+  // The pads entirely below it: the fingers above their pads meet it (the lift trial's fingers
+  // hold with their whole inner face), so the Franka Hand's 45 mm fingers do, on the handle.
+  T.translation() << -0.05, 0, -0.02;
+  EXPECT_TRUE(eval::fingers_on_task(mesh, T, cut, gripper, box));
+  T.translation().z() = -0.05;  // the whole finger past it
+  EXPECT_FALSE(eval::fingers_on_task(mesh, T, cut, gripper, box));
+  T.translation().z() = 0.02;  // the fingertips short of it
   EXPECT_FALSE(eval::fingers_on_task(mesh, T, cut, gripper, box));
 }
 

@@ -132,7 +132,8 @@ std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOpti
                                       int per_view);
 
 // Success's part test: each finger of the open gripper at T (object frame), closing towards
-// the TCP, first meets `mesh` on a part `rule` allows; `box` is the mesh's bounds.
+// the TCP, first meets `mesh` (the nearest hit along its inner face, fingertip to palm) on a
+// part `rule` allows; `box` is the mesh's bounds.
 bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
                      const grasp::PartRule& rule, const grasp::Gripper& gripper,
                      const Eigen::AlignedBox3d& box);
