@@ -54,21 +54,33 @@ std::vector<char> antipodal_looking(const robot::ObjectGrid& obj,
 bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
                      const grasp::PartRule& rule, const grasp::Gripper& gripper,
                      const Eigen::AlignedBox3d& box) {
-  const Vector3d x = T.linear().col(0), z = T.linear().col(2);
-  // From the fingertip to the palm: the lift trial's fingers hold with their whole inner face,
-  // so a thin part the pads pass under is met by the finger above them.
-  const double tip = gripper.pad_depth / 2;
-  const int rays =
-      static_cast<int>(std::ceil(4 * gripper.finger_length / gripper.pad_depth - 1e-9));
+  const Vector3d x = T.linear().col(0), y = T.linear().col(1), z = T.linear().col(2);
+  // From the fingertip to the palm (the finger's box): the lift trial's fingers hold with their
+  // whole inner face, so a thin part the pads pass under is met by the finger above them.
+  const auto finger = gripper.boxes(gripper.max_opening)[1];
+  const double tip = finger.centre.z() + finger.half.z(), length = 2 * finger.half.z();
+  const int rays = static_cast<int>(std::ceil(4 * length / gripper.pad_depth - 1e-9));
+  // Every ray lies in the plane through the TCP spanned by x and z: only the faces it cuts can
+  // stop one.
+  const double at_tcp = y.dot(T.translation());
+  std::vector<std::size_t> cut;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    double lo = 1e300, hi = -1e300;
+    for (const int v : mesh.faces[f]) {
+      const double d = y.dot(mesh.vertices[v]) - at_tcp;
+      lo = std::min(lo, d), hi = std::max(hi, d);
+    }
+    if (lo <= 1e-9 && hi >= -1e-9) cut.push_back(f);
+  }
   for (const double side : {-1.0, 1.0}) {
     double nearest = gripper.max_opening;
     std::size_t contact = mesh.faces.size();
     Vector3d at;
     for (int k = 0; k <= rays; ++k) {
-      const Vector3d from = T.translation() + side * gripper.max_opening / 2 * x +
-                            (tip - gripper.finger_length * k / rays) * z;
+      const Vector3d from =
+          T.translation() + side * gripper.max_opening / 2 * x + (tip - length * k / rays) * z;
       std::size_t face = 0;
-      const double t = geometry::first_hit(mesh, from, -side * x, &face);
+      const double t = geometry::first_hit(mesh, cut, from, -side * x, &face);
       if (t >= 0 && t <= nearest) nearest = t, contact = face, at = from - side * t * x;
     }
     if (contact == mesh.faces.size() ||

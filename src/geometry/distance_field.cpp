@@ -201,29 +201,53 @@ Eigen::Vector3d nearest_surface_point(const Mesh& mesh, const Eigen::Vector3d& p
   return out;
 }
 
-double first_hit(const Mesh& mesh, const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
-                 std::size_t* face) {
+namespace {
+// Where the ray origin + t d crosses face f (Moller-Trumbore): t > 0, or -1.
+double crossing(const Mesh& mesh, std::size_t f, const Eigen::Vector3d& origin,
+                const Eigen::Vector3d& d) {
+  const auto& t = mesh.faces[f];
+  const Eigen::Vector3d a = mesh.vertices[t[0]], e1 = mesh.vertices[t[1]] - a,
+                        e2 = mesh.vertices[t[2]] - a;
+  const Eigen::Vector3d h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-15) return -1;
+  const Eigen::Vector3d s = origin - a;
+  const double u = s.dot(h) / det;
+  if (u < 0 || u > 1) return -1;
+  const Eigen::Vector3d q = s.cross(e1);
+  const double v = d.dot(q) / det;
+  if (v < 0 || u + v > 1) return -1;
+  const double dist = e2.dot(q) / det;
+  return dist > 1e-12 ? dist : -1;
+}
+
+// The nearest crossing over faces face_at(0), ..., face_at(count - 1).
+template <typename FaceAt>
+double first_crossing(const Mesh& mesh, std::size_t count, FaceAt face_at,
+                      const Eigen::Vector3d& origin, const Eigen::Vector3d& d, std::size_t* face) {
   double best = -1;
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const auto& t = mesh.faces[f];
-    const Eigen::Vector3d a = mesh.vertices[t[0]], e1 = mesh.vertices[t[1]] - a,
-                          e2 = mesh.vertices[t[2]] - a;
-    const Eigen::Vector3d h = d.cross(e2);
-    const double det = e1.dot(h);
-    if (std::abs(det) < 1e-15) continue;
-    const Eigen::Vector3d s = origin - a;
-    const double u = s.dot(h) / det;
-    if (u < 0 || u > 1) continue;
-    const Eigen::Vector3d q = s.cross(e1);
-    const double v = d.dot(q) / det;
-    if (v < 0 || u + v > 1) continue;
-    const double dist = e2.dot(q) / det;
-    if (dist > 1e-12 && (best < 0 || dist < best)) {
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t f = face_at(i);
+    const double dist = crossing(mesh, f, origin, d);
+    if (dist > 0 && (best < 0 || dist < best)) {
       best = dist;
       if (face) *face = f;
     }
   }
   return best;
+}
+}  // namespace
+
+double first_hit(const Mesh& mesh, const Eigen::Vector3d& origin, const Eigen::Vector3d& d,
+                 std::size_t* face) {
+  return first_crossing(
+      mesh, mesh.faces.size(), [](std::size_t i) { return i; }, origin, d, face);
+}
+
+double first_hit(const Mesh& mesh, const std::vector<std::size_t>& faces,
+                 const Eigen::Vector3d& origin, const Eigen::Vector3d& d, std::size_t* face) {
+  return first_crossing(
+      mesh, faces.size(), [&](std::size_t i) { return faces[i]; }, origin, d, face);
 }
 
 }  // namespace tograsp::geometry

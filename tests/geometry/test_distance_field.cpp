@@ -49,5 +49,27 @@ TEST(DistanceField, ClosestPointOnTriangleRegions) {
       closest_point_on_triangle(Vector3d(0.5, -2, 3), a, b, c), Vector3d(0.5, 0, 0), 1e-12));
 }
 
+// A ray through a 10 cm cube meets its near face at 4 cm; over a list of faces it meets only
+// those listed (the far face at 14 cm without the near one's two triangles), none over none.
+TEST(DistanceField, FirstHitOverAllFacesOrAListOfThem) {
+  const Mesh cube = box_mesh(Vector3d::Zero(), Vector3d::Constant(0.05));
+  const Vector3d from(-0.09, 0.01, 0.02), along = Vector3d::UnitX();
+  std::size_t near_face = 0;
+  EXPECT_NEAR(first_hit(cube, from, along, &near_face), 0.04, 1e-12);
+  std::vector<std::size_t> all(cube.faces.size()), others;
+  for (std::size_t f = 0; f < all.size(); ++f) {
+    all[f] = f;
+    const auto& t = cube.faces[f];
+    if (cube.vertices[t[0]].x() + cube.vertices[t[1]].x() + cube.vertices[t[2]].x() > -0.149)
+      others.push_back(f);  // every face but the two of the x = -0.05 side
+  }
+  std::size_t face = cube.faces.size();
+  EXPECT_NEAR(first_hit(cube, all, from, along, &face), 0.04, 1e-12);
+  EXPECT_EQ(face, near_face);
+  EXPECT_NEAR(first_hit(cube, others, from, along, &face), 0.14, 1e-12);
+  EXPECT_GT(cube.vertices[cube.faces[face][0]].x(), 0.049);
+  EXPECT_LT(first_hit(cube, {}, from, along), 0);
+}
+
 }  // namespace
 }  // namespace tograsp::geometry

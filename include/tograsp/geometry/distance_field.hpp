@@ -47,6 +47,11 @@ Eigen::Vector3d nearest_surface_point(const Mesh& mesh, const Eigen::Vector3d& p
 // negative value when it misses; `face` receives the face. Exhaustive (Moller-Trumbore).
 double first_hit(const Mesh& mesh, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                  std::size_t* face = nullptr);
+// The same over the faces listed in `faces` (indices into mesh.faces) only: for many rays
+// that only a known part of the mesh can stop.
+double first_hit(const Mesh& mesh, const std::vector<std::size_t>& faces,
+                 const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                 std::size_t* face = nullptr);
 
 // Closest point to p on triangle abc (Ericson, Real-Time Collision Detection, 5.1.5).
 Eigen::Vector3d closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
