@@ -37,6 +37,7 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
     const std::string name =
         eq == std::string::npos ? std::filesystem::path(m).filename().string() : m.substr(0, eq);
     o.model = eq == std::string::npos ? m : m.substr(eq + 1);
+    o.samples = fs::path(out) / ("samples-" + name + ".jsonl");
     results.emplace_back(name, nets::evaluate_hops(o));
   }
   auto hand_json = [](const nets::HandMetrics& h) {

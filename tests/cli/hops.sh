@@ -47,6 +47,19 @@ P
 "$tograsp" $q hops eval --model a="$work/m3" --model b="$work/m2" --data "$work/data" \
   --out "$work/eval" > /dev/null
 grep -q "Shape retrieval F1" "$work/eval/eval.md" || { echo "FAIL: no F1 table"; exit 1; }
+# One line per sample, whose means are the table's.
+python3 - "$work/eval" <<'P'
+import json, sys
+d = sys.argv[1]
+table = json.load(open(d + "/eval.json"))["a"]["all"]
+rows = [json.loads(l) for l in open(d + "/samples-a.jsonl")]
+assert len(rows) == table["samples"], (len(rows), table["samples"])
+for k in ("object_position_mm", "object_orientation_deg", "shape_f1"):
+    mean = sum(r[k] for r in rows) / len(rows)
+    assert abs(mean - table[k]) < 1e-6 * max(1, abs(mean)), (k, mean, table[k])
+assert all(0 <= r["main_axis_deg"] <= 180 and r["object_crop_px"] > 0 for r in rows)
+assert all(len(r["W_O"]) == 3 and len(r["W_O_true"][2]) == 3 for r in rows)
+P
 index=$(python3 -c "
 import json, glob, sys
 for f in sorted(glob.glob('$work/data/shards/*/samples.jsonl')):

@@ -39,6 +39,8 @@ struct EvalOptions {
   // (a superset, e.g. more objects generated with the same seed).
   std::filesystem::path library;
   double retrieval_temperature = kRetrievalTemperature;  // see HopsPredictor
+  // Non-empty: one JSON line per sample is written here (atomically), for error distributions.
+  std::filesystem::path samples;
 };
 
 // Runs HopsPredictor over the split and averages the metrics per category ("all" for
