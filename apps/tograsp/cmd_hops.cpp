@@ -284,7 +284,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static std::string data, out;
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
               absolute = false, metric = false, constant_lr = false, no_boxes = false,
-              no_hand_rotation = false;
+              no_hand_rotation = false, no_hand_crop = false;
   static std::string init;
   static std::vector<std::string> models;
   static nets::EvalOptions eo;
@@ -356,6 +356,9 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   tr->add_flag(
       "--no-position-hand-rotation", no_hand_rotation,
       "o_p given the hand's position only, as in the paper (default: and its orientation)");
+  tr->add_flag("--no-position-hand-crop", no_hand_crop,
+               "The hand's position heads read X and the boxes only, as in the paper (default: "
+               "and the hand crop's features)");
   tr->add_option("--init", init,
                  "Start from this model directory's weights wherever names and shapes match "
                  "(a new run only; the rest as seeded)");
@@ -374,6 +377,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       t.network.hand_as_joints = joints;
       t.network.crop_boxes = !no_boxes;
       t.network.position_hand_rotation = !no_hand_rotation;
+      t.network.hand_position_crop = !no_hand_crop;
       t.init = init;
       resolve_dist(*tr, t.dist);
       const auto s = nets::train_hops(t);

@@ -86,8 +86,8 @@ HopsNetImpl::HopsNetImpl(const HopsOptions& o) : options_(o) {
   x_feature = register_module("x_feature", nn::Sequential(nn::Linear(fx, hidden), nn::ReLU()));
   hand_crop_feature =
       register_module("hand_crop_feature", nn::Sequential(nn::Linear(fc, hidden), nn::ReLU()));
-  const int boxes = o.crop_boxes ? 6 : 0;
-  h_p = register_module("h_p", nn::Sequential(nn::Linear(hidden + boxes, 3)));
+  const int boxes = o.crop_boxes ? 6 : 0, hand_crop = o.hand_position_crop ? hidden : 0;
+  h_p = register_module("h_p", nn::Sequential(nn::Linear(hidden + boxes + hand_crop, 3)));
   h_wb = register_module("h_wb", nn::Sequential(nn::Linear(hidden, 6 + 21)));
   const int hand_dims_p = o.hand_as_joints ? 63 : 3, hand_dims_w = o.hand_as_joints ? 63 : 9;
   const bool rotation = position_reads_hand_rotation(o);
@@ -96,7 +96,7 @@ HopsNetImpl::HopsNetImpl(const HopsOptions& o) : options_(o) {
       mlp(fx + (o.object_uses_hand ? hand_dims_p : 0) + (rotation ? 9 : 0) + boxes, hidden, 3));
   o_w = register_module("o_w", mlp(fc + (o.object_uses_hand ? hand_dims_w : 0), hidden, 6));
   o_m = register_module("o_m", mlp(fc, hidden, o.embedding));
-  h_p_refine = register_module("h_p_refine", mlp(hidden + 3 + boxes, hidden, 3));
+  h_p_refine = register_module("h_p_refine", mlp(hidden + 3 + boxes + hand_crop, hidden, 3));
   h_wb_refine = register_module("h_wb_refine", mlp(hidden + 9, hidden, 6 + 21));
   nn::Sequential v;
   int in = 1, out = 8;
@@ -128,7 +128,13 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
     if (options_.crop_boxes) parts.push_back(in.crop_boxes);
     return torch::cat(parts, 1);
   };
-  const auto hp_out = h_p->forward(with_boxes({fx}));
+  // The hand's position heads: X's features, the boxes, then X_H^c's features (last, so that a
+  // model without them starts a new one as itself, --init).
+  const auto hand_position_input = [&](std::vector<torch::Tensor> parts) {
+    const auto in_x = with_boxes(std::move(parts));
+    return options_.hand_position_crop ? torch::cat({in_x, fh}, 1) : in_x;
+  };
+  const auto hp_out = h_p->forward(hand_position_input({fx}));
   out.p_hand = image ? back_project(hp_out, kMeanDepth, tan_half) : hp_out;
   const auto wb = h_wb->forward(fh);
   out.w_hand = rotation_from_6d(wb.slice(1, 0, 6));
@@ -174,7 +180,7 @@ HopsOutput HopsNetImpl::forward(const HopsInput& in) {
   out.shape = F::normalize(o_m->forward(foc), F::NormalizeFuncOptions().dim(1));
 
   if (options_.hand_refinement) {
-    const auto y = h_p_refine->forward(with_boxes({fx, out.p_object * unit}));
+    const auto y = h_p_refine->forward(hand_position_input({fx, out.p_object * unit}));
     out.p_hand_refined = image ? back_project(y, kMeanDepth, tan_half) : y;
     const auto wb2 = h_wb_refine->forward(torch::cat({fh, flat(out.w_object)}, 1));
     out.w_hand_refined = rotation_from_6d(wb2.slice(1, 0, 6));

@@ -35,7 +35,8 @@ nlohmann::json options_json(const HopsOptions& o) {
           {"object_position_relative", o.object_position_relative},
           {"image_positions", o.image_positions},
           {"crop_boxes", o.crop_boxes},
-          {"position_hand_rotation", o.position_hand_rotation}};
+          {"position_hand_rotation", o.position_hand_rotation},
+          {"hand_position_crop", o.hand_position_crop}};
 }
 }  // namespace
 
@@ -158,6 +159,13 @@ namespace {
 HopsOptions options_from(const nlohmann::json& meta, const fs::path& meta_file) {
   try {
     const auto& j = meta.at("options");
+    // An option this build does not know changes the network: refuse it rather than load
+    // weights of other shapes.
+    const nlohmann::json known = options_json(HopsOptions{});
+    for (const auto& [key, value] : j.items())
+      if (!known.contains(key))
+        throw InputError(meta_file.string(), "options/" + key,
+                         "options this tograsp knows (a newer tograsp wrote this model)");
     HopsOptions o;
     o.image_size = j.at("image_size");
     o.crop_size = j.at("crop_size");
@@ -171,6 +179,7 @@ HopsOptions options_from(const nlohmann::json& meta, const fs::path& meta_file) 
     o.image_positions = j.value("image_positions", false);
     o.crop_boxes = j.value("crop_boxes", false);
     o.position_hand_rotation = j.value("position_hand_rotation", false);
+    o.hand_position_crop = j.value("hand_position_crop", false);
     return o;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(meta_file.string(), "options",

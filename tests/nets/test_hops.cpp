@@ -194,6 +194,34 @@ TEST(Hops, ObjectPositionReadsTheHandsRotationWhenAsked) {
   }
 }
 
+// With hand_position_crop, h_p and h'_p read X_H^c; without, they do not. The hand is given, so
+// the object (h'_p's other input) does not move with the crop.
+TEST(Hops, HandPositionReadsTheHandCropWhenAsked) {
+  torch::manual_seed(7);
+  for (const bool crop : {true, false}) {
+    HopsOptions opt;
+    opt.hand_position_crop = crop;
+    HopsNet net(opt);
+    net->eval();
+    torch::NoGradGuard no_grad;
+    HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
+    const HopsOutput before = net->forward(in);
+    in.hand_crop = torch::randn_like(in.hand_crop);
+    const HopsOutput after = net->forward(in);
+    EXPECT_TRUE(after.p_object.equal(before.p_object));
+    for (const auto& [x, y] : {std::pair{after.p_hand, before.p_hand},
+                               std::pair{after.p_hand_refined, before.p_hand_refined}}) {
+      const float moved = (x - y).abs().max().item<float>();
+      if (crop) {
+        EXPECT_GT(moved, 1e-5);
+      } else {
+        EXPECT_EQ(moved, 0.0f);
+      }
+    }
+    EXPECT_FALSE(after.w_hand.equal(before.w_hand));  // W_H reads the crop either way
+  }
+}
+
 // Metric positions, anchored: o_p's output is an offset (decimetres) from the hand's position,
 // so with o_p's last layer zeroed the object sits exactly at the given hand (H-PC) or wrist
 // joint (H-JP), and moving the hand moves the object by as much. Unanchored, it stays put.
@@ -343,6 +371,17 @@ TEST(HopsTrain, BatchLossesFallAndCheckpointsRoundTrip) {
   wider.embedding = 32;
   HopsNet mismatched(wider);
   EXPECT_THROW(load_checkpoint(file, mismatched, {"bottle", "knife"}), core::InputError);
+  // An option this build does not know (a newer tograsp's model) is named, not loaded.
+  std::string meta = core::read_file(std::filesystem::path(file.string() + ".json"));
+  meta.insert(meta.find("\"options\": {") + 12, "\"from_a_newer_build\": true, ");
+  core::write_file_atomic(std::filesystem::path(file.string() + ".json"), meta);
+  try {
+    checkpoint_options(file);
+    ADD_FAILURE() << "an unknown option was accepted";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("options/from_a_newer_build"), std::string::npos)
+        << e.what();
+  }
   core::write_file_atomic(tmp / "junk.pt.json", "{\"format\": 1, \"network\": \"hops\"}");
   EXPECT_THROW(load_checkpoint(tmp / "junk.pt", other, {"bottle", "knife"}), core::InputError);
   EXPECT_THROW(hops_losses(
@@ -363,14 +402,14 @@ TEST(HopsTrain, InitFromAModelWithFewerInputsStartsAsThatModel) {
   torch::manual_seed(5);
   HopsOptions old_opt;
   old_opt.image_size = 32, old_opt.crop_size = 16, old_opt.voxel_size = 16, old_opt.embedding = 16;
-  old_opt.crop_boxes = old_opt.position_hand_rotation = false;
+  old_opt.crop_boxes = old_opt.position_hand_rotation = old_opt.hand_position_crop = false;
   HopsNet old_net(old_opt);
   tograsp::testing::TempDir tmp;
   const auto file = tmp / "old.pt";
   const std::vector<std::string> cats = {"bottle", "knife"};
   save_checkpoint(file, old_net, cats, 3);
   HopsOptions new_opt = old_opt;
-  new_opt.crop_boxes = new_opt.position_hand_rotation = true;
+  new_opt.crop_boxes = new_opt.position_hand_rotation = new_opt.hand_position_crop = true;
   HopsNet boxed(new_opt);
   const auto [copied, kept] = init_from_checkpoint(file, boxed, cats);
   EXPECT_EQ(kept, 0);

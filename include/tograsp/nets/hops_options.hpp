@@ -34,6 +34,10 @@ struct HopsOptions {
   // 2026-12-23): a held object's offset from the hand varies less in the hand's frame than in
   // the camera's. Off: o_p gets p_H alone, as in the paper.
   bool position_hand_rotation = true;
+  // h_p and h'_p also given X_H^c's features (on for models trained from 2026-12-24): a hand's
+  // size in the image tells its depth only with its pose (a fist looks smaller than an open
+  // hand), which the crop shows. Off: they read X (and the boxes) only, as in the paper.
+  bool hand_position_crop = true;
 };
 
 }  // namespace tograsp::nets
