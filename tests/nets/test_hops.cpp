@@ -173,6 +173,16 @@ TEST(Hops, PositionHeadsReadTheCropBoxes) {
   EXPECT_EQ(plain->forward(in).p_object.sizes(), (std::vector<int64_t>{2, 3}));
 }
 
+// An output that reads a changed input moves; one that does not stays exactly the same.
+void expect_moved_iff(bool reads, const torch::Tensor& after, const torch::Tensor& before) {
+  const float moved = (after - before).abs().max().item<float>();
+  if (reads) {
+    EXPECT_GT(moved, 1e-5);
+  } else {
+    EXPECT_EQ(moved, 0.0f);
+  }
+}
+
 // With position_hand_rotation, o_p reads the given hand's orientation; without, it does not.
 TEST(Hops, ObjectPositionReadsTheHandsRotationWhenAsked) {
   torch::manual_seed(6);
@@ -185,12 +195,7 @@ TEST(Hops, ObjectPositionReadsTheHandsRotationWhenAsked) {
     HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
     const auto before = net->forward(in).p_object;
     in.w_hand = rotation_from_6d(torch::randn({2, 6}));
-    const float moved = (net->forward(in).p_object - before).abs().max().item<float>();
-    if (rotation) {
-      EXPECT_GT(moved, 1e-5);
-    } else {
-      EXPECT_EQ(moved, 0.0f);
-    }
+    expect_moved_iff(rotation, net->forward(in).p_object, before);
   }
 }
 
@@ -209,15 +214,8 @@ TEST(Hops, HandPositionReadsTheHandCropWhenAsked) {
     in.hand_crop = torch::randn_like(in.hand_crop);
     const HopsOutput after = net->forward(in);
     EXPECT_TRUE(after.p_object.equal(before.p_object));
-    for (const auto& [x, y] : {std::pair{after.p_hand, before.p_hand},
-                               std::pair{after.p_hand_refined, before.p_hand_refined}}) {
-      const float moved = (x - y).abs().max().item<float>();
-      if (crop) {
-        EXPECT_GT(moved, 1e-5);
-      } else {
-        EXPECT_EQ(moved, 0.0f);
-      }
-    }
+    expect_moved_iff(crop, after.p_hand, before.p_hand);
+    expect_moved_iff(crop, after.p_hand_refined, before.p_hand_refined);
     EXPECT_FALSE(after.w_hand.equal(before.w_hand));  // W_H reads the crop either way
   }
 }
