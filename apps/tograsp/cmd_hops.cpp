@@ -32,13 +32,13 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
                       const std::vector<std::string>& models, nets::EvalOptions o,
                       const std::string& out) {
   std::vector<std::pair<std::string, std::map<std::string, nets::HopsMetrics>>> results;
+  std::vector<std::string> samples;  // per model, written with the tables once all have run
   for (const auto& m : models) {
     const auto eq = m.find('=');
     const std::string name =
         eq == std::string::npos ? std::filesystem::path(m).filename().string() : m.substr(0, eq);
     o.model = eq == std::string::npos ? m : m.substr(eq + 1);
-    o.samples = fs::path(out) / ("samples-" + name + ".jsonl");
-    results.emplace_back(name, nets::evaluate_hops(o));
+    results.emplace_back(name, nets::evaluate_hops(o, &samples.emplace_back()));
   }
   auto hand_json = [](const nets::HandMetrics& h) {
     return nlohmann::json{{"position_mm", h.position_mm},
@@ -102,6 +102,8 @@ std::string hops_eval(const CLI::App& cmd, const Context& ctx,
          {"/hand_without_object/position_mm", "position without O (mm)"},
          {"/hand/orientation_deg", "orientation with O (deg)"},
          {"/hand_without_object/orientation_deg", "orientation without O (deg)"}});
+  for (std::size_t k = 0; k < results.size(); ++k)
+    core::write_file_atomic(fs::path(out) / ("samples-" + results[k].first + ".jsonl"), samples[k]);
   core::write_file_atomic(std::filesystem::path(out) / "eval.json", j.dump(1) + "\n");
   core::write_file_atomic(std::filesystem::path(out) / "eval.md", md);
   ctx.save_settings(cmd, std::filesystem::path(out) / "settings-eval.json");

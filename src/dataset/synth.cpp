@@ -9,6 +9,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/core/rng.hpp"
+#include "tograsp/geometry/transform.hpp"
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/render/hand_instances.hpp"
 
@@ -25,11 +26,6 @@ namespace {
 constexpr int kObjectLabel = kMaskObject, kHandLabel = kMaskHand;
 constexpr double kMinVisible = 1.0 / 3;
 
-nlohmann::json rows(const Eigen::Matrix3d& m) {
-  nlohmann::json out = nlohmann::json::array();
-  for (int r = 0; r < 3; ++r) out.push_back({m(r, 0), m(r, 1), m(r, 2)});
-  return out;
-}
 nlohmann::json vec(const Vector3d& v) {
   return {v.x(), v.y(), v.z()};
 }
@@ -118,12 +114,12 @@ nlohmann::json Sample::labels() const {
           {"rule", rule},
           {"grasp", grasp},
           {"p_H", vec(T_camera_hand.translation())},
-          {"W_H", rows(T_camera_hand.linear())},
+          {"W_H", geometry::rotation_to_json(T_camera_hand.linear())},
           {"beta", std::vector<double>(beta.data(), beta.data() + hand::kJoints)},
           {"keypoints_3d", kp3},
           {"keypoints_2d", kp2},
           {"p_O", vec(T_camera_object.translation())},
-          {"W_O", rows(T_camera_object.linear())},
+          {"W_O", geometry::rotation_to_json(T_camera_object.linear())},
           {"box_hand", box(hand_box)},
           {"box_object", box(object_box)},
           {"crop_hand", box(hand_crop_box)},

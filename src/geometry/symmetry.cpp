@@ -1,5 +1,6 @@
 #include "tograsp/geometry/symmetry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -67,6 +68,12 @@ bool reversed_main_axis(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d&
                         const Symmetry& s) {
   const int a = main_axis(s);
   return predicted.col(a).dot(truth.col(a)) < 0;
+}
+
+double main_axis_angle_deg(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
+                           const Symmetry& s) {
+  const int a = main_axis(s);
+  return std::acos(std::clamp(predicted.col(a).dot(truth.col(a)), -1.0, 1.0)) * 180 / M_PI;
 }
 
 std::vector<Eigen::Matrix3d> end_turns(const Symmetry& s) {

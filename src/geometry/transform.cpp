@@ -50,10 +50,24 @@ double angle_difference(double a, double b) {
   return d;
 }
 
-nlohmann::json pose_to_json(const Pose& T) {
+namespace {
+nlohmann::json rows_json(const Eigen::MatrixXd& m) {
   nlohmann::json rows = nlohmann::json::array();
-  for (int r = 0; r < 4; ++r) rows.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
   return rows;
+}
+}  // namespace
+
+nlohmann::json pose_to_json(const Pose& T) {
+  return rows_json(T.matrix());
+}
+
+nlohmann::json rotation_to_json(const Eigen::Matrix3d& R) {
+  return rows_json(R);
 }
 
 Pose pose_from_json(const nlohmann::json& j, const std::string& where) {

@@ -370,9 +370,7 @@ std::vector<HumanGrasp> GraspPlanner::plan(core::Rng& rng, PlanStats* stats) con
 }
 
 nlohmann::json grasp_to_json(const HumanGrasp& g, const objects::Category& category) {
-  nlohmann::json pose = nlohmann::json::array();
-  const Eigen::Matrix4d t = g.T_object_hand.matrix();
-  for (int r = 0; r < 4; ++r) pose.push_back({t(r, 0), t(r, 1), t(r, 2), t(r, 3)});
+  const nlohmann::json pose = geometry::pose_to_json(g.T_object_hand);
   nlohmann::json contacts = nlohmann::json::array();
   for (const auto& c : g.contacts) {
     contacts.push_back({{"link", hand::link_names()[c.link]},

@@ -64,13 +64,9 @@ geometry::Pose pose(const std::vector<float>& w, const std::vector<float>& p, in
   return geometry::make_pose(
       Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data()), numbers<3>(p, i));
 }
-// Row-major, as the dataset's records store rotations.
-nlohmann::json rows(const Eigen::Matrix3d& m) {
-  return {{m(0, 0), m(0, 1), m(0, 2)}, {m(1, 0), m(1, 1), m(1, 2)}, {m(2, 0), m(2, 1), m(2, 2)}};
-}
 }  // namespace
 
-std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
+std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o, std::string* samples) {
   checkpoint_options(o.model / "last.pt");  // a missing model is named before the dataset
   const nlohmann::json manifest = dataset::read_manifest(o.data);
   const auto reg = objects::CategoryRegistry::builtin();
@@ -94,7 +90,6 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
       it = truth.emplace(id, predictor.library().load_voxels(predictor.library().entry(id))).first;
     return it->second;
   };
-  std::string lines;  // of o.samples
   dataset::Batch b;
   while (reader.next(b)) {
     const auto predictions = predictor.predict(b, b.category, o.true_hand);
@@ -116,10 +111,8 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
       m.hand =
           hand_metrics(predictor.hand(), r.T_camera_hand_refined, r.beta_refined, T_hand, beta);
       m.hand_without_object = hand_metrics(predictor.hand(), r.T_camera_hand, r.beta, T_hand, beta);
-      if (!o.samples.empty()) {
-        const int a = geometry::main_axis(cat.symmetry);
-        const double axis_cos = r.T_camera_object.linear().col(a).dot(T_object.linear().col(a));
-        lines +=
+      if (samples) {
+        *samples +=
             nlohmann::json{
                 {"category", b.category[i]},
                 {"mesh", b.mesh_id[i]},
@@ -127,10 +120,11 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
                 {"object_orientation_deg", m.object_orientation_deg},
                 {"object_reversed", m.object_reversed > 0},
                 {"object_crop_px", b.image_size * std::exp(b.crop_boxes[6 * i + 5])},
-                {"main_axis_deg", std::acos(std::clamp(axis_cos, -1.0, 1.0)) * 180 / M_PI},
+                {"main_axis_deg", geometry::main_axis_angle_deg(r.T_camera_object.linear(),
+                                                                T_object.linear(), cat.symmetry)},
                 {"shape_f1", m.shape_f1},
-                {"W_O", rows(r.T_camera_object.linear())},
-                {"W_O_true", rows(T_object.linear())},
+                {"W_O", geometry::rotation_to_json(r.T_camera_object.linear())},
+                {"W_O_true", geometry::rotation_to_json(T_object.linear())},
                 {"hand_position_mm", m.hand.position_mm},
                 {"joint_mae_deg", m.hand.joint_mae_deg}}
                 .dump() +
@@ -148,7 +142,6 @@ std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o) {
       }
     }
   }
-  if (!o.samples.empty()) core::write_file_atomic(o.samples, lines);
   for (auto& [k, s] : sums) {
     const double n = s.samples;
     s.object_position_mm /= n, s.object_orientation_deg /= n, s.shape_f1 /= n,

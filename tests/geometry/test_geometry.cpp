@@ -90,6 +90,25 @@ TEST(Symmetry, EndForEndIsAReversedMainAxis) {
   // A bottle upside down, not one spun about its axis.
   EXPECT_TRUE(reversed_main_axis(w * axis_rotation(0, M_PI), w, bottle));
   EXPECT_FALSE(reversed_main_axis(w * axis_rotation(2, 2.5), w, bottle));
+  // The angle between the main axes: a turn about the blade normal, none about the axis itself.
+  EXPECT_NEAR(main_axis_angle_deg(w * axis_rotation(2, 0.7), w, knife), 0.7 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(main_axis_angle_deg(w * axis_rotation(2, M_PI), w, knife), 180, 1e-6);
+  EXPECT_NEAR(main_axis_angle_deg(w * axis_rotation(0, 1.1), w, knife), 0, 1e-6);
+  EXPECT_NEAR(main_axis_angle_deg(w * axis_rotation(0, 0.3), w, bottle), 0.3 * 180 / M_PI, 1e-9);
+}
+
+// Rotations and poses as JSON, row by row.
+TEST(Transform, MatricesAsJsonRowByRow) {
+  const Matrix3d r = rotation_from_euler(Vector3d(0.3, -0.4, 1.0));
+  const nlohmann::json j = rotation_to_json(r);
+  ASSERT_EQ(j.size(), 3u);
+  for (int a = 0; a < 3; ++a) {
+    ASSERT_EQ(j[a].size(), 3u);
+    for (int b = 0; b < 3; ++b) EXPECT_EQ(j[a][b].get<double>(), r(a, b));
+  }
+  const Pose T = make_pose(r, Vector3d(0.1, -0.2, 0.3));
+  EXPECT_TRUE(pose_from_json(pose_to_json(T), "t").isApprox(T, 1e-15));
+  EXPECT_EQ(pose_to_json(T)[3], nlohmann::json({0.0, 0.0, 0.0, 1.0}));
 }
 
 TEST(Symmetry, ParseRejectsUnknownNames) {

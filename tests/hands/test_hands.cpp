@@ -134,7 +134,9 @@ TEST(Detector, FindsTheHandsOfTheRealPhotos) {
     for (int k = 0; k < 5; ++k) cv::theRNG().next();
     const cv::Mat again = hands::held_object_mask(bgr, h);
     ASSERT_EQ(mask.empty(), again.empty()) << e.path();
-    if (!mask.empty()) EXPECT_EQ(cv::countNonZero(mask != again), 0) << e.path();
+    if (!mask.empty()) {
+      EXPECT_EQ(cv::countNonZero(mask != again), 0) << e.path();
+    }
   }
   EXPECT_EQ(photos, 10);
   EXPECT_GE(found, 9);

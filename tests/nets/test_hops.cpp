@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <functional>
+
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
@@ -183,19 +185,28 @@ void expect_moved_iff(bool reads, const torch::Tensor& after, const torch::Tenso
   }
 }
 
+// A network of `options` in evaluation mode on two given hands, then on them after `change`.
+std::pair<HopsOutput, HopsOutput> outputs_before_and_after(
+    const HopsOptions& options, const std::function<void(HopsInput&)>& change) {
+  HopsNet net(options);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
+  const HopsOutput before = net->forward(in);
+  change(in);
+  return {before, net->forward(in)};
+}
+
 // With position_hand_rotation, o_p reads the given hand's orientation; without, it does not.
 TEST(Hops, ObjectPositionReadsTheHandsRotationWhenAsked) {
   torch::manual_seed(6);
   for (const bool rotation : {true, false}) {
     HopsOptions opt;
     opt.position_hand_rotation = rotation;
-    HopsNet net(opt);
-    net->eval();
-    torch::NoGradGuard no_grad;
-    HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
-    const auto before = net->forward(in).p_object;
-    in.w_hand = rotation_from_6d(torch::randn({2, 6}));
-    expect_moved_iff(rotation, net->forward(in).p_object, before);
+    const auto [before, after] = outputs_before_and_after(opt, [](HopsInput& in) {
+      in.w_hand = rotation_from_6d(torch::randn({2, 6}));
+    });
+    expect_moved_iff(rotation, after.p_object, before.p_object);
   }
 }
 
@@ -206,13 +217,8 @@ TEST(Hops, HandPositionReadsTheHandCropWhenAsked) {
   for (const bool crop : {true, false}) {
     HopsOptions opt;
     opt.hand_position_crop = crop;
-    HopsNet net(opt);
-    net->eval();
-    torch::NoGradGuard no_grad;
-    HopsInput in = given_hand(torch::tensor({{0.05f, -0.02f, 0.45f}, {-0.1f, 0.03f, 0.6f}}), 0.02);
-    const HopsOutput before = net->forward(in);
-    in.hand_crop = torch::randn_like(in.hand_crop);
-    const HopsOutput after = net->forward(in);
+    const auto [before, after] = outputs_before_and_after(
+        opt, [](HopsInput& in) { in.hand_crop = torch::randn_like(in.hand_crop); });
     EXPECT_TRUE(after.p_object.equal(before.p_object));
     expect_moved_iff(crop, after.p_hand, before.p_hand);
     expect_moved_iff(crop, after.p_hand_refined, before.p_hand_refined);

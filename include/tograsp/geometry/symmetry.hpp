@@ -45,6 +45,9 @@ int main_axis(const Symmetry& s);
 // from the truth's. Such errors put grasps on the wrong part.
 bool reversed_main_axis(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
                         const Symmetry& s);
+// The angle between the predicted and the true main axis, degrees in [0, 180].
+double main_axis_angle_deg(const Eigen::Matrix3d& predicted, const Eigen::Matrix3d& truth,
+                           const Symmetry& s);
 
 // Object-frame rotations that turn the object end for end, the identity first: half turns about
 // the two axes normal to the main axis (reflection), or one about x (axial: upside down).

@@ -30,6 +30,8 @@ double rotation_angle_between(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b
 
 // A pose as JSON: its 4 x 4 matrix, row by row.
 nlohmann::json pose_to_json(const Pose& T);
+// A rotation as JSON: its 3 x 3 matrix, row by row (the dataset records' W_H and W_O).
+nlohmann::json rotation_to_json(const Eigen::Matrix3d& R);
 // Throws InputError naming `where` unless `j` is a 4 x 4 rigid transform (rotation within 1e-4).
 Pose pose_from_json(const nlohmann::json& j, const std::string& where);
 // `m` as a pose. Throws InputError(where, field) unless it is finite and rigid: an orthonormal

@@ -39,12 +39,13 @@ struct EvalOptions {
   // (a superset, e.g. more objects generated with the same seed).
   std::filesystem::path library;
   double retrieval_temperature = kRetrievalTemperature;  // see HopsPredictor
-  // Non-empty: one JSON line per sample is written here (atomically), for error distributions.
-  std::filesystem::path samples;
 };
 
 // Runs HopsPredictor over the split and averages the metrics per category ("all" for
-// everything). Throws InputError for a missing or mismatched model, dataset or library.
-std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& options);
+// everything). With `samples`, also one JSON line per sample (its errors, the main axes' angle,
+// the object crop's side, both rotations), for error distributions. Throws InputError for a
+// missing or mismatched model, dataset or library.
+std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& options,
+                                                 std::string* samples = nullptr);
 
 }  // namespace tograsp::nets
