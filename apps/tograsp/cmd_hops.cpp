@@ -287,8 +287,7 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
               absolute = false, metric = false, constant_lr = false, no_boxes = false,
               no_hand_rotation = false, no_hand_crop = false;
-  static std::string init;
-  static std::vector<std::string> models;
+  static std::vector<std::string> init, models;
   static nets::EvalOptions eo;
   static std::string eval_out;
   auto* ev = hops->add_subcommand(
@@ -330,7 +329,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       "train", "Train on a synthetic dataset (checkpoints, curve, metrics in --out)");
   tr->add_option("--data", data, "Dataset directory (from 'synth generate')")->required();
   tr->add_option("--out", out, "Model directory")->required();
-  tr->add_option("--epochs", t.epochs, "Epochs");
+  tr->add_option("--epochs", t.epochs, "Epochs (0 with --init: no training, the batch-norm "
+                 "statistics of its weights settled)");
   tr->add_option("--batch", t.batch_size, "Batch size")->check(CLI::Range(1, 4096));
   tr->add_option("--lr", t.learning_rate, "Adam learning rate");
   tr->add_option("--position-weight", t.position_weight,
@@ -363,7 +363,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
                "and the hand crop's features)");
   tr->add_option("--init", init,
                  "Start from this model directory's weights wherever names and shapes match "
-                 "(a new run only; the rest as seeded)");
+                 "(a new run only; the rest as seeded); repeated: the mean of their weights "
+                 "(models of one network)");
   add_dist_options(tr, t.dist);
   tr->callback([&ctx, tr] {
     ctx.action = [&ctx, tr] {
@@ -380,14 +381,15 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       t.network.crop_boxes = !no_boxes;
       t.network.position_hand_rotation = !no_hand_rotation;
       t.network.hand_position_crop = !no_hand_crop;
-      t.init = init;
+      t.init.assign(init.begin(), init.end());
       resolve_dist(*tr, t.dist);
       const auto s = nets::train_hops(t);
       if (t.dist.rank != 0) return;  // rank 0 writes
       ctx.save_settings(*tr, std::filesystem::path(out) / "settings.json");
-      spdlog::info("{} epochs, last train loss {:.4f}, validation {}, {:.1f} samples/s",
-                   s.epochs_run, s.last_train_loss, loss_text(s.last_val_loss),
-                   s.samples_per_second);
+      if (s.epochs_run > 0)
+        spdlog::info("{} epochs, last train loss {:.4f}, validation {}, {:.1f} samples/s",
+                     s.epochs_run, s.last_train_loss, loss_text(s.last_val_loss),
+                     s.samples_per_second);
     };
   });
 }

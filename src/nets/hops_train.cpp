@@ -236,15 +236,34 @@ int load_checkpoint(const fs::path& file, HopsNet& net,
   return meta.value("epoch", 0);
 }
 
-std::pair<int, int> init_from_checkpoint(const fs::path& file, HopsNet& net,
+std::pair<int, int> init_from_checkpoint(const std::vector<fs::path>& files, HopsNet& net,
                                          const std::vector<std::string>& categories) {
-  HopsNet source(checkpoint_options(file));
-  load_checkpoint(file, source, categories);
+  if (files.empty()) throw InputError("--init", "", "at least one model directory");
+  const HopsOptions options = checkpoint_options(files[0]);
+  // The mean of the models' floating-point tensors (weight averaging along one training run,
+  // Izmailov et al. 2018); integer buffers (batch-norm step counts) are the first model's.
   std::map<std::string, torch::Tensor> from;
-  for (const auto& p : source->named_parameters()) from[p.key()] = p.value();
-  for (const auto& b : source->named_buffers()) from[b.key()] = b.value();
-  int copied = 0, kept = 0;
   torch::NoGradGuard no_grad;
+  for (const auto& file : files) {
+    if (options_json(checkpoint_options(file)) != options_json(options))
+      throw InputError(file.string() + ".json", "options",
+                       "the network options of " + files[0].string() +
+                           " (only models of one network are averaged)");
+    HopsNet source(options);
+    load_checkpoint(file, source, categories);
+    auto add = [&](const std::string& name, const torch::Tensor& t) {
+      const auto it = from.find(name);
+      if (it == from.end())
+        from[name] = t.is_floating_point() ? t.to(torch::kFloat64) : t.clone();
+      else if (t.is_floating_point())
+        it->second.add_(t.to(torch::kFloat64));
+    };
+    for (const auto& p : source->named_parameters()) add(p.key(), p.value());
+    for (const auto& b : source->named_buffers()) add(b.key(), b.value());
+  }
+  for (auto& [name, t] : from)
+    if (t.is_floating_point()) t.div_(static_cast<double>(files.size()));
+  int copied = 0, kept = 0;
   auto copy = [&](const std::string& name, torch::Tensor& to) {
     const auto it = from.find(name);
     if (it == from.end() || it->second.dim() != to.dim()) {

@@ -88,13 +88,17 @@ double cosine_learning_rate(double base, int epoch, int epochs) {
 }
 
 TrainSummary train_hops(const TrainOptions& o) {
-  if (o.epochs < 1) throw InputError("--epochs", std::to_string(o.epochs), "at least 1");
+  if (o.epochs < 0 || (o.epochs == 0 && o.init.empty()))
+    throw InputError("--epochs", std::to_string(o.epochs),
+                     "at least 1 (0 only with --init: its weights, batch norm settled, no training)");
   if (!(o.position_weight > 0))
     throw InputError("--position-weight", fmt::format("{}", o.position_weight),
                      "a positive weight");
   if (!(o.learning_rate > 0))
     throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
-  if (!o.init.empty()) checkpoint_options(o.init / "last.pt");  // named before the dataset
+  std::vector<fs::path> init;
+  for (const auto& dir : o.init) init.push_back(dir / "last.pt");
+  for (const auto& file : init) checkpoint_options(file);  // named before the dataset
   const nlohmann::json manifest = dataset::read_manifest(o.data);
   HopsOptions net_options = o.network;
   net_options.image_size = manifest.at("config").at("image_size").get<int>();
@@ -111,9 +115,11 @@ TrainSummary train_hops(const TrainOptions& o) {
                  log_file = o.out / "metrics.jsonl";
   TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam,
                                     [&] { return load_checkpoint(ckpt, net, categories); });
-  if (at.epoch == 0 && !o.init.empty()) {
-    const auto [copied, kept] = init_from_checkpoint(o.init / "last.pt", net, categories);
-    spdlog::info("{}: {} tensors copied, {} left as seeded", o.init.string(), copied, kept);
+  if (at.epoch == 0 && !init.empty()) {
+    const auto [copied, kept] = init_from_checkpoint(init, net, categories);
+    spdlog::info("{}: {} tensors copied{}, {} left as seeded", o.init[0].string(), copied,
+                 init.size() > 1 ? fmt::format(" (the mean of {} models)", init.size()) : "",
+                 kept);
   }
   dataset::ReaderOptions ro;
   ro.batch_size = o.batch_size;
@@ -325,6 +331,15 @@ TrainSummary train_hops(const TrainOptions& o) {
     spdlog::info("epoch {}: train loss {:.4f}, {} ({})", epoch, train_loss,
                  validation_text(val_loss), entry.dump());
     summary.last_val_loss = val_loss;
+  }
+  if (o.epochs == 0 && at.epoch == 0 && parallel.lead()) {
+    // The --init weights as they are (averaged models): only their batch-norm statistics are
+    // re-estimated, which averaging leaves stale. Epoch -1, so that --resume trains from 0.
+    settle_batch_norm(0);
+    save_checkpoint(ckpt, net, categories, -1);
+    core::write_file_atomic(opt_file, torch_bytes(adam));
+    core::write_file_atomic(log_file, at.log);
+    spdlog::info("no training: {} written with the --init weights", ckpt.string());
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;
   return summary;

@@ -32,6 +32,22 @@ fi
 "$tograsp" ${q/warn/info} $t --epochs 1 --init "$work/m3" --no-crop-boxes --no-hand-input \
   --out "$work/init" > "$work/init.log" 2>&1
 grep -q "tensors copied, 0 left as seeded" "$work/init.log" || { echo "FAIL: --init"; exit 1; }
+# Weight averaging: two models of one run averaged and their batch norm settled, no training;
+# --epochs 0 without --init, and models of two networks, are refused.
+"$tograsp" ${q/warn/info} $t --epochs 0 --init "$work/m3" --init "$work/cos" --out "$work/avg" \
+  > "$work/avg.log" 2>&1
+grep -q "(the mean of 2 models)" "$work/avg.log" || { echo "FAIL: --init twice"; exit 1; }
+[[ -f "$work/avg/last.pt" && ! -s "$work/avg/metrics.jsonl" ]] || { echo "FAIL: averaged model"; exit 1; }
+if "$tograsp" $q $t --epochs 0 --out "$work/noinit" 2> "$work/err"; then
+  echo "FAIL: --epochs 0 without --init trained nothing and succeeded"; exit 1
+fi
+grep -q "0 only with --init" "$work/err" && [[ ! -e "$work/noinit" ]] || { echo "FAIL: --epochs 0"; exit 1; }
+if "$tograsp" $q $t --epochs 0 --init "$work/m3" --init "$work/init" --out "$work/mixed" \
+  2> "$work/err"; then
+  echo "FAIL: models of two networks averaged"; exit 1
+fi
+grep -q "init/last.pt.json" "$work/err" && [[ ! -e "$work/mixed/last.pt" ]] || {
+  echo "FAIL: mixed --init"; exit 1; }
 python3 - "$work" <<'P'
 import json, sys
 a = [json.loads(l) for l in open(sys.argv[1] + "/m3/metrics.jsonl")]

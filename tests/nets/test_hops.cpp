@@ -415,7 +415,7 @@ TEST(HopsTrain, InitFromAModelWithFewerInputsStartsAsThatModel) {
   HopsOptions new_opt = old_opt;
   new_opt.crop_boxes = new_opt.position_hand_rotation = new_opt.hand_position_crop = true;
   HopsNet boxed(new_opt);
-  const auto [copied, kept] = init_from_checkpoint(file, boxed, cats);
+  const auto [copied, kept] = init_from_checkpoint({file}, boxed, cats);
   EXPECT_EQ(kept, 0);
   EXPECT_EQ(copied, static_cast<int>(boxed->parameters().size() + boxed->buffers().size()));
   old_net->eval();
@@ -430,12 +430,50 @@ TEST(HopsTrain, InitFromAModelWithFewerInputsStartsAsThatModel) {
   HopsOptions no_hand = old_opt;
   no_hand.object_uses_hand = false;
   HopsNet ablated(no_hand);
-  EXPECT_EQ(init_from_checkpoint(file, ablated, cats).second, 0);
+  EXPECT_EQ(init_from_checkpoint({file}, ablated, cats).second, 0);
   const auto w = ablated->named_parameters()["o_w.0.weight"];
   const auto w_old = old_net->named_parameters()["o_w.0.weight"];
   EXPECT_EQ(w.size(1) + 9, w_old.size(1));  // W_H's nine numbers dropped
   EXPECT_TRUE(w.equal(w_old.slice(1, 0, w.size(1))));
-  EXPECT_THROW(init_from_checkpoint(tmp / "missing.pt", boxed, cats), core::InputError);
+  EXPECT_THROW(init_from_checkpoint({tmp / "missing.pt"}, boxed, cats), core::InputError);
+}
+
+// Several models: every floating-point tensor is their mean; models of other networks are
+// refused by name.
+TEST(HopsTrain, InitFromSeveralModelsAveragesTheirWeights) {
+  HopsOptions opt;
+  opt.image_size = 32, opt.crop_size = 16, opt.voxel_size = 16, opt.embedding = 16;
+  tograsp::testing::TempDir tmp;
+  const std::vector<std::string> cats = {"bottle", "knife"};
+  std::vector<HopsNet> nets;
+  for (int k = 0; k < 3; ++k) {
+    torch::manual_seed(10 + k);
+    nets.emplace_back(opt);
+    save_checkpoint(tmp / ("m" + std::to_string(k) + ".pt"), nets.back(), cats, k);
+  }
+  HopsNet mean(opt);
+  const auto [copied, kept] =
+      init_from_checkpoint({tmp / "m0.pt", tmp / "m1.pt", tmp / "m2.pt"}, mean, cats);
+  EXPECT_EQ(kept, 0);
+  EXPECT_EQ(copied, static_cast<int>(mean->parameters().size() + mean->buffers().size()));
+  for (const auto& name : {"o_w.0.weight", "h_p.0.bias"}) {
+    const auto want = (nets[0]->named_parameters()[name] + nets[1]->named_parameters()[name] +
+                       nets[2]->named_parameters()[name]) /
+                      3;
+    EXPECT_FALSE(nets[0]->named_parameters()[name].equal(nets[1]->named_parameters()[name]));
+    EXPECT_LT((mean->named_parameters()[name] - want).abs().max().item<float>(), 1e-6) << name;
+  }
+  HopsOptions other = opt;
+  other.crop_boxes = false;
+  HopsNet different(other);
+  save_checkpoint(tmp / "other.pt", different, cats, 0);
+  try {
+    init_from_checkpoint({tmp / "m0.pt", tmp / "other.pt"}, mean, cats);
+    ADD_FAILURE() << "models of two networks averaged";
+  } catch (const core::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("other.pt.json"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(init_from_checkpoint({}, mean, cats), core::InputError);
 }
 
 // Hand-only samples (FHB, category "") count for the initial hand and nothing else.

@@ -69,12 +69,15 @@ torch::Tensor voxel_tensor(const geometry::VoxelGrid& grid);
 int load_checkpoint(const std::filesystem::path& file, HopsNet& net,
                     const std::vector<std::string>& categories);
 
-// Copies into `net` every parameter and buffer of the checkpoint `file` (any options) whose
-// name and shape match, and of a linear layer's weights whose inputs differ at their end (the
-// crop boxes, the hand input) the columns both have, the others zero; returns how many tensors
-// were copied and how many of `net`'s were left as they were.
-// Throws InputError naming the file as load_checkpoint does (options and categories aside).
-std::pair<int, int> init_from_checkpoint(const std::filesystem::path& file, HopsNet& net,
+// Copies into `net` every parameter and buffer of the checkpoints `files` (any options, one
+// network for all) whose name and shape match, their mean over the files (integer buffers: the
+// first's), and of a linear layer's weights whose inputs differ at their end (the crop boxes,
+// the hand input) the columns both have, the others zero; returns how many tensors were copied
+// and how many of `net`'s were left as they were. Throws InputError naming the file as
+// load_checkpoint does (options and categories aside), for no files, or for files whose
+// network options differ.
+std::pair<int, int> init_from_checkpoint(const std::vector<std::filesystem::path>& files,
+                                         HopsNet& net,
                                          const std::vector<std::string>& categories);
 
 }  // namespace tograsp::nets

@@ -26,9 +26,11 @@ struct TrainOptions {
   double hand_noise_deg = 30;  // noise on each Euler angle of W_H fed to o_W (paper Sec. IV-A)
   bool augment = true;
   bool resume = false;
-  // A model directory whose weights start a new run (not a resumed one) wherever a parameter or
-  // buffer has the same name and shape; the others keep their seeded values. Empty: none.
-  std::filesystem::path init;
+  // Model directories whose weights start a new run (not a resumed one) wherever a parameter or
+  // buffer has the same name and shape, their mean when several (init_from_checkpoint); the
+  // others keep their seeded values. Empty: none. With epochs = 0 the run only settles the
+  // batch-norm statistics and writes the checkpoint.
+  std::vector<std::filesystem::path> init;
   std::uint64_t seed = 1;
   HopsOptions network;
   DistOptions dist;  // ranks and shares of each batch (nets/distributed.hpp)
