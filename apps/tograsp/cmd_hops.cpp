@@ -329,7 +329,8 @@ void add_hops_commands(CLI::App& app, Context& ctx) {
       "train", "Train on a synthetic dataset (checkpoints, curve, metrics in --out)");
   tr->add_option("--data", data, "Dataset directory (from 'synth generate')")->required();
   tr->add_option("--out", out, "Model directory")->required();
-  tr->add_option("--epochs", t.epochs, "Epochs (0 with --init: no training, the batch-norm "
+  tr->add_option("--epochs", t.epochs,
+                 "Epochs (0 with --init: no training, the batch-norm "
                  "statistics of its weights settled)");
   tr->add_option("--batch", t.batch_size, "Batch size")->check(CLI::Range(1, 4096));
   tr->add_option("--lr", t.learning_rate, "Adam learning rate");

@@ -58,6 +58,7 @@ TrainingStart start_training(const std::filesystem::path& ckpt,
   if (!resume)
     throw core::InputError(ckpt.string(), "", "no earlier checkpoint (use --resume to continue)");
   start.epoch = load_weights() + 1;
+  start.resumed = true;
   torch::load(optimizer, optimizer_file.string());
   start.log = read_metrics_log(log_file, start.train, start.val);
   spdlog::info("resuming after epoch {}", start.epoch - 1);

@@ -30,6 +30,7 @@ std::string read_metrics_log(const std::filesystem::path& log_file, std::vector<
 // Where a trainer starts: the first epoch to run, and the metrics log and curves so far.
 struct TrainingStart {
   int epoch = 0;
+  bool resumed = false;  // from a checkpoint (whatever its epoch), not a new run
   std::string log;
   std::vector<double> train, val;
 };

@@ -244,20 +244,20 @@ std::pair<int, int> init_from_checkpoint(const std::vector<fs::path>& files, Hop
   // Izmailov et al. 2018); integer buffers (batch-norm step counts) are the first model's.
   std::map<std::string, torch::Tensor> from;
   torch::NoGradGuard no_grad;
+  const auto add = [&from](const std::string& name, const torch::Tensor& t) {
+    const auto it = from.find(name);
+    if (it == from.end())
+      from[name] = t.is_floating_point() ? t.to(torch::kFloat64, false, true) : t.clone();
+    else if (t.is_floating_point())
+      it->second.add_(t.to(torch::kFloat64));
+  };
   for (const auto& file : files) {
-    if (options_json(checkpoint_options(file)) != options_json(options))
+    if (file != files[0] && options_json(checkpoint_options(file)) != options_json(options))
       throw InputError(file.string() + ".json", "options",
                        "the network options of " + files[0].string() +
                            " (only models of one network are averaged)");
     HopsNet source(options);
     load_checkpoint(file, source, categories);
-    auto add = [&](const std::string& name, const torch::Tensor& t) {
-      const auto it = from.find(name);
-      if (it == from.end())
-        from[name] = t.is_floating_point() ? t.to(torch::kFloat64) : t.clone();
-      else if (t.is_floating_point())
-        it->second.add_(t.to(torch::kFloat64));
-    };
     for (const auto& p : source->named_parameters()) add(p.key(), p.value());
     for (const auto& b : source->named_buffers()) add(b.key(), b.value());
   }

@@ -89,8 +89,9 @@ double cosine_learning_rate(double base, int epoch, int epochs) {
 
 TrainSummary train_hops(const TrainOptions& o) {
   if (o.epochs < 0 || (o.epochs == 0 && o.init.empty()))
-    throw InputError("--epochs", std::to_string(o.epochs),
-                     "at least 1 (0 only with --init: its weights, batch norm settled, no training)");
+    throw InputError(
+        "--epochs", std::to_string(o.epochs),
+        "at least 1 (0 only with --init: its weights, batch norm settled, no training)");
   if (!(o.position_weight > 0))
     throw InputError("--position-weight", fmt::format("{}", o.position_weight),
                      "a positive weight");
@@ -115,11 +116,10 @@ TrainSummary train_hops(const TrainOptions& o) {
                  log_file = o.out / "metrics.jsonl";
   TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam,
                                     [&] { return load_checkpoint(ckpt, net, categories); });
-  if (at.epoch == 0 && !init.empty()) {
+  if (!at.resumed && !init.empty()) {
     const auto [copied, kept] = init_from_checkpoint(init, net, categories);
     spdlog::info("{}: {} tensors copied{}, {} left as seeded", o.init[0].string(), copied,
-                 init.size() > 1 ? fmt::format(" (the mean of {} models)", init.size()) : "",
-                 kept);
+                 init.size() > 1 ? fmt::format(" (the mean of {} models)", init.size()) : "", kept);
   }
   dataset::ReaderOptions ro;
   ro.batch_size = o.batch_size;
@@ -292,6 +292,12 @@ TrainSummary train_hops(const TrainOptions& o) {
     }
     for (auto* opt : norms) opt->momentum(0.1);
   };
+  // The checkpoint, the optimizer's state and the metrics log, each written atomically.
+  const auto write_model = [&](int epoch) {
+    save_checkpoint(ckpt, net, categories, epoch);
+    core::write_file_atomic(opt_file, torch_bytes(adam));
+    core::write_file_atomic(log_file, at.log);
+  };
   TrainSummary summary;
   std::size_t samples = 0;
   double seconds = 0;
@@ -324,21 +330,17 @@ TrainSummary train_hops(const TrainOptions& o) {
       entry["val_object_orientation_deg"] = v.object_deg / v.objects;
     }
     at.log += entry.dump() + "\n";
-    save_checkpoint(ckpt, net, categories, epoch);
-    core::write_file_atomic(opt_file, torch_bytes(adam));
-    core::write_file_atomic(log_file, at.log);
+    write_model(epoch);
     core::write_curves_png(o.out / "training.png", at.train, at.val);
     spdlog::info("epoch {}: train loss {:.4f}, {} ({})", epoch, train_loss,
                  validation_text(val_loss), entry.dump());
     summary.last_val_loss = val_loss;
   }
-  if (o.epochs == 0 && at.epoch == 0 && parallel.lead()) {
+  if (o.epochs == 0 && !at.resumed && parallel.lead()) {
     // The --init weights as they are (averaged models): only their batch-norm statistics are
     // re-estimated, which averaging leaves stale. Epoch -1, so that --resume trains from 0.
     settle_batch_norm(0);
-    save_checkpoint(ckpt, net, categories, -1);
-    core::write_file_atomic(opt_file, torch_bytes(adam));
-    core::write_file_atomic(log_file, at.log);
+    write_model(-1);
     spdlog::info("no training: {} written with the --init weights", ckpt.string());
   }
   summary.samples_per_second = seconds > 0 ? samples / seconds : 0;

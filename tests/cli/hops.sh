@@ -38,6 +38,11 @@ grep -q "tensors copied, 0 left as seeded" "$work/init.log" || { echo "FAIL: --i
   > "$work/avg.log" 2>&1
 grep -q "(the mean of 2 models)" "$work/avg.log" || { echo "FAIL: --init twice"; exit 1; }
 [[ -f "$work/avg/last.pt" && ! -s "$work/avg/metrics.jsonl" ]] || { echo "FAIL: averaged model"; exit 1; }
+# Resumed, the averaged model trains from epoch 0 on its own weights: --init is for new runs only.
+"$tograsp" ${q/warn/info} $t --epochs 1 --resume --init "$work/m3" --out "$work/avg" \
+  > "$work/avg2.log" 2>&1
+! grep -q "tensors copied" "$work/avg2.log" && [[ $(wc -l < "$work/avg/metrics.jsonl") == 1 ]] ||
+  { echo "FAIL: a resumed averaged model"; exit 1; }
 if "$tograsp" $q $t --epochs 0 --out "$work/noinit" 2> "$work/err"; then
   echo "FAIL: --epochs 0 without --init trained nothing and succeeded"; exit 1
 fi

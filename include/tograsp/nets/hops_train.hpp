@@ -77,7 +77,6 @@ int load_checkpoint(const std::filesystem::path& file, HopsNet& net,
 // load_checkpoint does (options and categories aside), for no files, or for files whose
 // network options differ.
 std::pair<int, int> init_from_checkpoint(const std::vector<std::filesystem::path>& files,
-                                         HopsNet& net,
-                                         const std::vector<std::string>& categories);
+                                         HopsNet& net, const std::vector<std::string>& categories);
 
 }  // namespace tograsp::nets
