@@ -55,4 +55,7 @@ if(TOGRASP_BUILD_PYTHON)
   set_tests_properties(python.pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TOGRASP_CLI=$<TARGET_FILE:tograsp>;TOGRASP_DATA=${TOGRASP_SHARED_DATA}"
     TIMEOUT 600)
+  # bench/contact_probe.py (numpy, scikit-learn) on a hand-made study.
+  add_test(NAME bench.contact_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/contact_probe.sh
+                                            ${PROJECT_SOURCE_DIR}/bench ${Python_EXECUTABLE})
 endif()

@@ -124,7 +124,8 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   a.options.seed = ctx.seed;
   a.options.gripper = grasp::Gripper::load(a.gripper);
   std::vector<eval::StudyCandidate> study;
-  if (a.study) a.options.study = &study;
+  std::vector<eval::StudyView> study_views;
+  if (a.study) a.options.study = &study, a.options.study_views = &study_views;
   const auto start = std::chrono::steady_clock::now();
   const auto trials = eval::run_execution(objects, reg, rules, a.models, a.options);
   const double seconds =
@@ -175,6 +176,18 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
                     .dump() +
                 "\n";
       core::write_file_atomic(tmp / "candidates.jsonl", rows);
+      // One text file per view: x y z nx ny nz (m), the true object frame, as numpy.loadtxt reads.
+      core::make_directories(tmp / "views");
+      for (const auto& v : study_views) {
+        std::string xyz;
+        for (std::size_t i = 0; i < v.points.size(); ++i) {
+          const auto &p = v.points[i], &n = v.normals[i];
+          xyz += fmt::format("{:.5f} {:.5f} {:.5f} {:.4f} {:.4f} {:.4f}\n", p.x(), p.y(), p.z(),
+                             n.x(), n.y(), n.z());
+        }
+        core::write_file_atomic(
+            tmp / "views" / fmt::format("{}_{}_{}.xyz", v.object, v.task, v.view), xyz);
+      }
     }
     core::write_file_atomic(tmp / "execution.md", "# Simulated execution benchmark\n\n" + md);
     std::vector<cv::Mat> tiles;
@@ -219,8 +232,10 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
                   "TOG-S's output made a probability before the product: its odds / W "
                   "(default: the weight its training gave positives; 1: the paper's plain product)")
       ->check(CLI::Range(1.0, 1000.0));
-  tog->add_flag("--study", a.study,
-                "Also every view's oracle sample scored and executed: candidates.jsonl");
+  tog->add_flag(
+      "--study", a.study,
+      "Also every view's oracle sample scored and executed: candidates.jsonl, and the view's "
+      "points: views/<object>_<task>_<view>.xyz");
   tog->add_option("--ycb", a.ycb, "Folder of YCB meshes (../shared/data/ycb)");
   tog->add_option("--ycb-parts", a.ycb_parts, "Part boxes of the YCB meshes (configs/ycb.yaml)");
   tog->callback(

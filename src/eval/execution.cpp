@@ -380,6 +380,15 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
             r.held = r.on_task && lift.run(sample[i].T_object_gripper).stable;
           });
           o.study->insert(o.study->end(), rows.begin(), rows.end());
+          if (o.study_views) {
+            StudyView sv{ob.id, task, v, {}, {}};
+            const geometry::Pose T = sim.T_camera_object.inverse();
+            for (std::size_t i = 0; i < seg->points.size(); ++i) {
+              sv.points.push_back(T * seg->points[i]);
+              sv.normals.push_back(T.linear() * seg->normals[i]);
+            }
+            o.study_views->push_back(std::move(sv));
+          }
         }
         progress.tick();
       }

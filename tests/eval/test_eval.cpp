@@ -159,6 +159,36 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
   EXPECT_GT(oracle_held, 0);  // stir's handle end can be held
 }
 
+// The study keeps each studied view's points in the true object frame, where the candidates'
+// poses are: on the object (within the depth noise of its bounds), one set per task and view.
+TEST(Execution, TheStudysViewPointsLieOnTheObject) {
+  const auto reg = objects::CategoryRegistry::builtin();
+  core::Rng rng(3);
+  eval::BenchObject spoon{"spoon_t", "spoon", "procedural",
+                          objects::generate_object(reg.get("spoon"), rng).mesh};
+  eval::ExecutionOptions o;
+  o.views = 1, o.oracle_sample = 20;
+  std::vector<eval::StudyCandidate> study;
+  std::vector<eval::StudyView> views;
+  o.study = &study, o.study_views = &views;
+  eval::run_execution({spoon}, reg, grasp::Rules::builtin(reg), TOGRASP_MODELS_DIR, o);
+  ASSERT_EQ(views.size(), 2u);  // stir and handover, one view each
+  ASSERT_FALSE(study.empty());
+  auto box = geometry::bounds(spoon.mesh);
+  box.min().array() -= 0.005, box.max().array() += 0.005;
+  for (const auto& v : views) {
+    EXPECT_EQ(v.object, "spoon_t");
+    ASSERT_GT(v.points.size(), 100u) << v.task;
+    ASSERT_EQ(v.points.size(), v.normals.size());
+    int inside = 0;
+    for (std::size_t i = 0; i < v.points.size(); ++i) {
+      inside += box.contains(v.points[i]);
+      EXPECT_NEAR(v.normals[i].norm(), 1.0, 1e-6);
+    }
+    EXPECT_GE(inside, static_cast<int>(0.99 * static_cast<double>(v.points.size()))) << v.task;
+  }
+}
+
 // View labels: the bench's views of a knife on its rest, their grids, and feasible candidates
 // lifted on the true mesh; the same seed gives the same labels, each candidate on its grid.
 TEST(LabelViews, EachViewsCandidatesLieOnItsGridAndRepeat) {

@@ -72,6 +72,14 @@ struct StudyCandidate {
   geometry::Pose T_object_gripper = geometry::Pose::Identity();  // the candidate, object frame
 };
 
+// A studied view's segmented points and their normals in the true object frame (that of
+// StudyCandidate::T_object_gripper), for analyses of what the view shows between the pads.
+struct StudyView {
+  std::string object, task;
+  int view = 0;
+  std::vector<Eigen::Vector3d> points, normals;
+};
+
 struct ExecutionOptions {
   int views = 8;            // per object and task, each with its own yaw
   double max_yaw_deg = 30;  // placing error: yaw uniform in [-max, max]
@@ -86,6 +94,7 @@ struct ExecutionOptions {
   std::vector<std::string> on_rest = {"knife", "spoon"};
   // Non-null: every view's oracle sample, scored and executed in full, is appended here.
   std::vector<StudyCandidate>* study = nullptr;
+  std::vector<StudyView>* study_views = nullptr;  // with `study`: each studied view's points
 };
 
 // Runs every object x task x view x method; `models` holds togt/, togs/ (Gripper::folder) and
