@@ -128,13 +128,17 @@ TEST(ExecutionMarkdown, TheOracleSplitsFailuresAndSetsTheHeadline) {
       << md;
 }
 
+// One procedural spoon (seed 3) for the benchmark's runs with the release models.
+eval::BenchObject test_spoon(const objects::CategoryRegistry& reg) {
+  core::Rng rng(3);
+  return {"spoon_t", "spoon", "procedural", objects::generate_object(reg.get("spoon"), rng).mesh};
+}
+
 // The release models on one procedural spoon: the oracle is at least every method on each view,
 // and what it marks held is held again when executed alone.
 TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
   const auto reg = objects::CategoryRegistry::builtin();
-  core::Rng rng(3);
-  eval::BenchObject spoon{"spoon_t", "spoon", "procedural",
-                          objects::generate_object(reg.get("spoon"), rng).mesh};
+  const auto spoon = test_spoon(reg);
   eval::ExecutionOptions o;
   o.views = 2, o.oracle_sample = 60;
   const auto trials =
@@ -163,9 +167,7 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
 // poses are: on the object (within the depth noise of its bounds), one set per task and view.
 TEST(Execution, TheStudysViewPointsLieOnTheObject) {
   const auto reg = objects::CategoryRegistry::builtin();
-  core::Rng rng(3);
-  eval::BenchObject spoon{"spoon_t", "spoon", "procedural",
-                          objects::generate_object(reg.get("spoon"), rng).mesh};
+  const auto spoon = test_spoon(reg);
   eval::ExecutionOptions o;
   o.views = 1, o.oracle_sample = 20;
   std::vector<eval::StudyCandidate> study;
