@@ -6,14 +6,13 @@ pose in the object frame, held in MuJoCo), features of the points between the gr
 are computed from the view's own points (views/*.xyz) or, with --lib, from 40 000 points drawn
 on the true mesh (what a perfect sensor would see). A logistic regression of held on TOG-S's
 logit plus a feature set is fitted with each object left out in turn, and each view's sample is
-ranked by it: the share of views whose best-ranked on-task candidate held is the bound of "a
+ranked by it (the procedural objects' headline tasks): the share of views whose best-ranked on-task candidate held is the bound of "a
 perfect TOG-T, then this stability ranking" (bench/rank_rules.py: TOG-S's ranking alone).
 
     bench/contact_probe.py STUDY_DIR [--lib LIB] [--opening 0.08 --finger-width 0.02 ...]
 """
 import argparse
 import collections
-import json
 import pathlib
 import sys
 
@@ -22,6 +21,8 @@ from sklearn.linear_model import LogisticRegression
 from sklearn.metrics import roc_auc_score
 from sklearn.pipeline import make_pipeline
 from sklearn.preprocessing import StandardScaler
+
+from study import headline, read_views
 
 SIDE = ("n", "width", "centre", "n_right", "n_left", "spread", "misalign", "cos_right", "cos_left")
 
@@ -54,26 +55,33 @@ def features(points, normals, centroid, T, g, tol):
 
 NAMES = (["pad_" + s for s in SIDE] + ["finger_" + s for s in SIDE] +
          ["centroid_x", "centroid_y", "centroid_z"])
-SETS = {"TOG-S": [], "+ pads": [n for n in NAMES if n.startswith("pad_")],
+SETS = {"+ pads": [n for n in NAMES if n.startswith("pad_")],
         "+ fingers": [n for n in NAMES if n.startswith("finger_")],
         "+ centroid": ["centroid_x", "centroid_y", "centroid_z"], "+ all": NAMES}
 
 
-def mesh_points(lib, oid, rng, count=40000):
+def mesh_points(lib, oid):
+    """40 000 points on a library object's true mesh (the project's sampler), their normals, and
+    the solid's centroid (signed tetrahedra)."""
     import tograsp  # the Python module: PYTHONPATH=build/python
     m = tograsp.load_object(lib, oid)
+    P, N = tograsp.sample_surface(m, 40000, seed=1)
     V, F = np.asarray(m.vertices), np.asarray(m.faces)
     a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    cross = np.cross(b - a, c - a)
-    area = 0.5 * np.linalg.norm(cross, axis=1)
-    f = rng.choice(len(F), count, p=area / area.sum())
-    u, v = rng.random(count), rng.random(count)
-    flip = u + v > 1
-    u[flip], v[flip] = 1 - u[flip], 1 - v[flip]
-    P = a[f] + u[:, None] * (b[f] - a[f]) + v[:, None] * (c[f] - a[f])
-    N = cross[f] / np.maximum(np.linalg.norm(cross[f], axis=1, keepdims=True), 1e-12)
-    vol = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6  # signed tetrahedra: the solid's centroid
+    vol = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6
     return P, N, ((a + b + c) / 4 * vol[:, None]).sum(0) / vol.sum()
+
+
+def view_points(study, key):
+    """A studied view's points, normals and their centroid (views/<object>_<task>_<view>.xyz)."""
+    f = study / "views" / f"{key[3]}_{key[2]}_{key[4]}.xyz"
+    try:
+        A = np.loadtxt(f, ndmin=2)
+    except (OSError, ValueError) as e:
+        sys.exit(f"contact_probe: {f}: {e}")
+    if A.shape[1] != 6:
+        sys.exit(f"contact_probe: {f}: x y z nx ny nz per line expected")
+    return A[:, :3], A[:, 3:], A[:, :3].mean(0)
 
 
 def main():
@@ -87,87 +95,70 @@ def main():
     ap.add_argument("--contact-tol", type=float, default=0.0015, help="m")
     ap.add_argument("--min-oracle", type=float, default=0.6)
     g = ap.parse_args()
-    try:
-        rows = [json.loads(l) for l in open(g.study / "candidates.jsonl")]
-    except (OSError, ValueError) as e:
-        sys.exit(f"contact_probe: {g.study / 'candidates.jsonl'}: {e}")
-    # The headline's views: the (category, task) pairs whose sample held somewhere often enough.
-    any_held = collections.defaultdict(dict)
-    for r in rows:
-        key = (r["object"], r["task"], r["view"])
-        any_held[(r["category"], r["task"])][key] = any_held[(r["category"], r["task"])].get(
-            key, False) or r["held"]
-    headline = {k for k, v in any_held.items() if np.mean(list(v.values())) >= g.min_oracle}
-    rows = [r for r in rows if r["on_task"] and (r["category"], r["task"]) in headline]
-    if not rows or len({r["object"] for r in rows}) < 2 or len({r["held"] for r in rows}) < 2:
+    views = read_views(g.study / "candidates.jsonl")
+    # The procedural headline's views, each kept with its on-task candidates.
+    head = headline(views, g.min_oracle)
+    views = {k: [c for c in cs if c["on_task"]] for k, cs in views.items()
+             if k[0] == "procedural" and k[:3] in head}
+    views = {k: cs for k, cs in views.items() if cs}
+    rows = [c for cs in views.values() for c in cs]
+    if len({c["object"] for c in rows}) < 2 or len({c["held"] for c in rows}) < 2:
         sys.exit(f"contact_probe: {g.study}: on-task candidates of at least two objects, held "
                  "and not held, expected")
-    rng = np.random.default_rng(1)
-    sources = {"view": {}}
+    X = {"view": []}
     if g.lib:
-        sources["mesh"] = {}
-    X = {s: [] for s in sources}
-    for r in rows:
-        T = np.array(r["T_object_gripper"]).reshape(4, 4)
-        key = (r["object"], r["task"], r["view"])
-        if key not in sources["view"]:
-            f = g.study / "views" / f"{key[0]}_{key[1]}_{key[2]}.xyz"
-            try:
-                A = np.loadtxt(f, ndmin=2)
-            except (OSError, ValueError) as e:
-                sys.exit(f"contact_probe: {f}: {e}")
-            if A.shape[1] != 6:
-                sys.exit(f"contact_probe: {f}: x y z nx ny nz per line expected")
-            sources["view"][key] = (A[:, :3], A[:, 3:], A[:, :3].mean(0))
-        if g.lib and r["object"] not in sources["mesh"]:
-            sources["mesh"][r["object"]] = mesh_points(g.lib, r["object"], rng)
-        for s in sources:
-            P, N, c = sources[s][key if s == "view" else r["object"]]
-            X[s].append(features(P, N, c, T, g, g.contact_tol))
-    p = np.clip([r["stability"] for r in rows], 1e-4, 1 - 1e-4)
-    logit = np.log(p / (1 - p))[:, None]
-    y = np.array([r["held"] for r in rows], int)
-    objects = np.array([r["object"] for r in rows])
-    views = collections.defaultdict(list)
-    for i, r in enumerate(rows):
-        views[(r["category"], r["task"], r["object"], r["view"])].append(i)
-    pairs = sorted(headline)
+        X["mesh"] = []
+    meshes = {}
+    for key, cs in views.items():
+        clouds = {"view": view_points(g.study, key)}
+        if g.lib:
+            if key[3] not in meshes:
+                meshes[key[3]] = mesh_points(g.lib, key[3])
+            clouds["mesh"] = meshes[key[3]]
+        for c in cs:
+            T = np.array(c["T_object_gripper"]).reshape(4, 4)
+            for s, (P, N, centroid) in clouds.items():
+                X[s].append(features(P, N, centroid, T, g, g.contact_tol))
+    p = np.clip([c["stability"] for c in rows], 1e-4, 1 - 1e-4)
+    logit = np.log(p / (1 - p))
+    y = np.array([c["held"] for c in rows], int)
+    objects = np.array([c["object"] for c in rows])
+    index, start = [], 0  # each view's rows
+    for cs in views.values():
+        index.append(np.arange(start, start + len(cs)))
+        start += len(cs)
+    pairs = sorted(k[1:3] for k in head if k[0] == "procedural")
 
     def loo(Z):
         score = np.zeros(len(y))
         for o in np.unique(objects):
             te = objects == o
             if len(set(y[~te])) < 2:
-                score[te] = 0
                 continue
             m = make_pipeline(StandardScaler(), LogisticRegression(C=1.0, max_iter=1000))
             score[te] = m.fit(Z[~te], y[~te]).decision_function(Z[te])
         return score
 
-    def top1(score):
+    def row(label, source, pick):
+        """A table row: per headline task and over all views, the share whose pick(view) held."""
         per = collections.defaultdict(list)
-        for (c, t, _, _), idx in views.items():
-            per[(c, t)].append(y[idx[int(np.argmax(score[idx]))]])
-        return [np.mean(per[k]) for k in pairs], np.mean([v for k in pairs for v in per[k]])
+        for key, idx in zip(views, index):
+            per[key[1:3]].append(pick(idx))
+        cells = " | ".join(f"{100 * np.mean(per[k]):.0f} %" for k in pairs)
+        every = np.mean([v for k in pairs for v in per[k]])
+        return f"| {label} | {source}{' ' if source else ''}| {cells} | {100 * every:.1f} % |"
 
     print("| stability ranking | features from | " + " | ".join(f"{c} / {t}" for c, t in pairs) +
           " | all views | AUC |")
     print("|---" * (len(pairs) + 4) + "|")
-    for s in sources:
-        F = np.array(X[s])
+    top = lambda score: lambda idx: y[idx[int(np.argmax(score[idx]))]]
+    print(row("TOG-S", "", top(logit)) + f" {roc_auc_score(y, logit):.3f} |")
+    for s, F in X.items():
+        F = np.array(F)
         for label, names in SETS.items():
-            if s == "mesh" and label == "TOG-S":
-                continue
-            Z = np.hstack([logit, F[:, [NAMES.index(n) for n in names]]])
-            score = logit[:, 0] if label == "TOG-S" else loo(Z)
-            per, total = top1(score)
-            src = "" if label == "TOG-S" else s
-            print(f"| {label} | {src} | " + " | ".join(f"{100 * v:.0f} %" for v in per) +
-                  f" | {100 * total:.1f} % | {roc_auc_score(y, score):.3f} |")
-    anyv = [np.mean([y[idx].max() for (c, t, _, _), idx in views.items() if (c, t) == k])
-            for k in pairs]
-    print("| any on-task candidate held | | " + " | ".join(f"{100 * v:.0f} %" for v in anyv) +
-          f" | {100 * np.mean([y[i].max() for i in views.values()]):.1f} % | |")
+            score = loo(np.c_[logit, F[:, [NAMES.index(n) for n in names]]])
+            print(row(label, s, top(score)) + f" {roc_auc_score(y, score):.3f} |")
+    print(row("any on-task candidate held", "", lambda idx: y[idx].max()) + " |")
     print(f"\n{len(rows)} on-task candidates, {len(views)} views, {len(np.unique(objects))} "
           "objects; each object's candidates scored by a model fitted without them")
 

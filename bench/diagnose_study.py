@@ -8,8 +8,9 @@ not; TOG-S: held or not, among the on-task ones). Markdown on stdout.
     bench/diagnose_study.py OUT/candidates.jsonl
 """
 import collections
-import json
 import sys
+
+from study import read_views
 
 
 def share(items, test):
@@ -38,15 +39,8 @@ def main():
     if len(sys.argv) != 2:
         sys.exit("usage: diagnose_study.py candidates.jsonl")
     tasks = collections.defaultdict(list)
-    try:
-        with open(sys.argv[1]) as f:
-            for line in f:
-                c = json.loads(line)
-                tasks[(c["source"], c["category"], c["task"])].append(c)
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"{sys.argv[1]}: expected candidates.jsonl of bench tog --study ({e})")
-    if not tasks:
-        sys.exit(f"{sys.argv[1]}: expected candidates, found none")
+    for key, cs in read_views(sys.argv[1]).items():
+        tasks[key[:3]] += cs
     print("| objects | category | task | on the task's parts: all | TOG-T >= 0.5 | "
           "truth TOG-T >= 0.5 | held when on them: all | TOG-S >= 0.5 | TOG-S >= 0.9 | "
           "TOG-T AUC | TOG-S AUC |")

@@ -11,9 +11,9 @@ paper's rule here is to be read beside `ours` in execution.md.
 """
 import argparse
 import collections
-import json
 import math
-import sys
+
+from study import headline, read_views
 
 
 def wilson(k, n):
@@ -77,16 +77,7 @@ def main():
                     help="TOG-S's weight on positives in training (MODELS.md: 6.70 for togs/, "
                          "5.51 for togs-robotiq-2f-140/)")
     args = ap.parse_args()
-    views = collections.defaultdict(list)
-    try:
-        with open(args.candidates) as f:
-            for n, line in enumerate(f, 1):
-                c = json.loads(line)
-                views[(c["source"], c["category"], c["task"], c["object"], c["view"])].append(c)
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"{args.candidates}: expected candidates.jsonl of bench tog --study ({e})")
-    if not views:
-        sys.exit(f"{args.candidates}: expected candidates, found none")
+    views = read_views(args.candidates)
     truth = all(c["truth_score"] >= 0 for cs in views.values() for c in cs)
     poses = all("T_object_gripper" in c for cs in views.values() for c in cs)
     if poses:  # candidates.jsonl since 2026-12-23 holds each candidate's pose
@@ -114,7 +105,7 @@ def main():
             if ok:
                 best = max(ok, key=score)
                 wins[task][name] += best["on_task"] and best["held"]
-    head = [t for t in count if wins[t]["oracle (sample)"] >= args.min_oracle * count[t]]
+    head = headline(views, args.min_oracle)
     names = ["oracle (sample)"] + list(methods)
     for source in sorted({t[0] for t in count}):
         tasks = sorted(t for t in head if t[0] == source)

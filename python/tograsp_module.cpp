@@ -26,6 +26,7 @@
 #include "tograsp/core/log.hpp"
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
+#include "tograsp/geometry/sampling.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/hands/detect.hpp"
 #include "tograsp/mine/mining.hpp"
@@ -546,6 +547,27 @@ PYBIND11_MODULE(tograsp, m) {
       py::arg("mesh"), py::arg("n") = 50, py::arg("pad") = 1,
       "The solid grid of a mesh, scaled to fit as the paper does: the longest side spans n - 2 "
       "pad voxels about the bounding box's centre.");
+
+  m.def(
+      "sample_surface",
+      [](const geometry::Mesh& mesh, std::size_t count, std::uint64_t seed) {
+        using Rows = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+        Rows points(static_cast<Eigen::Index>(count), 3), normals(points.rows(), 3);
+        {
+          py::gil_scoped_release nogil;
+          core::Rng rng(seed);
+          const auto s = geometry::sample_surface(mesh, count, rng);
+          for (Eigen::Index i = 0; i < points.rows(); ++i) {
+            points.row(i) = s.points[static_cast<std::size_t>(i)];
+            normals.row(i) = s.normals[static_cast<std::size_t>(i)];
+          }
+        }
+        return py::make_tuple(points, normals);
+      },
+      py::arg("mesh"), py::arg("count"), py::arg("seed") = 1,
+      "(points, normals): `count` points drawn uniformly over the surface (faces by area) and "
+      "their faces' unit normals, (count, 3) each, the mesh's frame; the same seed, the same "
+      "points. ValueError for a mesh without area.");
 
   m.def(
       "load_object",

@@ -177,7 +177,6 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
                 "\n";
       core::write_file_atomic(tmp / "candidates.jsonl", rows);
       // One text file per view: x y z nx ny nz (m), the true object frame, as numpy.loadtxt reads.
-      core::make_directories(tmp / "views");
       for (const auto& v : study_views) {
         std::string xyz;
         for (std::size_t i = 0; i < v.points.size(); ++i) {

@@ -242,6 +242,15 @@ def test_mesh_and_voxels_are_numpy_views():
     assert grid.voxel_size == pytest.approx(0.1 / 48)
     with pytest.raises(ValueError, match="faces: expected an array of shape"):
         tograsp.Mesh(v, f[:, :2])
+    # Surface samples: on the cube's faces, with their axis-aligned unit normals; the same seed,
+    # the same points.
+    points, normals = tograsp.sample_surface(mesh, 500, seed=4)
+    assert points.shape == normals.shape == (500, 3)
+    on_face = np.isclose(points, 0).any(1) | np.isclose(points, 0.1).any(1)
+    assert on_face.all() and (points >= -1e-12).all() and (points <= 0.1 + 1e-12).all()
+    assert np.allclose(np.abs(normals).max(1), 1) and np.allclose(np.linalg.norm(normals, axis=1), 1)
+    assert np.array_equal(points, tograsp.sample_surface(mesh, 500, seed=4)[0])
+    assert not np.array_equal(points, tograsp.sample_surface(mesh, 500, seed=5)[0])
 
 
 def test_stability_labels_equal_the_cli(library, tmp_path):
