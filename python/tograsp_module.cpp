@@ -36,6 +36,7 @@
 #include "tograsp/nets/tog_data.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/objects/procedural_library.hpp"
 #include "tograsp/robot/pipeline.hpp"
 #include "tograsp/sim/stability.hpp"
 
@@ -230,12 +231,7 @@ class Models {
     if (!robot.urdf.empty())
       ik = std::make_unique<robot::ArmIk>(robot.urdf, robot.base_link, robot.tip_link);
     auto scorer_for = [&](const std::string& category) {
-      const std::string key = fmt::format("{}\n{}\n{}", category, rq.task, gripper.name);
-      std::lock_guard<std::mutex> lock(mutex_);
-      auto it = scorers_.find(key);
-      if (it == scorers_.end())
-        it = scorers_.emplace(key, robot::tog_scorer(dir_, category, rq.task, gripper)).first;
-      return it->second;
+      return scorers_.scorer(dir_, category, rq.task, gripper);
     };
     const auto out =
         robot::grasp_in_view(view, rq, categories_, gripper, robot, ik.get(), scorer_for, where);
@@ -266,20 +262,15 @@ class Models {
     categories_.category_of_task(task, category, "task");
     if (!force) objects::require_category_fit(mesh, c, "mesh");
     const auto grid = geometry::voxelize_solid(mesh, geometry::fit_frame(geometry::bounds(mesh)));
-    robot::TogModels m;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      auto it = tog_.find(g.name);
-      if (it == tog_.end()) it = tog_.emplace(g.name, robot::load_tog_models(dir_, g)).first;
-      m = it->second;
-    }
+    const robot::TogModels m = scorers_.models(dir_, g);
     return {nets::face_scores(*m.togt, mesh, grid, m.togt->task_index(category, task), rolls),
             nets::face_scores(*m.togs, mesh, grid, -1, rolls)};
   }
 
   const nets::HopsPredictor& hops(const std::optional<fs::path>& library) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const fs::path lib = existing(library ? *library : dir_ / "library", "an object library");
+    const fs::path lib = library ? existing(*library, "an object library")
+                                     : objects::release_library(dir_, categories_);
     if (!hops_ || hops_library_ != lib) {
       hops_ = std::make_unique<nets::HopsPredictor>(existing(dir_ / "hops", "HOPS"), lib);
       hops_library_ = lib;
@@ -291,7 +282,8 @@ class Models {
   mine::ImageMiner& miner(const std::string& hand, double fov, double min_probability,
                           double max_offset, const std::optional<fs::path>& library) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const fs::path lib = existing(library ? *library : dir_ / "library", "an object library");
+    const fs::path lib = library ? existing(*library, "an object library")
+                                     : objects::release_library(dir_, categories_);
     const std::string key =
         fmt::format("{}\n{}\n{}\n{}\n{}", hand, fov, min_probability, max_offset, lib.string());
     auto& m = miners_[key];
@@ -323,8 +315,7 @@ class Models {
   fs::path dir_;
   objects::CategoryRegistry categories_ = objects::CategoryRegistry::builtin();
   std::mutex mutex_;
-  std::map<std::string, robot::CategoryScorer> scorers_;
-  std::map<std::string, robot::TogModels> tog_;
+  robot::ScorerCache scorers_;
   std::unique_ptr<nets::HopsPredictor> hops_;
   fs::path hops_library_;
   std::map<std::pair<bool, int>, std::unique_ptr<hands::Detector>> detectors_;
@@ -901,8 +892,9 @@ frame. ValueError for bad input, FileNotFoundError for missing files.)")
             std::vector<nlohmann::json> records;
             {
               py::gil_scoped_release nogil;
-              records =
-                  self.miner(hand, fov, min_probability, max_offset, library).mine(bgr, tasks);
+              for (const auto& r :
+                   self.miner(hand, fov, min_probability, max_offset, library).mine(bgr, tasks))
+                records.push_back(dataset::to_json(r));
             }
             return json_list(records);
           },

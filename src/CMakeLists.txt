@@ -32,7 +32,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
 
 tograsp_module(objects
   SOURCES objects/category.cpp objects/generators.cpp objects/library.cpp objects/import.cpp
-          objects/sheet.cpp
+          objects/sheet.cpp objects/part_boxes.cpp objects/procedural_library.cpp
   PUBLIC_DEPS tograsp::geometry
   PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(tograsp_objects PRIVATE ${TOGRASP_GENERATED})
@@ -51,20 +51,20 @@ tograsp_module(grasp
 target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})
 
 tograsp_module(render
-  SOURCES render/renderer.cpp render/hand_instances.cpp render/overlay.cpp
+  SOURCES render/renderer.cpp render/hand_instances.cpp render/overlay.cpp render/colour_map.cpp
   PUBLIC_DEPS tograsp::hand opencv_core
-  PRIVATE_DEPS embree opencv_imgproc)
+  PRIVATE_DEPS tograsp::objects embree opencv_imgproc)
 
 tograsp_module(dataset
   SOURCES dataset/synth.cpp dataset/writer.cpp dataset/reader.cpp dataset/network_input.cpp
-    dataset/fhb.cpp dataset/activity.cpp
+    dataset/fhb.cpp dataset/activity.cpp dataset/mined.cpp
   PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
 tograsp_module(nets
   SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp nets/hops_eval.cpp
     nets/hops_predict.cpp nets/seg.cpp nets/checkpoint.cpp
-    nets/tog.cpp nets/tog_data.cpp nets/distributed.cpp
+    nets/tog_net.cpp nets/tog_train.cpp nets/tog_model.cpp nets/tog_data.cpp nets/distributed.cpp
   PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
@@ -79,7 +79,8 @@ tograsp_module(hands
   PRIVATE_DEPS tograsp::tflite opencv_imgproc)
 
 tograsp_module(mine
-  SOURCES mine/preprocess.cpp mine/mining.cpp mine/distribution.cpp mine/evaluate.cpp
+  SOURCES mine/preprocess.cpp mine/settle.cpp mine/miner.cpp mine/overlay.cpp mine/mining.cpp
+          mine/distribution.cpp mine/evaluate.cpp
   PUBLIC_DEPS tograsp::grasp tograsp::render tograsp::hands opencv_core
   PRIVATE_DEPS tograsp::nets tograsp::dataset opencv_dnn opencv_imgproc
                opencv_imgcodecs)
@@ -90,18 +91,18 @@ tograsp_module(sim
   PRIVATE_DEPS mujoco::mujoco)
 
 tograsp_module(robot
-  SOURCES robot/view.cpp robot/tag.cpp robot/simulate.cpp robot/segment.cpp robot/select.cpp
+  SOURCES robot/view.cpp robot/tag.cpp robot/simulate.cpp robot/segment.cpp robot/arm.cpp robot/scorer.cpp robot/select.cpp
           robot/pipeline.cpp
           robot/report.cpp
   PUBLIC_DEPS tograsp::render tograsp::grasp opencv_core
-  PRIVATE_DEPS tograsp::nets tograsp::mine apriltag::apriltag ${PCL_LIBRARIES} ${orocos_kdl_LIBRARIES}
+  PRIVATE_DEPS tograsp::nets apriltag::apriltag ${PCL_LIBRARIES} ${orocos_kdl_LIBRARIES}
                ${TOGRASP_KDL_PARSER} ${urdfdom_LIBRARIES} opencv_imgproc opencv_imgcodecs)
 target_include_directories(tograsp_robot SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
                            ${TOGRASP_KDL_PARSER_INCLUDE} ${urdfdom_INCLUDE_DIRS})
 target_compile_definitions(tograsp_robot PRIVATE ${PCL_DEFINITIONS})
 
 tograsp_module(eval
-  SOURCES eval/execution.cpp
+  SOURCES eval/scene.cpp eval/execution.cpp eval/view_labels.cpp eval/report.cpp
   PUBLIC_DEPS tograsp::robot tograsp::grasp
   PRIVATE_DEPS tograsp::sim)
 

@@ -11,6 +11,7 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
+#include "tograsp/objects/part_boxes.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/import.hpp"
@@ -42,7 +43,7 @@ std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
     const auto o = list.section(name);
     o.check_keys({"file", "category", "rest", "parts"});
     const auto& cat = reg.get(o.get<std::string>("category"), list.where(name) + ".category");
-    std::vector<eval::PartBox> boxes;
+    std::vector<objects::PartBox> boxes;
     const auto parts = o.section("parts");
     for (const auto& part : parts.keys()) {
       const auto b = parts.section(part);
@@ -55,7 +56,7 @@ std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
     const fs::path file = dir / o.get<std::string>("file");
     // Scans carry a few zero-area faces: dropped, as `objects import --repair` does.
     auto mesh = objects::import_mesh(file, cat, {1.0, true}).mesh;
-    eval::label_parts(mesh, cat, boxes, o.get<std::string>("rest"), list.where(name));
+    objects::label_parts(mesh, cat, boxes, o.get<std::string>("rest"), list.where(name));
     out.push_back({"ycb_" + name, cat.name, "ycb", std::move(mesh)});
   }
   return out;

@@ -61,19 +61,13 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   timer.lap("load view");
   const auto gripper = grasp::Gripper::load(a.gripper);
   auto scorer_for = [&](const std::string& category) {
-    const std::string key = fmt::format("{}\n{}\n{}\n{}", a.models, category, a.task, a.gripper);
-    if (session && session->scorers.count(key)) return session->scorers.at(key);
-    const robot::CategoryScorer scorer = robot::tog_scorer(a.models, category, a.task, gripper);
-    if (session) {
-      session->scorers.emplace(key, scorer);
-      spdlog::info("serve: models loaded for {} / {} ({})", category, a.task, a.models);
-    }
-    return scorer;
+    return session ? session->scorers.scorer(a.models, category, a.task, gripper)
+                   : robot::tog_scorer(a.models, category, a.task, gripper);
   };
   auto outcome = robot::grasp_in_view(view, rq, reg, gripper, robot, ik.get(), scorer_for, source);
   auto& sel = outcome.selection;
   sel.seconds.insert(sel.seconds.begin(), seconds.begin(), seconds.end());
-  const robot::GraspRun run{outcome.category, a.task, source, outcome.tag};
+  const robot::GraspRun run{outcome.category, a.task, source, outcome.found_by, outcome.tag};
   const auto& seg = outcome.segmentation;
   std::string md;
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {

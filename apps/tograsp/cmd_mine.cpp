@@ -10,6 +10,7 @@
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/mine/evaluate.hpp"
 #include "tograsp/mine/mining.hpp"
+#include "tograsp/objects/procedural_library.hpp"
 
 namespace tograsp::cli {
 
@@ -22,13 +23,11 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
   o.shard_index = shard.index, o.shard_count = shard.count;
   const fs::path models(a.models);
   mine::use_models(o, models, a.hand, a.preprocess);
-  o.library = a.lib.empty() ? models / "library" : fs::path(a.lib);
-  if (!fs::is_directory(o.library))
-    throw InputError(o.library.string(), "--lib",
-                     "a mesh library (or <models>/library; the release HOPS's is made in seconds "
-                     "by `tograsp objects generate --count 300 --seed 1 --out " +
-                         (models / "library").string() + "`)");
   const auto reg = ctx.categories();
+  // The release HOPS's own library is made, in seconds, when the models folder lacks it.
+  o.library = a.lib.empty() ? objects::release_library(models, reg) : fs::path(a.lib);
+  if (!fs::is_directory(o.library))
+    throw InputError(o.library.string(), "--lib", "a mesh library");
   const auto s = mine::mine(o, reg);
   ctx.save_settings(cmd, o.out / shard.file("settings", ".json"));
   spdlog::info("mine: {} images in {} chunks; {} written, {} kept from earlier runs", s.images,

@@ -9,14 +9,12 @@
 
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
-#include "tograsp/core/parallel.hpp"
-#include "tograsp/core/progress.hpp"
 #include "tograsp/core/rng.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/geometry/voxel.hpp"
-#include "tograsp/objects/generators.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/objects/procedural_library.hpp"
 #include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/renderer.hpp"
 
@@ -27,21 +25,6 @@ using core::InputError;
 
 namespace {
 
-std::vector<const objects::Category*> pick_categories(const objects::CategoryRegistry& reg,
-                                                      const std::vector<std::string>& names) {
-  std::vector<const objects::Category*> out;
-  for (const auto& name : names) {
-    if (name == "all") {
-      for (const auto& c : reg.all()) {
-        if (objects::has_generator(c.name)) out.push_back(&c);
-      }
-    } else {
-      out.push_back(&reg.get(name));
-    }
-  }
-  return out;
-}
-
 void add_mesh_load_options(CLI::App* cmd, geometry::MeshLoadOptions& options) {
   cmd->add_option("--scale", options.scale, "Factor from file units to metres");
   cmd->add_flag("--repair", options.repair, "Drop zero-area faces instead of refusing the mesh");
@@ -51,48 +34,10 @@ void add_mesh_load_options(CLI::App* cmd, geometry::MeshLoadOptions& options) {
 
 void generate(const CLI::App& cmd, const Context& ctx, const std::vector<std::string>& names,
               int count, const fs::path& out, bool resume) {
-  if (count < 1) throw InputError("--count", std::to_string(count), "at least 1");
-  const auto reg = ctx.categories();
-  const auto cats = pick_categories(reg, names);
-  for (const auto* c : cats) {
-    if (!objects::has_generator(c->name)) {
-      throw InputError("--category", "'" + c->name + "'", "bottle, knife, spoon or all");
-    }
-  }
-  const objects::Library lib = objects::Library::create(out);
-  struct Job {
-    const objects::Category* category;
-    int index;
-    std::string id;
-  };
-  std::vector<Job> jobs;
-  for (const auto* c : cats) {
-    for (int i = 0; i < count; ++i) {
-      const std::string id = fmt::format("{}_{:04d}", c->name, i);
-      if (lib.contains(c->name, id)) {
-        if (!resume) {
-          throw InputError(out.string(), "object " + id,
-                           "a library without it (use --resume to continue a run)");
-        }
-        continue;
-      }
-      jobs.push_back({c, i, id});
-    }
-  }
+  objects::GenerateOptions o;
+  o.categories = names, o.count = count, o.seed = ctx.seed, o.resume = resume;
+  objects::generate_library(out, o, ctx.categories());
   ctx.save_settings(cmd, out / "settings" / "objects-generate.json");
-  spdlog::info("generating {} objects into {} ({} already there)", jobs.size(), out.string(),
-               cats.size() * count - jobs.size());
-  const core::Rng root(ctx.seed);
-  core::Progress progress("objects generate", jobs.size());
-  core::parallel_for(jobs.size(), [&](std::size_t j) {
-    const Job& job = jobs[j];
-    core::Rng rng = root.derive(job.category->name + "/" + std::to_string(job.index));
-    objects::Generated g = objects::generate_object(*job.category, rng);
-    lib.add(
-        *job.category, job.id, objects::split_for_index(job.index), g.mesh,
-        {{"source", "procedural"}, {"seed", ctx.seed}, {"index", job.index}, {"params", g.params}});
-    progress.tick();
-  });
 }
 
 namespace {

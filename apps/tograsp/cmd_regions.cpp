@@ -12,9 +12,9 @@
 #include "tograsp/core/image.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
 #include "tograsp/grasp/rules.hpp"
-#include "tograsp/mine/distribution.hpp"
 #include "tograsp/nets/tog_data.hpp"
 #include "tograsp/objects/import.hpp"
+#include "tograsp/render/colour_map.hpp"
 #include "tograsp/robot/select.hpp"
 
 namespace tograsp::cli {
@@ -71,17 +71,17 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
   cv::Mat pic;
   cv::vconcat(
       std::vector<cv::Mat>{
-          mine::face_value_picture(mesh, suit, mine::suitable_colour, category,
+          render::face_value_picture(mesh, suit, render::suitable_colour, category,
                                    fmt::format("TOG-T {}: suitable (green)", a.task)),
-          mine::face_value_picture(mesh, stable, mine::heat_colour, category,
+          render::face_value_picture(mesh, stable, render::heat_colour, category,
                                    "TOG-S: stability (grey 0 to red 1)"),
-          mine::face_value_picture(mesh, valid, mine::suitable_colour, category,
+          render::face_value_picture(mesh, valid, render::suitable_colour, category,
                                    "valid: suitable and stable (green)")},
       pic);
   core::write_png(out / "regions.png", pic);
   geometry::save_mesh(mesh, out / "suitable.ply",
-                      vertex_colours(mesh, suit, mine::suitable_colour));
-  geometry::save_mesh(mesh, out / "stability.ply", vertex_colours(mesh, stable, mine::heat_colour));
+                      vertex_colours(mesh, suit, render::suitable_colour));
+  geometry::save_mesh(mesh, out / "stability.ply", vertex_colours(mesh, stable, render::heat_colour));
   nlohmann::json j = {{"category", category},
                       {"task", a.task},
                       {"faces", suit.size()},

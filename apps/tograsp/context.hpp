@@ -168,7 +168,7 @@ struct GraspArgs {
 // What `tograsp serve` keeps between views: the TOG-T / TOG-S scorers (by models, category,
 // task and gripper), and the request being answered (recorded in settings-grasp.json).
 struct GraspSession {
-  std::map<std::string, robot::CategoryScorer> scorers;
+  robot::ScorerCache scorers;
   nlohmann::json request;
 };
 // The robot side on one view: writes grasps.json and the pictures to args.out (as a whole);

@@ -8,10 +8,8 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/geometry/mesh_io.hpp"
-#include "tograsp/grasp/representation.hpp"
 #include "tograsp/objects/library.hpp"
-#include "tograsp/objects/sheet.hpp"
-#include "tograsp/render/renderer.hpp"
+#include "tograsp/render/colour_map.hpp"
 
 namespace tograsp::mine {
 
@@ -29,34 +27,6 @@ std::vector<double> contact_density(const geometry::Mesh& mesh,
   return d;
 }
 
-Eigen::Vector3f heat_colour(double t) {
-  t = std::clamp(t, 0.0, 1.0);
-  const Eigen::Vector3f grey(0.82f, 0.82f, 0.82f), yellow(1.0f, 0.85f, 0.1f),
-      red(0.85f, 0.05f, 0.05f);
-  return t < 0.5 ? grey + (yellow - grey) * static_cast<float>(2 * t)
-                 : yellow + (red - yellow) * static_cast<float>(2 * t - 1);
-}
-
-Eigen::Vector3f suitable_colour(double t) {
-  return t >= 0.5 ? Eigen::Vector3f(0.2f, 0.75f, 0.25f) : Eigen::Vector3f(0.8f, 0.8f, 0.8f);
-}
-
-cv::Mat face_value_picture(const geometry::Mesh& mesh, const std::vector<float>& values,
-                           const std::function<Eigen::Vector3f(double)>& colour,
-                           const std::string& category, const std::string& title) {
-  // The back: the object turned half a turn about the image's vertical.
-  const Eigen::Matrix3d front = objects::sheet_view(category),
-                        back =
-                            front * Eigen::AngleAxisd(M_PI, front.row(1).transpose().normalized())
-                                        .toRotationMatrix();
-  cv::Mat pic;
-  cv::hconcat(render::render_face_values(mesh, values, colour, front, 256),
-              render::render_face_values(mesh, values, colour, back, 256), pic);
-  cv::putText(pic, title, {8, 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(20, 20, 20), 1,
-              cv::LINE_AA);
-  return pic;
-}
-
 std::map<std::pair<std::string, std::string>, std::string> write_distributions(
     const fs::path& dir, const MinedByPair& mined, const fs::path& library,
     const objects::CategoryRegistry& reg) {
@@ -70,7 +40,7 @@ std::map<std::pair<std::string, std::string>, std::string> write_distributions(
     // The mesh retrieved most often (ties: the first id) carries every contact of the pair:
     // all are in the category's canonical frame.
     std::map<std::string, int> votes;
-    for (const auto* r : records) ++votes[r->at("mesh_id").get<std::string>()];
+    for (const auto* r : records) ++votes[r->mesh_id];
     const std::string id =
         std::max_element(votes.begin(), votes.end(), [](const auto& a, const auto& b) {
           return a.second < b.second;
@@ -82,17 +52,17 @@ std::map<std::pair<std::string, std::string>, std::string> write_distributions(
       if (e.id == id) mesh = lib.load(e).mesh;
     std::vector<Eigen::Vector3d> points;
     for (const auto* r : records)
-      points.push_back(grasp::surface_grasp_from_json(r->at("grasp"), "mined grasp").point);
+      points.push_back(r->grasp->point);
     const auto density = contact_density(mesh, points, 0.01);
     std::vector<Eigen::Vector3f> vertex_colours;
-    for (const double x : density) vertex_colours.push_back(heat_colour(x));
+    for (const double x : density) vertex_colours.push_back(render::heat_colour(x));
     std::vector<float> face_density(mesh.faces.size());
     for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
       const auto& t = mesh.faces[f];
       face_density[f] = static_cast<float>((density[t[0]] + density[t[1]] + density[t[2]]) / 3);
     }
-    const cv::Mat pic = face_value_picture(
-        mesh, face_density, heat_colour, category,
+    const cv::Mat pic = render::face_value_picture(
+        mesh, face_density, render::heat_colour, category,
         fmt::format("{} / {}: {} grasps on {}", category, task, records.size(), id));
     const std::string stem = category + "_" + task;
     core::make_directories(dir);

@@ -10,7 +10,8 @@
 #include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
-#include "tograsp/mine/mining.hpp"
+#include "tograsp/dataset/mined.hpp"
+#include "tograsp/mine/settle.hpp"
 #include "tograsp/objects/library.hpp"
 
 namespace tograsp::mine {
@@ -74,16 +75,13 @@ std::vector<PairEvaluation> evaluate_mining(const fs::path& mined_dir, const fs:
                                             const fs::path& library,
                                             const objects::CategoryRegistry& reg,
                                             const grasp::Rules& rules) {
-  std::map<std::string, json> mined;  // by image
+  std::map<std::string, dataset::MinedRecord> mined;  // by image
   for (const auto& c : reg.all()) {
     for (const auto& t : c.tasks) {
       const fs::path f = mined_dir / "grasps" / c.name / (t + ".jsonl");
       if (!fs::exists(f))
         throw InputError(f.string(), "", "the mined grasps of a complete 'tograsp mine' run");
-      for (auto& r : core::read_jsonl(f)) {
-        const std::string image = r.at("image").get<std::string>();
-        mined[image] = std::move(r);
-      }
+      for (auto& r : dataset::read_mined_records(f)) mined[r.image] = std::move(r);
     }
   }
   const auto lib = objects::Library::open(library);
@@ -153,14 +151,12 @@ std::vector<PairEvaluation> evaluate_mining(const fs::path& mined_dir, const fs:
     const auto m = mined.find(r.value("image", ""));
     if (m == mined.end()) continue;
     ++e.mined;
-    if (m->second.at("category") != category) {
+    if (m->second.category != category) {
       ++e.wrong_category;
       continue;
     }
-    const grasp::SurfaceGrasp g =
-        grasp::surface_grasp_from_json(m->second.at("grasp"), where + " (mined)");
-    const geometry::Pose T_mined =
-        geometry::pose_from_json(m->second.at("T_object_hand"), where + " (mined)");
+    const grasp::SurfaceGrasp& g = *m->second.grasp;
+    const geometry::Pose& T_mined = *m->second.T_object_hand;
     const geometry::Pose T_true =
         object_frame(truth_pose(r, "O", where), truth_pose(r, "H", where));
     const grasp::SurfaceGrasp gt = grasp::surface_grasp(hand, tm.mesh, T_true);

@@ -6,6 +6,7 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/mined.hpp"
 #include "tograsp/geometry/sampling.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/grasp/planner.hpp"
@@ -134,12 +135,11 @@ TaskGrasps mined_task_grasps(const objects::Library& lib, const fs::path& dir,
     for (const auto& task : c.tasks) {
       const fs::path f = dir / "grasps" / c.name / (task + ".jsonl");
       if (!fs::exists(f)) continue;
-      for (const auto& r : core::read_jsonl(f)) {
-        const std::string id = r.at("mesh_id").get<std::string>();
-        if (!lib.contains(c.name, id))
-          throw InputError(f.string(), "mesh " + c.name + "/" + id, "a mesh of the library");
-        out[c.name + "/" + id][task].push_back(
-            grasp::surface_grasp_from_json(r.at("grasp"), f.string()));
+      for (const auto& r : dataset::read_mined_records(f)) {
+        if (!r.mined) throw InputError(f.string(), "status", "mined records only");
+        if (!lib.contains(c.name, r.mesh_id))
+          throw InputError(f.string(), "mesh " + c.name + "/" + r.mesh_id, "a mesh of the library");
+        out[c.name + "/" + r.mesh_id][task].push_back(*r.grasp);
       }
     }
   }

@@ -22,15 +22,22 @@ GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
   if (rq.roi && rq.cluster)
     throw InputError(where, rq.names.roi + ", " + rq.names.cluster, "one of them");
   std::optional<geometry::Pose> tag_pose;
+  out.found_by = rq.roi ? "roi" : "cluster";
   if (!rq.roi && !rq.cluster) {
     auto tags = detect_tags(view.rgb, view.camera, rq.tag_family, rq.tag_size);
-    if (tags.empty())
-      throw InputError(where, "tag",
-                       fmt::format("a visible {} tag (or {} BOX, or {})", rq.tag_family,
-                                   rq.names.roi, rq.names.cluster));
-    refine_tag_pose(tags[0], view);
-    out.tag = tags[0];
-    tag_pose = tags[0].T_camera_tag;
+    if (tags.empty()) {
+      // A cloud without a tag is the common case of a user's own scene: the cluster is what
+      // the user would have asked for next.
+      out.found_by = "cluster (no tag visible)";
+      spdlog::warn("{}: no visible {} tag: the object is the largest cluster above the table (as "
+                   "{}; {} BOX gives its box)",
+                   where, rq.tag_family, rq.names.cluster, rq.names.roi);
+    } else {
+      refine_tag_pose(tags[0], view);
+      out.tag = tags[0];
+      tag_pose = tags[0].T_camera_tag;
+      out.found_by = "tag";
+    }
   }
   timer.lap("tag");
   SegmentOptions so;

@@ -10,7 +10,7 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/geometry/shapes.hpp"
-#include "tograsp/mine/distribution.hpp"
+#include "tograsp/render/colour_map.hpp"
 #include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/overlay.hpp"
 
@@ -222,15 +222,15 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   const auto task = point_values(s, s.task, nearest),
              stable = point_values(s, s.stability, nearest);
   cv::Mat regions;
-  cv::hconcat(value_panel(view, seg, task, mine::suitable_colour,
+  cv::hconcat(value_panel(view, seg, task, render::suitable_colour,
                           fmt::format("TOG-T {}: suitable (green)", run.task)),
-              value_panel(view, seg, stable, mine::heat_colour, "TOG-S: stability (grey 0, red 1)"),
+              value_panel(view, seg, stable, render::heat_colour, "TOG-S: stability (grey 0, red 1)"),
               regions);
   core::write_png(dir / "regions.png", regions);
 
   pcl::PointCloud<pcl::PointXYZRGB> ply;
   for (std::size_t i = 0; i < seg.points.size(); ++i) {
-    const Eigen::Vector3f c = mine::suitable_colour(task[i]) * 255.f;
+    const Eigen::Vector3f c = render::suitable_colour(task[i]) * 255.f;
     pcl::PointXYZRGB p(static_cast<std::uint8_t>(c.x()), static_cast<std::uint8_t>(c.y()),
                        static_cast<std::uint8_t>(c.z()));
     p.x = static_cast<float>(seg.points[i].x()), p.y = static_cast<float>(seg.points[i].y());
@@ -245,6 +245,7 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   nlohmann::json j = {{"category", run.category},
                       {"task", run.task},
                       {"source", run.source},
+                      {"object_found_by", run.found_by},
                       {"T_camera_object", geometry::pose_to_json(seg.T_camera_object)},
                       {"object_points", seg.points.size()}};
   Eigen::AlignedBox3d extent;

@@ -4,6 +4,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/objects/generators.hpp"
+#include "tograsp/objects/part_boxes.hpp"
 #include "tograsp/sim/stability.hpp"
 
 namespace {
@@ -27,7 +28,7 @@ TEST(LabelParts, BoxesAlongAnAxisThenTheRest) {
   const auto reg = objects::CategoryRegistry::builtin();
   const auto& knife = reg.get("knife");
   auto mesh = tograsp::testing::box_mesh(0.2, 0.02, 0.01);  // x from -0.1 to 0.1
-  eval::label_parts(mesh, knife, {{"handle", 0, 0.0, 0.4}}, "blade_edge", "test");
+  objects::label_parts(mesh, knife, {{"handle", 0, 0.0, 0.4}}, "blade_edge", "test");
   ASSERT_EQ(mesh.face_parts.size(), mesh.faces.size());
   const int handle = 0, edge = 2;
   ASSERT_EQ(mesh.part_names[handle], "handle");
@@ -37,7 +38,7 @@ TEST(LabelParts, BoxesAlongAnAxisThenTheRest) {
     const double x = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]).x() / 3;
     EXPECT_EQ(mesh.face_parts[f], x <= -0.1 + 0.4 * 0.2 ? handle : edge) << f;
   }
-  EXPECT_THROW(eval::label_parts(mesh, knife, {{"lid", 0, 0, 1}}, "handle", "test"),
+  EXPECT_THROW(objects::label_parts(mesh, knife, {{"lid", 0, 0, 1}}, "handle", "test"),
                core::InputError);
 }
 
@@ -54,7 +55,7 @@ TEST(FingersOnTask, TheFingersRaysMeetAThinHandle) {
   const int n = static_cast<int>(mesh.vertices.size());
   mesh.vertices.insert(mesh.vertices.end(), blade.vertices.begin(), blade.vertices.end());
   for (auto f : blade.faces) mesh.faces.push_back({f[0] + n, f[1] + n, f[2] + n});
-  eval::label_parts(mesh, knife, {{"handle", 0, 0.0, 0.5}}, "blade_edge", "test");
+  objects::label_parts(mesh, knife, {{"handle", 0, 0.0, 0.5}}, "blade_edge", "test");
   const auto rules = grasp::Rules::builtin(reg);
   const auto& cut = rules.get(knife, "cut");
   const auto& handover = rules.get(knife, "handover");

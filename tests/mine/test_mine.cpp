@@ -13,6 +13,8 @@
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/mine/distribution.hpp"
+#include "tograsp/mine/settle.hpp"
+#include "tograsp/render/colour_map.hpp"
 #include "tograsp/mine/evaluate.hpp"
 #include "tograsp/mine/mining.hpp"
 #include "tograsp/mine/preprocess.hpp"
@@ -318,7 +320,7 @@ TEST(Mine, ContactDensityPeaksAtTheContacts) {
   ASSERT_EQ(d.size(), 8u);
   EXPECT_DOUBLE_EQ(d[7], 1.0);  // the vertex at (+, +, +)
   for (int v = 0; v < 7; ++v) EXPECT_LT(d[v], 1e-10);
-  EXPECT_TRUE(near_matrix(heat_colour(0).cast<double>(), Vector3d(0.82, 0.82, 0.82), 1e-6));
+  EXPECT_TRUE(near_matrix(render::heat_colour(0).cast<double>(), Vector3d(0.82, 0.82, 0.82), 1e-6));
 }
 
 // The ground truth's own grasps, mined: all on the task part, no error; a wrong category and

@@ -14,6 +14,7 @@
 #include "tograsp/objects/generators.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/objects/procedural_library.hpp"
 
 namespace tograsp::objects {
 namespace {
@@ -522,4 +523,47 @@ TEST(CategoryFit, YcbForkAndMugAreRefusedForEveryCategory) {
 }
 
 }  // namespace
+
+// Object i of a category comes from its own stream: two objects asked for alone are those of a
+// run of three, resume keeps what is there, and a repeat without resume is refused.
+TEST(ProceduralLibrary, ObjectsComeFromTheirOwnStreams) {
+  TempDir tmp;
+  const auto reg = CategoryRegistry::builtin();
+  GenerateOptions o;
+  o.categories = {"knife"}, o.count = 3, o.seed = 5;
+  EXPECT_EQ(generate_library(tmp / "a", o, reg), 3);
+  o.count = 2;
+  EXPECT_EQ(generate_library(tmp / "b", o, reg), 2);
+  EXPECT_THROW(generate_library(tmp / "b", o, reg), core::InputError);
+  o.resume = true, o.count = 3;
+  EXPECT_EQ(generate_library(tmp / "b", o, reg), 1);
+  const auto a = Library::open(tmp / "a"), b = Library::open(tmp / "b");
+  ASSERT_EQ(a.entries().size(), 3u);
+  ASSERT_EQ(b.entries().size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto ma = a.load(a.entries()[i]).mesh, mb = b.load(b.entries()[i]).mesh;
+    ASSERT_EQ(ma.vertices.size(), mb.vertices.size());
+    EXPECT_TRUE(ma.vertices.front().isApprox(mb.vertices.front(), 1e-12));
+  }
+  o.categories = {"cup"};
+  EXPECT_THROW(generate_library(tmp / "c", o, reg), core::InputError);
+  o.categories = {"knife"}, o.count = 0;
+  EXPECT_THROW(generate_library(tmp / "c", o, reg), core::InputError);
+}
+
+// The release library is made only for a models folder with a HOPS, and never over one there.
+TEST(ProceduralLibrary, ReleaseLibraryOnlyBesideAHops) {
+  TempDir tmp;
+  const auto reg = CategoryRegistry::builtin();
+  EXPECT_EQ(release_library(tmp.path(), reg), tmp / "library");
+  EXPECT_FALSE(std::filesystem::exists(tmp / "library"));
+  std::filesystem::create_directories(tmp / "library");  // the user's own: kept as it is
+  std::filesystem::create_directories(tmp / "hops");
+  std::ofstream(tmp / "hops/last.pt") << "x";
+  release_library(tmp.path(), reg);
+  EXPECT_TRUE(Library::open(tmp / "library").entries().empty());
+  EXPECT_EQ(release_library_options().count, 300);
+  EXPECT_EQ(release_library_options().seed, 1u);
+}
+
 }  // namespace tograsp::objects

@@ -12,6 +12,7 @@
 #include "tograsp/objects/category.hpp"
 #include "tograsp/objects/generators.hpp"
 #include "tograsp/render/renderer.hpp"
+#include "tograsp/robot/pipeline.hpp"
 #include "tograsp/robot/segment.hpp"
 #include "tograsp/robot/select.hpp"
 #include "tograsp/robot/simulate.hpp"
@@ -413,6 +414,41 @@ TEST(ArmIk, SolvesWhatForwardKinematicsReaches) {
   EXPECT_FALSE(arm.solve(far));
   EXPECT_THROW(robot::ArmIk(TOGRASP_TEST_DATA "/arm6.urdf", "base_link", "gripper"),
                core::InputError);
+}
+
+
+// A view without a tag is not the end of the request: the largest cluster is the object, and
+// the outcome says so; with the tag in view the tag is used.
+TEST(Pipeline, NoTagFallsBackToTheClusterAndSaysSo) {
+  robot::SceneOptions o;
+  auto sim = robot::simulate_view(make("bottle"), o, 2);
+  const auto reg = objects::CategoryRegistry::builtin();
+  robot::GraspRequest rq;
+  rq.task = "pour";
+  rq.candidates.points = 40;
+  int called = 0;
+  const robot::ScorerFor scorer_for = [&](const std::string& category) {
+    EXPECT_EQ(category, "bottle");
+    ++called;
+    return robot::CategoryScorer([](const geometry::VoxelGrid&,
+                                    const std::vector<grasp::SurfaceGrasp>& g,
+                                    std::vector<float>& t, std::vector<float>& s) {
+      t.assign(g.size(), 1.f), s.assign(g.size(), 1.f);
+    });
+  };
+  const auto gripper = grasp::Gripper::builtin();
+  const auto tagged = robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v");
+  EXPECT_EQ(tagged.found_by, "tag");
+  ASSERT_TRUE(tagged.tag.has_value());
+  sim.view.rgb.setTo(cv::Scalar(255, 255, 255));  // no tag to see
+  const auto cluster = robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v");
+  EXPECT_EQ(cluster.found_by, "cluster (no tag visible)");
+  EXPECT_FALSE(cluster.tag.has_value());
+  EXPECT_GT(cluster.segmentation.points.size(), 0.5 * tagged.segmentation.points.size());
+  EXPECT_EQ(called, 2);
+  rq.cluster = true;
+  EXPECT_EQ(robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v").found_by,
+            "cluster");
 }
 
 }  // namespace

@@ -34,9 +34,29 @@
 
 namespace tograsp::eval {
 
-inline const std::vector<std::string> kMethods = {"ours",   "ours+fallback",  "ours-gated",
-                                                  "truth",  "truth+fallback", "stability",
-                                                  "random", "oracle"};
+// How a method turns the networks' scores into its choice.
+enum class Ranking {
+  kTogProduct,  // TOG-T x TOG-S (robot::select_grasps as the robot side runs it)
+  kStability,   // TOG-S alone, every candidate task-suitable
+  kRandom,      // a random antipodal-looking candidate
+  kOracle,      // no choice: the bound over the view's feasible candidates
+};
+struct Method {
+  std::string name;
+  Ranking ranking = Ranking::kTogProduct;
+  std::string togt;  // the TOG-T folder of the models it reads ("togt-truth": left out without)
+  bool fallback = false, gate = false;  // robot::CandidateOptions's
+};
+// The benchmark's methods, in the tables' order.
+inline const std::vector<Method> kMethods = {
+    {"ours", Ranking::kTogProduct, "togt"},
+    {"ours+fallback", Ranking::kTogProduct, "togt", true},
+    {"ours-gated", Ranking::kTogProduct, "togt", false, true},
+    {"truth", Ranking::kTogProduct, "togt-truth"},
+    {"truth+fallback", Ranking::kTogProduct, "togt-truth", true},
+    {"stability", Ranking::kStability, "togt"},
+    {"random", Ranking::kRandom, "togt"},
+    {"oracle", Ranking::kOracle, ""}};
 // A (category, task) is in the headline when the oracle succeeds in at least this share of its
 // trials: a task the gripper can do from the views given.
 inline constexpr double kFeasibleOracle = 0.6;
@@ -156,17 +176,5 @@ std::pair<double, double> wilson(int k, int n);
 // the task's parts, success, success when chosen, and its failures split by the oracle into
 // "no good candidate" (the oracle failed too) and "not chosen".
 std::string execution_markdown(const std::vector<Trial>& trials);
-
-// Part labels for a mesh without them: `boxes` gives, per category part, the range of the
-// bounding box (fractions along an axis) its faces' centroids fall in; the first match wins and
-// unmatched faces take the part `rest`. Throws InputError naming `where` for unknown parts.
-struct PartBox {
-  std::string part;
-  int axis = 0;
-  double from = 0, to = 1;
-};
-void label_parts(geometry::Mesh& mesh, const objects::Category& category,
-                 const std::vector<PartBox>& boxes, const std::string& rest,
-                 const std::string& where);
 
 }  // namespace tograsp::eval

@@ -28,6 +28,9 @@ struct GraspRequest {
 
 struct GraspOutcome {
   std::string category;
+  // How the object was found: "tag", "roi", "cluster", or "cluster (no tag visible)" when a tag
+  // was looked for and none was seen.
+  std::string found_by;
   std::optional<TagDetection> tag;
   Segmentation segmentation;
   Selection selection;  // seconds: tag, segment, load models, then select_grasps' stages
@@ -36,9 +39,10 @@ struct GraspOutcome {
 // The scorer for a category (the models' loading, tog_scorer, or a cache of them).
 using ScorerFor = std::function<CategoryScorer(const std::string& category)>;
 
-// Every input is checked before `scorer_for` is called (the slowest step). Throws InputError
-// naming `where` for an unknown task or category, both a roi and cluster, no visible tag, and
-// as segment_object and select_grasps.
+// Every input is checked before `scorer_for` is called (the slowest step). Without a roi or
+// cluster and no tag visible, the largest cluster is taken, with a warning (found_by says so).
+// Throws InputError naming `where` for an unknown task or category, both a roi and cluster,
+// and as segment_object and select_grasps.
 GraspOutcome grasp_in_view(const View& view, const GraspRequest& request,
                            const objects::CategoryRegistry& categories,
                            const grasp::Gripper& gripper, const RobotConfig& robot, const ArmIk* ik,

@@ -26,6 +26,7 @@ cv::Mat gripper_figure(const geometry::Mesh& mesh, const grasp::SurfaceGrasp& g,
 
 struct GraspRun {
   std::string category, task, source;  // source: the input files, for the JSON
+  std::string found_by;                // GraspOutcome::found_by
   std::optional<TagDetection> tag;
 };
 

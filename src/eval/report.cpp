@@ -1,0 +1,136 @@
+// The benchmark's Markdown tables.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+
+#include "tograsp/eval/execution.hpp"
+
+namespace tograsp::eval {
+
+using core::InputError;
+using Eigen::Vector3d;
+
+std::pair<double, double> wilson(int k, int n) {
+  if (n == 0) return {0, 1};
+  const double z = 1.96, p = static_cast<double>(k) / n;
+  const double d = 1 + z * z / n, c = (p + z * z / (2 * n)) / d;
+  const double h = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / d;
+  return {std::max(0.0, c - h), std::min(1.0, c + h)};
+}
+
+std::string execution_markdown(const std::vector<Trial>& trials) {
+  using Key = std::vector<std::string>;
+  // The oracle's verdict of each view, where it ran.
+  std::map<Key, bool> oracle;
+  for (const auto& t : trials)
+    if (t.method == "oracle")
+      oracle[{t.source, t.object, t.task, std::to_string(t.view)}] = t.held && t.on_task;
+  struct Row {
+    int n = 0, selected = 0, held = 0, on_task = 0, success = 0, no_good = 0, not_chosen = 0;
+  };
+  std::map<Key, Row> rows;  // source, category, task, method
+  std::vector<std::string> methods;
+  for (const auto& m : kMethods)
+    for (const auto& t : trials)
+      if (t.method == m.name) {
+        methods.push_back(m.name);
+        break;
+      }
+  if (methods.empty()) return "No trials.\n";
+  for (const auto& t : trials)
+    for (const auto& key :
+         {Key{t.source, t.category, t.task, t.method}, Key{t.source, "all", "all", t.method}}) {
+      auto& r = rows[key];
+      const bool success = t.held && t.on_task;
+      ++r.n, r.selected += t.selected, r.held += t.held, r.on_task += t.selected && t.on_task;
+      r.success += success;
+      const auto o = oracle.find({t.source, t.object, t.task, std::to_string(t.view)});
+      if (!success && o != oracle.end()) ++(o->second ? r.not_chosen : r.no_good);
+    }
+  const auto pct = [](int k, int n) { return n ? fmt::format("{:.0f} %", 100.0 * k / n) : "–"; };
+  const auto interval = [](int k, int n) {
+    const auto [lo, hi] = wilson(k, n);
+    return fmt::format("{:.0f}–{:.0f} %", 100 * lo, 100 * hi);
+  };
+  const auto headline = [&](const Key& k) {
+    const auto o = rows.find({k[0], k[1], k[2], "oracle"});
+    return o != rows.end() && o->second.success >= kFeasibleOracle * o->second.n;
+  };
+
+  std::string md = "Success (held through the shake, fingers on the task's parts) per task:\n\n";
+  md += "| objects | category | task | trials | headline |";
+  for (const auto& m : methods) md += " " + m + " |";
+  md += "\n|---|---|---|---|---|";
+  for (std::size_t i = 0; i < methods.size(); ++i) md += "---|";
+  md += "\n";
+  std::map<Key, Row> per_task;
+  for (const auto& [k, r] : rows)
+    if (k[3] == methods.front()) per_task[{k[0], k[1], k[2]}] = r;
+  for (const auto& [k, r] : per_task) {
+    if (k[1] == "all") continue;
+    const bool head = headline(k);
+    md += fmt::format("| {} | {} | {} | {} | {} |", k[0], k[1], k[2], r.n,
+                      oracle.empty() ? "–"
+                      : head         ? "yes"
+                                     : "no");
+    for (const auto& m : methods) {
+      const auto& c = rows[{k[0], k[1], k[2], m}];
+      md += " " + pct(c.success, c.n) + " |";
+    }
+    md += "\n";
+  }
+
+  if (!oracle.empty()) {
+    md += fmt::format(
+        "\nHeadline: the tasks where the oracle succeeds in at least {:.0f} % of the trials.\n\n"
+        "| objects | tasks | method | trials | success | 95 % interval | of the oracle's |\n"
+        "|---|---|---|---|---|---|---|\n",
+        100 * kFeasibleOracle);
+    std::map<Key, Row> sums;  // source, "headline" or "all", method
+    for (const auto& [k, r] : rows) {
+      if (k[1] == "all") continue;
+      for (const auto& which : {std::string("all"), std::string("headline")}) {
+        if (which == "headline" && !headline(k)) continue;
+        auto& s = sums[{k[0], which, k[3]}];
+        s.n += r.n, s.success += r.success;
+      }
+    }
+    std::vector<std::string> sources;  // in the order of the trials
+    for (const auto& t : trials)
+      if (std::find(sources.begin(), sources.end(), t.source) == sources.end())
+        sources.push_back(t.source);
+    for (const auto& source : sources)
+      for (const auto& which : {std::string("headline"), std::string("all")})
+        for (const auto& m : methods) {
+          const auto it = sums.find({source, which, m});
+          if (it == sums.end()) continue;
+          const auto& r = it->second;
+          const int best = sums[{source, which, "oracle"}].success;
+          md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", source, which, m, r.n,
+                            pct(r.success, r.n), interval(r.success, r.n), pct(r.success, best));
+        }
+  }
+
+  md +=
+      "\nPer method; a failure is \"no good candidate\" when the oracle failed on the view too, "
+      "else \"not chosen\":\n\n"
+      "| objects | category | task | method | trials | grasp chosen | held | fingers on the task's "
+      "parts | success | 95 % interval | success when chosen | failed: no good candidate | "
+      "failed: not chosen |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [task, first] : per_task)
+    for (const auto& m : methods) {
+      const Key k = {task[0], task[1], task[2], m};
+      if (m == "oracle" || !rows.count(k)) continue;
+      const auto& r = rows.at(k);
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                        k[0], k[1], k[2], k[3], r.n, r.selected, r.held, r.on_task,
+                        pct(r.success, r.n), interval(r.success, r.n), pct(r.success, r.selected),
+                        oracle.empty() ? "–" : std::to_string(r.no_good),
+                        oracle.empty() ? "–" : std::to_string(r.not_chosen));
+    }
+  return md;
+}
+
+}  // namespace tograsp::eval
