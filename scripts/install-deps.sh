@@ -29,7 +29,7 @@ PACKAGES=(
   slurmctld slurmd slurm-client munge  # the Slurm job arrays' test (a cluster on localhost)
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 time bc          # test and bench scripts: JSON checks, whole-process wall and peak memory
-  python3-dev pybind11-dev python3-numpy python3-pytest python3-sklearn  # the Python module (python/), its tests, bench/contact_probe.py
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-sklearn  # the Python module (python/), its tests, analysis/contact_probe.py
   python3-open3d xvfb xauth  # examples/python: Open3D, whose window needs an X server (Xvfb)
 )
 

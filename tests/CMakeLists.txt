@@ -40,9 +40,9 @@ target_compile_definitions(test_eval PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURC
 # scripts/slurm on a single-node Slurm this test starts (skipped without Slurm or root).
 add_test(NAME slurm COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm.sh $<TARGET_FILE:tograsp>)
 set_tests_properties(slurm PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
-# bench/rank_rules.py and diagnose_study.py (on bench tog --study output) on hand-made views.
-add_test(NAME bench.rank_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/rank_rules.sh
-                                       ${PROJECT_SOURCE_DIR}/bench)
+# analysis/rank_rules.py and diagnose_study.py (on bench tog --study output) on hand-made views.
+add_test(NAME analysis.rank_rules COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analysis/rank_rules.sh
+                                          ${PROJECT_SOURCE_DIR}/analysis)
 tograsp_test(tflite SOURCES tflite/test_tflite.cpp DEPS flatbuffers::flatbuffers tograsp::core opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(test_tflite PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
                                               TOGRASP_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
@@ -56,7 +56,8 @@ if(TOGRASP_BUILD_PYTHON)
   set_tests_properties(python.pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TOGRASP_CLI=$<TARGET_FILE:tograsp>;TOGRASP_DATA=${TOGRASP_SHARED_DATA}"
     TIMEOUT 600)
-  # bench/contact_probe.py (numpy, scikit-learn) on a hand-made study.
-  add_test(NAME bench.contact_probe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/contact_probe.sh
-                                            ${PROJECT_SOURCE_DIR}/bench ${Python_EXECUTABLE})
+  # analysis/contact_probe.py (numpy, scikit-learn) on a hand-made study.
+  add_test(NAME analysis.contact_probe
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analysis/contact_probe.sh
+                   ${PROJECT_SOURCE_DIR}/analysis ${Python_EXECUTABLE})
 endif()

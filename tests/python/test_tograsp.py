@@ -298,7 +298,7 @@ def test_label_noise_repeats_every_label_unmoved(library, tmp_path):
     lib = tmp_path / "lib"
     shutil.copytree(library, lib)
     cli("stability", "label", "--lib", lib, "--per-object", 6, "--category", "knife")
-    script = Path(__file__).resolve().parents[2] / "bench" / "label_noise.py"
+    script = Path(__file__).resolve().parents[2] / "analysis" / "label_noise.py"
     r = subprocess.run([sys.executable, script, lib, "--shift-mm", "0", "--trials", "2"],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

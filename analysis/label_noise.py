@@ -5,7 +5,7 @@ moved by a small random offset (and turn), through the Python module's `tograsp.
 Per category: of the labels that held, the share that holds again; of those that slipped or
 dropped, the share that now holds. Markdown on stdout.
 
-    PYTHONPATH=build/python bench/label_noise.py LIB [--shift-mm 0.1] [--turn-deg 0]
+    PYTHONPATH=build/python analysis/label_noise.py LIB [--shift-mm 0.1] [--turn-deg 0]
         [--objects 12] [--per-object 4] [--trials 4] [--seed 0]
 """
 import argparse

@@ -1,7 +1,7 @@
 #!/bin/bash
-# bench/rank_rules.py on hand-made views: where the paper's product and TOG-S's ranking choose
+# analysis/rank_rules.py on hand-made views: where the paper's product and TOG-S's ranking choose
 # different candidates, each rule is credited with its own choice only; and
-# bench/diagnose_study.py's shares on the same views.
+# analysis/diagnose_study.py's shares on the same views.
 set -euo pipefail
 script=$1/rank_rules.py
 work=$(mktemp -d)

@@ -5,7 +5,7 @@ TOG-T calls suitable (>= 0.5), and the share held among the on-task ones TOG-S r
 and >= 0.9; and each network's AUC on these views' candidates (TOG-T: on the task's parts or
 not; TOG-S: held or not, among the on-task ones). Markdown on stdout.
 
-    bench/diagnose_study.py OUT/candidates.jsonl
+    analysis/diagnose_study.py OUT/candidates.jsonl
 """
 import collections
 import sys

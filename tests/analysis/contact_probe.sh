@@ -1,5 +1,5 @@
 #!/bin/bash
-# bench/contact_probe.py on a hand-made study: a bar between the pads decides "held" and TOG-S's
+# analysis/contact_probe.py on a hand-made study: a bar between the pads decides "held" and TOG-S's
 # score is noise, so the ranking with the pads' features finds the held candidate of every view
 # and TOG-S's does not; a missing or malformed view file is refused with its name.
 set -euo pipefail

@@ -1,4 +1,4 @@
-"""`tograsp bench tog --study` output (candidates.jsonl), as bench/rank_rules.py,
+"""`tograsp bench tog --study` output (candidates.jsonl), as analysis/rank_rules.py,
 diagnose_study.py and contact_probe.py read it."""
 import collections
 import json

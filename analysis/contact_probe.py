@@ -7,9 +7,9 @@ are computed from the view's own points (views/*.xyz) or, with --lib, from 40 00
 on the true mesh (what a perfect sensor would see). A logistic regression of held on TOG-S's
 logit plus a feature set is fitted with each object left out in turn, and each view's sample is
 ranked by it (the procedural objects' headline tasks): the share of views whose best-ranked on-task candidate held is the bound of "a
-perfect TOG-T, then this stability ranking" (bench/rank_rules.py: TOG-S's ranking alone).
+perfect TOG-T, then this stability ranking" (analysis/rank_rules.py: TOG-S's ranking alone).
 
-    bench/contact_probe.py STUDY_DIR [--lib LIB] [--opening 0.08 --finger-width 0.02 ...]
+    analysis/contact_probe.py STUDY_DIR [--lib LIB] [--opening 0.08 --finger-width 0.02 ...]
 """
 import argparse
 import collections

@@ -7,7 +7,7 @@ rule succeeds on a view when its best valid candidate is on the task's parts and
 sample is a part of the view's candidates, so the figures approximate the benchmark's: the
 paper's rule here is to be read beside `ours` in execution.md.
 
-    bench/rank_rules.py OUT/candidates.jsonl [--min-oracle 0.6] [--stability-weight 6.70]
+    analysis/rank_rules.py OUT/candidates.jsonl [--min-oracle 0.6] [--stability-weight 6.70]
 """
 import argparse
 import collections
