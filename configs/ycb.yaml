@@ -2,6 +2,8 @@
 # file, its category, and part boxes in the canonical frame after import (docs/objects.md), as
 # fractions of the bounding box along an axis. The first box that holds a face's centroid gives
 # its part; other faces take `rest`. `ycb-parts.png` in the benchmark's output shows the result.
+# `up` (optional): the file axis towards the tip, as `objects import --up`, for a mesh whose ends
+# the rules cannot tell apart. A mesh that cannot be imported is left out and listed, not fatal.
 objects:
   knife:
     file: knife/textured.obj

@@ -270,7 +270,7 @@ class Models {
   const nets::HopsPredictor& hops(const std::optional<fs::path>& library) {
     std::lock_guard<std::mutex> lock(mutex_);
     const fs::path lib = library ? existing(*library, "an object library")
-                                     : objects::release_library(dir_, categories_);
+                                 : objects::release_library(dir_, categories_);
     if (!hops_ || hops_library_ != lib) {
       hops_ = std::make_unique<nets::HopsPredictor>(existing(dir_ / "hops", "HOPS"), lib);
       hops_library_ = lib;
@@ -283,7 +283,7 @@ class Models {
                           double max_offset, const std::optional<fs::path>& library) {
     std::lock_guard<std::mutex> lock(mutex_);
     const fs::path lib = library ? existing(*library, "an object library")
-                                     : objects::release_library(dir_, categories_);
+                                 : objects::release_library(dir_, categories_);
     const std::string key =
         fmt::format("{}\n{}\n{}\n{}\n{}", hand, fov, min_probability, max_offset, lib.string());
     auto& m = miners_[key];

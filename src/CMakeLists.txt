@@ -45,6 +45,7 @@ tograsp_module(hand
 
 tograsp_module(grasp
   SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp
+    grasp/human_grasp_io.cpp
     grasp/representation.cpp grasp/gripper.cpp
   PUBLIC_DEPS tograsp::hand tograsp::objects
   PRIVATE_DEPS Qhull::qhullcpp Qhull::qhull_r)
@@ -69,7 +70,7 @@ tograsp_module(nets
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
 tograsp_module(tflite
-  SOURCES tflite/model.cpp
+  SOURCES tflite/schema.cpp tflite/kernels.cpp tflite/model.cpp
   PUBLIC_DEPS tograsp::core
   PRIVATE_DEPS ${TORCH_LIBRARIES} flatbuffers::flatbuffers)
 

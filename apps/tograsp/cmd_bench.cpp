@@ -11,11 +11,11 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/core/parallel.hpp"
-#include "tograsp/objects/part_boxes.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/nets/tog.hpp"
 #include "tograsp/objects/import.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/objects/part_boxes.hpp"
 #include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/renderer.hpp"
 #include "tograsp_builtin_configs.hpp"
@@ -33,15 +33,18 @@ std::vector<double> row_major(const geometry::Pose& T_object_gripper) {
   return {T.data(), T.data() + 16};
 }
 
-// The YCB meshes named in `parts_file`, imported and labelled by its part boxes.
+// The YCB meshes named in `parts_file`, imported (with its `up` where it gives one, as
+// `objects import --up`) and labelled by its part boxes. A mesh that cannot be imported is
+// left out with a warning and a row of `skipped` (Markdown); a malformed entry is an error.
 std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
-                                           const fs::path& dir, const core::Config& cfg) {
+                                           const fs::path& dir, const core::Config& cfg,
+                                           std::string& skipped) {
   cfg.check_keys({"objects", "negatives"});
   const auto list = cfg.section("objects");
   std::vector<eval::BenchObject> out;
   for (const auto& name : list.keys()) {
     const auto o = list.section(name);
-    o.check_keys({"file", "category", "rest", "parts"});
+    o.check_keys({"file", "category", "rest", "parts", "up"});
     const auto& cat = reg.get(o.get<std::string>("category"), list.where(name) + ".category");
     std::vector<objects::PartBox> boxes;
     const auto parts = o.section("parts");
@@ -54,8 +57,20 @@ std::vector<eval::BenchObject> ycb_objects(const objects::CategoryRegistry& reg,
       boxes.push_back({part, axis[0] - 'x', b.get<double>("from"), b.get<double>("to")});
     }
     const fs::path file = dir / o.get<std::string>("file");
-    // Scans carry a few zero-area faces: dropped, as `objects import --repair` does.
-    auto mesh = objects::import_mesh(file, cat, {1.0, true}).mesh;
+    objects::ImportChoices choices;
+    if (o.has("up"))
+      choices.up = objects::parse_up_direction(o.get<std::string>("up"), o.where("up"));
+    geometry::Mesh mesh;
+    try {
+      // Scans carry a few zero-area faces: dropped, as `objects import --repair` does.
+      mesh = objects::import_mesh(file, cat, {1.0, true}, choices).mesh;
+    } catch (const InputError& e) {
+      spdlog::warn("bench tog: {} left out: {}", name, e.what());
+      if (skipped.empty())
+        skipped = "\nMeshes left out (not importable):\n\n| mesh | why |\n|---|---|\n";
+      skipped += fmt::format("| {} | {} |\n", name, e.what());
+      continue;
+    }
     objects::label_parts(mesh, cat, boxes, o.get<std::string>("rest"), list.where(name));
     out.push_back({"ycb_" + name, cat.name, "ycb", std::move(mesh)});
   }
@@ -118,8 +133,9 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
     const auto parts = a.ycb_parts.empty()
                            ? core::Config::parse(builtin_configs::kYcb, "<builtin>/ycb.yaml")
                            : core::Config::load(a.ycb_parts);
-    for (auto& o : ycb_objects(reg, a.ycb, parts)) objects.push_back(std::move(o));
-    negatives = negatives_markdown(reg, a.ycb, parts);
+    std::string skipped;
+    for (auto& o : ycb_objects(reg, a.ycb, parts, skipped)) objects.push_back(std::move(o));
+    negatives = skipped + negatives_markdown(reg, a.ycb, parts);
   }
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;

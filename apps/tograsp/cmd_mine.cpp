@@ -26,8 +26,7 @@ void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
   const auto reg = ctx.categories();
   // The release HOPS's own library is made, in seconds, when the models folder lacks it.
   o.library = a.lib.empty() ? objects::release_library(models, reg) : fs::path(a.lib);
-  if (!fs::is_directory(o.library))
-    throw InputError(o.library.string(), "--lib", "a mesh library");
+  if (!fs::is_directory(o.library)) throw InputError(o.library.string(), "--lib", "a mesh library");
   const auto s = mine::mine(o, reg);
   ctx.save_settings(cmd, o.out / shard.file("settings", ".json"));
   spdlog::info("mine: {} images in {} chunks; {} written, {} kept from earlier runs", s.images,

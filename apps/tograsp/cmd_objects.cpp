@@ -5,7 +5,6 @@
 #include <iostream>
 #include <mutex>
 #include <set>
-#include <sstream>
 
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
@@ -62,22 +61,6 @@ std::string split_by_hash(const std::string& id) {
   return h == 0 ? "test" : h == 1 ? "val" : "train";
 }
 
-// The file direction an --up names: a signed axis ("+x", "-z") or three numbers ("0.6,0.8,0").
-Eigen::Vector3d up_direction(const std::string& text) {
-  constexpr const char* kExpected = "a signed file axis (+x, -x, +y, -y, +z, -z) or x,y,z";
-  Eigen::Vector3d d = Eigen::Vector3d::Zero();
-  if (text.size() == 2 && (text[0] == '+' || text[0] == '-') && text[1] >= 'x' && text[1] <= 'z') {
-    d[text[1] - 'x'] = text[0] == '+' ? 1 : -1;
-    return d;
-  }
-  std::istringstream in(text);
-  char c1 = 0, c2 = 0;
-  if (!(in >> d.x() >> c1 >> d.y() >> c2 >> d.z()) || c1 != ',' || c2 != ',' || !in.eof() ||
-      !d.allFinite() || d.norm() < 1e-9)
-    throw InputError("--up", text, kExpected);
-  return d.normalized();
-}
-
 void import(const CLI::App& cmd, const Context& ctx, const std::string& category,
             const std::vector<std::string>& inputs, const fs::path& out, std::string id,
             const geometry::MeshLoadOptions& options, const std::string& split,
@@ -88,7 +71,7 @@ void import(const CLI::App& cmd, const Context& ctx, const std::string& category
   if (!split.empty() && split != "train" && split != "val" && split != "test") {
     throw InputError("--split", split, "train, val or test");
   }
-  if (!up.empty()) choices.up = up_direction(up);
+  if (!up.empty()) choices.up = objects::parse_up_direction(up, "--up");
   // Everything is read and aligned before anything is written.
   std::vector<std::pair<std::string, objects::Imported>> done;
   for (const auto& in : inputs) {

@@ -72,16 +72,17 @@ std::string object_regions(const CLI::App& cmd, const Context& ctx, const Region
   cv::vconcat(
       std::vector<cv::Mat>{
           render::face_value_picture(mesh, suit, render::suitable_colour, category,
-                                   fmt::format("TOG-T {}: suitable (green)", a.task)),
+                                     fmt::format("TOG-T {}: suitable (green)", a.task)),
           render::face_value_picture(mesh, stable, render::heat_colour, category,
-                                   "TOG-S: stability (grey 0 to red 1)"),
+                                     "TOG-S: stability (grey 0 to red 1)"),
           render::face_value_picture(mesh, valid, render::suitable_colour, category,
-                                   "valid: suitable and stable (green)")},
+                                     "valid: suitable and stable (green)")},
       pic);
   core::write_png(out / "regions.png", pic);
   geometry::save_mesh(mesh, out / "suitable.ply",
                       vertex_colours(mesh, suit, render::suitable_colour));
-  geometry::save_mesh(mesh, out / "stability.ply", vertex_colours(mesh, stable, render::heat_colour));
+  geometry::save_mesh(mesh, out / "stability.ply",
+                      vertex_colours(mesh, stable, render::heat_colour));
   nlohmann::json j = {{"category", category},
                       {"task", a.task},
                       {"faces", suit.size()},

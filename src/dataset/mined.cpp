@@ -46,10 +46,12 @@ json to_json(const MinedRecord& r) {
   put_pose("T_camera_hand", r.T_camera_hand);
   if (r.end_agreement) {
     j["end_agreement"] = json::array();
-    for (double a : *r.end_agreement) j["end_agreement"].push_back(std::isfinite(a) ? json(a) : json());
+    for (double a : *r.end_agreement)
+      j["end_agreement"].push_back(std::isfinite(a) ? json(a) : json());
   }
   put("hand_depth_scale", r.hand_depth_scale);
-  if (r.end_turn) j["end_turn"] = *r.end_turn, j["end_costs"] = r.end_costs, j["end_cue"] = r.end_cue;
+  if (r.end_turn)
+    j["end_turn"] = *r.end_turn, j["end_costs"] = r.end_costs, j["end_cue"] = r.end_cue;
   put_pose("T_camera_object", r.T_camera_object);
   put_pose("T_camera_hand_settled", r.T_camera_hand_settled);
   put_pose("T_object_hand", r.T_object_hand);
@@ -128,7 +130,8 @@ MinedRecord mined_record_from_json(const json& j, const std::string& where) {
     throw InputError(where, field, "a field of a mined record (docs/formats.md)");
   }
   if (r.mined && (r.category.empty() || r.mesh_id.empty() || !r.T_object_hand || !r.grasp))
-    throw InputError(where, "status", "category, mesh_id, T_object_hand and grasp in a mined record");
+    throw InputError(where, "status",
+                     "category, mesh_id, T_object_hand and grasp in a mined record");
   return r;
 }
 
@@ -137,7 +140,8 @@ std::vector<MinedRecord> read_mined_records(const std::filesystem::path& file) {
   const auto lines = core::read_jsonl(file);
   out.reserve(lines.size());
   for (std::size_t i = 0; i < lines.size(); ++i)
-    out.push_back(mined_record_from_json(lines[i], file.string() + " record " + std::to_string(i + 1)));
+    out.push_back(
+        mined_record_from_json(lines[i], file.string() + " record " + std::to_string(i + 1)));
   return out;
 }
 

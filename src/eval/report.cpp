@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "tograsp/core/error.hpp"
 #include "tograsp/eval/execution.hpp"
 
 namespace tograsp::eval {

@@ -1,5 +1,8 @@
 // The benchmark's scenes: objects, views of them as the robot sees them, their feasible
 // candidates and the part test of a grasp.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 

@@ -1,5 +1,8 @@
 // TOG-S labels on the views the robot side sees (`tograsp stability views`).
+#include <fmt/format.h>
+
 #include "tograsp/core/error.hpp"
+#include "tograsp/core/parallel.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/sim/stability.hpp"
 

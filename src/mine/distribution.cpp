@@ -51,8 +51,7 @@ std::map<std::pair<std::string, std::string>, std::string> write_distributions(
     for (const auto& e : lib.entries(category))
       if (e.id == id) mesh = lib.load(e).mesh;
     std::vector<Eigen::Vector3d> points;
-    for (const auto* r : records)
-      points.push_back(r->grasp->point);
+    for (const auto* r : records) points.push_back(r->grasp->point);
     const auto density = contact_density(mesh, points, 0.01);
     std::vector<Eigen::Vector3f> vertex_colours;
     for (const double x : density) vertex_colours.push_back(render::heat_colour(x));

@@ -7,10 +7,10 @@
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/dataset/mined.hpp"
 #include "tograsp/geometry/distance_field.hpp"
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
-#include "tograsp/dataset/mined.hpp"
 #include "tograsp/mine/settle.hpp"
 #include "tograsp/objects/library.hpp"
 

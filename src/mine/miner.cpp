@@ -125,7 +125,8 @@ std::vector<MinedRecord> Miner::run(const std::vector<dataset::ActivityImage>& i
     rec.object_score = d.object_score;
     const auto& tasks = reg_.get(category, "detected category").tasks;
     if (std::find(tasks.begin(), tasks.end(), a.task) == tasks.end()) {
-      rec.reject("task_mismatch", fmt::format("the detected {} has no task '{}'", category, a.task));
+      rec.reject("task_mismatch",
+                 fmt::format("the detected {} has no task '{}'", category, a.task));
       continue;
     }
     const auto camera = render::Camera::with_fov(image.cols, image.rows, o_.fov_deg * M_PI / 180);
@@ -136,11 +137,11 @@ std::vector<MinedRecord> Miner::run(const std::vector<dataset::ActivityImage>& i
         continue;
       }
       fit = hands::fit_hand(predictor_.hand(), *d.landmarks, camera);
-      rec.hand_fit = dataset::MinedHandFit{fit->keypoint_error_m, fit->reprojection_px,
-                                           fit->landmark_scale};
+      rec.hand_fit =
+          dataset::MinedHandFit{fit->keypoint_error_m, fit->reprojection_px, fit->landmark_scale};
     }
-    const auto n = dataset::network_input(image, d.object_mask, d.hand_box, camera,
-                                          opt.image_size, opt.crop_size);
+    const auto n = dataset::network_input(image, d.object_mask, d.hand_box, camera, opt.image_size,
+                                          opt.crop_size);
     dataset::append_images(batch, n.x, n.hand_crop, n.object_only, n.object_crop, n.hand_box,
                            n.object_box);
     if (fit) append_hand(batch, *fit, n.camera);

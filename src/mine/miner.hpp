@@ -9,6 +9,7 @@
 #include "tograsp/dataset/activity.hpp"
 #include "tograsp/dataset/mined.hpp"
 #include "tograsp/geometry/distance_field.hpp"
+#include "tograsp/hands/fit.hpp"
 #include "tograsp/mine/mining.hpp"
 #include "tograsp/mine/preprocess.hpp"
 #include "tograsp/nets/hops_predict.hpp"

@@ -10,6 +10,7 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
+#include "tograsp/core/rng.hpp"
 #include "tograsp/dataset/activity.hpp"
 #include "tograsp/mine/distribution.hpp"
 
@@ -142,8 +143,8 @@ ImageMiner::ImageMiner(const MineOptions& o, const objects::CategoryRegistry& re
 ImageMiner::~ImageMiner() = default;
 
 std::vector<MinedRecord> ImageMiner::mine(const std::vector<cv::Mat>& images,
-                                   const std::vector<std::string>& tasks,
-                                   const std::vector<std::string>& names) {
+                                          const std::vector<std::string>& tasks,
+                                          const std::vector<std::string>& names) {
   if (tasks.size() != images.size() || (!names.empty() && names.size() != images.size()))
     throw InputError("mine", "tasks",
                      fmt::format("one task (and name) per image, {} of them", images.size()));

@@ -78,7 +78,7 @@ std::vector<double> end_agreement(const std::vector<Eigen::Vector3d>& surface, i
                                   const cv::Mat& tip) {
   if (object_mask.size() != tip.size() || object_mask.type() != CV_8U || tip.type() != CV_32F)
     throw core::InputError("end_agreement", "object_mask, tip",
-                     "a CV_8U mask and a CV_32F map of one size");
+                           "a CV_8U mask and a CV_32F map of one size");
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& q : surface) lo = std::min(lo, q[main_axis]), hi = std::max(hi, q[main_axis]);
   const double mid = (lo + hi) / 2;

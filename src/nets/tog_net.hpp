@@ -46,16 +46,19 @@ struct TogNetImpl : torch::nn::Module {
     auto mask = torch::ones({1, kGraspFeatures});
     if (!size_input) mask[0][kGraspFeatures - 1] = 0;
     feature_mask = register_buffer("feature_mask", mask);
-    conv1 = register_module("conv1", torch::nn::Conv3d(torch::nn::Conv3dOptions(1, 16, 5).stride(2).padding(2)));
-    conv2 = register_module("conv2", torch::nn::Conv3d(torch::nn::Conv3dOptions(16, 32, 3).stride(2).padding(1)));
+    conv1 = register_module(
+        "conv1", torch::nn::Conv3d(torch::nn::Conv3dOptions(1, 16, 5).stride(2).padding(2)));
+    conv2 = register_module(
+        "conv2", torch::nn::Conv3d(torch::nn::Conv3dOptions(16, 32, 3).stride(2).padding(1)));
     grid_fc = register_module("grid_fc", torch::nn::Linear(kFlat, 256));
     grasp_fc = register_module(
-        "grasp_fc", torch::nn::Linear(torch::nn::LinearOptions(kGraspFeatures + tasks, 256).bias(false)));
+        "grasp_fc",
+        torch::nn::Linear(torch::nn::LinearOptions(kGraspFeatures + tasks, 256).bias(false)));
     if (crop.defined()) {
       crop_at = register_buffer("crop_points", crop);
       crop_fc1 = register_module("crop_fc1", torch::nn::Linear(crop.size(0), kCropHidden));
-      crop_fc2 =
-          register_module("crop_fc2", torch::nn::Linear(torch::nn::LinearOptions(kCropHidden, 256).bias(false)));
+      crop_fc2 = register_module(
+          "crop_fc2", torch::nn::Linear(torch::nn::LinearOptions(kCropHidden, 256).bias(false)));
     }
     out = register_module("out", torch::nn::Linear(256, 1));
   }

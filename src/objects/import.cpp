@@ -5,6 +5,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/geometry/sampling.hpp"
@@ -337,6 +338,21 @@ Imported import_mesh(const std::filesystem::path& file, const Category& category
                     axis_text(ends.tip_direction)));
   }
   return {std::move(mesh), t, std::move(ends)};
+}
+
+Eigen::Vector3d parse_up_direction(const std::string& text, const std::string& where) {
+  constexpr const char* kExpected = "a signed file axis (+x, -x, +y, -y, +z, -z) or x,y,z";
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  if (text.size() == 2 && (text[0] == '+' || text[0] == '-') && text[1] >= 'x' && text[1] <= 'z') {
+    d[text[1] - 'x'] = text[0] == '+' ? 1 : -1;
+    return d;
+  }
+  std::istringstream in(text);
+  char c1 = 0, c2 = 0;
+  if (!(in >> d.x() >> c1 >> d.y() >> c2 >> d.z()) || c1 != ',' || c2 != ',' || !in.eof() ||
+      !d.allFinite() || d.norm() < 1e-9)
+    throw core::InputError(where, text, kExpected);
+  return d.normalized();
 }
 
 }  // namespace tograsp::objects

@@ -57,8 +57,9 @@ int generate_library(const fs::path& out, const GenerateOptions& o, const Catego
     const Job& job = jobs[j];
     core::Rng rng = root.derive(job.category->name + "/" + std::to_string(job.index));
     Generated g = generate_object(*job.category, rng);
-    lib.add(*job.category, job.id, split_for_index(job.index), g.mesh,
-            {{"source", "procedural"}, {"seed", o.seed}, {"index", job.index}, {"params", g.params}});
+    lib.add(
+        *job.category, job.id, split_for_index(job.index), g.mesh,
+        {{"source", "procedural"}, {"seed", o.seed}, {"index", job.index}, {"params", g.params}});
     progress.tick();
   });
   return static_cast<int>(jobs.size());

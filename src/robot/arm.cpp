@@ -12,8 +12,10 @@
 #include <cmath>
 
 #include "tograsp/core/config.hpp"
+#include "tograsp/core/declared.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/rng.hpp"
 
 namespace tograsp::robot {
 

@@ -29,9 +29,10 @@ GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
       // A cloud without a tag is the common case of a user's own scene: the cluster is what
       // the user would have asked for next.
       out.found_by = "cluster (no tag visible)";
-      spdlog::warn("{}: no visible {} tag: the object is the largest cluster above the table (as "
-                   "{}; {} BOX gives its box)",
-                   where, rq.tag_family, rq.names.cluster, rq.names.roi);
+      spdlog::warn(
+          "{}: no visible {} tag: the object is the largest cluster above the table (as "
+          "{}; {} BOX gives its box)",
+          where, rq.tag_family, rq.names.cluster, rq.names.roi);
     } else {
       refine_tag_pose(tags[0], view);
       out.tag = tags[0];

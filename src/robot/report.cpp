@@ -10,8 +10,8 @@
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
 #include "tograsp/geometry/shapes.hpp"
-#include "tograsp/render/colour_map.hpp"
 #include "tograsp/objects/sheet.hpp"
+#include "tograsp/render/colour_map.hpp"
 #include "tograsp/render/overlay.hpp"
 
 namespace tograsp::robot {
@@ -222,10 +222,11 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   const auto task = point_values(s, s.task, nearest),
              stable = point_values(s, s.stability, nearest);
   cv::Mat regions;
-  cv::hconcat(value_panel(view, seg, task, render::suitable_colour,
-                          fmt::format("TOG-T {}: suitable (green)", run.task)),
-              value_panel(view, seg, stable, render::heat_colour, "TOG-S: stability (grey 0, red 1)"),
-              regions);
+  cv::hconcat(
+      value_panel(view, seg, task, render::suitable_colour,
+                  fmt::format("TOG-T {}: suitable (green)", run.task)),
+      value_panel(view, seg, stable, render::heat_colour, "TOG-S: stability (grey 0, red 1)"),
+      regions);
   core::write_png(dir / "regions.png", regions);
 
   pcl::PointCloud<pcl::PointXYZRGB> ply;

@@ -143,9 +143,8 @@ CategoryScorer tog_scorer(const fs::path& models, const std::string& category,
 CategoryScorer ScorerCache::scorer(const fs::path& models, const std::string& category,
                                    const std::string& task, const grasp::Gripper& gripper,
                                    const std::string& togt) {
-  const std::string key =
-      fmt::format("{}\n{}\n{}\n{}\n{}", models.string(), togt, gripper.to_json().dump(),
-                  category, task);
+  const std::string key = fmt::format("{}\n{}\n{}\n{}\n{}", models.string(), togt,
+                                      gripper.to_json().dump(), category, task);
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = scorers_.find(key);
   if (it == scorers_.end()) {

@@ -13,13 +13,13 @@
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/mine/distribution.hpp"
-#include "tograsp/mine/settle.hpp"
-#include "tograsp/render/colour_map.hpp"
 #include "tograsp/mine/evaluate.hpp"
 #include "tograsp/mine/mining.hpp"
 #include "tograsp/mine/preprocess.hpp"
+#include "tograsp/mine/settle.hpp"
 #include "tograsp/objects/generators.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/render/colour_map.hpp"
 
 namespace tograsp::mine {
 namespace {

@@ -566,4 +566,12 @@ TEST(ProceduralLibrary, ReleaseLibraryOnlyBesideAHops) {
   EXPECT_EQ(release_library_options().seed, 1u);
 }
 
+TEST(Import, UpDirectionsAsTheFlagTakesThem) {
+  EXPECT_TRUE(parse_up_direction("-y", "up").isApprox(Vector3d(0, -1, 0)));
+  EXPECT_TRUE(parse_up_direction("3,0,4", "up").isApprox(Vector3d(0.6, 0, 0.8)));
+  for (const char* bad : {"sideways", "0,0,0", "1,2", "+w", "1,2,3,4"})
+    TOGRASP_EXPECT_THROW_MSG(parse_up_direction(bad, "ycb.yaml: objects.spoon.up"),
+                             core::InputError, "objects.spoon.up");
+}
+
 }  // namespace tograsp::objects

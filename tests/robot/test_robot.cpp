@@ -416,7 +416,6 @@ TEST(ArmIk, SolvesWhatForwardKinematicsReaches) {
                core::InputError);
 }
 
-
 // A view without a tag is not the end of the request: the largest cluster is the object, and
 // the outcome says so; with the tag in view the tag is used.
 TEST(Pipeline, NoTagFallsBackToTheClusterAndSaysSo) {
@@ -430,18 +429,19 @@ TEST(Pipeline, NoTagFallsBackToTheClusterAndSaysSo) {
   const robot::ScorerFor scorer_for = [&](const std::string& category) {
     EXPECT_EQ(category, "bottle");
     ++called;
-    return robot::CategoryScorer([](const geometry::VoxelGrid&,
-                                    const std::vector<grasp::SurfaceGrasp>& g,
-                                    std::vector<float>& t, std::vector<float>& s) {
-      t.assign(g.size(), 1.f), s.assign(g.size(), 1.f);
-    });
+    return robot::CategoryScorer(
+        [](const geometry::VoxelGrid&, const std::vector<grasp::SurfaceGrasp>& g,
+           std::vector<float>& t,
+           std::vector<float>& s) { t.assign(g.size(), 1.f), s.assign(g.size(), 1.f); });
   };
   const auto gripper = grasp::Gripper::builtin();
-  const auto tagged = robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v");
+  const auto tagged =
+      robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v");
   EXPECT_EQ(tagged.found_by, "tag");
   ASSERT_TRUE(tagged.tag.has_value());
   sim.view.rgb.setTo(cv::Scalar(255, 255, 255));  // no tag to see
-  const auto cluster = robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v");
+  const auto cluster =
+      robot::grasp_in_view(sim.view, rq, reg, gripper, {}, nullptr, scorer_for, "v");
   EXPECT_EQ(cluster.found_by, "cluster (no tag visible)");
   EXPECT_FALSE(cluster.tag.has_value());
   EXPECT_GT(cluster.segmentation.points.size(), 0.5 * tagged.segmentation.points.size());

@@ -28,6 +28,9 @@ struct Ends {
 
 // A file direction as --up takes it: "+z" within 20 deg of an axis, else "0.61,0.79,-0.08".
 std::string axis_text(const Eigen::Vector3d& direction);
+// The unit file direction `text` names: a signed axis ("+x", "-z") or three numbers
+// ("0.6,0.8,0"). Throws InputError naming `where` and the text otherwise.
+Eigen::Vector3d parse_up_direction(const std::string& text, const std::string& where);
 
 struct Imported {
   geometry::Mesh mesh;               // canonical frame, bounding-box centre at the origin
