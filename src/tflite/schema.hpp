@@ -2,6 +2,7 @@
 // The parts of TFLite's schema (tensorflow/lite/schema/schema.fbs) that the loader reads, and a
 // reader that verifies every table of an untrusted buffer before it touches it (private).
 #include <flatbuffers/flatbuffers.h>
+#include <fmt/format.h>
 #include <torch/torch.h>
 
 #include <cstdint>

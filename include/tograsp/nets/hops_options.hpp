@@ -30,11 +30,11 @@ struct HopsOptions {
   // head: the crops are resized to one size and X is 128 px, so the hand's apparent size, which
   // tells its depth, is otherwise read from a few pixels of X. Off: the paper's inputs only.
   bool crop_boxes = true;
-  // o_p also given the hand's orientation W_H (H-PC only; on for models trained from
-  // 2026-12-23): a held object's offset from the hand varies less in the hand's frame than in
+  // o_p also given the hand's orientation W_H (H-PC only; a checkpoint records whether it was
+  // on): a held object's offset from the hand varies less in the hand's frame than in
   // the camera's. Off: o_p gets p_H alone, as in the paper.
   bool position_hand_rotation = true;
-  // h_p and h'_p also given X_H^c's features (on for models trained from 2026-12-24): a hand's
+  // h_p and h'_p also given X_H^c's features (a checkpoint records whether it was on): a hand's
   // size in the image tells its depth only with its pose (a fist looks smaller than an open
   // hand), which the crop shows. Off: they read X (and the boxes) only, as in the paper.
   bool hand_position_crop = true;
