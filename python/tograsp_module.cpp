@@ -198,7 +198,7 @@ struct Grasp {
 };
 
 struct GraspResult {
-  std::string category, task;
+  std::string category, task, found_by;
   std::vector<Grasp> grasps;
   bool fallback = false;
   std::vector<std::pair<std::string, double>> seconds;
@@ -236,7 +236,7 @@ class Models {
     const auto out =
         robot::grasp_in_view(view, rq, categories_, gripper, robot, ik.get(), scorer_for, where);
     GraspResult r;
-    r.category = out.category, r.task = rq.task;
+    r.category = out.category, r.task = rq.task, r.found_by = out.found_by;
     r.fallback = out.selection.fallback;
     r.seconds = out.selection.seconds;
     r.counts = out.selection.counts.named();
@@ -706,6 +706,9 @@ PYBIND11_MODULE(tograsp, m) {
           py::keep_alive<0, 1>())
       .def_readonly("category", &GraspResult::category)
       .def_readonly("task", &GraspResult::task)
+      .def_readonly("found_by", &GraspResult::found_by,
+                    "how the object was found: 'tag', 'roi', 'cluster', or 'cluster (no tag "
+                    "visible)' when no tag was seen")
       .def_readonly("grasps", &GraspResult::grasps)
       .def_readonly("fallback", &GraspResult::fallback,
                     "the grasps are the fallback's: none passed both thresholds")

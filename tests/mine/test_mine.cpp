@@ -367,6 +367,8 @@ TEST(Mine, EvaluationOfTheTruthItself) {
                                                    truth("c.png", "handover"));
   const nlohmann::json mined = {
       {"image", "a.png"},
+      {"line", 1},
+      {"status", "mined"},
       {"category", "knife"},
       {"task", "cut"},
       {"mesh_id", "knife_0000"},

@@ -193,8 +193,9 @@ def test_errors_map_to_python_exceptions(models, scene, tmp_path):
         models.grasp(points, task="fly", roi=roi)
     with pytest.raises(ValueError, match="roi: expected 6 numbers"):
         models.grasp(points, task="pour", roi=[0, 0, 1])
-    with pytest.raises(ValueError, match="tag"):  # no roi, no cluster, no tag in the view
-        models.grasp(points, task="pour")
+    # No roi, no cluster, no tag in the view: the largest cluster, and the result says so.
+    assert models.grasp(points, task="pour").found_by == "cluster (no tag visible)"
+    assert models.grasp(points, task="pour", roi=roi).found_by == "roi"
     with pytest.raises(FileNotFoundError):
         tograsp.Models(tmp_path / "nothing")
     with pytest.raises(FileNotFoundError):
