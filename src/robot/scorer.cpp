@@ -149,7 +149,7 @@ CategoryScorer ScorerCache::scorer(const fs::path& models, const std::string& ca
   auto it = scorers_.find(key);
   if (it == scorers_.end()) {
     it = scorers_.emplace(key, tog_scorer(models, category, task, gripper, togt)).first;
-    spdlog::debug("models loaded for {} / {} ({}/{}, {})", category, task, models.string(), togt,
+    spdlog::info("models loaded for {} / {} ({}/{}, {})", category, task, models.string(), togt,
                   gripper.name);
   }
   return it->second;

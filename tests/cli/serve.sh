@@ -28,7 +28,7 @@ req() {  # req ID OUT [EXTRA JSON]
   req 7 s7 ', "gated": true'
   req 8 s8 ', "gated": "yes"'
 } | "$tograsp" --log-level info serve > replies.jsonl 2> serve.log
-[[ $(grep -c "serve: models loaded for knife / cut" serve.log) == 1 ]] ||
+[[ $(grep -c "models loaded for knife / cut" serve.log) == 1 ]] ||
   { echo "the models were not loaded exactly once:"; cat serve.log; exit 1; }
 python3 - <<'PY'
 import json, sys
