@@ -150,7 +150,7 @@ CategoryScorer ScorerCache::scorer(const fs::path& models, const std::string& ca
   if (it == scorers_.end()) {
     it = scorers_.emplace(key, tog_scorer(models, category, task, gripper, togt)).first;
     spdlog::info("models loaded for {} / {} ({}/{}, {})", category, task, models.string(), togt,
-                  gripper.name);
+                 gripper.name);
   }
   return it->second;
 }
