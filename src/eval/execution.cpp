@@ -92,12 +92,17 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& o) {
   const auto& gripper = o.gripper;
-  // TOG-T folders by method family; the truth rows only where their TOG-T exists.
-  std::vector<std::string> togts = {"togt"};
-  if (std::filesystem::exists(models / "togt-truth")) togts.push_back("togt-truth");
+  // The TOG-T folders the methods read, each once: the release one always (loading it throws
+  // when it is missing), another only where it exists, and a method only with its folder.
+  std::vector<std::string> togts;
+  for (const auto& m : kMethods)
+    if (!m.togt.empty() && std::find(togts.begin(), togts.end(), m.togt) == togts.end() &&
+        (m.togt == "togt" || std::filesystem::exists(models / m.togt)))
+      togts.push_back(m.togt);
   const auto runs = [&](const Method& m) {
-    return (m.togt != "togt-truth" || togts.size() > 1) &&
-           (m.ranking != Ranking::kOracle || o.oracle_sample);
+    return m.ranking == Ranking::kOracle
+               ? o.oracle_sample > 0
+               : std::find(togts.begin(), togts.end(), m.togt) != togts.end();
   };
   robot::ScorerCache scorers;
   std::vector<Trial> trials;
@@ -217,7 +222,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           for (const auto& togt : togts)
             scorer_of.at(togt).scorer(object.grid, g, task_of[togt], stability);
           const auto& ours = task_of.at("togt");
-          const auto* truth = togts.size() > 1 ? &task_of.at("togt-truth") : nullptr;
+          const auto* truth = task_of.count("togt-truth") ? &task_of.at("togt-truth") : nullptr;
           std::vector<StudyCandidate> rows(sample.size());
           core::parallel_for(sample.size(), [&](std::size_t i) {
             auto& r = rows[i];
