@@ -1,291 +1,350 @@
-#include "tograsp/nets/hops_train.hpp"
+#include "tograsp/nets/hops_trainer.hpp"
 
-#include "checkpoint.hpp"
+#include <spdlog/spdlog.h>
 
-#include <fmt/format.h>
-
-#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
+#include "tograsp/core/progress.hpp"
+#include "tograsp/core/rng.hpp"
+#include "tograsp/dataset/writer.hpp"
+#include "tograsp/geometry/symmetry.hpp"
 #include "tograsp/geometry/transform.hpp"
-#include "tograsp/hand/ik.hpp"
+#include "tograsp/grasp/eigengrasp.hpp"
+#include "tograsp/nets/hops.hpp"
+#include "tograsp/nets/hops_train.hpp"
+#include "tograsp/objects/library.hpp"
+
+#include "checkpoint.hpp"
+#include "distributed.hpp"
 
 namespace tograsp::nets {
 
 namespace fs = std::filesystem;
+namespace nn = torch::nn;
 using core::InputError;
 
 namespace {
-torch::Tensor from(const std::vector<float>& v, std::vector<int64_t> shape) {
-  return torch::from_blob(const_cast<float*>(v.data()), shape, torch::kFloat32).clone();
+
+// The library's voxel grids, by "category/id", as N x 1 x V^3 float tensors.
+class VoxelCache {
+ public:
+  // `manifest`: the dataset's; hand-only datasets (FHB) name no library.
+  explicit VoxelCache(const nlohmann::json& manifest) {
+    if (!manifest.at("sources").contains("library")) return;
+    lib_ = objects::Library::open(manifest.at("sources").at("library").get<std::string>());
+    for (const auto& e : lib_->entries()) entries_[e.category + "/" + e.id] = e;
+  }
+  torch::Tensor batch(const std::vector<std::string>& categories,
+                      const std::vector<std::string>& ids) {
+    std::vector<torch::Tensor> grids;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      const std::string key = categories[i] + "/" + ids[i];
+      auto it = cache_.find(key);
+      if (it == cache_.end()) {
+        const auto e = entries_.find(key);
+        if (e == entries_.end()) {
+          throw InputError(lib_ ? lib_->dir().string() : "dataset manifest", "object " + key,
+                           "an object of the dataset's library");
+        }
+        it = cache_.emplace(key, voxel_tensor(lib_->load_voxels(e->second))).first;
+      }
+      grids.push_back(it->second);
+    }
+    return torch::stack(grids);
+  }
+
+ private:
+  std::optional<objects::Library> lib_;
+  std::map<std::string, objects::ObjectEntry> entries_;
+  std::map<std::string, torch::Tensor> cache_;
+};
+
+// The categories and mesh ids of the batch's samples `with`.
+std::pair<std::vector<std::string>, std::vector<std::string>> meshes_of(
+    const dataset::Batch& b, const std::vector<int64_t>& with) {
+  std::vector<std::string> cats, ids;
+  for (const int64_t i : with) cats.push_back(b.category[i]), ids.push_back(b.mesh_id[i]);
+  return {cats, ids};
 }
 
-nlohmann::json options_json(const HopsOptions& o) {
-  return {{"image_size", o.image_size},
-          {"crop_size", o.crop_size},
-          {"voxel_size", o.voxel_size},
-          {"embedding", o.embedding},
-          {"fov_deg", o.fov_deg},
-          {"object_uses_hand", o.object_uses_hand},
-          {"hand_refinement", o.hand_refinement},
-          {"hand_as_joints", o.hand_as_joints},
-          {"object_position_relative", o.object_position_relative},
-          {"image_positions", o.image_positions},
-          {"crop_boxes", o.crop_boxes},
-          {"position_hand_rotation", o.position_hand_rotation},
-          {"hand_position_crop", o.hand_position_crop}};
+geometry::Symmetry symmetry_for(const objects::CategoryRegistry& reg, const std::string& c) {
+  return reg.get(c, "dataset category").symmetry;
 }
+
 }  // namespace
 
-HopsInput to_input(const dataset::Batch& b) {
-  const int64_t n = b.size, s = b.image_size, c = b.crop_size;
-  HopsInput in;
-  in.x = from(b.x, {n, 3, s, s});
-  in.hand_crop = from(b.hand_crop, {n, 3, c, c});
-  in.object_only = from(b.object_only, {n, 3, s, s});
-  in.object_crop = from(b.object_crop, {n, 3, c, c});
-  if (!b.crop_boxes.empty()) {
-    if (b.crop_boxes.size() != static_cast<std::size_t>(6 * n))
-      throw InputError("HOPS batch", "crop_boxes",
-                       fmt::format("6 numbers for each of {} samples", n));
-    in.crop_boxes = from(b.crop_boxes, {n, 6});
+double cosine_learning_rate(double base, int epoch, int epochs) {
+  if (epochs <= 1) return base;
+  return base * 0.5 * (1 + std::cos(M_PI * epoch / epochs));
+}
+
+TrainSummary train_hops(const TrainOptions& o) {
+  if (o.epochs < 0 || (o.epochs == 0 && o.init.empty()))
+    throw InputError(
+        "--epochs", std::to_string(o.epochs),
+        "at least 1 (0 only with --init: its weights, batch norm settled, no training)");
+  if (!(o.position_weight > 0))
+    throw InputError("--position-weight", fmt::format("{}", o.position_weight),
+                     "a positive weight");
+  if (!(o.learning_rate > 0))
+    throw InputError("--lr", std::to_string(o.learning_rate), "a positive rate");
+  std::vector<fs::path> init;
+  for (const auto& dir : o.init) init.push_back(dir / "last.pt");
+  for (const auto& file : init) checkpoint_options(file);  // named before the dataset
+  const nlohmann::json manifest = dataset::read_manifest(o.data);
+  HopsOptions net_options = o.network;
+  net_options.image_size = manifest.at("config").at("image_size").get<int>();
+  net_options.crop_size = manifest.at("config").at("crop_size").get<int>();
+  net_options.fov_deg = manifest.at("config").at("fov_deg").get<double>();
+  const auto reg = objects::CategoryRegistry::builtin();
+  const std::vector<std::string> categories = reg.names();
+  VoxelCache voxels(manifest);
+
+  o.dist.check();
+  HopsNet net = seeded<HopsNet>(o.seed, net_options);
+  torch::optim::Adam adam(net->parameters(), torch::optim::AdamOptions(o.learning_rate));
+  const fs::path ckpt = o.out / "last.pt", opt_file = o.out / "last.optimizer.pt",
+                 log_file = o.out / "metrics.jsonl";
+  TrainingStart at = start_training(ckpt, opt_file, log_file, o.resume, adam,
+                                    [&] { return load_checkpoint(ckpt, net, categories); });
+  if (!at.resumed && !init.empty()) {
+    const auto [copied, kept] = init_from_checkpoint(init, net, categories);
+    spdlog::info("{}: {} tensors copied{}, {} left as seeded", o.init[0].string(), copied,
+                 init.size() > 1 ? fmt::format(" (the mean of {} models)", init.size()) : "", kept);
   }
-  return in;
-}
-
-HopsTargets to_targets(const dataset::Batch& b) {
-  const int64_t n = b.size;
-  HopsTargets t;
-  t.p_hand = from(b.p_hand, {n, 3});
-  t.w_hand = from(b.w_hand, {n, 3, 3});
-  t.beta = from(b.beta, {n, 21});
-  t.keypoints = from(b.keypoints, {n, 63});
-  t.p_object = from(b.p_object, {n, 3});
-  t.w_object = from(b.w_object, {n, 3, 3});
-  t.category = b.category;
-  return t;
-}
-
-torch::Tensor hand_keypoints(const hand::HandModel& hand, const torch::Tensor& p_hand,
-                             const torch::Tensor& w_hand, const torch::Tensor& beta) {
-  const auto p = p_hand.to(torch::kFloat64).contiguous(),
-             w = w_hand.to(torch::kFloat64).contiguous(), b = beta.to(torch::kFloat64).contiguous();
-  const int64_t n = p.size(0);
-  auto out = torch::empty({n, 3 * hand::kKeypoints}, torch::kFloat32);
-  auto o = out.accessor<float, 2>();
-  for (int64_t i = 0; i < n; ++i) {
-    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> r(w[i].data_ptr<double>());
-    const Eigen::Map<const Eigen::Vector3d> t(p[i].data_ptr<double>());
-    const Eigen::Map<const hand::Beta> angles(b[i].data_ptr<double>());
-    const hand::Keypoints k =
-        hand::posed_keypoints(hand, geometry::make_pose(r, t), hand::HandModel::clamp(angles));
-    for (int j = 0; j < hand::kKeypoints; ++j)
-      for (int a = 0; a < 3; ++a) o[i][3 * j + a] = static_cast<float>(k[j][a]);
-  }
-  return out;
-}
-
-torch::Tensor rotate_keypoints(const torch::Tensor& keypoints, const torch::Tensor& p_hand,
-                               const torch::Tensor& w_hand, const torch::Tensor& noisy_w_hand) {
-  const int64_t n = keypoints.size(0);
-  const auto r = torch::bmm(noisy_w_hand, w_hand.transpose(1, 2));  // R = W' W^T
-  const auto local = keypoints.reshape({n, hand::kKeypoints, 3}) - p_hand.unsqueeze(1);
-  return (torch::bmm(local, r.transpose(1, 2)) + p_hand.unsqueeze(1)).reshape({n, -1});
-}
-
-std::vector<int64_t> object_samples(const std::vector<std::string>& categories) {
-  std::vector<int64_t> with;
-  for (std::size_t i = 0; i < categories.size(); ++i)
-    if (!categories[i].empty()) with.push_back(static_cast<int64_t>(i));
-  return with;
-}
-
-HopsLosses hops_losses(const HopsOutput& out, const HopsTargets& t,
-                       const std::function<geometry::Symmetry(const std::string&)>& symmetry_of,
-                       double position_weight) {
-  HopsLosses l;
-  l.hand = position_weight * torch::mse_loss(out.p_hand, t.p_hand) +
-           torch::mse_loss(out.w_hand, t.w_hand) + torch::mse_loss(out.beta, t.beta);
-  // The object and the object-informed refinement only where there is an object.
-  const std::vector<int64_t> with = object_samples(t.category);
-  l.object = l.refined = torch::zeros({}, torch::kFloat32);
-  if (!with.empty()) {
-    const auto idx = torch::tensor(with, torch::kLong);
-    auto pick = [&](const torch::Tensor& x) { return x.index_select(0, idx); };
-    l.refined = position_weight * torch::mse_loss(pick(out.p_hand_refined), pick(t.p_hand)) +
-                torch::mse_loss(pick(out.w_hand_refined), pick(t.w_hand)) +
-                torch::mse_loss(pick(out.beta_refined), pick(t.beta));
-    // Orientation with each sample's category representation, batched per representation:
-    // the mean over samples of each sample's MSE.
-    std::map<std::pair<bool, int>, std::vector<int64_t>> groups;
-    for (const int64_t i : with) {
-      const geometry::Symmetry s = symmetry_of(t.category[static_cast<std::size_t>(i)]);
-      groups[{s.kind == geometry::Symmetry::Kind::kAxial, s.axis}].push_back(i);
-    }
-    torch::Tensor orientation = torch::zeros({}, torch::kFloat32);
-    for (const auto& [key, members] : groups) {
-      const auto g = torch::tensor(members, torch::kLong);
-      orientation =
-          orientation +
-          torch::mse_loss(
-              orientation_representation(out.w_object.index_select(0, g), key.first, key.second),
-              orientation_representation(t.w_object.index_select(0, g), key.first, key.second)) *
-              static_cast<double>(members.size());
-    }
-    l.object = position_weight * torch::mse_loss(pick(out.p_object), pick(t.p_object)) +
-               orientation / static_cast<double>(with.size());
-  }
-  l.total = l.hand + l.object + l.refined;
-  return l;
-}
-
-void save_checkpoint(const fs::path& file, HopsNet& net, const std::vector<std::string>& categories,
-                     int epoch) {
-  const nlohmann::json meta = {{"format", kCheckpointFormat},
-                               {"network", "hops"},
-                               {"options", options_json(net->options())},
-                               {"categories", categories},
-                               {"epoch", epoch}};
-  core::write_file_atomic(file, torch_bytes(net));
-  core::write_file_atomic(fs::path(file.string() + ".json"), meta.dump(1) + "\n");
-}
-
-namespace {
-// The network options of a checkpoint description; options absent from older checkpoints take
-// their old meaning.
-HopsOptions options_from(const nlohmann::json& meta, const fs::path& meta_file) {
+  dataset::ReaderOptions ro;
+  ro.batch_size = o.batch_size;
+  ro.seed = o.seed;
+  ro.augment = o.augment;
+  ro.shares = o.dist.world * o.dist.accumulate;
+  ro.share_first = o.dist.rank * o.dist.accumulate;
+  ro.share_count = o.dist.accumulate;
+  dataset::Reader train(o.data, ro);
+  dataset::ReaderOptions plain = ro;  // the training split, unaugmented, whole (batch norm)
+  plain.augment = false;
+  plain.shares = plain.share_count = 1;
+  plain.share_first = 0;
+  ro.shares = ro.share_count = 1;
+  ro.share_first = 0;
+  ro.split = "val";
+  ro.augment = false;
+  ro.shuffle = false;
+  std::unique_ptr<dataset::Reader> val;
   try {
-    const auto& j = meta.at("options");
-    // An option this build does not know changes the network: refuse it rather than load
-    // weights of other shapes.
-    const nlohmann::json known = options_json(HopsOptions{});
-    for (const auto& [key, value] : j.items())
-      if (!known.contains(key))
-        throw InputError(meta_file.string(), "options/" + key,
-                         "options this tograsp knows (a newer tograsp wrote this model)");
-    HopsOptions o;
-    o.image_size = j.at("image_size");
-    o.crop_size = j.at("crop_size");
-    o.voxel_size = j.at("voxel_size");
-    o.embedding = j.at("embedding");
-    o.fov_deg = j.at("fov_deg");
-    o.object_uses_hand = j.at("object_uses_hand");
-    o.hand_refinement = j.at("hand_refinement");
-    o.hand_as_joints = j.at("hand_as_joints");
-    o.object_position_relative = j.value("object_position_relative", false);
-    o.image_positions = j.value("image_positions", false);
-    o.crop_boxes = j.value("crop_boxes", false);
-    o.position_hand_rotation = j.value("position_hand_rotation", false);
-    o.hand_position_crop = j.value("hand_position_crop", false);
-    return o;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(meta_file.string(), "options",
-                     std::string("the network options (") + e.what() + ")");
+    val = std::make_unique<dataset::Reader>(o.data, ro);
+  } catch (const InputError&) {
+    spdlog::warn("{}: no validation samples: no validation loss", o.data.string());
   }
-}
-}  // namespace
-
-HopsOptions checkpoint_options(const fs::path& file) {
-  const fs::path meta_file = file.string() + ".json";
-  if (!fs::exists(meta_file))
-    throw InputError(meta_file.string(), "",
-                     std::string("a HOPS checkpoint description") + kModelHint);
-  nlohmann::json meta;
-  try {
-    meta = nlohmann::json::parse(core::read_file(meta_file));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(meta_file.string(), "options",
-                     std::string("the network options (") + e.what() + ")");
-  }
-  return options_from(meta, meta_file);
-}
-
-Eigen::Matrix3d matrix_at(const torch::Tensor& t, int64_t i) {
-  const auto m = t[i].to(torch::kFloat64).contiguous();
-  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.data_ptr<double>());
-}
-
-torch::Tensor voxel_tensor(const geometry::VoxelGrid& g) {
-  auto t = torch::empty({1, g.n(), g.n(), g.n()}, torch::kFloat32);
-  float* p = t.data_ptr<float>();
-  for (std::size_t k = 0; k < g.occupancy.size(); ++k) p[k] = g.occupancy[k];
-  return t;
-}
-
-int load_checkpoint(const fs::path& file, HopsNet& net,
-                    const std::vector<std::string>& categories) {
-  const fs::path meta_file = file.string() + ".json";
-  const nlohmann::json meta = read_checkpoint_meta(file, "hops", kCheckpointFormat, "HOPS");
-  if (options_json(options_from(meta, meta_file)) != options_json(net->options())) {
-    throw InputError(meta_file.string(), "options",
-                     "the network options of this run: " + options_json(net->options()).dump());
-  }
-  if (meta.value("categories", nlohmann::json()) != nlohmann::json(categories)) {
-    throw InputError(meta_file.string(), "categories",
-                     "the categories of this run: " + nlohmann::json(categories).dump());
-  }
-  try {
-    torch::load(net, file.string());
-  } catch (const c10::Error& e) {
-    throw InputError(file.string(), "weights",
-                     std::string("weights that fit the network") + kModelHint);
-  }
-  return meta.value("epoch", 0);
-}
-
-std::pair<int, int> init_from_checkpoint(const std::vector<fs::path>& files, HopsNet& net,
-                                         const std::vector<std::string>& categories) {
-  if (files.empty()) throw InputError("--init", "", "at least one model directory");
-  const HopsOptions options = checkpoint_options(files[0]);
-  // The mean of the models' floating-point tensors (weight averaging along one training run,
-  // Izmailov et al. 2018); integer buffers (batch-norm step counts) are the first model's.
-  std::map<std::string, torch::Tensor> from;
-  torch::NoGradGuard no_grad;
-  const auto add = [&from](const std::string& name, const torch::Tensor& t) {
-    const auto it = from.find(name);
-    if (it == from.end())
-      from[name] = t.is_floating_point() ? t.to(torch::kFloat64, false, true) : t.clone();
-    else if (t.is_floating_point())
-      it->second.add_(t.to(torch::kFloat64));
+  DataParallel parallel(o.dist, net->parameters(), adam);
+  auto sym = [&](const std::string& c) { return symmetry_for(reg, c); };
+  const hand::HandModel hand_model(grasp::builtin_hand_config().hand_length);
+  const auto keypoints_of = [&](const torch::Tensor& p, const torch::Tensor& w,
+                                const torch::Tensor& beta) {
+    return hand_keypoints(hand_model, p, w, beta);
   };
-  for (const auto& file : files) {
-    if (file != files[0] && options_json(checkpoint_options(file)) != options_json(options))
-      throw InputError(file.string() + ".json", "options",
-                       "the network options of " + files[0].string() +
-                           " (only models of one network are averaged)");
-    HopsNet source(options);
-    load_checkpoint(file, source, categories);
-    for (const auto& p : source->named_parameters()) add(p.key(), p.value());
-    for (const auto& b : source->named_buffers()) add(b.key(), b.value());
-  }
-  for (auto& [name, t] : from)
-    if (t.is_floating_point()) t.div_(static_cast<double>(files.size()));
-  int copied = 0, kept = 0;
-  auto copy = [&](const std::string& name, torch::Tensor& to) {
-    const auto it = from.find(name);
-    if (it == from.end() || it->second.dim() != to.dim()) {
-      ++kept;
-    } else if (it->second.sizes() == to.sizes()) {
-      to.copy_(it->second);
-      ++copied;
-    } else if (to.dim() == 2 && it->second.size(0) == to.size(0)) {
-      // A linear layer whose inputs were added or dropped at the end (the crop boxes, the hand):
-      // the inputs both have keep their weights, added ones start at zero, so the new network
-      // starts as the old one.
-      const int64_t common = std::min(to.size(1), it->second.size(1));
-      to.zero_();
-      to.slice(1, 0, common).copy_(it->second.slice(1, 0, common));
-      ++copied;
-    } else {
-      ++kept;
-    }
+  // One pass; with `learn`, ground-truth hand inputs (W_H with Euler noise) and Adam steps.
+  // Validation metrics (paper units): position MAE of the object and the refined hand (mm),
+  // the object's orientation error with its category's symmetry and the joint-angle MAE (deg);
+  // sums over samples, then means.
+  struct Validation {
+    double object_mm = 0, object_deg = 0, hand_mm = 0, joints_deg = 0;
+    int64_t objects = 0, hands = 0;
   };
-  for (auto& p : net->named_parameters()) copy(p.key(), p.value());
-  for (auto& b : net->named_buffers()) copy(b.key(), b.value());
-  return {copied, kept};
+  auto run = [&](dataset::Reader& reader, int epoch, bool learn, std::size_t* samples,
+                 Validation* metrics) {
+    net->train(learn);
+    std::optional<torch::NoGradGuard> no_grad;
+    if (!learn) no_grad.emplace();
+    double sum = 0, seen = 0;
+    int batches = 0;
+    reader.start_epoch(epoch);
+    dataset::Batch b;
+    // One step per global batch: this rank's shares (one batch each), their gradients summed
+    // over shares and ranks; each loss is weighted by its share of the global batch.
+    const int shares = learn ? o.dist.accumulate : 1;
+    // Validation reads in epoch 0's fixed order: its label names no epoch.
+    core::Progress progress(learn ? fmt::format("hops train epoch {}", epoch) : "hops validation",
+                            reader.size(), std::chrono::seconds(30));
+    for (int k = 0; reader.next(b); k = (k + 1) % shares) {
+      progress.tick(static_cast<std::size_t>(b.size));
+      if (k == 0) {
+        ++batches;
+        if (learn) adam.zero_grad();
+      }
+      if (b.size == 0) {
+        if (learn && k == shares - 1) parallel.step();
+        continue;
+      }
+      HopsInput in = to_input(b);
+      const HopsTargets t = to_targets(b);
+      if (learn) {
+        std::vector<float> noise(static_cast<std::size_t>(9 * b.size));
+        for (int i = 0; i < b.size; ++i) {
+          // Per sample, so that ranks and shares draw what one process draws.
+          core::Rng rng =
+              core::Rng(o.seed).derive(fmt::format("hand-noise/{}/{}", epoch, b.index[i]));
+          const double k = o.hand_noise_deg * M_PI / 180;
+          const Eigen::Matrix3f r =
+              geometry::rotation_from_euler(
+                  Eigen::Vector3d(rng.uniform(-k, k), rng.uniform(-k, k), rng.uniform(-k, k)))
+                  .cast<float>();
+          Eigen::Map<Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(noise.data() + 9 * i) = r;
+        }
+        const auto noisy =
+            torch::bmm(torch::from_blob(noise.data(), {b.size, 3, 3}, torch::kFloat32), t.w_hand);
+        in.p_hand = t.p_hand;
+        in.w_hand = noisy;
+        // H-JP sees the same perturbed hand as H-PC, so that the ablation compares inputs only.
+        if (net_options.hand_as_joints)
+          in.keypoints = rotate_keypoints(t.keypoints, t.p_hand, t.w_hand, noisy);
+      } else {
+        in.keypoints_of = keypoints_of;  // validation uses the network's own hand, as inference
+      }
+      const HopsOutput out = net->forward(in);
+      HopsLosses l = hops_losses(out, t, sym, o.position_weight);
+      // Siamese shape loss: each image matches its own mesh and no other in the batch (samples
+      // with an object only).
+      const std::vector<int64_t> with = object_samples(b.category);
+      const auto idx = torch::tensor(with, torch::kLong);
+      const auto [cats, ids] = meshes_of(b, with);
+      auto total = l.total;
+      if (!with.empty()) {
+        const int64_t m = static_cast<int64_t>(with.size());
+        const auto dm = net->encode_voxels(voxels.batch(cats, ids));
+        std::vector<float> pairs(static_cast<std::size_t>(m * m));
+        for (int64_t i = 0; i < m; ++i)
+          for (int64_t j = 0; j < m; ++j)
+            pairs[i * m + j] = ids[i] == ids[j] && cats[i] == cats[j] ? 1.f : 0.f;
+        // Cloned: autograd keeps the target for the backward pass, after `pairs` is gone.
+        const auto same = torch::from_blob(pairs.data(), {m, m}, torch::kFloat32).clone();
+        const auto shape = out.shape.index_select(0, idx);
+        total = total + torch::binary_cross_entropy_with_logits(net->match_logits(shape, dm), same);
+      }
+      if (learn) {
+        total = total * (static_cast<double>(b.size) / b.global_size);
+        total.backward();
+        if (k == shares - 1) parallel.step();
+      }
+      if (metrics) {
+        metrics->hand_mm +=
+            1000 * (out.p_hand_refined - t.p_hand).abs().mean(1).sum().item<double>();
+        metrics->joints_deg +=
+            180 / M_PI * (out.beta_refined - t.beta).abs().mean(1).sum().item<double>();
+        metrics->hands += b.size;
+        if (!with.empty()) {
+          metrics->object_mm +=
+              1000 * (out.p_object.index_select(0, idx) - t.p_object.index_select(0, idx))
+                         .abs()
+                         .mean(1)
+                         .sum()
+                         .item<double>();
+          metrics->objects += static_cast<int64_t>(with.size());
+          for (const int64_t i : with)
+            metrics->object_deg += geometry::orientation_error_deg(
+                matrix_at(out.w_object, i), matrix_at(t.w_object, i),
+                sym(b.category[static_cast<std::size_t>(i)]));
+        }
+      }
+      sum += total.item<double>();
+      seen += b.size;
+    }
+    if (learn) sum = parallel.sum(sum), seen = parallel.sum(seen);  // every rank's
+    if (samples) *samples += static_cast<std::size_t>(seen);
+    return batches ? sum / batches : 0.0;
+  };
+  // Batch-norm statistics of each epoch's final weights, averaged over unaugmented training
+  // batches. The running averages (momentum 0.1) follow the last few steps' batches, and the
+  // validation errors swung by a factor of two from epoch to epoch with them.
+  std::unique_ptr<dataset::Reader> settle_reader;
+  if (o.batch_norm_batches > 0) settle_reader = std::make_unique<dataset::Reader>(o.data, plain);
+  const auto settle_batch_norm = [&](int epoch) {
+    if (!settle_reader) return;
+    std::vector<nn::BatchNormOptions*> norms;
+    for (const auto& m : net->modules(false)) {
+      nn::BatchNormOptions* opt = nullptr;
+      if (auto* b = m->as<nn::BatchNorm2d>()) b->reset_running_stats(), opt = &b->options;
+      if (auto* b = m->as<nn::BatchNorm3d>()) b->reset_running_stats(), opt = &b->options;
+      if (opt) opt->momentum(c10::nullopt), norms.push_back(opt);  // a plain mean over batches
+    }
+    net->train();
+    torch::NoGradGuard no_grad;
+    settle_reader->start_epoch(epoch);
+    dataset::Batch b;
+    for (int n = 0; n < o.batch_norm_batches && settle_reader->next(b); ++n) {
+      if (b.size == 0) continue;
+      HopsInput in = to_input(b);
+      in.keypoints_of = keypoints_of;
+      net->forward(in);
+      const std::vector<int64_t> with = object_samples(b.category);
+      if (!with.empty()) {
+        const auto [cats, ids] = meshes_of(b, with);
+        net->encode_voxels(voxels.batch(cats, ids));
+      }
+    }
+    for (auto* opt : norms) opt->momentum(0.1);
+  };
+  // The checkpoint, the optimizer's state and the metrics log, each written atomically.
+  const auto write_model = [&](int epoch) {
+    save_checkpoint(ckpt, net, categories, epoch);
+    core::write_file_atomic(opt_file, torch_bytes(adam));
+    core::write_file_atomic(log_file, at.log);
+  };
+  TrainSummary summary;
+  std::size_t samples = 0;
+  double seconds = 0;
+  for (int epoch = at.epoch; epoch < o.epochs; ++epoch) {
+    const double rate =
+        o.cosine_rate ? cosine_learning_rate(o.learning_rate, epoch, o.epochs) : o.learning_rate;
+    for (auto& group : adam.param_groups())
+      static_cast<torch::optim::AdamOptions&>(group.options()).lr(rate);
+    const auto t0 = std::chrono::steady_clock::now();
+    seed_epoch(o.seed, "hops", epoch, o.dist.rank);
+    const double train_loss = run(train, epoch, true, &samples, nullptr);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary.epochs_run++;
+    summary.last_train_loss = train_loss;
+    if (!parallel.lead()) continue;  // rank 0 validates and writes
+    settle_batch_norm(epoch);
+    Validation v;
+    const double val_loss =
+        val ? run(*val, 0, false, nullptr, &v) : std::numeric_limits<double>::quiet_NaN();
+    at.train.push_back(train_loss);
+    at.val.push_back(val_loss);
+    nlohmann::json entry = {{"epoch", epoch}, {"lr", rate}, {"train_loss", train_loss}};
+    entry["val_loss"] = std::isfinite(val_loss) ? nlohmann::json(val_loss) : nlohmann::json();
+    if (v.hands) {
+      entry["val_hand_position_mm"] = v.hand_mm / v.hands;
+      entry["val_joint_mae_deg"] = v.joints_deg / v.hands;
+    }
+    if (v.objects) {
+      entry["val_object_position_mm"] = v.object_mm / v.objects;
+      entry["val_object_orientation_deg"] = v.object_deg / v.objects;
+    }
+    at.log += entry.dump() + "\n";
+    write_model(epoch);
+    core::write_curves_png(o.out / "training.png", at.train, at.val);
+    spdlog::info("epoch {}: train loss {:.4f}, {} ({})", epoch, train_loss,
+                 validation_text(val_loss), entry.dump());
+    summary.last_val_loss = val_loss;
+  }
+  if (o.epochs == 0 && !at.resumed && parallel.lead()) {
+    // The --init weights as they are (averaged models): only their batch-norm statistics are
+    // re-estimated, which averaging leaves stale. Epoch -1, so that --resume trains from 0.
+    settle_batch_norm(0);
+    write_model(-1);
+    spdlog::info("no training: {} written with the --init weights", ckpt.string());
+  }
+  summary.samples_per_second = seconds > 0 ? samples / seconds : 0;
+  return summary;
 }
 
 }  // namespace tograsp::nets
