@@ -45,7 +45,7 @@ tograsp_module(hand
 
 tograsp_module(grasp
   SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp
-    grasp/human_grasp_io.cpp
+    grasp/human_grasp_io.cpp grasp/plan_library.cpp
     grasp/representation.cpp grasp/gripper.cpp
   PUBLIC_DEPS tograsp::hand tograsp::objects
   PRIVATE_DEPS Qhull::qhullcpp Qhull::qhull_r)
@@ -63,7 +63,7 @@ tograsp_module(dataset
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 
 tograsp_module(nets
-  SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_train.cpp nets/hops_trainer.cpp nets/hops_eval.cpp
+  SOURCES nets/runtime.cpp nets/hops.cpp nets/hops_losses.cpp nets/hops_train.cpp nets/hops_eval.cpp
     nets/hops_predict.cpp nets/seg.cpp nets/checkpoint.cpp
     nets/tog_net.cpp nets/tog_train.cpp nets/tog_model.cpp nets/tog_data.cpp nets/distributed.cpp
   PUBLIC_DEPS tograsp::dataset tograsp::hand ${TORCH_LIBRARIES}

@@ -2,7 +2,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <chrono>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -12,9 +11,8 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/image.hpp"
-#include "tograsp/core/parallel.hpp"
 #include "tograsp/core/parts.hpp"
-#include "tograsp/core/progress.hpp"
+#include "tograsp/grasp/plan_library.hpp"
 #include "tograsp/grasp/planner.hpp"
 #include "tograsp/objects/library.hpp"
 #include "tograsp/objects/sheet.hpp"
@@ -25,139 +23,16 @@ namespace tograsp::cli {
 namespace fs = std::filesystem;
 using core::InputError;
 
-Shard parse_shard(const std::string& text) {
-  Shard s;
-  const auto slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument("no slash");
-    s.index = std::stoi(text.substr(0, slash));
-    s.count = std::stoi(text.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw InputError("--shard", "'" + text + "'", "i/N with 0 <= i < N");
-  }
-  if (s.count < 1 || s.index < 0 || s.index >= s.count) {
-    throw InputError("--shard", "'" + text + "'", "i/N with 0 <= i < N");
-  }
-  return s;
-}
-
-bool Shard::has(const std::string& stable_id) const {
-  return static_cast<int>(core::stable_hash(stable_id) % count) == index;
-}
-
-std::string Shard::file(const std::string& stem, const std::string& ext) const {
-  return fmt::format("{}-shard{}of{}{}", stem, index, count, ext);
-}
-
 void plan_grasps(const CLI::App& cmd, const Context& ctx, const PlanArgs& args) {
-  const auto reg = ctx.categories();
-  const auto rules = grasp::Rules::builtin(reg);
-  const auto hand_cfg = grasp::builtin_hand_config();
-  const hand::HandModel hand(hand_cfg.hand_length);
-  const Shard shard = parse_shard(args.shard);
-  if (args.options.per_object < 1)
-    throw InputError("--per-object", std::to_string(args.options.per_object), "at least 1");
-  const auto lib = objects::Library::open(args.lib);
-  if (!args.category.empty()) reg.get(args.category);
-  // With a task, only the categories that have it; an unknown task is an error.
-  std::vector<objects::ObjectEntry> todo;
-  std::vector<std::string> all_ids, ids;
-  bool task_known = args.task.empty();
-  for (const auto& e : lib.entries(args.category, args.split)) {
-    const auto& cat = reg.get(e.category, (fs::path(args.lib) / e.category).string());
-    if (!args.task.empty() &&
-        std::find(cat.tasks.begin(), cat.tasks.end(), args.task) == cat.tasks.end())
-      continue;
-    task_known = true;
-    all_ids.push_back(e.category + "/" + e.id);
-    if (shard.has(all_ids.back())) todo.push_back(e), ids.push_back(all_ids.back());
-  }
-  if (!task_known) {
-    if (!args.category.empty()) rules.get(reg.get(args.category), args.task);
-    throw InputError("--task", "'" + args.task + "'",
-                     "a task of a category in the library (see categories.yaml)");
-  }
-  if (lib.entries(args.category, args.split).empty()) {
-    throw InputError(args.lib, "", "a library with objects to plan for");
-  }
-  const std::string rule_name = args.task.empty() ? grasp::kRealistic : args.task;
-  const fs::path out =
-      args.out.empty() ? fs::path(args.lib) / "grasps" / rule_name : fs::path(args.out);
-  auto file_of = [&](const objects::ObjectEntry& e) {
-    return out / e.category / (e.id + ".jsonl");
-  };
-  std::vector<objects::ObjectEntry> jobs;
-  for (const auto& e : todo) {
-    if (fs::exists(file_of(e))) {
-      if (!args.resume)
-        throw InputError(file_of(e).string(), "", "no earlier output (use --resume to continue)");
-      continue;
-    }
-    jobs.push_back(e);
-  }
-  // Everything that can be refused is checked before anything is written.
-  for (const auto& e : jobs) {
-    const auto& rule = rules.get(reg.get(e.category), args.task);
-    const bool restricts =
-        std::find(rule.allowed.begin(), rule.allowed.end(), false) != rule.allowed.end();
-    if (restricts && !lib.load(e).mesh.has_parts()) {
-      throw InputError(e.category + "/" + e.id, "part labels",
-                       "a labelled object (the " + rule.name + " rule restricts parts)");
-    }
-  }
-  const std::string settings = shard.file("settings", ".json");
-  ctx.save_settings(cmd, out / settings);
-  spdlog::info("planning {} grasps per object for {} objects ({} rule, {} done before)",
-               args.options.per_object, jobs.size(), rule_name, todo.size() - jobs.size());
-  const core::Rng root(ctx.seed);
-  core::Progress progress("grasps plan", jobs.size());
-  core::parallel_for(jobs.size(), [&](std::size_t i) {
-    const auto& e = jobs[i];
-    const auto& cat = reg.get(e.category);
-    const auto obj = lib.load(e);
-    const grasp::GraspPlanner planner(obj.mesh, e.category + "/" + e.id, cat,
-                                      rules.get(cat, args.task), hand, hand_cfg.eigengrasps,
-                                      args.options);
-    core::Rng rng = root.derive("grasps/" + rule_name + "/" + e.category + "/" + e.id);
-    grasp::PlanStats stats;
-    const auto t0 = std::chrono::steady_clock::now();
-    const auto grasps = planner.plan(rng, &stats);
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::string text;
-    for (const auto& g : grasps) {
-      nlohmann::json j = grasp::grasp_to_json(g, cat);
-      j["object"] = e.id;
-      j["category"] = e.category;
-      j["rule"] = rule_name;
-      j["seed"] = ctx.seed;
-      text += j.dump() + "\n";
-    }
-    core::write_file_atomic(file_of(e), text);
-    nlohmann::json summary = {{"object", e.id},
-                              {"category", e.category},
-                              {"rule", rule_name},
-                              {"accepted", stats.accepted},
-                              {"attempts", stats.attempts},
-                              {"rejected",
-                               {{"few_contacts", stats.few_contacts},
-                                {"penetration", stats.penetrating},
-                                {"rule", stats.rule},
-                                {"no_force_closure", stats.no_closure},
-                                {"similar", stats.similar}}},
-                              {"seconds", secs}};
-    fs::path stats_file = file_of(e);
-    core::write_file_atomic(stats_file.replace_extension(".stats.json"), summary.dump(1) + "\n");
-    if (static_cast<int>(grasps.size()) < args.options.per_object) {
-      spdlog::warn("{}/{}: {} of {} grasps after {} attempts", e.category, e.id, grasps.size(),
-                   args.options.per_object, stats.attempts);
-    }
-    progress.tick();
-  });
-  std::vector<std::string> files, logs{settings};
-  for (const auto& id : ids) files.push_back(id + ".jsonl"), logs.push_back(id + ".stats.json");
-  core::write_part(out, "grasps-plan", shard.index, shard.count, ctx.shard_identity(cmd), all_ids,
-                   ids, files, {}, logs);
+  grasp::PlanLibraryOptions o;
+  o.lib = args.lib, o.out = args.out, o.task = args.task;
+  o.category = args.category, o.split = args.split;
+  o.shard = core::Shard::parse(args.shard);
+  o.resume = args.resume, o.planner = args.options, o.seed = ctx.seed;
+  grasp::plan_library(o, ctx.categories(), ctx.shard_identity(cmd),
+                      [&](const fs::path& out, const std::string& settings) {
+                        ctx.save_settings(cmd, out / settings);
+                      });
 }
 
 namespace {

@@ -19,7 +19,7 @@
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/nets/hops_eval.hpp"
 #include "tograsp/nets/hops_predict.hpp"
-#include "tograsp/nets/hops_trainer.hpp"
+#include "tograsp/nets/hops_train.hpp"
 #include "tograsp/render/overlay.hpp"
 
 namespace tograsp::cli {
@@ -29,7 +29,7 @@ using core::InputError;
 
 // Tables shaped like the paper's: one column per model (name=dir), one row per category.
 std::string hops_eval(const CLI::App& cmd, const Context& ctx,
-                      const std::vector<std::string>& models, nets::EvalOptions o,
+                      const std::vector<std::string>& models, nets::HopsEvalOptions o,
                       const std::string& out) {
   std::vector<std::pair<std::string, std::map<std::string, nets::HopsMetrics>>> results;
   std::vector<std::string> samples;  // per model, written with the tables once all have run
@@ -282,13 +282,13 @@ void hops_predict(const CLI::App& cmd, const Context& ctx, const PredictArgs& a)
 void add_hops_commands(CLI::App& app, Context& ctx) {
   CLI::App* hops = app.add_subcommand("hops", "The hand-object pose and shape network");
   hops->require_subcommand(1);
-  static nets::TrainOptions t;
+  static nets::HopsTrainOptions t;
   static std::string data, out;
   static bool no_hand = false, no_refine = false, joints = false, no_augment = false,
               absolute = false, metric = false, constant_lr = false, no_boxes = false,
               no_hand_rotation = false, no_hand_crop = false;
   static std::vector<std::string> init, models;
-  static nets::EvalOptions eo;
+  static nets::HopsEvalOptions eo;
   static std::string eval_out;
   auto* ev = hops->add_subcommand(
       "eval", "The paper's metrics per category, one column per model (Markdown + JSON)");

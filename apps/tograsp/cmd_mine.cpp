@@ -7,6 +7,7 @@
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/parts.hpp"
 #include "tograsp/grasp/rules.hpp"
 #include "tograsp/mine/evaluate.hpp"
 #include "tograsp/mine/mining.hpp"
@@ -19,7 +20,7 @@ using core::InputError;
 
 void mine_images(const CLI::App& cmd, const Context& ctx, const MineArgs& a) {
   mine::MineOptions o = a.options;
-  const Shard shard = parse_shard(a.shard);
+  const core::Shard shard = core::Shard::parse(a.shard);
   o.shard_index = shard.index, o.shard_count = shard.count;
   const fs::path models(a.models);
   mine::use_models(o, models, a.hand, a.preprocess);

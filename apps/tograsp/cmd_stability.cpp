@@ -65,7 +65,7 @@ void write_labels(const fs::path& out, const objects::ObjectEntry& e, const std:
 }  // namespace
 
 std::string stability_label(const CLI::App& cmd, const Context& ctx, const LabelArgs& a) {
-  const Shard shard = parse_shard(a.shard);
+  const core::Shard shard = core::Shard::parse(a.shard);
   if (a.per_object < 1)
     throw InputError("--per-object", std::to_string(a.per_object), "at least 1");
   if (a.repeats < 0) throw InputError("--repeats", std::to_string(a.repeats), "at least 0");

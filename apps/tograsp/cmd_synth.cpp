@@ -23,7 +23,7 @@ using core::InputError;
 
 void synth_generate(const CLI::App& cmd, const Context& ctx, SynthArgs args) {
   if (args.count < 1) throw InputError("--count", std::to_string(args.count), "at least 1");
-  const Shard shard = parse_shard(args.shard);
+  const core::Shard shard = core::Shard::parse(args.shard);
   args.config.backgrounds = args.backgrounds;
   args.config.check();
   const auto reg = ctx.categories();

@@ -18,7 +18,7 @@
 #include "tograsp/robot/simulate.hpp"
 
 namespace tograsp::nets {
-struct EvalOptions;
+struct HopsEvalOptions;
 }
 
 namespace tograsp::cli {
@@ -70,15 +70,6 @@ void add_dist_options(CLI::App* command, nets::DistOptions& dist);
 // Throws InputError for malformed values.
 void resolve_dist(const CLI::App& command, nets::DistOptions& dist);
 
-// --shard i/N; throws InputError unless 0 <= i < N.
-struct Shard {
-  int index = 0, count = 1;
-  bool has(const std::string& stable_id) const;  // the id's hash falls in this shard
-  std::string file(const std::string& stem,
-                   const std::string& ext) const;  // <stem>-shard<i>of<N><ext>
-};
-Shard parse_shard(const std::string& text);
-
 struct PlanArgs {
   std::string lib, out, task, category, split, shard = "0/1";
   bool resume = false;
@@ -106,7 +97,7 @@ void synth_sheet(const std::filesystem::path& data, int count, const std::filesy
 // The HOPS stages, shared by their subcommands and the demo. hops_eval writes eval.md and
 // eval.json to `out` and returns the Markdown; models are "name=dir" or "dir".
 std::string hops_eval(const CLI::App& cmd, const Context& ctx,
-                      const std::vector<std::string>& models, nets::EvalOptions options,
+                      const std::vector<std::string>& models, nets::HopsEvalOptions options,
                       const std::string& out);
 struct PredictArgs {
   std::string model, out, data, image, mask, lib, category;

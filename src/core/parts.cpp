@@ -3,12 +3,36 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
 #include "tograsp/core/rng.hpp"
 
 namespace tograsp::core {
+
+Shard Shard::parse(const std::string& text, const std::string& option) {
+  Shard s;
+  const auto slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("no slash");
+    s.index = std::stoi(text.substr(0, slash));
+    s.count = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw InputError(option, "'" + text + "'", "i/N with 0 <= i < N");
+  }
+  if (s.count < 1 || s.index < 0 || s.index >= s.count)
+    throw InputError(option, "'" + text + "'", "i/N with 0 <= i < N");
+  return s;
+}
+
+bool Shard::has(const std::string& stable_id) const {
+  return static_cast<int>(stable_hash(stable_id) % count) == index;
+}
+
+std::string Shard::file(const std::string& stem, const std::string& ext) const {
+  return fmt::format("{}-shard{}of{}{}", stem, index, count, ext);
+}
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -101,6 +125,10 @@ void write_part(const fs::path& dir, const std::string& stage, int index, int co
   write_file_atomic(dir / "parts" / record_name(stage, index, count), to_json(r).dump(1) + "\n");
 }
 
+namespace {
+
+// The record in a parts/<stage>-<i>of<N>.json file. Throws InputError naming the file and the
+// field when it is missing or malformed.
 PartRecord read_part(const fs::path& file) {
   json j;
   try {
@@ -134,6 +162,8 @@ PartRecord read_part(const fs::path& file) {
     throw InputError(file.string(), "shard", "[i, N] with 0 <= i < N");
   return r;
 }
+
+}  // namespace
 
 std::vector<FoundPart> check_parts(const std::vector<fs::path>& dirs) {
   if (dirs.empty()) throw InputError("merge", "parts", "at least one folder");

@@ -31,6 +31,9 @@ nlohmann::json read_manifest(const fs::path& dataset) {
   }
 }
 
+namespace {
+
+// The complete shard folders of a dataset, in order (temporary folders skipped).
 std::vector<fs::path> shard_dirs(const fs::path& dataset) {
   std::vector<fs::path> shards;
   std::error_code ec;
@@ -40,6 +43,8 @@ std::vector<fs::path> shard_dirs(const fs::path& dataset) {
   std::sort(shards.begin(), shards.end());
   return shards;
 }
+
+}  // namespace
 
 std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
   std::vector<nlohmann::json> out;
@@ -63,6 +68,9 @@ std::vector<nlohmann::json> read_samples(const fs::path& dir, int limit) {
   return out;
 }
 
+namespace {
+
+// The manifest a dataset with these inputs has; identical for every shard process.
 nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
                              std::uint64_t seed, int count, bool activity,
                              const nlohmann::json& sources) {
@@ -87,7 +95,7 @@ nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfi
   return m;
 }
 
-namespace {}  // namespace
+}  // namespace
 
 WriteStats write_dataset(const std::vector<GraspSet>& sets, const hand::HandModel& hand,
                          const SynthConfig& config, std::uint64_t seed, const WriteJob& job,

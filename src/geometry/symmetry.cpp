@@ -39,8 +39,12 @@ Eigen::VectorXd orientation_representation(const Eigen::Matrix3d& w, const Symme
   return r;
 }
 
+namespace {
+
+// Matrices with the same R_O as `w`: w * Rot_a(phi) for `samples` angles (axial), or
+// {w, w * F_m} with F_m the reflection of axis m (reflection; the second has det -1).
 std::vector<Eigen::Matrix3d> equivalent_orientations(const Eigen::Matrix3d& w, const Symmetry& s,
-                                                     int samples) {
+                                                     int samples = 360) {
   if (s.kind == Symmetry::Kind::kReflection) {
     Eigen::Matrix3d f = Eigen::Matrix3d::Identity();
     f(s.axis, s.axis) = -1.0;
@@ -52,6 +56,8 @@ std::vector<Eigen::Matrix3d> equivalent_orientations(const Eigen::Matrix3d& w, c
   }
   return out;
 }
+
+}  // namespace
 
 double euler_mae_deg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   const Eigen::Vector3d ea = euler_from_rotation(a), eb = euler_from_rotation(b);

@@ -50,6 +50,10 @@ EigenGrasps EigenGrasps::from_postures(const std::vector<hand::Beta>& postures, 
   return e;
 }
 
+namespace {
+
+// configs/hand.yaml: unknown keys, postures of the wrong length or outside the limits throw
+// InputError naming the file and key.
 HandConfig read_hand_config(const core::Config& config) {
   config.check_keys({"hand_length", "eigengrasps", "postures"});
   HandConfig h;
@@ -70,6 +74,8 @@ HandConfig read_hand_config(const core::Config& config) {
   h.eigengrasps = EigenGrasps::from_postures(h.postures, config.get<int>("eigengrasps"));
   return h;
 }
+
+}  // namespace
 
 int nearest_posture(const HandConfig& config, const hand::Beta& beta) {
   int best = 0;

@@ -9,8 +9,8 @@
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/hand/ik.hpp"
+#include "tograsp/nets/hops_losses.hpp"
 #include "tograsp/nets/hops_predict.hpp"
-#include "tograsp/nets/hops_train.hpp"
 #include "tograsp/objects/library.hpp"
 
 namespace tograsp::nets {
@@ -66,7 +66,7 @@ geometry::Pose pose(const std::vector<float>& w, const std::vector<float>& p, in
 }
 }  // namespace
 
-std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& o, std::string* samples) {
+std::map<std::string, HopsMetrics> evaluate_hops(const HopsEvalOptions& o, std::string* samples) {
   checkpoint_options(o.model / "last.pt");  // a missing model is named before the dataset
   const nlohmann::json manifest = dataset::read_manifest(o.data);
   const auto reg = objects::CategoryRegistry::builtin();

@@ -1,4 +1,4 @@
-#include "tograsp/nets/hops_train.hpp"
+#include "tograsp/nets/hops_losses.hpp"
 
 #include "checkpoint.hpp"
 

@@ -5,7 +5,7 @@
 #include "tograsp/core/error.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/nets/hops.hpp"
-#include "tograsp/nets/hops_train.hpp"
+#include "tograsp/nets/hops_losses.hpp"
 
 namespace tograsp::nets {
 

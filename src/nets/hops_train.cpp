@@ -1,4 +1,4 @@
-#include "tograsp/nets/hops_trainer.hpp"
+#include "tograsp/nets/hops_train.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -20,7 +20,7 @@
 #include "tograsp/geometry/transform.hpp"
 #include "tograsp/grasp/eigengrasp.hpp"
 #include "tograsp/nets/hops.hpp"
-#include "tograsp/nets/hops_train.hpp"
+#include "tograsp/nets/hops_losses.hpp"
 #include "tograsp/objects/library.hpp"
 
 #include "checkpoint.hpp"
@@ -80,14 +80,16 @@ geometry::Symmetry symmetry_for(const objects::CategoryRegistry& reg, const std:
   return reg.get(c, "dataset category").symmetry;
 }
 
-}  // namespace
-
+// The rate of epoch `epoch` (0-based) of `epochs` under cosine decay: `base` at epoch 0, falling
+// to about base * (pi / 2 epochs)^2 at the last; `base` when epochs <= 1.
 double cosine_learning_rate(double base, int epoch, int epochs) {
   if (epochs <= 1) return base;
   return base * 0.5 * (1 + std::cos(M_PI * epoch / epochs));
 }
 
-TrainSummary train_hops(const TrainOptions& o) {
+}  // namespace
+
+HopsTrainSummary train_hops(const HopsTrainOptions& o) {
   if (o.epochs < 0 || (o.epochs == 0 && o.init.empty()))
     throw InputError(
         "--epochs", std::to_string(o.epochs),
@@ -298,7 +300,7 @@ TrainSummary train_hops(const TrainOptions& o) {
     core::write_file_atomic(opt_file, torch_bytes(adam));
     core::write_file_atomic(log_file, at.log);
   };
-  TrainSummary summary;
+  HopsTrainSummary summary;
   std::size_t samples = 0;
   double seconds = 0;
   for (int epoch = at.epoch; epoch < o.epochs; ++epoch) {

@@ -11,10 +11,16 @@ namespace tograsp::objects {
 namespace fs = std::filesystem;
 using core::InputError;
 
+namespace {
+
+// Top-level folders of a library that hold stage outputs, not categories: settings, grasps,
+// stability.
 bool is_reserved_folder(const std::string& name) {
   return name == "settings" || name == "grasps" || name == "stability" ||
          name.rfind("stability-", 0) == 0;  // another gripper's labels, view labels
 }
+
+}  // namespace
 
 std::string split_for_index(int index) {
   const int r = index % 10;

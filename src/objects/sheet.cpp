@@ -98,13 +98,13 @@ void draw_mesh(cv::Mat& img, const cv::Rect& box, const geometry::Mesh& mesh,
   }
 }
 
-}  // namespace
-
 Eigen::Vector3f sheet_part_colour(int part) {
   const cv::Scalar c = part_colour(part);
   return Eigen::Vector3f(static_cast<float>(c[2] / 255), static_cast<float>(c[1] / 255),
                          static_cast<float>(c[0] / 255));
 }
+
+}  // namespace
 
 std::vector<Eigen::Vector3f> sheet_part_colours(const geometry::Mesh& mesh) {
   std::vector<Eigen::Vector3f> colours;

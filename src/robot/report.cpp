@@ -19,6 +19,9 @@ namespace tograsp::robot {
 namespace fs = std::filesystem;
 using Eigen::Vector3d;
 
+namespace {
+
+// The open gripper's wireframe (palm and fingers at `opening`) projected through `camera`.
 void draw_gripper(cv::Mat& image, const render::Camera& camera, const geometry::Pose& T,
                   const grasp::Gripper& gripper, double opening, const cv::Scalar& colour,
                   int thickness) {
@@ -37,6 +40,8 @@ void draw_gripper(cv::Mat& image, const render::Camera& camera, const geometry::
         if (!(a & bit)) cv::line(image, px[a], px[a | bit], colour, thickness, cv::LINE_AA);
   }
 }
+
+}  // namespace
 
 cv::Mat gripper_figure(const geometry::Mesh& mesh, const grasp::SurfaceGrasp& g,
                        const grasp::Gripper& gripper, int size) {

@@ -408,6 +408,26 @@ std::string input_error(F f) {
   return "";
 }
 
+// Every id falls in exactly one shard of N; bad texts are refused naming the option.
+TEST(Parts, ShardsSplitIdsAndParseTheirOption) {
+  const Shard s = Shard::parse("1/3");
+  EXPECT_EQ(s.index, 1);
+  EXPECT_EQ(s.count, 3);
+  EXPECT_EQ(s.file("settings", ".json"), "settings-shard1of3.json");
+  int in_some = 0;
+  for (int k = 0; k < 50; ++k) {
+    const std::string id = "knife/knife_" + std::to_string(k);
+    int owners = 0;
+    for (int i = 0; i < 3; ++i) owners += Shard{i, 3}.has(id);
+    EXPECT_EQ(owners, 1) << id;
+    in_some += s.has(id);
+  }
+  EXPECT_GT(in_some, 5);
+  EXPECT_LT(in_some, 30);
+  for (const char* bad : {"3/2", "-1/2", "1", "a/b", "0/0"})
+    TOGRASP_EXPECT_THROW_MSG(Shard::parse(bad, "--shard"), InputError, "--shard");
+}
+
 TEST(Parts, MergeCopiesCompleteShardsAndRefusesOverlapsAndGaps) {
   TempDir tmp;
   const std::vector<std::string> all{"a", "b", "c"};

@@ -11,8 +11,8 @@
 #include "tograsp/hand/ik.hpp"
 #include "tograsp/nets/hops.hpp"
 #include "tograsp/nets/hops_eval.hpp"
+#include "tograsp/nets/hops_losses.hpp"
 #include "tograsp/nets/hops_predict.hpp"
-#include "tograsp/nets/hops_train.hpp"
 #include "tograsp/objects/generators.hpp"
 
 namespace tograsp::nets {

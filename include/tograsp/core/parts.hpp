@@ -14,6 +14,16 @@
 
 namespace tograsp::core {
 
+// One shard of a stage's items (--shard i/N): the items whose stable id hashes to `index`.
+struct Shard {
+  int index = 0, count = 1;
+  // Throws InputError naming `option` unless `text` is i/N with 0 <= i < N.
+  static Shard parse(const std::string& text, const std::string& option = "--shard");
+  bool has(const std::string& stable_id) const;  // the id's hash falls in this shard
+  std::string file(const std::string& stem,
+                   const std::string& ext) const;  // <stem>-shard<i>of<N><ext>
+};
+
 struct PartRecord {
   std::string stage;
   int index = 0, count = 1;
@@ -32,10 +42,6 @@ void write_part(const std::filesystem::path& dir, const std::string& stage, int 
                 nlohmann::json identity, const std::vector<std::string>& all_items,
                 std::vector<std::string> items, const std::vector<std::string>& files,
                 const std::vector<std::string>& common, const std::vector<std::string>& logs);
-
-// The record in a parts/<stage>-<i>of<N>.json file. Throws InputError naming the file and the
-// field when it is missing or malformed.
-PartRecord read_part(const std::filesystem::path& file);
 
 struct FoundPart {
   std::filesystem::path dir, file;  // the folder the shard wrote, its record

@@ -35,18 +35,10 @@ struct WriteStats {
 // it is missing, malformed or of another format version.
 nlohmann::json read_manifest(const std::filesystem::path& dataset);
 
-// The complete shard folders of a dataset, in order (temporary folders skipped).
-std::vector<std::filesystem::path> shard_dirs(const std::filesystem::path& dataset);
-
 // The sample records of every shard (samples.jsonl, or ground_truth.jsonl of an activity set),
 // in shard order, at most `limit` (0: all), each with "shard_dir" added. Throws InputError
 // naming the file and line of a malformed record.
 std::vector<nlohmann::json> read_samples(const std::filesystem::path& dataset, int limit = 0);
-
-// The manifest a dataset with these inputs has; identical for every shard process.
-nlohmann::json make_manifest(const std::vector<GraspSet>& sets, const SynthConfig& config,
-                             std::uint64_t seed, int count, bool activity,
-                             const nlohmann::json& sources);
 
 // Throws InputError if `out` holds a dataset with another manifest, or shards without
 // --resume; IoError if it cannot be written.

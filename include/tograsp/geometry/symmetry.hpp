@@ -26,11 +26,6 @@ Symmetry parse_symmetry(const std::string& kind, const std::string& axis, const 
 // then u_m u_m^T row-major). The orientation loss is the MSE between two of these.
 Eigen::VectorXd orientation_representation(const Eigen::Matrix3d& w, const Symmetry& s);
 
-// Matrices with the same R_O as `w`: w * Rot_a(phi) for `samples` angles (axial), or
-// {w, w * F_m} with F_m the reflection of axis m (reflection; the second has det -1).
-std::vector<Eigen::Matrix3d> equivalent_orientations(const Eigen::Matrix3d& w, const Symmetry& s,
-                                                     int samples = 360);
-
 // Paper Sec. V-A1: the minimum, over all matrices with the same R_O as `predicted`, of the
 // mean absolute Euler-angle difference (wrapped) to `truth`. Degrees. The axial minimum is
 // found by sampling every 1 deg, then refined by golden-section search to ~1e-6 deg.

@@ -36,9 +36,6 @@ struct HandConfig {
 // label in the manner of GUN-71's, over our taxonomy postures.
 int nearest_posture(const HandConfig& config, const hand::Beta& beta);
 
-// configs/hand.yaml: unknown keys, postures of the wrong length or outside the limits throw
-// InputError naming the file and key.
-HandConfig read_hand_config(const core::Config& config);
 HandConfig builtin_hand_config();
 
 }  // namespace tograsp::grasp

@@ -31,7 +31,7 @@ struct HopsMetrics {
   HandMetrics hand_without_object;  // the initial estimate
 };
 
-struct EvalOptions {
+struct HopsEvalOptions {
   std::filesystem::path model, data;
   std::string split = "test";
   bool true_hand = false;  // see HopsPredictor::predict
@@ -45,7 +45,7 @@ struct EvalOptions {
 // everything). With `samples`, also one JSON line per sample (its errors, the main axes' angle,
 // the object crop's side, both rotations), for error distributions. Throws InputError for a
 // missing or mismatched model, dataset or library.
-std::map<std::string, HopsMetrics> evaluate_hops(const EvalOptions& options,
+std::map<std::string, HopsMetrics> evaluate_hops(const HopsEvalOptions& options,
                                                  std::string* samples = nullptr);
 
 }  // namespace tograsp::nets

@@ -12,7 +12,7 @@
 
 namespace tograsp::nets {
 
-struct TrainOptions {
+struct HopsTrainOptions {
   std::filesystem::path data, out;
   int epochs = 10, batch_size = 32;
   double learning_rate = 1e-3;
@@ -36,20 +36,16 @@ struct TrainOptions {
   DistOptions dist;  // ranks and shares of each batch (nets/distributed.hpp)
 };
 
-struct TrainSummary {
+struct HopsTrainSummary {
   int epochs_run = 0;
   double last_train_loss = 0, last_val_loss = 0;
   double samples_per_second = 0;
 };
 
-// The rate of epoch `epoch` (0-based) of `epochs` under cosine decay: `base` at epoch 0, falling
-// to about base * (pi / 2 epochs)^2 at the last; `base` when epochs <= 1.
-double cosine_learning_rate(double base, int epoch, int epochs);
-
 // Throws InputError for a missing or foreign dataset, a library the dataset names that is
 // gone, a checkpoint that does not match (with --resume) or an --init model that cannot be
 // read; IoError when a rank cannot join.
 // With several shares the Siamese loss pairs images within a share only.
-TrainSummary train_hops(const TrainOptions& options);
+HopsTrainSummary train_hops(const HopsTrainOptions& options);
 
 }  // namespace tograsp::nets

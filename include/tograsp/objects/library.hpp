@@ -31,10 +31,6 @@ struct ObjectEntry {
   std::filesystem::path dir;
 };
 
-// Top-level folders of a library that hold stage outputs, not categories: settings, grasps,
-// stability.
-bool is_reserved_folder(const std::string& name);
-
 // Instance-level split of the index-th object of a category: every 10 objects hold one test
 // (index % 10 == 1) and one validation (index % 10 == 2) object, so that even small sets
 // have novel meshes in test.

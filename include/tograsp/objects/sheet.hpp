@@ -32,7 +32,6 @@ void write_contact_sheet(const std::vector<SheetItem>& items, const std::filesys
 // The view that shows a category best (rows: image right, image up, towards the viewer) and
 // the colour of part index `part` (RGB in [0, 1]; grey for -1) used by the sheets.
 Eigen::Matrix3d sheet_view(const std::string& category);
-Eigen::Vector3f sheet_part_colour(int part);
 // sheet_part_colour of each of the mesh's parts (one grey entry for an unlabelled mesh), as
 // the renderer's Appearance wants them.
 std::vector<Eigen::Vector3f> sheet_part_colours(const geometry::Mesh& mesh);

@@ -13,11 +13,6 @@
 
 namespace tograsp::robot {
 
-// The open gripper's wireframe (palm and fingers at `opening`) projected through `camera`.
-void draw_gripper(cv::Mat& image, const render::Camera& camera,
-                  const geometry::Pose& T_camera_gripper, const grasp::Gripper& gripper,
-                  double opening, const cv::Scalar& colour, int thickness = 1);
-
 // The figure of docs/tog.md: `mesh` (object frame) with the gripper of g, open, seen from its
 // side (along y) and from three-quarters; p, n, the closing axis x at roll omega, the approach
 // z and the TCP = p + s n marked. BGR, 2 size x size tiles side by side.
