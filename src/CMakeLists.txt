@@ -23,12 +23,14 @@ file(READ ${PROJECT_SOURCE_DIR}/configs/rules.yaml TOGRASP_RULES_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/hand.yaml TOGRASP_HAND_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/gripper.yaml TOGRASP_GRIPPER_YAML)
 file(READ ${PROJECT_SOURCE_DIR}/configs/ycb.yaml TOGRASP_YCB_YAML)
+file(READ ${PROJECT_SOURCE_DIR}/configs/execution.yaml TOGRASP_EXECUTION_YAML)
 configure_file(${PROJECT_SOURCE_DIR}/cmake/builtin_configs.hpp.in
                ${TOGRASP_GENERATED}/tograsp_builtin_configs.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              ${PROJECT_SOURCE_DIR}/configs/categories.yaml ${PROJECT_SOURCE_DIR}/configs/demo.yaml
              ${PROJECT_SOURCE_DIR}/configs/rules.yaml ${PROJECT_SOURCE_DIR}/configs/hand.yaml
-             ${PROJECT_SOURCE_DIR}/configs/gripper.yaml ${PROJECT_SOURCE_DIR}/configs/ycb.yaml)
+             ${PROJECT_SOURCE_DIR}/configs/gripper.yaml ${PROJECT_SOURCE_DIR}/configs/ycb.yaml
+             ${PROJECT_SOURCE_DIR}/configs/execution.yaml)
 
 tograsp_module(objects
   SOURCES objects/category.cpp objects/generators.cpp objects/library.cpp objects/import.cpp
@@ -87,9 +89,10 @@ tograsp_module(mine
                opencv_imgcodecs)
 
 tograsp_module(sim
-  SOURCES sim/stability.cpp
+  SOURCES sim/stability.cpp sim/execution.cpp
   PUBLIC_DEPS tograsp::grasp
   PRIVATE_DEPS mujoco::mujoco)
+target_include_directories(tograsp_sim PRIVATE ${TOGRASP_GENERATED})
 
 tograsp_module(robot
   SOURCES robot/view.cpp robot/tag.cpp robot/simulate.cpp robot/segment.cpp robot/arm.cpp robot/scorer.cpp robot/select.cpp

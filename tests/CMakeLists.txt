@@ -20,7 +20,7 @@ target_compile_definitions(test_nets PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURC
 add_test(NAME release_model_sums COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/release/sums.sh
                                          ${PROJECT_SOURCE_DIR}/models)
 set_tests_properties(release_model_sums PROPERTIES SKIP_RETURN_CODE 77)
-tograsp_test(sim SOURCES sim/test_stability.cpp)
+tograsp_test(sim SOURCES sim/test_stability.cpp sim/test_execution.cpp)
 find_package(ONNX REQUIRED)  # the protobuf classes, to write a test model
 tograsp_test(mine SOURCES mine/test_mine.cpp DEPS onnx_proto)
 
@@ -56,6 +56,10 @@ if(TOGRASP_BUILD_PYTHON)
   set_tests_properties(python.pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TOGRASP_CLI=$<TARGET_FILE:tograsp>;TOGRASP_DATA=${TOGRASP_SHARED_DATA}"
     TIMEOUT 600)
+  # analysis/robust_labels.py (numpy) on hand-made robust view labels.
+  add_test(NAME analysis.robust_labels
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analysis/robust_labels.sh
+                   ${PROJECT_SOURCE_DIR}/analysis ${Python_EXECUTABLE})
   # analysis/contact_probe.py (numpy, scikit-learn) on a hand-made study.
   add_test(NAME analysis.contact_probe
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analysis/contact_probe.sh

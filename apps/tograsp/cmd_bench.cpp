@@ -18,6 +18,7 @@
 #include "tograsp/objects/part_boxes.hpp"
 #include "tograsp/objects/sheet.hpp"
 #include "tograsp/render/renderer.hpp"
+#include "tograsp/sim/execution.hpp"
 #include "tograsp_builtin_configs.hpp"
 
 namespace tograsp::cli {
@@ -140,6 +141,7 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   if (objects.empty()) throw InputError(a.lib, "split " + a.split, "objects to run on");
   a.options.seed = ctx.seed;
   a.options.gripper = grasp::Gripper::load(a.gripper);
+  a.options.errors = sim::ErrorModel::load(a.error_model);
   std::vector<eval::StudyCandidate> study;
   std::vector<eval::StudyView> study_views;
   if (a.study) a.options.study = &study, a.options.study_views = &study_views;
@@ -148,7 +150,7 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   int views = 0, lifts = 0;
-  for (const auto& t : trials) views += t.method == "ours", lifts += t.executed;
+  for (const auto& t : trials) views += t.method == "ours", lifts += t.executed + t.robust_executed;
   const std::string md =
       eval::execution_markdown(trials) + negatives +
       fmt::format(
@@ -163,13 +165,18 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {
     std::string jsonl;
     for (const auto& t : trials) {
-      nlohmann::json j{{"object", t.object},         {"category", t.category},
-                       {"source", t.source},         {"task", t.task},
-                       {"method", t.method},         {"view", t.view},
-                       {"selected", t.selected},     {"held", t.held},
-                       {"on_task", t.on_task},       {"outcome", t.outcome},
-                       {"task_score", t.task_score}, {"stability", t.stability},
-                       {"executed", t.executed}};
+      nlohmann::json j{{"object", t.object},           {"category", t.category},
+                       {"source", t.source},           {"task", t.task},
+                       {"method", t.method},           {"view", t.view},
+                       {"selected", t.selected},       {"held", t.held},
+                       {"on_task", t.on_task},         {"outcome", t.outcome},
+                       {"task_score", t.task_score},   {"stability", t.stability},
+                       {"executed", t.executed},       {"robust_trials", t.robust_trials},
+                       {"robust_held", t.robust_held}, {"robust_success", t.robust_success}};
+      if (t.method == "oracle") {
+        j["robust_selection"] = t.robust_selection;
+        if (t.robust_executed > 0) j["T_robust"] = row_major(t.T_robust);
+      }
       // The grasp a method executed, or the oracle's success: row-major, object frame.
       if (t.executed > 0 || (t.held && t.on_task))
         j["T_object_gripper"] = row_major(t.T_object_gripper);
@@ -206,6 +213,7 @@ std::string bench_tog(const CLI::App& cmd, const Context& ctx, BenchArgs a) {
       }
     }
     core::write_file_atomic(tmp / "execution.md", "# Simulated execution benchmark\n\n" + md);
+    core::write_file_atomic(tmp / "error-model.json", a.options.errors.to_json().dump(2) + "\n");
     std::vector<cv::Mat> tiles;
     for (const auto& o : objects)
       if (o.source == "ycb")
@@ -235,6 +243,14 @@ void add_bench_commands(CLI::App& app, Context& ctx) {
       ->check(CLI::Range(1, 100));
   tog->add_option("--oracle-sample", a.options.oracle_sample,
                   "Feasible candidates the oracle draws per view (0: no oracle)")
+      ->check(CLI::Range(0, 100000));
+  tog->add_option("--trials", a.options.trials,
+                  "Executions of each chosen grasp under the error model (robust figures)")
+      ->check(CLI::Range(1, 1000));
+  tog->add_option("--error-model", a.error_model,
+                  "Execution error YAML (default: configs/execution.yaml, built in)");
+  tog->add_option("--oracle-shortlist", a.options.oracle_shortlist,
+                  "On-task candidates the robust oracle executes, best analytic first")
       ->check(CLI::Range(0, 100000));
   tog->add_option("--rest-height", a.options.rest_height,
                   "Knives and spoons lie on a rest this high, m (0: on the table)")

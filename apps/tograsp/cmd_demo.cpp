@@ -88,6 +88,15 @@ std::string task_part_share(const std::vector<mine::PairEvaluation>& rows) {
 
 // What the stages share: where they write, what they made, and the report's sections.
 struct Demo {
+  Demo(const CLI::App& cmd, const Context& ctx, fs::path out, fs::path release, DemoConfig config,
+       objects::CategoryRegistry reg)
+      : cmd(cmd),
+        ctx(ctx),
+        out(out),
+        release(std::move(release)),
+        lib(out / "library"),
+        config(config),
+        reg(std::move(reg)) {}
   const CLI::App& cmd;
   const Context& ctx;
   fs::path out, release, lib;
@@ -413,7 +422,7 @@ void run_demo(const CLI::App& cmd, const Context& ctx, const fs::path& out,
   const core::Config cfg = config_file.empty()
                                ? core::Config::parse(builtin_configs::kDemo, "<builtin>/demo.yaml")
                                : core::Config::load(config_file);
-  Demo d{cmd, ctx, out, release, out / "library", read_demo_config(cfg), ctx.categories()};
+  Demo d(cmd, ctx, out, release, read_demo_config(cfg), ctx.categories());
   ctx.save_settings(cmd, out / "settings.json", {{"config", cfg.used()}});
   for (const auto& c : d.reg.all()) d.tasks.insert(c.tasks.begin(), c.tasks.end());
   d.use_release = has_release_models(release);

@@ -20,6 +20,7 @@
 #include "tograsp/grasp/representation.hpp"
 #include "tograsp/nets/tog_data.hpp"
 #include "tograsp/objects/library.hpp"
+#include "tograsp/sim/execution.hpp"
 #include "tograsp/sim/stability.hpp"
 
 namespace tograsp::cli {
@@ -145,7 +146,8 @@ namespace {
 
 struct ViewArgs {
   std::string lib, category, split, gripper;
-  int views = 4, per_view = 50;
+  std::string error_model;
+  int views = 4, per_view = 50, trials = 0, max_per_category = 0;
   bool resume = false;
 };
 
@@ -160,9 +162,14 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
   eval::ExecutionOptions o;
   o.gripper = grasp::Gripper::load(a.gripper);
   o.views = a.views, o.seed = ctx.seed;
+  o.errors = sim::ErrorModel::load(a.error_model);
   const fs::path out = fs::path(a.lib) / nets::views_folder(o.gripper);
   o.gripper.check_labels(out);
-  const auto entries = lib.entries(a.category, a.split);
+  std::vector<objects::ObjectEntry> entries;
+  std::map<std::string, int> per_category;
+  for (const auto& e : lib.entries(a.category, a.split))
+    if (a.max_per_category == 0 || per_category[e.category]++ < a.max_per_category)
+      entries.push_back(e);
   if (entries.empty()) throw InputError(a.lib, "", "a library with objects to label");
   std::vector<objects::ObjectEntry> todo;
   for (const auto& e : entries)
@@ -176,17 +183,23 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
   for (const auto& e : todo) {
     const eval::BenchObject ob{e.id, e.category, "procedural", lib.load(e).mesh};
     std::string lines;
-    for (const auto& v : eval::label_views(ob, o, a.per_view)) {
+    for (const auto& v : eval::label_views(ob, o, a.per_view, a.trials)) {
       core::make_directories(out / e.category / e.id);
       geometry::save_binvox(
           v.grid, out / e.category / e.id / ("view" + std::to_string(v.view) + ".binvox"));
-      for (const auto& l : v.labels)
-        lines += nlohmann::json{{"view", v.view},
-                                {"grasp", grasp::to_json(l.g)},
-                                {"stable", l.stable},
-                                {"outcome", l.outcome}}
-                     .dump() +
-                 "\n";
+      for (const auto& l : v.labels) {
+        nlohmann::json j{{"view", v.view},
+                         {"grasp", grasp::to_json(l.g)},
+                         {"stable", l.stable},
+                         {"outcome", l.outcome},
+                         {"antipodal", l.antipodal}};
+        // Robust: the share of executions under the error model that held, and the analytic
+        // robust rating on the same draws.
+        if (l.trials > 0)
+          j["held_share"] = static_cast<double>(l.held) / l.trials, j["trials"] = l.trials,
+          j["analytic"] = l.analytic;
+        lines += j.dump() + "\n";
+      }
       labels += v.labels.size();
     }
     write_labels(out, e, lines);  // after its grids
@@ -257,6 +270,15 @@ void add_stability_commands(CLI::App& app, Context& ctx) {
   vw->add_option("--per-view", v.per_view, "Feasible candidates lifted per view");
   vw->add_option("--category", v.category, "Only this category");
   vw->add_option("--split", v.split, "Only this split (train, val, test)");
+  vw->add_option("--trials", v.trials,
+                 "Also execute each candidate this many times under the error model: its "
+                 "held_share, and the analytic robust rating on the same draws")
+      ->check(CLI::Range(0, 1000));
+  vw->add_option("--max-per-category", v.max_per_category,
+                 "Only the first N objects of each category (0: all)")
+      ->check(CLI::Range(0, 1000000));
+  vw->add_option("--error-model", v.error_model,
+                 "Execution error YAML (default: configs/execution.yaml, built in)");
   vw->add_flag("--resume", v.resume, "Skip objects already labelled");
   add_gripper_option(vw, v.gripper);
   vw->callback(

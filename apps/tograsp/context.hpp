@@ -172,7 +172,7 @@ void write_simulated_view(const Context& ctx, const geometry::Mesh& mesh, const 
                           const robot::SceneOptions& scene, const std::filesystem::path& out);
 
 struct BenchArgs {
-  std::string lib, models, out, split = "test", ycb, ycb_parts, gripper;
+  std::string lib, models, out, split = "test", ycb, ycb_parts, gripper, error_model;
   int max_per_category = 4;          // the default benchmark: 4 per category, 8 views, <= 10 min
   std::vector<double> flat_handles;  // mm: knives and spoons remade this thick, flat on the table
   bool study = false;

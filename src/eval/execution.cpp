@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -85,12 +86,44 @@ Trial oracle_trial(Trial o, const std::vector<Trial>& chosen,
   return o;
 }
 
+// A grasp's robust outcome on one set of draws: held, and held with both fingers on the
+// task's parts.
+struct Robust {
+  int held = 0, success = 0;
+};
+
+// The robust oracle of one view, into `o`: the best of `known` (the methods' choices, scored on
+// `draws`) and then of `shortlist` in its order, each executed on `draws` until one succeeds in
+// every draw; that one executed again on `fresh`.
+void robust_oracle(Trial& o, const std::vector<std::pair<geometry::Pose, Robust>>& known,
+                   const std::vector<geometry::Pose>& shortlist,
+                   const std::function<Robust(const geometry::Pose&, bool fresh)>& execute,
+                   int draws) {
+  int best = -1;
+  geometry::Pose T = geometry::Pose::Identity();
+  for (const auto& [pose, r] : known)
+    if (r.success > best) best = r.success, T = pose;
+  for (std::size_t i = 0; i < shortlist.size() && best < draws; ++i) {
+    const Robust r = execute(shortlist[i], false);
+    o.robust_executed += draws;
+    if (r.success > best) best = r.success, T = shortlist[i];
+  }
+  o.robust_trials = draws;
+  if (best < 0) return;  // no candidate at all: nothing succeeds
+  const Robust again = execute(T, true);
+  o.robust_executed += draws;
+  o.robust_selection = best, o.robust_held = again.held, o.robust_success = again.success;
+  o.T_robust = T;
+}
+
 }  // namespace
 
 std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& o) {
+  if (o.trials < 1) throw InputError("bench tog", "trials", "at least 1 execution per grasp");
+  if (o.oracle_shortlist < 0) throw InputError("bench tog", "oracle shortlist", "at least 0");
   const auto& gripper = o.gripper;
   // The TOG-T folders the methods read, each once: the release one always (loading it throws
   // when it is missing), another only where it exists, and a method only with its folder.
@@ -132,7 +165,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           for (const auto& m : kMethods) {
             if (!runs(m)) continue;
             Trial t = base;
-            t.method = m.name, t.outcome = view.failure;
+            t.method = m.name, t.outcome = view.failure, t.robust_trials = o.trials;
             trials.push_back(t);
           }
           progress.tick();
@@ -151,6 +184,30 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         };
         const auto object = robot::object_grid(*seg);
         core::Rng pick = rng.derive("random");
+        // The view's draws of the error model: one set the methods share, one fresh set for
+        // the robust oracle's report.
+        core::Rng error_rng = rng.derive("errors"), fresh_rng = rng.derive("errors/fresh");
+        const auto draws = sim::draw_perturbations(o.errors, o.trials, error_rng);
+        const auto fresh = sim::draw_perturbations(o.errors, o.trials, fresh_rng);
+        const auto execute = [&](const geometry::Pose& T, bool on_fresh) {
+          const auto& P = on_fresh ? fresh : draws;
+          const auto held = sim::robust_lift(lift, T, P);
+          Robust r;
+          for (std::size_t k = 0; k < P.size(); ++k)
+            if (held[k]) {
+              ++r.held;
+              r.success += fingers_on_task(ob.mesh, sim::perturbed(T, P[k]), rule, gripper, box);
+            }
+          return r;
+        };
+        // The methods' choices on `draws`, each distinct grasp executed once.
+        std::vector<std::pair<geometry::Pose, Robust>> known;
+        const auto robust_of = [&](const geometry::Pose& T) {
+          for (const auto& [pose, r] : known)
+            if (pose.matrix() == T.matrix()) return r;
+          known.emplace_back(T, execute(T, false));
+          return known.back().second;
+        };
         std::vector<Trial> chosen;
         for (const auto& m : kMethods) {
           if (m.ranking == Ranking::kOracle || !runs(m)) continue;
@@ -191,19 +248,20 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
             t.selected = true, t.held = r.stable, t.outcome = r.outcome, t.executed = 1;
             t.on_task = fingers_on_task(ob.mesh, t.T_object_gripper, rule, gripper, box);
             t.task_score = g.task, t.stability = g.stability;
+            const std::size_t before = known.size();
+            const Robust robust = robust_of(t.T_object_gripper);
+            t.robust_held = robust.held, t.robust_success = robust.success;
+            t.robust_executed = known.size() > before ? o.trials : 0;
           }
+          t.robust_trials = o.trials;
           chosen.push_back(t);
         }
         trials.insert(trials.end(), chosen.begin(), chosen.end());
-        // One feasible sample per view serves the oracle and the study; the oracle needs none
-        // when a method succeeded.
-        const bool solved = std::any_of(chosen.begin(), chosen.end(),
-                                        [](const Trial& t) { return t.held && t.on_task; });
-        if (!o.study && (o.oracle_sample == 0 || solved)) {
-          if (o.oracle_sample > 0) trials.push_back(oracle_trial(base, chosen, {}, {}, true, lift));
+        if (!o.study && o.oracle_sample == 0) {
           progress.tick();
           continue;
         }
+        // One feasible sample per view serves both oracles and the study.
         bool any = false;
         const auto sample =
             feasible_sample(sim, *seg, o, o.oracle_sample, rng.derive("oracle"), any);
@@ -211,8 +269,26 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         core::parallel_for(sample.size(), [&](std::size_t i) {
           on_task[i] = fingers_on_task(ob.mesh, sample[i].T_object_gripper, rule, gripper, box);
         });
-        if (o.oracle_sample > 0)
-          trials.push_back(oracle_trial(base, chosen, sample, on_task, any, lift));
+        if (o.oracle_sample > 0) {
+          Trial oracle = oracle_trial(base, chosen, sample, on_task, any, lift);
+          // The robust oracle's shortlist: the on-task candidates the analytic robust test
+          // rates highest on the methods' draws (ties in the sample's order).
+          std::vector<std::size_t> idx;
+          for (std::size_t i = 0; i < sample.size(); ++i)
+            if (on_task[i]) idx.push_back(i);
+          std::vector<double> rated(sample.size(), 0);
+          core::parallel_for(idx.size(), [&](std::size_t k) {
+            rated[idx[k]] =
+                sim::robust_antipodal(ob.mesh, sample[idx[k]].T_object_gripper, gripper, draws);
+          });
+          std::stable_sort(idx.begin(), idx.end(),
+                           [&](std::size_t a, std::size_t b) { return rated[a] > rated[b]; });
+          std::vector<geometry::Pose> shortlist;
+          for (std::size_t k = 0; k < idx.size() && static_cast<int>(k) < o.oracle_shortlist; ++k)
+            shortlist.push_back(sample[idx[k]].T_object_gripper);
+          robust_oracle(oracle, known, shortlist, execute, o.trials);
+          trials.push_back(oracle);
+        }
         if (o.study) {
           // Each candidate of the sample scored, and lifted when on the task's parts.
           std::vector<grasp::SurfaceGrasp> g;

@@ -1,6 +1,7 @@
 // The benchmark's Markdown tables.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -19,6 +20,105 @@ std::pair<double, double> wilson(int k, int n) {
   const double h = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / d;
   return {std::max(0.0, c - h), std::min(1.0, c + h)};
 }
+
+namespace {
+
+// The robust tables: each trial a view's share of successes under the error model, averaged
+// over views, with a normal 95 % interval over the views (their draws are not independent
+// trials of one grasp, so the views, not the executions, are the samples).
+std::string robust_markdown(const std::vector<Trial>& trials,
+                            const std::vector<std::string>& methods) {
+  using Key = std::vector<std::string>;
+  struct Mean {
+    int n = 0, chosen = 0;
+    double sum = 0, sq = 0, held_chosen = 0, success_chosen = 0;
+    double mean() const { return n ? sum / n : 0; }
+    std::pair<double, double> interval() const {
+      if (n < 2) return {0, 1};
+      const double m = mean(), sd = std::sqrt(std::max(0.0, (sq - n * m * m) / (n - 1)));
+      const double h = 1.96 * sd / std::sqrt(static_cast<double>(n));
+      return {std::max(0.0, m - h), std::min(1.0, m + h)};
+    }
+  };
+  int draws = 0;
+  std::map<Key, Mean> rows;  // source, category, task, method
+  for (const auto& t : trials) {
+    if (t.robust_trials == 0) continue;
+    draws = t.robust_trials;
+    const double rate = static_cast<double>(t.robust_success) / t.robust_trials;
+    auto& r = rows[{t.source, t.category, t.task, t.method}];
+    ++r.n, r.sum += rate, r.sq += rate * rate;
+    if (t.selected && t.method != "oracle") {
+      ++r.chosen;
+      r.held_chosen += static_cast<double>(t.robust_held) / t.robust_trials;
+      r.success_chosen += rate;
+    }
+  }
+  if (rows.empty()) return "";
+  const auto pct = [](double v) { return fmt::format("{:.0f} %", 100 * v); };
+  const auto headline = [&](const Key& k) {
+    const auto o = rows.find({k[0], k[1], k[2], "oracle"});
+    return o != rows.end() && o->second.mean() >= kFeasibleOracle;
+  };
+  std::string md = fmt::format(
+      "\n## Robust execution\n\nEach chosen grasp executed {} times off the chosen pose by "
+      "draws of the error model (the same draws for every method of a view); a view's figure is "
+      "its share of successes, averaged over the views. The robust oracle picks the view's best "
+      "candidate on those draws and is scored on {} fresh ones.\n\n"
+      "| objects | category | task | views | robust headline |",
+      draws, draws);
+  for (const auto& m : methods) md += " " + m + " |";
+  md += "\n|---|---|---|---|---|";
+  for (std::size_t i = 0; i < methods.size(); ++i) md += "---|";
+  md += "\n";
+  std::map<Key, int> tasks;
+  for (const auto& [k, r] : rows) tasks[{k[0], k[1], k[2]}] = r.n;
+  for (const auto& [k, n] : tasks) {
+    md +=
+        fmt::format("| {} | {} | {} | {} | {} |", k[0], k[1], k[2], n, headline(k) ? "yes" : "no");
+    for (const auto& m : methods) {
+      const auto it = rows.find({k[0], k[1], k[2], m});
+      md += " " + (it == rows.end() ? std::string("–") : pct(it->second.mean())) + " |";
+    }
+    md += "\n";
+  }
+  md += fmt::format(
+      "\nRobust headline: the tasks where the robust oracle succeeds in at least {:.0f} % of "
+      "its executions. Held and success when chosen: over the views where the method chose a "
+      "grasp.\n\n"
+      "| objects | tasks | method | views | success | 95 % interval | of the robust oracle's | "
+      "held when chosen | success when chosen |\n|---|---|---|---|---|---|---|---|---|\n",
+      100 * kFeasibleOracle);
+  std::map<Key, Mean> sums;  // source, "headline" or "all", method
+  std::vector<std::string> sources;
+  for (const auto& [k, r] : rows) {
+    if (std::find(sources.begin(), sources.end(), k[0]) == sources.end()) sources.push_back(k[0]);
+    for (const auto& which : {std::string("all"), std::string("headline")}) {
+      if (which == "headline" && !headline(k)) continue;
+      auto& a = sums[{k[0], which, k[3]}];
+      a.n += r.n, a.sum += r.sum, a.sq += r.sq, a.chosen += r.chosen;
+      a.held_chosen += r.held_chosen, a.success_chosen += r.success_chosen;
+    }
+  }
+  for (const auto& source : sources)
+    for (const auto& which : {std::string("headline"), std::string("all")})
+      for (const auto& m : methods) {
+        const auto it = sums.find({source, which, m});
+        if (it == sums.end()) continue;
+        const auto& r = it->second;
+        const auto [lo, hi] = r.interval();
+        const auto o = sums.find({source, which, "oracle"});
+        const double best = o == sums.end() ? 0 : o->second.mean();
+        md += fmt::format("| {} | {} | {} | {} | {} | {:.0f}–{:.0f} % | {} | {} | {} |\n", source,
+                          which, m, r.n, pct(r.mean()), 100 * lo, 100 * hi,
+                          best > 0 ? pct(r.mean() / best) : "–",
+                          m == "oracle" || !r.chosen ? "–" : pct(r.held_chosen / r.chosen),
+                          m == "oracle" || !r.chosen ? "–" : pct(r.success_chosen / r.chosen));
+      }
+  return md;
+}
+
+}  // namespace
 
 std::string execution_markdown(const std::vector<Trial>& trials) {
   using Key = std::vector<std::string>;
@@ -131,7 +231,7 @@ std::string execution_markdown(const std::vector<Trial>& trials) {
                         oracle.empty() ? "–" : std::to_string(r.no_good),
                         oracle.empty() ? "–" : std::to_string(r.not_chosen));
     }
-  return md;
+  return md + robust_markdown(trials, methods);
 }
 
 }  // namespace tograsp::eval

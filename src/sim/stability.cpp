@@ -87,6 +87,10 @@ LiftTrial::LiftTrial(const geometry::Mesh& mesh, const grasp::Gripper& gripper,
 LiftTrial::~LiftTrial() = default;
 
 LiftResult LiftTrial::run(const geometry::Pose& T) const {
+  return run(T, impl_->options.friction);
+}
+
+LiftResult LiftTrial::run(const geometry::Pose& T, double friction) const {
   const auto& g = impl_->gripper;
   const auto& o = impl_->options;
   const double open = g.max_opening, tip = g.pad_depth / 2, base = tip - g.finger_length;
@@ -137,7 +141,7 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
 <motor joint="left" ctrlrange="0 {}"/>
 <motor joint="right" ctrlrange="0 {}"/>
 </actuator></mujoco>)",
-      o.dt, o.friction, assets, object, vec(T.translation()), q.w(), q.x(), q.y(), q.z(),
+      o.dt, friction, assets, object, vec(T.translation()), q.w(), q.x(), q.y(), q.z(),
       base - g.palm.z() / 2, vec(g.palm / 2), fingers, g.max_force / 2, g.max_force / 2);
 
   // MuJoCo prints its warnings; they belong in our log.
@@ -243,8 +247,9 @@ LiftResult LiftTrial::run(const geometry::Pose& T) const {
 namespace {
 
 // The antipodal test on the closing line through `centre` along x.
-AntipodalResult antipodal_line(const geometry::Mesh& mesh, const Vector3d& centre,
-                               const Vector3d& x, const grasp::Gripper& gripper, double friction) {
+AntipodalResult antipodal_line(const geometry::Mesh& mesh, const std::vector<std::size_t>& faces,
+                               const Vector3d& centre, const Vector3d& x,
+                               const grasp::Gripper& gripper, double friction) {
   AntipodalResult r;
   // Each finger, from its open position, moves inward along the closing line.
   Vector3d contact[2], normal[2];
@@ -252,7 +257,7 @@ AntipodalResult antipodal_line(const geometry::Mesh& mesh, const Vector3d& centr
     const double sign = s == 0 ? -1 : 1;
     const Vector3d start = centre + sign * gripper.max_opening / 2 * x, dir = -sign * x;
     std::size_t face = 0;
-    const double t = geometry::first_hit(mesh, start, dir, &face);
+    const double t = geometry::first_hit(mesh, faces, start, dir, &face);
     if (t < 0 || t > gripper.max_opening) {
       r.outcome = "missed";
       return r;
@@ -278,12 +283,27 @@ AntipodalResult antipodal(const geometry::Mesh& mesh, const geometry::Pose& T,
   // Five closing lines across the pads' depth: the first antipodal one, else the last seen
   // that met the object, else "missed".
   const Vector3d x = T.linear().col(0), z = T.linear().col(2);
+  // Only faces that reach into the lines' box (gripper frame) can stop them: the same hits as
+  // casting against every face, at a fraction of the cost.
+  const geometry::Pose Ti = T.inverse();
+  const double e = 1e-6;
+  const Eigen::AlignedBox3d lines(
+      Vector3d(-gripper.max_opening / 2 - e, -e, -gripper.pad_depth / 2 - e),
+      Vector3d(gripper.max_opening / 2 + e, e, gripper.pad_depth / 2 + e));
+  std::vector<Vector3d> local(mesh.vertices.size());
+  for (std::size_t i = 0; i < local.size(); ++i) local[i] = Ti * mesh.vertices[i];
+  std::vector<std::size_t> faces;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    Eigen::AlignedBox3d box;
+    for (int k = 0; k < 3; ++k) box.extend(local[mesh.faces[f][k]]);
+    if (box.intersects(lines)) faces.push_back(f);
+  }
   AntipodalResult best;
   best.outcome = "missed";
   for (int k = 0; k < 5; ++k) {
     const double depth = gripper.pad_depth * (k / 4.0 - 0.5);
     const AntipodalResult r =
-        antipodal_line(mesh, T.translation() + depth * z, x, gripper, friction);
+        antipodal_line(mesh, faces, T.translation() + depth * z, x, gripper, friction);
     if (r.stable) return r;
     if (r.outcome != "missed") best = r;
   }

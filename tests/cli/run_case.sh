@@ -128,6 +128,8 @@ repo=$(cd "$(dirname "$0")/../.." && pwd)
 cp "$repo/configs/gripper-robotiq-2f-140.yaml" "$IN/wide.yaml"
 sed 's/^max_opening: 0.14/max_opening: -0.14/' "$IN/wide.yaml" > "$IN/badwide.yaml"
 sed 's/^max_opening: 0.14/max_opening: 0/' "$IN/wide.yaml" > "$IN/shut.yaml"
+sed 's/^translation_sd: .*/translation_sd: -0.002/' "$repo/configs/execution.yaml" > "$IN/negerr.yaml"
+sed 's/^friction: .*/friction: [1.0, 0.5]/' "$repo/configs/execution.yaml" > "$IN/badfriction.yaml"
 mkdir -p "$IN/gm"
 ln -s "$repo/models/togt" "$IN/gm/togt"
 ln -s "$repo/models/togs" "$IN/gm/togs-robotiq-2f-140"

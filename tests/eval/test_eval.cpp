@@ -94,6 +94,30 @@ TEST(ExecutionMarkdown, CountsSuccessOnlyWhenHeldOnTheTaskParts) {
   EXPECT_NE(md.find("| procedural | all | all | ours | 4 |"), std::string::npos) << md;
 }
 
+// Robust figures: each view's share of successes averaged over the views, the headline set by
+// the robust oracle, held and success when chosen over the views with a grasp.
+TEST(ExecutionMarkdown, RobustFiguresAverageTheViewsShares) {
+  std::vector<eval::Trial> trials;
+  const int successes[] = {8, 4, 0}, oracle[] = {8, 8, 4};
+  for (int v = 0; v < 3; ++v) {
+    eval::Trial t{"k", "knife", "procedural", "cut", "ours", v, v < 2, false, false, "", 0, 0};
+    t.robust_trials = 8, t.robust_held = v < 2 ? 8 : 0, t.robust_success = successes[v];
+    trials.push_back(t);
+    eval::Trial o{"k", "knife", "procedural", "cut", "oracle", v, true, true, true, "", 0, 0};
+    o.robust_trials = 8, o.robust_held = o.robust_success = oracle[v];
+    trials.push_back(o);
+  }
+  const auto md = eval::execution_markdown(trials);
+  // Ours: (1 + 0.5 + 0) / 3 = 50 %; the oracle (1 + 1 + 0.5) / 3 = 83 %: headline.
+  EXPECT_NE(md.find("| procedural | knife | cut | 3 | yes | 50 % | 83 % |"), std::string::npos)
+      << md;
+  // sd of (1, 0.5, 0) is 0.5: 50 +- 1.96 * 0.5 / sqrt(3) = 50 +- 57 %, clipped; 60 % of the
+  // oracle's; chosen in views 0 and 1: held 100 %, success 75 %.
+  EXPECT_NE(md.find("| procedural | headline | ours | 3 | 50 % | 0–100 % | 60 % | 100 % | 75 % |"),
+            std::string::npos)
+      << md;
+}
+
 TEST(ExecutionMarkdown, TheOracleSplitsFailuresAndSetsTheHeadline) {
   std::vector<eval::Trial> trials;
   // Spoon / stir: the oracle holds in 2 of 3 views (67 %: headline), ours fails in views 1, 2.
@@ -146,7 +170,7 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
       eval::run_execution({spoon}, reg, grasp::Rules::builtin(reg), TOGRASP_MODELS_DIR, o);
   ASSERT_EQ(trials.size(), 2u * 2u * eval::kMethods.size());  // tasks x views x methods
   const sim::LiftTrial lift(spoon.mesh, o.gripper);
-  int oracle_held = 0, chosen = 0;
+  int oracle_held = 0, chosen = 0, robust_best = 0;
   for (const auto& t : trials) {
     chosen += t.selected && t.method != "oracle";
     if (t.method != "oracle") continue;
@@ -159,9 +183,19 @@ TEST(Execution, TheOracleBoundsEveryMethodAndItsGraspHoldsAgain) {
       ++oracle_held;
       EXPECT_TRUE(lift.run(t.T_object_gripper).stable) << t.task << " " << t.view;
     }
+    // The robust oracle on the methods' draws bounds each method's robust success there.
+    EXPECT_EQ(t.robust_trials, o.trials);
+    for (const auto& m : trials)
+      if (m.task == t.task && m.view == t.view && m.method != "oracle") {
+        EXPECT_EQ(m.robust_trials, o.trials);
+        EXPECT_LE(m.robust_success, m.robust_held);
+        EXPECT_GE(t.robust_selection, m.robust_success) << m.method << " " << t.task;
+      }
+    robust_best = std::max(robust_best, t.robust_success);
   }
   EXPECT_GT(chosen, 0);
   EXPECT_GT(oracle_held, 0);  // stir's handle end can be held
+  EXPECT_GT(robust_best, 0);
 }
 
 // The study keeps each studied view's points in the true object frame, where the candidates'
@@ -171,6 +205,7 @@ TEST(Execution, TheStudysViewPointsLieOnTheObject) {
   const auto spoon = test_spoon(reg);
   eval::ExecutionOptions o;
   o.views = 1, o.oracle_sample = 20;
+  o.trials = 1, o.oracle_shortlist = 0;  // the robust figures are not this test's
   std::vector<eval::StudyCandidate> study;
   std::vector<eval::StudyView> views;
   o.study = &study, o.study_views = &views;
@@ -242,7 +277,8 @@ TEST(Execution, ATenMillimetreHandleFlatOnTheTableIsHeld) {
       {"knife", "knife", "procedural", objects::generate_object(reg.get("knife"), rng).mesh},
       0.010);
   eval::ExecutionOptions o;
-  o.views = 4, o.oracle_sample = 60;  // flat: not on the rest knives go on
+  o.views = 4, o.oracle_sample = 60;     // flat: not on the rest knives go on
+  o.trials = 1, o.oracle_shortlist = 0;  // the robust figures are not this test's
   const auto oracle_cut = [&](const eval::ExecutionOptions& options) {
     int n = 0;
     for (const auto& t :

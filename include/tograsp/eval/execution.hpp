@@ -19,6 +19,12 @@
 //                   ExecutionOptions::oracle_sample feasible candidates (free of the scene, in
 //                   the approach cone) in a random order, those with both fingers on the task's
 //                   parts executed until one succeeds.
+// Robust figures (sim/execution.hpp): each chosen grasp is also executed
+// ExecutionOptions::trials times as a calibrated robot would, off the chosen pose by draws of
+// ExecutionOptions::errors (the same draws for every method of a view), and scored by the share
+// that succeed. The robust oracle picks the view's best candidate on those draws (the methods'
+// choices, then the on-task candidates of the sample the analytic robust test rates highest)
+// and is scored on as many fresh draws: no winner's curse.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -31,6 +37,7 @@
 #include "tograsp/objects/category.hpp"
 #include "tograsp/robot/select.hpp"
 #include "tograsp/robot/simulate.hpp"
+#include "tograsp/sim/execution.hpp"
 
 namespace tograsp::eval {
 
@@ -81,6 +88,13 @@ struct Trial {
   float task_score = 0, stability = 0;
   int executed = 0;  // lift trials run: 1 for a chosen grasp, the oracle's count for it
   geometry::Pose T_object_gripper = geometry::Pose::Identity();  // the grasp executed (success)
+  // Robust: executions under the error model, how many held and how many also had both
+  // fingers on the task's parts (success). The oracle's are on fresh draws; `robust_selection`
+  // is its choice's successes on the methods' draws (at least every method's on the view).
+  int robust_trials = 0, robust_held = 0, robust_success = 0, robust_selection = 0;
+  int robust_executed = 0;  // lift trials the robust figures cost (the oracle's search included)
+  // The robust oracle's grasp (object frame), when it had a candidate.
+  geometry::Pose T_robust = geometry::Pose::Identity();
 };
 
 // One feasible candidate of a view, for comparing ranking rules offline (bench tog --study).
@@ -107,6 +121,11 @@ struct ExecutionOptions {
   std::uint64_t seed = 1;
   grasp::Gripper gripper = grasp::Gripper::builtin();  // its TOG-S: Gripper::folder("togs")
   int oracle_sample = 200;  // feasible candidates the oracle draws per view (0: no oracle)
+  int trials = 8;           // robust executions per chosen grasp (>= 1)
+  sim::ErrorModel errors = sim::ErrorModel::builtin();
+  // On-task candidates of the sample, best by sim::robust_antipodal, the robust oracle
+  // executes `trials` times each (after the methods' choices) until one always succeeds.
+  int oracle_shortlist = 16;
   // Objects of these categories lie on a rest this high (robot::SceneOptions::rest_height),
   // as one sets a knife or spoon down to be picked up by either end; the others stand on the
   // table. The robot side is told so by the tag box's bottom.
@@ -146,11 +165,16 @@ std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
 // TOG-S labels on what the robot side sees (`tograsp stability views`): per view of
 // options.views (seeded by options.seed and the object's id), the view's object grid and up to
 // `per_view` of its feasible candidates (object frame of the view, as TOG-S scores them), each
-// lifted on the true mesh. Views without a segmentation are left out.
+// lifted on the true mesh. With `robust` > 0, each is also executed `robust` times under
+// options.errors (draws of its own) and rated by sim::robust_antipodal on the same draws.
+// Views without a segmentation are left out. Throws InputError for per_view < 1, robust < 0.
 struct ViewLabel {
   grasp::SurfaceGrasp g;
   bool stable = false;
-  std::string outcome;  // the lift trial's
+  std::string outcome;       // the lift trial's
+  bool antipodal = false;    // sim::antipodal at the chosen pose
+  int trials = 0, held = 0;  // robust executions and how many held
+  double analytic = 0;       // sim::robust_antipodal on those draws
 };
 struct LabelledView {
   int view = 0;
@@ -158,7 +182,7 @@ struct LabelledView {
   std::vector<ViewLabel> labels;
 };
 std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOptions& options,
-                                      int per_view);
+                                      int per_view, int robust = 0);
 
 // Success's part test: each finger of the open gripper at T (object frame), closing towards
 // the TCP, first meets `mesh` (the nearest hit along its inner face, fingertip to palm) on a

@@ -49,8 +49,11 @@ class LiftTrial {
   LiftTrial(const LiftTrial&) = delete;
   LiftTrial& operator=(const LiftTrial&) = delete;
 
-  // One trial; deterministic. Throws IoError if MuJoCo refuses the model it is given.
+  // One trial with LiftOptions::friction; deterministic. Throws IoError if MuJoCo refuses the
+  // model it is given.
   LiftResult run(const geometry::Pose& T_object_gripper) const;
+  // The same with the pads' sliding friction `friction` instead.
+  LiftResult run(const geometry::Pose& T_object_gripper, double friction) const;
 
  private:
   struct Impl;
