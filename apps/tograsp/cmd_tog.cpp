@@ -2,13 +2,17 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <optional>
 
+#include <opencv2/imgproc.hpp>
+
 #include "context.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/files.hpp"
+#include "tograsp/core/image.hpp"
 #include "tograsp/nets/tog_data.hpp"
 
 namespace tograsp::cli {
@@ -57,6 +61,63 @@ std::string metrics_row(const std::string& a, const std::string& b, const nets::
       m.samples, m.positives, m.accuracy, m.average_precision, m.auc, m.groups,
       100.0 * m.groups_with_positive / std::max(1, m.groups),
       100.0 * m.top_positive / std::max(1, m.groups));
+}
+
+// A reliability diagram per row of `rows` (name, metrics): predicted probability (x) against
+// the mean label (y) of each bin, a dot whose area follows the bin's count, on the diagonal
+// when calibrated.
+cv::Mat reliability_picture(const std::vector<std::pair<std::string, nets::TogMetrics>>& rows) {
+  constexpr int kSide = 240, kPad = 30;
+  std::vector<cv::Mat> tiles;
+  for (const auto& [name, m] : rows) {
+    cv::Mat t(kSide + 2 * kPad, kSide + 2 * kPad, CV_8UC3, cv::Scalar(255, 255, 255));
+    const auto at = [&](double x, double y) {
+      return cv::Point(kPad + static_cast<int>(x * kSide),
+                       kPad + static_cast<int>((1 - y) * kSide));
+    };
+    cv::rectangle(t, at(0, 1), at(1, 0), cv::Scalar(0, 0, 0), 1);
+    cv::line(t, at(0, 0), at(1, 1), cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
+    int most = 1;
+    for (const auto& b : m.reliability) most = std::max(most, b.n);
+    for (const auto& b : m.reliability) {
+      if (!b.n) continue;
+      const int r = 2 + static_cast<int>(10 * std::sqrt(static_cast<double>(b.n) / most));
+      cv::circle(t, at(b.predicted, b.observed), r, cv::Scalar(200, 90, 30), cv::FILLED,
+                 cv::LINE_AA);
+    }
+    cv::putText(t, name + fmt::format("  (n {}, AUC {:.2f})", m.samples, m.auc),
+                cv::Point(kPad, kPad - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+                cv::LINE_AA);
+    cv::putText(t, "predicted", cv::Point(kPad + kSide / 2 - 30, kSide + 2 * kPad - 8),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    cv::putText(t, "held", cv::Point(2, kPad + kSide / 2), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    tiles.push_back(t);
+  }
+  cv::Mat out;
+  cv::hconcat(tiles, out);
+  return out;
+}
+
+// The reliability table: per row, each non-empty bin as "predicted → observed (n)", and the
+// precision at the threshold.
+std::string reliability_markdown(
+    const std::vector<std::pair<std::string, nets::TogMetrics>>& rows) {
+  std::string md =
+      "\nCalibration (the probability made one of the labels' balance, in 10 bins: mean "
+      "predicted → mean label (samples)), and the mean label of the samples the robot side "
+      "accepts (output >= 0.5):\n\n| category | bins | accepted | their mean label |\n"
+      "|---|---|---|---|\n";
+  for (const auto& [name, m] : rows) {
+    std::string bins;
+    for (const auto& b : m.reliability)
+      if (b.n)
+        bins += fmt::format("{}{:.2f} → {:.2f} ({})", bins.empty() ? "" : ", ", b.predicted,
+                            b.observed, b.n);
+    md += fmt::format("| {} | {} | {} | {} |\n", name, bins, m.above_threshold,
+                      m.above_threshold ? fmt::format("{:.0f} %", 100 * m.precision) : "–");
+  }
+  return md;
 }
 
 }  // namespace
@@ -143,10 +204,12 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
       task ? "TOG-T" : "TOG-S", a.model, a.split, a.lib, data.grids.size(),
       a.views ? "views" : "objects");
   nlohmann::json j = nlohmann::json::array();
+  std::vector<std::pair<std::string, nets::TogMetrics>> calibration;
   auto add = [&](const std::string& c, const std::string& t, const nets::TogData& d) {
     if (d.samples.empty()) return;
     const auto m = nets::evaluate_tog(model, d);
     md += metrics_row(c.empty() ? "all" : c, t.empty() ? "all" : t, m);
+    if (!task) calibration.push_back({c.empty() ? "all" : c, m});
     j.push_back({{"category", c.empty() ? "all" : c},
                  {"task", t.empty() ? "all" : t},
                  {"samples", m.samples},
@@ -165,7 +228,9 @@ std::string tog_eval(const CLI::App& cmd, const Context& ctx, const TogArgs& a,
     for (const auto& t : c.tasks) add(c.name, t, subset(data, c.name, model.task_index(c.name, t)));
   }
   add("", "", data);
+  if (!task) md += reliability_markdown(calibration);
   core::make_directories(a.out);
+  if (!task) core::write_png(fs::path(a.out) / "reliability.png", reliability_picture(calibration));
   core::write_file_atomic(fs::path(a.out) / "eval.md", md);
   core::write_file_atomic(fs::path(a.out) / "eval.json", j.dump(1) + "\n");
   ctx.save_settings(cmd, fs::path(a.out) / "settings-eval.json");

@@ -93,30 +93,53 @@ struct Robust {
 };
 
 // The robust oracle of one view, into `o`: the best of `known` (the methods' choices, scored on
-// `draws`) and then of `shortlist` in its order, each executed on `draws` until one succeeds in
-// every draw; that one executed again on `fresh`.
+// the view's draws) and then of `shortlist` (robust_pick), executed again on the fresh draws.
 void robust_oracle(Trial& o, const std::vector<std::pair<geometry::Pose, Robust>>& known,
                    const std::vector<geometry::Pose>& shortlist,
-                   const std::function<Robust(const geometry::Pose&, bool fresh)>& execute,
-                   int draws) {
+                   const std::function<Robust(const geometry::Pose&)>& execute_fresh,
+                   const std::function<bool(const geometry::Pose&, int)>& succeeds, int draws) {
   int best = -1;
   geometry::Pose T = geometry::Pose::Identity();
   for (const auto& [pose, r] : known)
     if (r.success > best) best = r.success, T = pose;
-  for (std::size_t i = 0; i < shortlist.size() && best < draws; ++i) {
-    const Robust r = execute(shortlist[i], false);
-    o.robust_executed += draws;
-    if (r.success > best) best = r.success, T = shortlist[i];
-  }
+  const RobustPick pick = robust_pick(best, shortlist.size(), draws, [&](std::size_t i, int d) {
+    return succeeds(shortlist[i], d);
+  });
+  o.robust_executed += pick.executed;
+  if (pick.index >= 0) best = pick.successes, T = shortlist[static_cast<std::size_t>(pick.index)];
   o.robust_trials = draws;
-  if (best < 0) return;  // no candidate at all: nothing succeeds
-  const Robust again = execute(T, true);
+  if (best < 0) return;  // no candidate succeeded in any draw
+  const Robust again = execute_fresh(T);
   o.robust_executed += draws;
   o.robust_selection = best, o.robust_held = again.held, o.robust_success = again.success;
   o.T_robust = T;
 }
 
 }  // namespace
+
+RobustPick robust_pick(int floor, std::size_t candidates, int draws,
+                       const std::function<bool(std::size_t, int)>& succeeds) {
+  RobustPick pick;
+  int best = floor;
+  const std::size_t batch = static_cast<std::size_t>(core::default_threads());
+  for (std::size_t from = 0; from < candidates && best < draws; from += batch) {
+    const std::size_t n = std::min(batch, candidates - from);
+    const int limit = draws - std::max(best, 0);  // failures that rule a candidate out
+    std::vector<int> got(n, -1), ran(n, 0);
+    core::parallel_for(n, [&](std::size_t k) {
+      int success = 0, failed = 0;
+      for (int d = 0; d < draws && failed < limit; ++d, ++ran[k])
+        ++(succeeds(from + k, d) ? success : failed);
+      if (failed < limit) got[k] = success;
+    });
+    for (std::size_t k = 0; k < n; ++k) {
+      pick.executed += ran[k];
+      if (got[k] > best)
+        best = got[k], pick.index = static_cast<int>(from + k), pick.successes = best;
+    }
+  }
+  return pick;
+}
 
 std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
@@ -286,7 +309,15 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           std::vector<geometry::Pose> shortlist;
           for (std::size_t k = 0; k < idx.size() && static_cast<int>(k) < o.oracle_shortlist; ++k)
             shortlist.push_back(sample[idx[k]].T_object_gripper);
-          robust_oracle(oracle, known, shortlist, execute, o.trials);
+          robust_oracle(
+              oracle, known, shortlist, [&](const geometry::Pose& T) { return execute(T, true); },
+              [&](const geometry::Pose& T, int d) {
+                const auto& p = draws[static_cast<std::size_t>(d)];
+                const geometry::Pose at = sim::perturbed(T, p);
+                return lift.run(at, p.friction).stable &&
+                       fingers_on_task(ob.mesh, at, rule, gripper, box);
+              },
+              o.trials);
           trials.push_back(oracle);
         }
         if (o.study) {

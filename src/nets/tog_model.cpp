@@ -175,6 +175,17 @@ TogMetrics evaluate_tog(const TogModel& model, const TogData& d) {
   }
   m.samples = static_cast<int>(scored.size());
   if (scored.empty()) return m;
+  m.reliability.assign(kReliabilityBins, {});
+  for (const auto& [p, y] : scored) {
+    const double q = prior_corrected(p, model.positive_weight());
+    auto& b = m.reliability[static_cast<std::size_t>(
+        std::min(kReliabilityBins - 1, static_cast<int>(q * kReliabilityBins)))];
+    ++b.n, b.predicted += q, b.observed += y;
+    if (p >= 0.5f) ++m.above_threshold, m.precision += y;
+  }
+  for (auto& b : m.reliability)
+    if (b.n) b.predicted /= b.n, b.observed /= b.n;
+  if (m.above_threshold) m.precision /= m.above_threshold;
   int right = 0;
   for (const auto& [p, y] : scored) right += (p >= 0.5f) == (y > 0.5f), m.positives += y > 0.5f;
   m.accuracy = static_cast<double>(right) / m.samples;

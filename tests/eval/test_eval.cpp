@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "test_helpers.hpp"
 #include "tograsp/core/error.hpp"
 #include "tograsp/eval/execution.hpp"
@@ -151,6 +153,35 @@ TEST(ExecutionMarkdown, TheOracleSplitsFailuresAndSetsTheHeadline) {
           "| procedural | spoon | handover | ours | 3 | 0 | 0 | 0 | 0 % | 0–56 % | – | 2 | 1 |"),
       std::string::npos)
       << md;
+}
+
+// The pruned search picks what executing every candidate in full picks (the first of the most
+// successes above the floor), on random outcomes and floors, with fewer executions.
+TEST(RobustPick, PicksAsTheFullSearchWithFewerExecutions) {
+  core::Rng rng(11);
+  int executed = 0, full = 0;
+  for (int round = 0; round < 200; ++round) {
+    const int draws = 8, n = rng.uniform_int(0, 12), floor = rng.uniform_int(-1, draws);
+    const double p = rng.uniform();
+    std::vector<std::vector<bool>> ok(static_cast<std::size_t>(n));
+    for (auto& row : ok)
+      for (int d = 0; d < draws; ++d) row.push_back(rng.bernoulli(p));
+    int best = floor, index = -1;
+    for (int i = 0; i < n && best < draws; ++i) {
+      const int s = static_cast<int>(std::count(ok[i].begin(), ok[i].end(), true));
+      full += draws;
+      if (s > best) best = s, index = i;
+    }
+    const auto pick = eval::robust_pick(floor, ok.size(), draws, [&](std::size_t i, int d) {
+      return static_cast<bool>(ok[i][static_cast<std::size_t>(d)]);
+    });
+    ASSERT_EQ(pick.index, index) << round;
+    if (index >= 0) {
+      ASSERT_EQ(pick.successes, best) << round;
+    }
+    executed += pick.executed;
+  }
+  EXPECT_LT(executed, full);
 }
 
 // One procedural spoon (seed 3) for the benchmark's runs with the release models.

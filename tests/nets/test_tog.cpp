@@ -216,6 +216,32 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
     top += labels[std::max_element(p.begin(), p.end()) - p.begin()] > 0.5f;
   }
   EXPECT_EQ(metrics.top_positive, top);
+  // Calibration: every sample in one bin, its means those of the samples in it; the accepted
+  // ones (output >= 0.5) and their mean label recounted from the forward passes.
+  ASSERT_EQ(metrics.reliability.size(), static_cast<std::size_t>(kReliabilityBins));
+  int binned = 0, accepted = 0;
+  double held = 0;
+  for (const auto& b : metrics.reliability) {
+    binned += b.n;
+    if (b.n) {
+      EXPECT_GE(b.predicted, 0.0);
+      EXPECT_LE(b.predicted, 1.0);
+    }
+  }
+  EXPECT_EQ(binned, 16);
+  for (int t = 0; t < 2; ++t) {
+    std::vector<GraspFeatures> of_task;
+    std::vector<float> labels;
+    for (const auto& s : d.samples)
+      if (s.task == t) of_task.push_back(s.g), labels.push_back(s.label);
+    const auto p = m.forward(d.grids[0], of_task, t);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p[i] >= 0.5f) ++accepted, held += labels[i];
+  }
+  EXPECT_EQ(metrics.above_threshold, accepted);
+  if (accepted) {
+    EXPECT_NEAR(metrics.precision, held / accepted, 1e-6);
+  }
 }
 
 TEST(Tog, PriorCorrectionDividesTheOddsByTheWeight) {

@@ -26,6 +26,7 @@
 // choices, then the on-task candidates of the sample the analytic robust test rates highest)
 // and is scored on as many fresh draws: no winner's curse.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -142,6 +143,18 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
                                  const objects::CategoryRegistry& categories,
                                  const grasp::Rules& rules, const std::filesystem::path& models,
                                  const ExecutionOptions& options);
+
+// The robust oracle's search over `candidates` in their order: the first with the most
+// successes over `draws` (succeeds(i, d): candidate i under draw d), if above `floor` (the best
+// known already; -1 for none), stopping at one that succeeds in every draw. A candidate stops
+// once its failures rule it out; a few run in parallel against the best before them, so the
+// pick is that of executing every candidate in full, whatever the thread count.
+struct RobustPick {
+  int index = -1, successes = -1;  // index -1: none above floor
+  int executed = 0;                // succeeds() calls made
+};
+RobustPick robust_pick(int floor, std::size_t candidates, int draws,
+                       const std::function<bool(std::size_t, int)>& succeeds);
 
 // One view of the benchmark's scene: `ob` beside the tag (on the rest if its category goes on
 // one), turned by a yaw from `rng`, depth noise 1 mm; the object segmented by the tag as the

@@ -137,7 +137,19 @@ struct TogMetrics {
   // many have a positive, and in how many the best-scored sample is one (what a robot picking
   // the top grasp of a view gets).
   int groups = 0, groups_with_positive = 0, top_positive = 0;
+  // Calibration: kReliabilityBins bins of the probability made one of the labels' balance
+  // (prior_corrected), each with its count and the means of that probability and of the label
+  // (a held share for robust labels); and the mean label of the samples at or above the
+  // robot side's threshold, 0.5 on the output as it is (its precision).
+  struct Bin {
+    int n = 0;
+    double predicted = 0, observed = 0;
+  };
+  std::vector<Bin> reliability;
+  int above_threshold = 0;
+  double precision = 0;
 };
+inline constexpr int kReliabilityBins = 10;
 TogMetrics evaluate_tog(const TogModel& model, const TogData& data);
 
 // The local view of a TOG-S trained with local_crop, exposed for its test: `grid` sampled
