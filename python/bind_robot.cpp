@@ -89,6 +89,9 @@ ModelsClass bind_robot(py::module_& m) {
       .def_readonly("found_by", &GraspResult::found_by,
                     "how the object was found: 'tag', 'roi', 'cluster', or 'cluster (no tag "
                     "visible)' when no tag was seen")
+      .def_readonly("choice", &GraspResult::choice,
+                    "found among clusters: which one and why (TOG-T's response for the task); "
+                    "empty otherwise")
       .def_readonly("grasps", &GraspResult::grasps)
       .def_readonly("fallback", &GraspResult::fallback,
                     "the grasps are the fallback's: none passed both thresholds")

@@ -46,7 +46,7 @@ GraspResult Models::grasp(const robot::View& view, const robot::GraspRequest& rq
   const auto out =
       robot::grasp_in_view(view, rq, categories_, gripper, robot, ik.get(), scorer_for, where);
   GraspResult r;
-  r.category = out.category, r.task = rq.task, r.found_by = out.found_by;
+  r.category = out.category, r.task = rq.task, r.found_by = out.found_by, r.choice = out.choice;
   r.fallback = out.selection.fallback;
   r.seconds = out.selection.seconds;
   r.counts = out.selection.counts.named();

@@ -33,6 +33,7 @@ struct Grasp {
 
 struct GraspResult {
   std::string category, task, found_by;
+  std::string choice;  // robot::GraspOutcome::choice: which cluster and why, when one was weighed
   std::vector<Grasp> grasps;
   bool fallback = false;
   std::vector<std::pair<std::string, double>> seconds;

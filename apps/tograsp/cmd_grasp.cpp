@@ -67,7 +67,8 @@ std::string grasp_view(const CLI::App& cmd, const Context& ctx, const GraspArgs&
   auto outcome = robot::grasp_in_view(view, rq, reg, gripper, robot, ik.get(), scorer_for, source);
   auto& sel = outcome.selection;
   sel.seconds.insert(sel.seconds.begin(), seconds.begin(), seconds.end());
-  const robot::GraspRun run{outcome.category, a.task, source, outcome.found_by, outcome.tag};
+  const robot::GraspRun run{outcome.category, a.task,           source,        outcome.found_by,
+                            outcome.tag,      outcome.clusters, outcome.choice};
   const auto& seg = outcome.segmentation;
   std::string md;
   core::write_dir_atomic(a.out, [&](const fs::path& tmp) {

@@ -23,12 +23,35 @@ std::pair<double, double> wilson(int k, int n) {
 
 namespace {
 
+using Key = std::vector<std::string>;
+
+// The sources of `trials` in their order ("procedural", then "ycb", ...).
+std::vector<std::string> sources_of(const std::vector<Trial>& trials) {
+  std::vector<std::string> sources;
+  for (const auto& t : trials)
+    if (std::find(sources.begin(), sources.end(), t.source) == sources.end())
+      sources.push_back(t.source);
+  return sources;
+}
+
+// row(source, which, method, sum) for each summary of `sums` (keyed source, "headline" or
+// "all", method), in the tables' order.
+template <class Sum, class Fn>
+void each_summary(const std::vector<std::string>& sources, const std::vector<std::string>& methods,
+                  const std::map<Key, Sum>& sums, const Fn& row) {
+  for (const auto& source : sources)
+    for (const auto& which : {std::string("headline"), std::string("all")})
+      for (const auto& m : methods) {
+        const auto it = sums.find({source, which, m});
+        if (it != sums.end()) row(source, which, m, it->second);
+      }
+}
+
 // The robust tables: each trial a view's share of successes under the error model, averaged
 // over views, with a normal 95 % interval over the views (their draws are not independent
 // trials of one grasp, so the views, not the executions, are the samples).
 std::string robust_markdown(const std::vector<Trial>& trials,
                             const std::vector<std::string>& methods) {
-  using Key = std::vector<std::string>;
   struct Mean {
     int n = 0, chosen = 0;
     double sum = 0, sq = 0, held_chosen = 0, success_chosen = 0;
@@ -90,9 +113,7 @@ std::string robust_markdown(const std::vector<Trial>& trials,
       "held when chosen | success when chosen |\n|---|---|---|---|---|---|---|---|---|\n",
       100 * kFeasibleOracle);
   std::map<Key, Mean> sums;  // source, "headline" or "all", method
-  std::vector<std::string> sources;
   for (const auto& [k, r] : rows) {
-    if (std::find(sources.begin(), sources.end(), k[0]) == sources.end()) sources.push_back(k[0]);
     for (const auto& which : {std::string("all"), std::string("headline")}) {
       if (which == "headline" && !headline(k)) continue;
       auto& a = sums[{k[0], which, k[3]}];
@@ -100,28 +121,25 @@ std::string robust_markdown(const std::vector<Trial>& trials,
       a.held_chosen += r.held_chosen, a.success_chosen += r.success_chosen;
     }
   }
-  for (const auto& source : sources)
-    for (const auto& which : {std::string("headline"), std::string("all")})
-      for (const auto& m : methods) {
-        const auto it = sums.find({source, which, m});
-        if (it == sums.end()) continue;
-        const auto& r = it->second;
-        const auto [lo, hi] = r.interval();
-        const auto o = sums.find({source, which, "oracle"});
-        const double best = o == sums.end() ? 0 : o->second.mean();
-        md += fmt::format("| {} | {} | {} | {} | {} | {:.0f}–{:.0f} % | {} | {} | {} |\n", source,
-                          which, m, r.n, pct(r.mean()), 100 * lo, 100 * hi,
-                          best > 0 ? pct(r.mean() / best) : "–",
-                          m == "oracle" || !r.chosen ? "–" : pct(r.held_chosen / r.chosen),
-                          m == "oracle" || !r.chosen ? "–" : pct(r.success_chosen / r.chosen));
-      }
+  each_summary(sources_of(trials), methods, sums,
+               [&](const std::string& source, const std::string& which, const std::string& m,
+                   const Mean& r) {
+                 const auto [lo, hi] = r.interval();
+                 const auto o = sums.find({source, which, "oracle"});
+                 const double best = o == sums.end() ? 0 : o->second.mean();
+                 const bool chosen = m != "oracle" && r.chosen;
+                 md += fmt::format("| {} | {} | {} | {} | {} | {:.0f}–{:.0f} % | {} | {} | {} |\n",
+                                   source, which, m, r.n, pct(r.mean()), 100 * lo, 100 * hi,
+                                   best > 0 ? pct(r.mean() / best) : "–",
+                                   chosen ? pct(r.held_chosen / r.chosen) : "–",
+                                   chosen ? pct(r.success_chosen / r.chosen) : "–");
+               });
   return md;
 }
 
 }  // namespace
 
 std::string execution_markdown(const std::vector<Trial>& trials) {
-  using Key = std::vector<std::string>;
   // The oracle's verdict of each view, where it ran.
   std::map<Key, bool> oracle;
   for (const auto& t : trials)
@@ -197,20 +215,15 @@ std::string execution_markdown(const std::vector<Trial>& trials) {
         s.n += r.n, s.success += r.success;
       }
     }
-    std::vector<std::string> sources;  // in the order of the trials
-    for (const auto& t : trials)
-      if (std::find(sources.begin(), sources.end(), t.source) == sources.end())
-        sources.push_back(t.source);
-    for (const auto& source : sources)
-      for (const auto& which : {std::string("headline"), std::string("all")})
-        for (const auto& m : methods) {
-          const auto it = sums.find({source, which, m});
-          if (it == sums.end()) continue;
-          const auto& r = it->second;
-          const int best = sums[{source, which, "oracle"}].success;
-          md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", source, which, m, r.n,
-                            pct(r.success, r.n), interval(r.success, r.n), pct(r.success, best));
-        }
+    each_summary(sources_of(trials), methods, sums,
+                 [&](const std::string& source, const std::string& which, const std::string& m,
+                     const Row& r) {
+                   const auto o = sums.find({source, which, "oracle"});
+                   const int best = o == sums.end() ? 0 : o->second.success;
+                   md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", source, which, m,
+                                     r.n, pct(r.success, r.n), interval(r.success, r.n),
+                                     pct(r.success, best));
+                 });
   }
 
   md +=

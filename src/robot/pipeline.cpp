@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <functional>
+#include <tuple>
+
 #include "tograsp/core/error.hpp"
 #include "tograsp/core/progress.hpp"
 #include "tograsp/geometry/symmetry.hpp"
@@ -10,6 +14,74 @@
 namespace tograsp::robot {
 
 using core::InputError;
+
+namespace {
+
+// TOG-T's response on a selection: the mean of its top 5 % task scores.
+float task_response(std::vector<float> task) {
+  if (task.empty()) return 0;
+  const std::size_t k = std::max<std::size_t>(1, task.size() / 20);
+  std::partial_sort(task.begin(), task.begin() + static_cast<std::ptrdiff_t>(k), task.end(),
+                    std::greater<>());
+  double sum = 0;
+  for (std::size_t i = 0; i < k; ++i) sum += task[i];
+  return static_cast<float>(sum / static_cast<double>(k));
+}
+
+// The cluster most like the category for the task (kClusterChoices), into `out`: its
+// segmentation and selection, every cluster weighed, and why.
+void choose_cluster(GraspOutcome& out, const View& view, SegmentOptions so,
+                    const CategoryScorer& scorer, const grasp::Gripper& gripper,
+                    const RobotConfig& robot, const ArmIk* ik, const GraspRequest& rq,
+                    const objects::CategoryRegistry& categories, const std::string& where) {
+  const auto& cat = categories.get(out.category);
+  struct Weighed {
+    Segmentation seg;
+    Selection sel;
+    ClusterChoice c;
+  };
+  std::vector<Weighed> all;
+  const int n = std::min(out.segmentation.clusters, kClusterChoices);
+  for (int r = 0; r < n; ++r) {
+    Weighed w;
+    if (r == 0) {
+      w.seg = out.segmentation, w.sel = out.selection;
+    } else {
+      so.cluster_rank = r;
+      w.seg = segment_object(view, {}, {}, so, where);
+      w.sel = select_grasps(view, w.seg, scorer, gripper, robot, ik, rq.candidates);
+    }
+    Eigen::AlignedBox3d box;
+    const geometry::Pose T = w.seg.T_camera_object.inverse();
+    for (const auto& p : w.seg.points) box.extend(T * p);
+    w.c.rank = r, w.c.points = static_cast<int>(w.seg.points.size());
+    w.c.length = box.sizes().maxCoeff();
+    w.c.plausible_size = w.c.length >= cat.min_length / 2 && w.c.length <= 2 * cat.max_length;
+    w.c.touches_border = w.seg.touches_border;
+    w.c.response = task_response(w.sel.task);
+    w.c.valid = w.sel.counts.valid;
+    all.push_back(std::move(w));
+  }
+  // Plausible sizes first, then off the border, then the response; the largest on ties.
+  const auto key = [](const ClusterChoice& c) {
+    return std::make_tuple(c.plausible_size, !c.touches_border, c.response, -c.rank);
+  };
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < all.size(); ++i)
+    if (key(all[i].c) > key(all[best].c)) best = i;
+  all[best].c.chosen = true;
+  const auto& b = all[best].c;
+  out.choice = fmt::format(
+      "cluster {} of {} by size ({} points, {:.2f} m long): TOG-T's response for {} {:.2f}{}",
+      b.rank + 1, out.segmentation.clusters, b.points, b.length, rq.task, b.response,
+      b.rank == 0 ? ", the largest"
+                  : fmt::format(" against {:.2f} for the largest", all[0].c.response));
+  for (const auto& w : all) out.clusters.push_back(w.c);
+  out.segmentation = std::move(all[best].seg);
+  out.selection = std::move(all[best].sel);
+}
+
+}  // namespace
 
 GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
                            const objects::CategoryRegistry& categories,
@@ -51,6 +123,10 @@ GraspOutcome grasp_in_view(const View& view, const GraspRequest& rq,
   const CategoryScorer scorer = scorer_for(out.category);
   timer.lap("load models");
   out.selection = select_grasps(view, out.segmentation, scorer, gripper, robot, ik, rq.candidates);
+  if (!tag_pose && !rq.roi && out.segmentation.clusters > 1) {
+    choose_cluster(out, view, so, scorer, gripper, robot, ik, rq, categories, where);
+    timer.lap("clusters");
+  }
   out.selection.seconds.insert(out.selection.seconds.begin(), seconds.begin(), seconds.end());
   return out;
 }

@@ -257,6 +257,18 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   Eigen::AlignedBox3d extent;
   for (const auto& p : s.object.points) extent.extend(p);
   j["visible_extent_object"] = {extent.sizes().x(), extent.sizes().y(), extent.sizes().z()};
+  if (!run.clusters.empty()) {
+    j["object_choice"] = run.choice;
+    for (const auto& c : run.clusters)
+      j["clusters"].push_back({{"rank", c.rank},
+                               {"points", c.points},
+                               {"length", c.length},
+                               {"plausible_size", c.plausible_size},
+                               {"touches_border", c.touches_border},
+                               {"task_response", c.response},
+                               {"valid", c.valid},
+                               {"chosen", c.chosen}});
+  }
   j["table"] = seg.has_table;  // false: no support plane, so no table constraint on grasps
   j["touches_border"] = seg.touches_border;
   j["fallback"] = s.fallback;  // true: no grasp passed both thresholds; TOG-S's was dropped
@@ -269,7 +281,8 @@ std::string write_selection(const fs::path& dir, const View& view, const Segment
   for (const auto& [name, n] : c.named()) j["counts"][name] = n;
   for (const auto& [stage, sec] : s.seconds) j["seconds"][stage] = sec;
   j["grasps"] = nlohmann::json::array();
-  std::string md = fmt::format(
+  std::string md = run.choice.empty() ? "" : fmt::format("The object: {}.\n\n", run.choice);
+  md += fmt::format(
       "Grasps for `{}` on a {}: {} candidates; removed: {} unstable, {} not suitable, {} in "
       "collision, {} outside the approach cone, {} outside the workspace, {} without IK; {} "
       "valid.{}{}{}\n\n{}",

@@ -275,7 +275,12 @@ Segmentation segment_object(const View& view, const std::optional<geometry::Pose
   if (clusters.empty() || static_cast<int>(clusters[0].indices.size()) < o.min_points)
     throw InputError(where, "object points",
                      fmt::format("a cluster of at least {} points in {}", o.min_points, box_name));
-  const auto& best = clusters[0].indices;
+  for (const auto& c : clusters) s.clusters += static_cast<int>(c.indices.size()) >= o.min_points;
+  if (o.cluster_rank < 0 || o.cluster_rank >= s.clusters)
+    throw InputError(where, "cluster " + std::to_string(o.cluster_rank),
+                     fmt::format("a rank below the {} clusters of at least {} points in {}",
+                                 s.clusters, o.min_points, box_name));
+  const auto& best = clusters[static_cast<std::size_t>(o.cluster_rank)].indices;
   s.counts.other_clusters = static_cast<int>(clean->size() - best.size());
   PclCloud::Ptr object(new PclCloud);
   pcl::copyPointCloud(*clean, best, *object);

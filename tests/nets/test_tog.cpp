@@ -206,7 +206,10 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
   // samples is a positive or not by the model's own scores.
   EXPECT_EQ(metrics.groups, 2);
   EXPECT_EQ(metrics.groups_with_positive, 2);
-  int top = 0;
+  // Calibration: the accepted ones (output >= 0.5) and their mean label recounted from the
+  // forward passes too.
+  int top = 0, accepted = 0;
+  double held = 0;
   for (int t = 0; t < 2; ++t) {
     std::vector<GraspFeatures> of_task;
     std::vector<float> labels;
@@ -214,13 +217,13 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
       if (s.task == t) of_task.push_back(s.g), labels.push_back(s.label);
     const auto p = m.forward(d.grids[0], of_task, t);
     top += labels[std::max_element(p.begin(), p.end()) - p.begin()] > 0.5f;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p[i] >= 0.5f) ++accepted, held += labels[i];
   }
   EXPECT_EQ(metrics.top_positive, top);
-  // Calibration: every sample in one bin, its means those of the samples in it; the accepted
-  // ones (output >= 0.5) and their mean label recounted from the forward passes.
+  // Every sample in one bin, each bin's mean probability a probability.
   ASSERT_EQ(metrics.reliability.size(), static_cast<std::size_t>(kReliabilityBins));
-  int binned = 0, accepted = 0;
-  double held = 0;
+  int binned = 0;
   for (const auto& b : metrics.reliability) {
     binned += b.n;
     if (b.n) {
@@ -229,15 +232,6 @@ TEST(Tog, CachedScoringEqualsTheForwardPass) {
     }
   }
   EXPECT_EQ(binned, 16);
-  for (int t = 0; t < 2; ++t) {
-    std::vector<GraspFeatures> of_task;
-    std::vector<float> labels;
-    for (const auto& s : d.samples)
-      if (s.task == t) of_task.push_back(s.g), labels.push_back(s.label);
-    const auto p = m.forward(d.grids[0], of_task, t);
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (p[i] >= 0.5f) ++accepted, held += labels[i];
-  }
   EXPECT_EQ(metrics.above_threshold, accepted);
   if (accepted) {
     EXPECT_NEAR(metrics.precision, held / accepted, 1e-6);

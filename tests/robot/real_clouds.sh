@@ -12,19 +12,23 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
 # cloud | object points | table | centroid x y z (m) | valid grasps expected (1: some, 0: any
-# count). The mugs: TOG-T marks the body for pour, and the body, as wide as the Franka Hand's
-# opening, has no stable grasp; only the rim is stable (docs/robot.md).
+# count) | gripper (empty: the Franka Hand). The mugs: TOG-T marks the body for pour, and the
+# body, as wide as the Franka Hand's opening, has no stable grasp; only the rim is stable
+# (docs/robot.md). The Clorox scene: the bleach bottle, not the larger milk carton, is the
+# cluster most like a bottle; its body is too wide for the Franka Hand, not for the Robotiq.
+repo=$(cd "$(dirname "$0")/../.." && pwd)
 cases=(
-  "pcd/milk_cartoon_all_small_clorox.pcd|13771|true|-0.056 -0.136 0.775|0"
-  "pcd/table_scene_mug_stereo_textured.pcd|16280|true|0.063 0.067 0.756|0"
-  "pcd-gpd/table_mug.pcd|12245|true|0.063 0.067 0.755|0"
-  "pcd-gpd/krylon.pcd|1447|false|0.000 0.001 0.443|1"
+  "pcd/milk_cartoon_all_small_clorox.pcd|12470|true|0.168 -0.079 0.693|0|"
+  "pcd/milk_cartoon_all_small_clorox.pcd|12470|true|0.168 -0.079 0.693|1|$repo/configs/gripper-robotiq-2f-140.yaml"
+  "pcd/table_scene_mug_stereo_textured.pcd|16280|true|0.063 0.067 0.756|0|"
+  "pcd-gpd/table_mug.pcd|12245|true|0.063 0.067 0.755|0|"
+  "pcd-gpd/krylon.pcd|1447|false|0.000 0.001 0.443|1|"
 )
 for row in "${cases[@]}"; do
-  IFS='|' read -r cloud points table centroid grasps <<< "$row"
-  name=$(basename "$cloud" .pcd)
+  IFS='|' read -r cloud points table centroid grasps gripper <<< "$row"
+  name=$(basename "$cloud" .pcd)${gripper:+-$(basename "$gripper" .yaml)}
   "$tograsp" --log-level warn grasp --cloud "$data/$cloud" --task pour --cluster --out "$work/$name" \
-    > /dev/null
+    ${gripper:+--gripper "$gripper"} > /dev/null
   python3 - "$work/$name/grasps.json" "$name" "$points" "$table" "$centroid" "$grasps" <<'EOF'
 import json, math, sys
 path, name, points, table, centroid, grasps = sys.argv[1:]

@@ -34,7 +34,17 @@ struct GraspOutcome {
   std::optional<TagDetection> tag;
   Segmentation segmentation;
   Selection selection;  // seconds: tag, segment, load models, then select_grasps' stages
+  // Found as a cluster among others: each weighed (up to kClusterChoices, by size), and why
+  // the chosen one.
+  std::vector<ClusterChoice> clusters;
+  std::string choice;
 };
+
+// Without a tag or box the object is the cluster most like the task's category: among the
+// largest few of plausible size (the visible length within [min / 2, 2 max] of the category's)
+// and off the image's border when one is, the one with the highest TOG-T response (its top 5 %
+// task scores: the task's part is there), not merely the largest.
+inline constexpr int kClusterChoices = 4;
 
 // The scorer for a category (the models' loading, tog_scorer, or a cache of them).
 using ScorerFor = std::function<CategoryScorer(const std::string& category)>;

@@ -23,6 +23,8 @@ struct GraspRun {
   std::string category, task, source;  // source: the input files, for the JSON
   std::string found_by;                // GraspOutcome::found_by
   std::optional<TagDetection> tag;
+  std::vector<ClusterChoice> clusters;  // GraspOutcome::clusters and choice
+  std::string choice;
 };
 
 // Writes the four files into `dir` (each atomically) and returns a Markdown summary (counts

@@ -39,6 +39,9 @@ struct SegmentOptions {
   // Without tag or table, the object-frame axis (0 x, 2 z) laid along the points' principal
   // axis: the category's main axis (geometry::main_axis), e.g. a bottle scanned alone.
   int main_axis = 0;
+  // The object is the cluster of this rank by size (0: the largest) among those of at least
+  // min_points points.
+  int cluster_rank = 0;
 };
 
 struct Segmentation {
@@ -57,11 +60,23 @@ struct Segmentation {
   struct Counts {
     int valid = 0, cropped = 0, table = 0, outliers = 0, other_clusters = 0, object = 0;
   } counts;
+  int clusters = 0;  // clusters of at least min_points points, the object's among them
+};
+
+// One cluster the robot side weighed as the object (`grasp --cluster`, GraspOutcome::clusters).
+struct ClusterChoice {
+  int rank = 0, points = 0;  // by size, 0 the largest
+  double length = 0;         // the visible points' longest extent, m
+  bool plausible_size = true, touches_border = false;
+  float response = 0;  // TOG-T's: the mean of its top 5 % task scores over the candidates
+  int valid = 0;       // valid grasps
+  bool chosen = false;
 };
 
 // With `T_camera_tag`: the tag box; else with `roi` (camera frame) that box; else the whole
-// view, the largest cluster above the table. Throws InputError (naming `where`) when no or too
-// few object points remain, with the stage that lost them.
+// view, the largest cluster above the table (options.cluster_rank: another). Throws InputError
+// (naming `where`) when no or too few object points remain, with the stage that lost them, or
+// when there is no cluster of that rank.
 Segmentation segment_object(const View& view, const std::optional<geometry::Pose>& T_camera_tag,
                             const std::optional<Box>& roi, const SegmentOptions& options,
                             const std::string& where);
