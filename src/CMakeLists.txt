@@ -48,7 +48,7 @@ tograsp_module(hand
 tograsp_module(grasp
   SOURCES grasp/rules.cpp grasp/eigengrasp.cpp grasp/quality.cpp grasp/planner.cpp
     grasp/human_grasp_io.cpp grasp/plan_library.cpp
-    grasp/representation.cpp grasp/gripper.cpp
+    grasp/representation.cpp grasp/gripper.cpp grasp/closing_region.cpp
   PUBLIC_DEPS tograsp::hand tograsp::objects
   PRIVATE_DEPS Qhull::qhullcpp Qhull::qhull_r)
 target_include_directories(tograsp_grasp PRIVATE ${TOGRASP_GENERATED})

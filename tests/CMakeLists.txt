@@ -7,7 +7,7 @@ tograsp_test(geometry SOURCES geometry/test_geometry.cpp geometry/test_voxel.cpp
                                geometry/test_distance_field.cpp)
 tograsp_test(objects SOURCES objects/test_objects.cpp)
 tograsp_test(hand SOURCES hand/test_hand.cpp)
-tograsp_test(grasp SOURCES grasp/test_grasp.cpp)
+tograsp_test(grasp SOURCES grasp/test_grasp.cpp grasp/test_closing_region.cpp)
 target_compile_definitions(test_grasp PRIVATE TOGRASP_CONFIGS="${PROJECT_SOURCE_DIR}/configs")
 tograsp_test(render SOURCES render/test_render.cpp)
 tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp
