@@ -60,7 +60,7 @@ tograsp_module(render
 
 tograsp_module(dataset
   SOURCES dataset/synth.cpp dataset/writer.cpp dataset/reader.cpp dataset/network_input.cpp
-    dataset/fhb.cpp dataset/activity.cpp dataset/mined.cpp
+    dataset/fhb.cpp dataset/activity.cpp dataset/mined.cpp dataset/points_png.cpp
   PUBLIC_DEPS tograsp::grasp tograsp::render opencv_core
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs)
 

@@ -11,7 +11,7 @@ tograsp_test(grasp SOURCES grasp/test_grasp.cpp grasp/test_closing_region.cpp)
 target_compile_definitions(test_grasp PRIVATE TOGRASP_CONFIGS="${PROJECT_SOURCE_DIR}/configs")
 tograsp_test(render SOURCES render/test_render.cpp)
 tograsp_test(dataset SOURCES dataset/test_synth.cpp dataset/test_fhb.cpp dataset/test_activity.cpp
-  dataset/test_mined.cpp)
+  dataset/test_mined.cpp dataset/test_points_png.cpp)
 tograsp_test(nets SOURCES nets/test_runtime.cpp nets/test_hops.cpp nets/test_tog.cpp
                            nets/test_release_models.cpp nets/test_seg.cpp DEPS tograsp::geometry)
 target_compile_definitions(test_nets PRIVATE TOGRASP_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"

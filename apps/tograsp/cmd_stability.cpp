@@ -15,6 +15,7 @@
 #include "tograsp/core/parallel.hpp"
 #include "tograsp/core/parts.hpp"
 #include "tograsp/core/progress.hpp"
+#include "tograsp/dataset/points_png.hpp"
 #include "tograsp/eval/execution.hpp"
 #include "tograsp/geometry/voxel.hpp"
 #include "tograsp/grasp/representation.hpp"
@@ -185,8 +186,10 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
     std::string lines;
     for (const auto& v : eval::label_views(ob, o, a.per_view, a.trials)) {
       core::make_directories(out / e.category / e.id);
-      geometry::save_binvox(
-          v.grid, out / e.category / e.id / ("view" + std::to_string(v.view) + ".binvox"));
+      const fs::path stem = out / e.category / e.id / ("view" + std::to_string(v.view));
+      geometry::save_binvox(v.grid, stem.string() + ".binvox");
+      // The visible points, for the fine input: what lies between the pads at the millimetre.
+      dataset::write_points_png(stem.string() + "-points.png", v.points, v.normals);
       for (const auto& l : v.labels) {
         nlohmann::json j{{"view", v.view},
                          {"grasp", grasp::to_json(l.g)},

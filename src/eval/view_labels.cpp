@@ -25,7 +25,9 @@ std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOpti
     if (!b.seg) continue;
     bool any = false;
     const auto sample = feasible_sample(b.sim, *b.seg, o, per_view, rng.derive("sample"), any);
-    LabelledView lv{v, robot::object_grid(*b.seg).grid, std::vector<ViewLabel>(sample.size())};
+    auto object = robot::object_grid(*b.seg);
+    LabelledView lv{v, std::move(object.grid), std::move(object.points), std::move(object.normals),
+                    std::vector<ViewLabel>(sample.size())};
     // The candidates' own draws, made before the parallel loop: the labels do not depend on
     // the thread count.
     std::vector<std::vector<sim::Perturbation>> draws(sample.size());

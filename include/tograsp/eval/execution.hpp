@@ -192,6 +192,7 @@ struct ViewLabel {
 struct LabelledView {
   int view = 0;
   geometry::VoxelGrid grid;
+  std::vector<Eigen::Vector3d> points, normals;  // the visible points, the view's object frame
   std::vector<ViewLabel> labels;
 };
 std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOptions& options,
