@@ -196,6 +196,10 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
                          {"stable", l.stable},
                          {"outcome", l.outcome},
                          {"antipodal", l.antipodal}};
+        // The part each finger first meets ("" for none): precision per part (blades, bowls).
+        for (const int part : l.parts)
+          j["parts"].push_back(part >= 0 ? ob.mesh.part_names[static_cast<std::size_t>(part)]
+                                         : std::string());
         // Robust: the share of executions under the error model that held, and the analytic
         // robust rating on the same draws.
         if (l.trials > 0)

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "tograsp/core/error.hpp"
@@ -19,9 +20,8 @@ using Eigen::Vector3d;
 
 // The nearest hit of rays along the finger, a quarter pad apart (a thin handle passes between
 // some of them). The rules' approach terms are for the human palm and do not apply to the gripper.
-bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
-                     const grasp::PartRule& rule, const grasp::Gripper& gripper,
-                     const Eigen::AlignedBox3d& box) {
+std::array<FingerContact, 2> finger_contacts(const geometry::Mesh& mesh, const geometry::Pose& T,
+                                             const grasp::Gripper& gripper) {
   const Vector3d x = T.linear().col(0), y = T.linear().col(1), z = T.linear().col(2);
   // From the fingertip to the palm (the finger's box): the lift trial's fingers hold with their
   // whole inner face, so a thin part the pads pass under is met by the finger above them.
@@ -40,21 +40,29 @@ bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
     }
     if (lo <= 1e-9 && hi >= -1e-9) cut.push_back(f);
   }
-  for (const double side : {-1.0, 1.0}) {
+  std::array<FingerContact, 2> out;
+  for (int s = 0; s < 2; ++s) {
+    const double side = s == 0 ? -1.0 : 1.0;
     double nearest = gripper.max_opening;
-    std::size_t contact = mesh.faces.size();
-    Vector3d at;
+    auto& c = out[static_cast<std::size_t>(s)];
     for (int k = 0; k <= rays; ++k) {
       const Vector3d from =
           T.translation() + side * gripper.max_opening / 2 * x + (tip - length * k / rays) * z;
       std::size_t face = 0;
       const double t = geometry::first_hit(mesh, cut, from, -side * x, &face);
-      if (t >= 0 && t <= nearest) nearest = t, contact = face, at = from - side * t * x;
+      if (t >= 0 && t <= nearest)
+        nearest = t, c.face = static_cast<int>(face), c.point = from - side * t * x;
     }
-    if (contact == mesh.faces.size() ||
-        !rule.allows(mesh.face_parts[contact], at, box.min(), box.max()))
-      return false;
+    if (c.face >= 0 && mesh.has_parts()) c.part = mesh.face_parts[static_cast<std::size_t>(c.face)];
   }
+  return out;
+}
+
+bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
+                     const grasp::PartRule& rule, const grasp::Gripper& gripper,
+                     const Eigen::AlignedBox3d& box) {
+  for (const auto& c : finger_contacts(mesh, T, gripper))
+    if (c.face < 0 || !rule.allows(c.part, c.point, box.min(), box.max())) return false;
   return true;
 }
 

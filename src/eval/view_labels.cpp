@@ -41,6 +41,8 @@ std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOpti
       auto& l = lv.labels[i];
       l.g = sample[i].g, l.stable = r.stable, l.outcome = r.outcome;
       l.antipodal = sim::antipodal(ob.mesh, T, o.gripper).stable;
+      const auto contacts = finger_contacts(ob.mesh, T, o.gripper);
+      l.parts = {contacts[0].part, contacts[1].part};
       l.trials = robust;
       for (const auto& p : draws[i]) l.held += lift.run(sim::perturbed(T, p), p.friction).stable;
       l.analytic = sim::robust_antipodal(ob.mesh, T, o.gripper, draws[i]);

@@ -69,8 +69,16 @@ TEST(FingersOnTask, TheFingersRaysMeetAThinHandle) {
   T.translation() << -0.05, 0, -0.005;
   EXPECT_TRUE(eval::fingers_on_task(mesh, T, cut, gripper, box));
   EXPECT_FALSE(eval::fingers_on_task(mesh, T, handover, gripper, box));
+  // Each finger meets the handle on its own side of it (y -5 mm, then +5 mm).
+  const int handle = knife.part_index("handle", "test");
+  const auto contacts = eval::finger_contacts(mesh, T, gripper);
+  for (const auto& c : contacts) EXPECT_EQ(c.part, handle);
+  EXPECT_NEAR(contacts[0].point.y(), -0.005, 1e-9);
+  EXPECT_NEAR(contacts[1].point.y(), 0.005, 1e-9);
   T.translation().x() = 0.05;  // over the blade
   EXPECT_FALSE(eval::fingers_on_task(mesh, T, cut, gripper, box));
+  for (const auto& c : eval::finger_contacts(mesh, T, gripper))
+    EXPECT_EQ(c.part, knife.part_index("blade_edge", "test"));
   EXPECT_TRUE(eval::fingers_on_task(mesh, T, handover, gripper, box));
   // The pads entirely below it: the fingers above their pads meet it (the lift trial's fingers
   // hold with their whole inner face), so the Franka Hand's 45 mm fingers do, on the handle.

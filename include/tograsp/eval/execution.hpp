@@ -25,6 +25,7 @@
 // that succeed. The robust oracle picks the view's best candidate on those draws (the methods'
 // choices, then the on-task candidates of the sample the analytic robust test rates highest)
 // and is scored on as many fresh draws: no winner's curse.
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -184,10 +185,11 @@ std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
 struct ViewLabel {
   grasp::SurfaceGrasp g;
   bool stable = false;
-  std::string outcome;       // the lift trial's
-  bool antipodal = false;    // sim::antipodal at the chosen pose
-  int trials = 0, held = 0;  // robust executions and how many held
-  double analytic = 0;       // sim::robust_antipodal on those draws
+  std::string outcome;               // the lift trial's
+  bool antipodal = false;            // sim::antipodal at the chosen pose
+  std::array<int, 2> parts{-1, -1};  // the part each finger meets (finger_contacts)
+  int trials = 0, held = 0;          // robust executions and how many held
+  double analytic = 0;               // sim::robust_antipodal on those draws
 };
 struct LabelledView {
   int view = 0;
@@ -198,9 +200,18 @@ struct LabelledView {
 std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOptions& options,
                                       int per_view, int robust = 0);
 
-// Success's part test: each finger of the open gripper at T (object frame), closing towards
-// the TCP, first meets `mesh` (the nearest hit along its inner face, fingertip to palm) on a
-// part `rule` allows; `box` is the mesh's bounds.
+// Where each finger of the open gripper at T (object frame), closing towards the TCP, first
+// meets `mesh`: the nearest hit along its inner face, fingertip to palm (the -x finger, then
+// the +x one). face -1: it meets nothing; part -1: the mesh has no part labels.
+struct FingerContact {
+  int face = -1, part = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+};
+std::array<FingerContact, 2> finger_contacts(const geometry::Mesh& mesh, const geometry::Pose& T,
+                                             const grasp::Gripper& gripper);
+
+// Success's part test: both fingers' contacts (finger_contacts) on parts `rule` allows; `box`
+// is the mesh's bounds.
 bool fingers_on_task(const geometry::Mesh& mesh, const geometry::Pose& T,
                      const grasp::PartRule& rule, const grasp::Gripper& gripper,
                      const Eigen::AlignedBox3d& box);
