@@ -172,11 +172,37 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
     if (a.max_per_category == 0 || per_category[e.category]++ < a.max_per_category)
       entries.push_back(e);
   if (entries.empty()) throw InputError(a.lib, "", "a library with objects to label");
-  std::vector<objects::ObjectEntry> todo;
-  for (const auto& e : entries)
-    if (to_label(out, e, a.resume)) todo.push_back(e);
+  std::vector<objects::ObjectEntry> todo, views_only;
+  const auto stem = [&](const objects::ObjectEntry& e, int view) {
+    return (out / e.category / e.id / ("view" + std::to_string(view))).string();
+  };
+  for (const auto& e : entries) {
+    if (to_label(out, e, a.resume)) {
+      todo.push_back(e);
+      continue;
+    }
+    // Labels kept without their views (a committed label file): the views are made again, the
+    // same for the same seed, without a trial.
+    for (const auto& j : core::read_jsonl(labels_file(out, e))) {
+      const int v = j.at("view").get<int>();
+      if (!fs::exists(stem(e, v) + ".binvox") || !fs::exists(stem(e, v) + "-points.png")) {
+        views_only.push_back(e);
+        break;
+      }
+    }
+  }
   ctx.save_settings(cmd, out / "settings.json");
   core::write_file_atomic(out / "gripper.json", o.gripper.to_json().dump(1) + "\n");
+  const auto write_view = [&](const objects::ObjectEntry& e, const eval::LabelledView& v) {
+    core::make_directories(out / e.category / e.id);
+    geometry::save_binvox(v.grid, stem(e, v.view) + ".binvox");
+    // The visible points, for the fine input: what lies between the pads at the millimetre.
+    dataset::write_points_png(stem(e, v.view) + "-points.png", v.points, v.normals);
+  };
+  for (const auto& e : views_only)
+    for (const auto& v :
+         eval::label_views({e.id, e.category, "procedural", lib.load(e).mesh}, o, 0))
+      write_view(e, v);
   core::Progress progress("stability views", todo.size());
   const auto t0 = std::chrono::steady_clock::now();
   std::size_t labels = 0;
@@ -185,11 +211,7 @@ std::string stability_views(const CLI::App& cmd, const Context& ctx, const ViewA
     const eval::BenchObject ob{e.id, e.category, "procedural", lib.load(e).mesh};
     std::string lines;
     for (const auto& v : eval::label_views(ob, o, a.per_view, a.trials)) {
-      core::make_directories(out / e.category / e.id);
-      const fs::path stem = out / e.category / e.id / ("view" + std::to_string(v.view));
-      geometry::save_binvox(v.grid, stem.string() + ".binvox");
-      // The visible points, for the fine input: what lies between the pads at the millimetre.
-      dataset::write_points_png(stem.string() + "-points.png", v.points, v.normals);
+      write_view(e, v);
       for (const auto& l : v.labels) {
         nlohmann::json j{{"view", v.view},
                          {"grasp", grasp::to_json(l.g)},

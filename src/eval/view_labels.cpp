@@ -14,7 +14,7 @@ using Eigen::Vector3d;
 
 std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOptions& o,
                                       int per_view, int robust) {
-  if (per_view < 1) throw InputError(ob.id, "candidates per view", "at least 1");
+  if (per_view < 0) throw InputError(ob.id, "candidates per view", "at least 0");
   if (robust < 0) throw InputError(ob.id, "robust trials", "at least 0");
   const sim::LiftTrial lift(ob.mesh, o.gripper);
   const core::Rng root(o.seed);
@@ -24,7 +24,9 @@ std::vector<LabelledView> label_views(const BenchObject& ob, const ExecutionOpti
     const BenchView b = bench_view(ob, o, rng);
     if (!b.seg) continue;
     bool any = false;
-    const auto sample = feasible_sample(b.sim, *b.seg, o, per_view, rng.derive("sample"), any);
+    const auto sample = per_view > 0
+                            ? feasible_sample(b.sim, *b.seg, o, per_view, rng.derive("sample"), any)
+                            : std::vector<robot::RankedGrasp>{};
     auto object = robot::object_grid(*b.seg);
     LabelledView lv{v, std::move(object.grid), std::move(object.points), std::move(object.normals),
                     std::vector<ViewLabel>(sample.size())};

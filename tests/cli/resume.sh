@@ -58,6 +58,13 @@ done_at+=" $(resumed "stability label" 12 files_in --lib "$work/lib" "$work/lib2
 cp -r "$work/lib" "$work/lib3"
 done_at+=" $(resumed "stability views" 12 files_in --lib "$work/lib" "$work/lib3" stability-views \
   stability views --views 1 --per-view 4)"
+# Labels kept without their views (a label file committed alone): --resume makes the views
+# again, byte for byte, without a trial.
+views=$(find "$work/lib/stability-views" -name 'view*' | sort)
+sums=$(md5sum $views)
+rm $views
+"$tograsp" $q stability views --lib "$work/lib" --views 1 --per-view 4 --resume >/dev/null
+[[ "$(md5sum $views)" == "$sums" ]] || { echo "FAIL: stability views --resume made other views"; exit 1; }
 # TOG-S takes them beside the mesh labels.
 "$tograsp" $q togs train --lib "$work/lib" --views --epochs 1 --batch 16 --out "$work/togs-views" \
   >/dev/null

@@ -302,7 +302,15 @@ TEST(LabelViews, EachViewsCandidatesLieOnItsGridAndRepeat) {
                                                 views[v].labels[i].g.point, 1e-12));
     }
   }
-  TOGRASP_EXPECT_THROW_MSG(eval::label_views(knife, o, 0), core::InputError, "at least 1");
+  // The views alone: the same grids and points, no candidates.
+  const auto bare = eval::label_views(knife, o, 0);
+  ASSERT_EQ(bare.size(), views.size());
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    EXPECT_TRUE(bare[v].labels.empty());
+    EXPECT_EQ(bare[v].grid.occupancy, views[v].grid.occupancy);
+    EXPECT_EQ(bare[v].points, views[v].points);
+  }
+  TOGRASP_EXPECT_THROW_MSG(eval::label_views(knife, o, -1), core::InputError, "at least 0");
 }
 
 // A knife whose handle is 10 mm thick lying flat on the table (no rest): every fixed offset puts

@@ -181,7 +181,8 @@ std::vector<robot::RankedGrasp> feasible_sample(const robot::SimulatedView& sim,
 // `per_view` of its feasible candidates (object frame of the view, as TOG-S scores them), each
 // lifted on the true mesh. With `robust` > 0, each is also executed `robust` times under
 // options.errors (draws of its own) and rated by sim::robust_antipodal on the same draws.
-// Views without a segmentation are left out. Throws InputError for per_view < 1, robust < 0.
+// Views without a segmentation are left out; per_view 0 gives the views alone (the same grids
+// and points). Throws InputError for per_view < 0, robust < 0.
 struct ViewLabel {
   grasp::SurfaceGrasp g;
   bool stable = false;
