@@ -1,6 +1,6 @@
 # tograsp-cli holds every command; tograsp, the command users type, hands its arguments over
 # to it and answers --help and --version itself (launcher.cpp says why).
-add_executable(tograsp_cli main.cpp cmd_objects.cpp cmd_hand.cpp cmd_grasps.cpp cmd_synth.cpp cmd_hops.cpp cmd_seg.cpp cmd_mine.cpp cmd_stability.cpp cmd_tog.cpp cmd_regions.cpp cmd_grasp.cpp cmd_bench.cpp cmd_demo.cpp cmd_merge.cpp cmd_hands.cpp)
+add_executable(tograsp_cli main.cpp cmd_objects.cpp cmd_hand.cpp cmd_grasps.cpp cmd_synth.cpp cmd_hops.cpp cmd_seg.cpp cmd_mine.cpp cmd_stability.cpp cmd_tog.cpp cmd_regions.cpp cmd_grasp.cpp cmd_bench.cpp cmd_demo.cpp demo_config.cpp cmd_merge.cpp cmd_hands.cpp)
 set_target_properties(tograsp_cli PROPERTIES OUTPUT_NAME tograsp-cli)
 target_link_libraries(tograsp_cli PRIVATE tograsp_flags)
 target_compile_definitions(tograsp_cli PRIVATE TOGRASP_VERSION="${PROJECT_VERSION}"
