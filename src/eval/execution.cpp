@@ -212,8 +212,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         core::Rng error_rng = rng.derive("errors"), fresh_rng = rng.derive("errors/fresh");
         const auto draws = sim::draw_perturbations(o.errors, o.trials, error_rng);
         const auto fresh = sim::draw_perturbations(o.errors, o.trials, fresh_rng);
-        const auto execute = [&](const geometry::Pose& T, bool on_fresh) {
-          const auto& P = on_fresh ? fresh : draws;
+        const auto execute = [&](const geometry::Pose& T, const std::vector<sim::Perturbation>& P) {
           const auto held = sim::robust_lift(lift, T, P);
           Robust r;
           for (std::size_t k = 0; k < P.size(); ++k)
@@ -228,7 +227,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
         const auto robust_of = [&](const geometry::Pose& T) {
           for (const auto& [pose, r] : known)
             if (pose.matrix() == T.matrix()) return r;
-          known.emplace_back(T, execute(T, false));
+          known.emplace_back(T, execute(T, draws));
           return known.back().second;
         };
         std::vector<Trial> chosen;
@@ -310,7 +309,7 @@ std::vector<Trial> run_execution(const std::vector<BenchObject>& objects,
           for (std::size_t k = 0; k < idx.size() && static_cast<int>(k) < o.oracle_shortlist; ++k)
             shortlist.push_back(sample[idx[k]].T_object_gripper);
           robust_oracle(
-              oracle, known, shortlist, [&](const geometry::Pose& T) { return execute(T, true); },
+              oracle, known, shortlist, [&](const geometry::Pose& T) { return execute(T, fresh); },
               [&](const geometry::Pose& T, int d) {
                 const auto& p = draws[static_cast<std::size_t>(d)];
                 const geometry::Pose at = sim::perturbed(T, p);

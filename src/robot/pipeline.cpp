@@ -41,11 +41,11 @@ void choose_cluster(GraspOutcome& out, const View& view, SegmentOptions so,
     ClusterChoice c;
   };
   std::vector<Weighed> all;
-  const int n = std::min(out.segmentation.clusters, kClusterChoices);
+  const int clusters = out.segmentation.clusters, n = std::min(clusters, kClusterChoices);
   for (int r = 0; r < n; ++r) {
     Weighed w;
     if (r == 0) {
-      w.seg = out.segmentation, w.sel = out.selection;
+      w.seg = std::move(out.segmentation), w.sel = std::move(out.selection);
     } else {
       so.cluster_rank = r;
       w.seg = segment_object(view, {}, {}, so, where);
@@ -73,7 +73,7 @@ void choose_cluster(GraspOutcome& out, const View& view, SegmentOptions so,
   const auto& b = all[best].c;
   out.choice = fmt::format(
       "cluster {} of {} by size ({} points, {:.2f} m long): TOG-T's response for {} {:.2f}{}",
-      b.rank + 1, out.segmentation.clusters, b.points, b.length, rq.task, b.response,
+      b.rank + 1, clusters, b.points, b.length, rq.task, b.response,
       b.rank == 0 ? ", the largest"
                   : fmt::format(" against {:.2f} for the largest", all[0].c.response));
   for (const auto& w : all) out.clusters.push_back(w.c);
